@@ -1,0 +1,254 @@
+#include "core/config.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace hov {
+
+namespace {
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) out += ", ";
+    out += items[i];
+  }
+  return out;
+}
+}  // namespace
+
+ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)),
+      used_(std::make_shared<std::set<std::string>>()) {}
+
+ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
+  auto name = std::make_shared<const std::string>(path.string());
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw ConfigError(*name + ": cannot open file (no such file)");
+  }
+  try {
+    return ConfigNode(YAML::LoadFile(path.string()), name, "");
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(*name + ": line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(*name + ": cannot open file");
+  }
+}
+
+ConfigNode ConfigNode::load_string(const std::string& text, const std::string& origin) {
+  auto name = std::make_shared<const std::string>(origin);
+  try {
+    return ConfigNode(YAML::Load(text), name, "");
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(*name + ": line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+}
+
+std::string ConfigNode::child_path(const std::string& key) const {
+  if (key.empty()) return path_;
+  if (path_.empty()) return key;
+  if (!key.empty() && key.front() == '[') return path_ + key;
+  return path_ + "." + key;
+}
+
+std::string ConfigNode::where(const std::string& key) const {
+  std::ostringstream out;
+  out << *file_ << ": " << (child_path(key).empty() ? std::string("<top level>") : child_path(key));
+  YAML::Node target = node_;
+  if (!key.empty() && node_.IsMap() && node_[key]) target = node_[key];
+  if (target.Mark().line >= 0 && !target.Mark().is_null()) out << " (line " << target.Mark().line + 1 << ")";
+  return out.str();
+}
+
+void ConfigNode::fail(const std::string& key, const std::string& message) const {
+  throw ConfigError(where(key) + ": " + message);
+}
+
+bool ConfigNode::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull(); }
+
+void ConfigNode::mark_used(const std::string& key) const { used_->insert(key); }
+
+ConfigNode ConfigNode::child(const std::string& key) const {
+  mark_used(key);
+  if (!node_.IsMap()) fail("", "expected a mapping");
+  if (!has(key)) fail(key, "missing required key");
+  return ConfigNode(node_[key], file_, child_path(key));
+}
+
+std::optional<ConfigNode> ConfigNode::optional_child(const std::string& key) const {
+  mark_used(key);
+  if (!has(key)) return std::nullopt;
+  return ConfigNode(node_[key], file_, child_path(key));
+}
+
+ConfigNode ConfigNode::at(std::size_t index) const {
+  if (!node_.IsSequence()) fail("", "expected a list");
+  if (index >= node_.size()) fail("", "index " + std::to_string(index) + " out of range");
+  return ConfigNode(node_[index], file_, child_path("[" + std::to_string(index) + "]"));
+}
+
+YAML::Node ConfigNode::scalar(const std::string& key) const {
+  mark_used(key);
+  if (!node_.IsMap()) fail("", "expected a mapping");
+  YAML::Node value = node_[key];
+  if (!value.IsDefined() || value.IsNull()) fail(key, "missing required key");
+  if (!value.IsScalar()) fail(key, "expected a single value, got a list or mapping");
+  return value;
+}
+
+static double parse_double(const YAML::Node& value, const ConfigNode& owner, const std::string& key) {
+  try {
+    const double v = value.as<double>();
+    if (!std::isfinite(v)) owner.fail(key, "expected a finite number, got '" + value.Scalar() + "'");
+    return v;
+  } catch (const YAML::BadConversion&) {
+    owner.fail(key, "expected a number, got '" + value.Scalar() + "'");
+  }
+}
+
+double ConfigNode::get_double(const std::string& key) const { return parse_double(scalar(key), *this, key); }
+
+double ConfigNode::get_double(const std::string& key, double fallback) const {
+  mark_used(key);
+  return has(key) ? get_double(key) : fallback;
+}
+
+double ConfigNode::get_double(const std::string& key, double fallback, double lo, double hi) const {
+  const double v = get_double(key, fallback);
+  if (v < lo || v > hi) {
+    std::ostringstream msg;
+    msg << "value " << v << " out of range [" << lo << ", " << hi << "]";
+    fail(key, msg.str());
+  }
+  return v;
+}
+
+double ConfigNode::get_double_in(const std::string& key, double lo, double hi) const {
+  const double v = get_double(key);
+  if (v < lo || v > hi) {
+    std::ostringstream msg;
+    msg << "value " << v << " out of range [" << lo << ", " << hi << "]";
+    fail(key, msg.str());
+  }
+  return v;
+}
+
+int ConfigNode::get_int(const std::string& key, int fallback, int lo, int hi) const {
+  mark_used(key);
+  if (!has(key)) return fallback;
+  const YAML::Node value = scalar(key);
+  long long v = 0;
+  try {
+    v = value.as<long long>();
+  } catch (const YAML::BadConversion&) {
+    fail(key, "expected an integer, got '" + value.Scalar() + "'");
+  }
+  if (v < lo || v > hi) {
+    fail(key, "value " + std::to_string(v) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return static_cast<int>(v);
+}
+
+std::uint64_t ConfigNode::get_uint64(const std::string& key, std::uint64_t fallback) const {
+  mark_used(key);
+  if (!has(key)) return fallback;
+  const YAML::Node value = scalar(key);
+  try {
+    if (!value.Scalar().empty() && value.Scalar()[0] == '-') throw YAML::BadConversion(value.Mark());
+    return value.as<std::uint64_t>();
+  } catch (const YAML::BadConversion&) {
+    fail(key, "expected a non-negative integer, got '" + value.Scalar() + "'");
+  }
+}
+
+bool ConfigNode::get_bool(const std::string& key, bool fallback) const {
+  mark_used(key);
+  if (!has(key)) return fallback;
+  const YAML::Node value = scalar(key);
+  try {
+    return value.as<bool>();
+  } catch (const YAML::BadConversion&) {
+    fail(key, "expected true or false, got '" + value.Scalar() + "'");
+  }
+}
+
+std::string ConfigNode::get_string(const std::string& key) const { return scalar(key).Scalar(); }
+
+std::string ConfigNode::get_string(const std::string& key, const std::string& fallback) const {
+  mark_used(key);
+  return has(key) ? get_string(key) : fallback;
+}
+
+std::string ConfigNode::get_choice(const std::string& key, const std::string& fallback,
+                                   const std::vector<std::string>& choices) const {
+  const std::string v = get_string(key, fallback);
+  for (const auto& c : choices) {
+    if (c == v) return v;
+  }
+  fail(key, "unknown value '" + v + "'; expected one of: " + join(choices));
+}
+
+std::vector<double> ConfigNode::get_doubles(const std::string& key, std::size_t expected_size) const {
+  mark_used(key);
+  if (!node_.IsMap()) fail("", "expected a mapping");
+  if (!has(key)) fail(key, "missing required key");
+  const YAML::Node seq = node_[key];
+  if (!seq.IsSequence()) fail(key, "expected a list of numbers");
+  if (expected_size != 0 && seq.size() != expected_size) {
+    fail(key, "expected " + std::to_string(expected_size) + " numbers, got " + std::to_string(seq.size()));
+  }
+  std::vector<double> out;
+  out.reserve(seq.size());
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const std::string element_key = key + "[" + std::to_string(i) + "]";
+    if (!seq[i].IsScalar()) fail(element_key, "expected a number");
+    try {
+      const double v = seq[i].as<double>();
+      if (!std::isfinite(v)) fail(element_key, "expected a finite number, got '" + seq[i].Scalar() + "'");
+      out.push_back(v);
+    } catch (const YAML::BadConversion&) {
+      fail(element_key, "expected a number, got '" + seq[i].Scalar() + "'");
+    }
+  }
+  return out;
+}
+
+std::vector<double> ConfigNode::get_doubles(const std::string& key, const std::vector<double>& fallback,
+                                            std::size_t expected_size) const {
+  mark_used(key);
+  return has(key) ? get_doubles(key, expected_size) : fallback;
+}
+
+double ConfigNode::as_double() const {
+  if (!node_.IsScalar()) fail("", "expected a number");
+  try {
+    const double v = node_.as<double>();
+    if (!std::isfinite(v)) fail("", "expected a finite number");
+    return v;
+  } catch (const YAML::BadConversion&) {
+    fail("", "expected a number, got '" + node_.Scalar() + "'");
+  }
+}
+
+std::filesystem::path ConfigNode::resolve_path(const std::string& written) const {
+  std::filesystem::path p(written);
+  if (p.is_absolute()) return p;
+  return std::filesystem::path(*file_).parent_path() / p;
+}
+
+std::filesystem::path ConfigNode::get_path(const std::string& key) const { return resolve_path(get_string(key)); }
+
+void ConfigNode::finish() const {
+  if (!node_.IsMap()) return;
+  for (const auto& item : node_) {
+    const std::string key = item.first.as<std::string>();
+    if (used_->count(key) == 0) {
+      std::string known;
+      for (const auto& k : *used_) known += (known.empty() ? "" : ", ") + k;
+      fail(key, "unknown key" + (known.empty() ? std::string() : "; known keys here: " + known));
+    }
+  }
+}
+
+}  // namespace hov

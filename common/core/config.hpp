@@ -1,0 +1,89 @@
+#pragma once
+// Strict, self-describing reading of YAML parameter files. Every error names the file, the full
+// key path and the line, e.g. "scenarios/a.yaml: allocator.method (line 12): unknown value 'x';
+// expected one of: pseudo_inverse, ...". Unknown keys are errors (a typo must never silently fall
+// back to a default): call finish() once a mapping has been read.
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hov {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ConfigNode {
+ public:
+  /// Parses a file. Throws ConfigError naming the file on a missing file or a YAML syntax error.
+  static ConfigNode load_file(const std::filesystem::path& path);
+  /// Parses a string (tests); `origin` names it in errors.
+  static ConfigNode load_string(const std::string& text, const std::string& origin = "<string>");
+
+  bool has(const std::string& key) const;
+  bool is_map() const { return node_.IsMap(); }
+  bool is_sequence() const { return node_.IsSequence(); }
+  bool is_scalar() const { return node_.IsScalar(); }
+  std::size_t size() const { return node_.size(); }
+
+  /// Required child mapping/sequence/scalar.
+  ConfigNode child(const std::string& key) const;
+  std::optional<ConfigNode> optional_child(const std::string& key) const;
+  /// Element of a sequence.
+  ConfigNode at(std::size_t index) const;
+
+  double get_double(const std::string& key) const;
+  double get_double(const std::string& key, double fallback) const;
+  /// Range-checked: lo <= value <= hi.
+  double get_double(const std::string& key, double fallback, double lo, double hi) const;
+  double get_double_in(const std::string& key, double lo, double hi) const;
+  int get_int(const std::string& key, int fallback, int lo, int hi) const;
+  std::uint64_t get_uint64(const std::string& key, std::uint64_t fallback) const;
+  bool get_bool(const std::string& key, bool fallback) const;
+  std::string get_string(const std::string& key) const;
+  std::string get_string(const std::string& key, const std::string& fallback) const;
+  /// One of `choices`.
+  std::string get_choice(const std::string& key, const std::string& fallback,
+                         const std::vector<std::string>& choices) const;
+  /// A list of numbers; `expected_size` 0 means any length.
+  std::vector<double> get_doubles(const std::string& key, std::size_t expected_size = 0) const;
+  std::vector<double> get_doubles(const std::string& key, const std::vector<double>& fallback,
+                                  std::size_t expected_size = 0) const;
+
+  /// This node as a scalar of the given kind (for sequence elements).
+  double as_double() const;
+
+  /// A path written in this file, resolved against the file's directory.
+  std::filesystem::path resolve_path(const std::string& written) const;
+  std::filesystem::path get_path(const std::string& key) const;
+
+  /// Throws on the first key of this mapping that no getter asked for.
+  void finish() const;
+
+  /// "file: key.path (line N)" for error messages about `key` (or this node when empty).
+  std::string where(const std::string& key = "") const;
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+
+  const std::string& file() const { return *file_; }
+  const std::string& key_path() const { return path_; }
+
+ private:
+  ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
+  YAML::Node scalar(const std::string& key) const;
+  std::string child_path(const std::string& key) const;
+  void mark_used(const std::string& key) const;
+
+  YAML::Node node_;
+  std::shared_ptr<const std::string> file_;
+  std::string path_;
+  std::shared_ptr<std::set<std::string>> used_;
+};
+
+}  // namespace hov

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Every tests/unit/*_test.cpp is its own test program, linked with the control core.
+file(GLOB HOV_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
+add_library(hov_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/alloc_counter.cpp)
+target_include_directories(hov_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(hov_test_support PUBLIC hov_core GTest::gtest)
+
+find_library(GLPK_LIBRARY glpk)
+find_path(GLPK_INCLUDE_DIR glpk.h)
+
+foreach(test_source ${HOV_UNIT_TESTS})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  add_executable(${test_name} ${test_source})
+  target_link_libraries(${test_name} PRIVATE hov_core hov_test_support GTest::gtest_main)
+  if(GLPK_LIBRARY AND GLPK_INCLUDE_DIR)
+    target_include_directories(${test_name} PRIVATE ${GLPK_INCLUDE_DIR})
+    target_link_libraries(${test_name} PRIVATE ${GLPK_LIBRARY})
+    target_compile_definitions(${test_name} PRIVATE HOV_HAVE_GLPK=1)
+  endif()
+  target_compile_definitions(${test_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endforeach()
+
+if(HOV_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

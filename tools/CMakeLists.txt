@@ -1,0 +1,10 @@
+# Command-line tools. Each tools/<name>/main.cpp becomes the program hov_<name>.
+file(GLOB HOV_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(tool_dir ${HOV_TOOL_DIRS})
+  if(IS_DIRECTORY ${tool_dir} AND EXISTS ${tool_dir}/main.cpp)
+    get_filename_component(tool_name ${tool_dir} NAME)
+    file(GLOB tool_sources CONFIGURE_DEPENDS ${tool_dir}/*.cpp)
+    add_executable(hov_${tool_name} ${tool_sources})
+    target_link_libraries(hov_${tool_name} PRIVATE hov_core CLI11::CLI11)
+  endif()
+endforeach()
