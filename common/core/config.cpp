@@ -85,7 +85,10 @@ std::optional<ConfigNode> ConfigNode::optional_child(const std::string& key) con
 ConfigNode ConfigNode::at(std::size_t index) const {
   if (!node_.IsSequence()) fail("", "expected a list");
   if (index >= node_.size()) fail("", "index " + std::to_string(index) + " out of range");
-  return ConfigNode(node_[index], file_, child_path("[" + std::to_string(index) + "]"));
+  std::string element = "[";
+  element += std::to_string(index);
+  element += ']';
+  return ConfigNode(node_[index], file_, child_path(element));
 }
 
 YAML::Node ConfigNode::scalar(const std::string& key) const {
@@ -201,7 +204,10 @@ std::vector<double> ConfigNode::get_doubles(const std::string& key, std::size_t 
   std::vector<double> out;
   out.reserve(seq.size());
   for (std::size_t i = 0; i < seq.size(); ++i) {
-    const std::string element_key = key + "[" + std::to_string(i) + "]";
+    std::string element_key = key;
+    element_key += '[';
+    element_key += std::to_string(i);
+    element_key += ']';
     if (!seq[i].IsScalar()) fail(element_key, "expected a number");
     try {
       const double v = seq[i].as<double>();

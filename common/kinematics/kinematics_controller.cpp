@@ -1,0 +1,275 @@
+#include "kinematics/kinematics_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/angles.hpp"
+
+namespace hov::kin {
+
+const char* to_string(KinematicsType type) {
+  switch (type) {
+    case KinematicsType::kQpsoMpc: return "qpso_mpc";
+    case KinematicsType::kQpMpc: return "qp_mpc";
+    case KinematicsType::kTraditional: return "traditional";
+  }
+  return "?";
+}
+
+namespace {
+Vec4 vec4(const std::vector<double>& v) { return Vec4(v[0], v[1], v[2], v[3]); }
+std::vector<double> list(const Vec4& v) { return {v(0), v(1), v(2), v(3)}; }
+}  // namespace
+
+KinematicsParams KinematicsParams::from_yaml(const ConfigNode& node) {
+  KinematicsParams p;
+  const std::string type = node.get_choice("type", "qpso_mpc", {"qpso_mpc", "qp_mpc", "traditional"});
+  p.type = type == "qpso_mpc" ? KinematicsType::kQpsoMpc
+           : type == "qp_mpc" ? KinematicsType::kQpMpc
+                              : KinematicsType::kTraditional;
+  p.prediction_horizon = node.get_int("prediction_horizon", p.prediction_horizon, 1, ref::kMaxPreview - 1);
+  p.control_horizon = node.get_int("control_horizon", p.control_horizon, 1, 40);
+  if (p.control_horizon > p.prediction_horizon) node.fail("control_horizon", "must not exceed prediction_horizon");
+  p.pose_weight = vec4(node.get_doubles("pose_weight", list(p.pose_weight), 4));
+  p.increment_weight = vec4(node.get_doubles("increment_weight", list(p.increment_weight), 4));
+  p.terminal_weight = node.get_double("terminal_weight", p.terminal_weight, 0.0, 1e9);
+  p.speed_min = vec4(node.get_doubles("speed_min", list(p.speed_min), 4));
+  p.speed_max = vec4(node.get_doubles("speed_max", list(p.speed_max), 4));
+  p.increment_max = vec4(node.get_doubles("increment_max", list(p.increment_max), 4));
+  for (int d = 0; d < 4; ++d) {
+    if (p.pose_weight(d) < 0) node.fail("pose_weight", "weights must be >= 0");
+    if (!(p.increment_weight(d) > 0)) node.fail("increment_weight", "weights must be > 0 (R makes the QP strictly convex)");
+    if (!(p.speed_min(d) < 0 && p.speed_max(d) > 0)) node.fail("speed_min", "speed limits must bracket zero");
+    if (!(p.increment_max(d) > 0)) node.fail("increment_max", "increment bounds must be > 0");
+  }
+  if (auto qpso = node.optional_child("qpso")) {
+    p.qpso.population = qpso->get_int("population", p.qpso.population, 2, 10000);
+    p.qpso.iterations = qpso->get_int("iterations", p.qpso.iterations, 1, 100000);
+    p.qpso.beta_start = qpso->get_double("beta_start", p.qpso.beta_start, 1e-3, 10.0);
+    p.qpso.beta_end = qpso->get_double("beta_end", p.qpso.beta_end, 1e-3, 10.0);
+    qpso->finish();
+  }
+  p.seed = node.get_uint64("seed", p.seed);
+  p.traditional_gain = node.get_double("traditional_gain", p.traditional_gain, 0.0, 100.0);
+  node.finish();
+  return p;
+}
+
+void KinematicsController::configure(const KinematicsParams& params, double dt) {
+  if (!(dt > 0)) throw std::invalid_argument("kinematics: control period must be > 0");
+  if (params.prediction_horizon < 1 || params.prediction_horizon >= ref::kMaxPreview) {
+    throw std::invalid_argument("kinematics: prediction_horizon out of range");
+  }
+  if (params.control_horizon < 1 || params.control_horizon > params.prediction_horizon) {
+    throw std::invalid_argument("kinematics: control_horizon must be in [1, prediction_horizon]");
+  }
+  params_ = params;
+  dt_ = dt;
+  const int np = params.prediction_horizon, nc = params.control_horizon;
+  num_vars_ = 4 * nc;
+  const int n = num_vars_;
+  prediction_gain_.setZero(4 * np, n);
+  prediction_free_.setZero(4 * np);
+  weights_.setZero(4 * np);
+  for (int i = 0; i < np; ++i) {
+    const double factor = (i == np - 1) ? 1.0 + params.terminal_weight : 1.0;
+    weights_.segment<4>(4 * i) = factor * params.pose_weight;
+  }
+  weighted_gain_.setZero(4 * np, n);
+  hessian_.setZero(n, n);
+  gradient_.setZero(n);
+  // A_in x >= b_in: [I; -I; S; -S], S the cumulative-sum map from increments to speeds.
+  constraint_matrix_.setZero(4 * n, n);
+  constraint_bound_.setZero(4 * n);
+  for (int j = 0; j < nc; ++j) {
+    for (int d = 0; d < 4; ++d) {
+      const int row = 4 * j + d;
+      constraint_matrix_(row, row) = 1.0;
+      constraint_matrix_(n + row, row) = -1.0;
+      for (int jj = 0; jj <= j; ++jj) {
+        constraint_matrix_(2 * n + row, 4 * jj + d) = 1.0;
+        constraint_matrix_(3 * n + row, 4 * jj + d) = -1.0;
+      }
+    }
+  }
+  no_equalities_.setZero(0, n);
+  no_equalities_rhs_.setZero(0);
+  increments_.setZero(n);
+  candidate_.setZero(n);
+  scratch_.setZero(4 * np);
+  lower_.setZero(n);
+  upper_.setZero(n);
+  for (int j = 0; j < nc; ++j) {
+    lower_.segment<4>(4 * j) = -params.increment_max;
+    upper_.segment<4>(4 * j) = params.increment_max;
+  }
+  initial_particles_.setZero(n, 2);
+  qp_.configure(n, 0, 4 * n);
+  qpso_.configure(n, params.qpso);
+  random_.reseed(params.seed);
+  reset();
+}
+
+void KinematicsController::reset(const BodySpeed& previous_command) {
+  for (int d = 0; d < 4; ++d) {
+    const double v = std::isfinite(previous_command(d)) ? previous_command(d) : 0.0;
+    previous_command_(d) = std::clamp(v, params_.speed_min(d), params_.speed_max(d));
+  }
+  increments_.setZero();
+  output_ = KinematicsOutput{};
+  output_.speed_command = previous_command_;
+}
+
+void KinematicsController::repair(Eigen::Ref<Eigen::VectorXd> x) const {
+  const int nc = params_.control_horizon;
+  for (int d = 0; d < 4; ++d) {
+    double speed = previous_command_(d);
+    for (int j = 0; j < nc; ++j) {
+      const int i = 4 * j + d;
+      const double lo = std::max(-params_.increment_max(d), params_.speed_min(d) - speed);
+      const double hi = std::min(params_.increment_max(d), params_.speed_max(d) - speed);
+      double value = std::isfinite(x(i)) ? x(i) : 0.0;
+      value = std::clamp(value, lo, hi);
+      x(i) = value;
+      speed += value;
+    }
+  }
+}
+
+void KinematicsController::build_problem(const KinematicsInput& input) {
+  const int np = params_.prediction_horizon, nc = params_.control_horizon;
+  const ref::ReferencePreview& preview = *input.preview;
+  Vec4 current;
+  current << input.current_estimate, 0.0;
+
+  Vec4 error = input.pose - preview.points[0].pose;
+  error(3) = wrap_angle(error(3));
+  prediction_gain_.setZero();
+  // Recursion over the horizon on one 4-row block at a time: block i holds eta~(i+1).
+  Vec4 free = error;
+  for (int i = 0; i < np; ++i) {
+    const ref::ReferencePoint& point = preview.points[static_cast<std::size_t>(i)];
+    const ref::ReferencePoint& next = preview.points[static_cast<std::size_t>(i + 1)];
+    const double psi = point.pose(3);
+    const double c = std::cos(psi), s = std::sin(psi);
+    const Mat4 jacobian = kinematic_jacobian(psi);
+    const Vec4 reference_speed = jacobian.transpose() * (point.pose_rate - current);  // J^-1 = J^T (eq. 5-6)
+    if (i == 0) output_.reference_speed = reference_speed;
+    // Column psi of A_i - I (eq. 8), times T.
+    Vec4 a_column;
+    a_column << dt_ * (-reference_speed(0) * s - reference_speed(1) * c),
+        dt_ * (reference_speed(0) * c - reference_speed(1) * s), 0.0, 0.0;
+    Vec4 offset = point.pose + dt_ * point.pose_rate - next.pose;
+    offset(3) = wrap_angle(offset(3));
+    const Mat4 b = dt_ * jacobian;
+    // Free response: f(i+1) = A_i f(i) + B_i (v(k-1) - v_d,i) + d_i
+    const double free_psi = free(3);
+    free = free + a_column * free_psi + b * (previous_command_ - reference_speed) + offset;
+    prediction_free_.segment<4>(4 * i) = free;
+    // Forced response: G(i+1) = A_i G(i) + B_i S_i
+    auto block = prediction_gain_.middleRows<4>(4 * i);
+    if (i > 0) {
+      block = prediction_gain_.middleRows<4>(4 * (i - 1));
+      block += a_column * prediction_gain_.row(4 * (i - 1) + 3);
+    }
+    const int last = std::min(i, nc - 1);
+    for (int j = 0; j <= last; ++j) block.middleCols<4>(4 * j) += b;
+  }
+  weighted_gain_.noalias() = weights_.asDiagonal() * prediction_gain_;
+  hessian_.noalias() = prediction_gain_.transpose() * weighted_gain_;
+  for (int j = 0; j < num_vars_; ++j) hessian_(j, j) += params_.increment_weight(j % 4);
+  hessian_ *= 2.0;
+  scratch_ = weights_.cwiseProduct(prediction_free_);
+  gradient_.noalias() = prediction_gain_.transpose() * scratch_;
+  gradient_ *= 2.0;
+  constant_cost_ = prediction_free_.dot(scratch_);
+  // Speed limits relative to v(k-1).
+  const int n = num_vars_;
+  for (int j = 0; j < nc; ++j) {
+    for (int d = 0; d < 4; ++d) {
+      const int row = 4 * j + d;
+      constraint_bound_(row) = -params_.increment_max(d);
+      constraint_bound_(n + row) = -params_.increment_max(d);
+      constraint_bound_(2 * n + row) = params_.speed_min(d) - previous_command_(d);
+      constraint_bound_(3 * n + row) = previous_command_(d) - params_.speed_max(d);
+    }
+  }
+}
+
+double KinematicsController::objective(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  return 0.5 * x.dot(hessian_ * x) + gradient_.dot(x) + constant_cost_;
+}
+
+double KinematicsController::solve_exact_last(Eigen::Ref<Eigen::VectorXd> x) {
+  const qp::QpResult result =
+      qp_.solve(hessian_, gradient_, no_equalities_, no_equalities_rhs_, constraint_matrix_, constraint_bound_, x);
+  output_.iterations = result.iterations;
+  if (result.status != qp::QpStatus::kOptimal) {
+    x.setZero();
+    output_.solver_ok = false;
+  } else {
+    output_.solver_ok = true;
+  }
+  return objective(x);
+}
+
+double KinematicsController::solve_qpso_last(Eigen::Ref<Eigen::VectorXd> x) {
+  const int n = num_vars_;
+  // Warm start: the previous solution shifted by one period, and the zero increment.
+  initial_particles_.col(0).head(n - 4) = increments_.tail(n - 4);
+  initial_particles_.col(0).tail<4>().setZero();
+  initial_particles_.col(1).setZero();
+  auto cost = [this](const Eigen::Ref<const Eigen::VectorXd>& v) {
+    scratch_.head(num_vars_).noalias() = hessian_ * v;
+    return 0.5 * v.dot(scratch_.head(num_vars_)) + gradient_.dot(v);
+  };
+  auto fix = [this](Eigen::Ref<Eigen::VectorXd> v) { repair(v); };
+  qpso_.minimise(cost, fix, lower_, upper_, initial_particles_, random_, x);
+  output_.iterations = params_.qpso.iterations;
+  output_.solver_ok = true;
+  return objective(x);
+}
+
+const KinematicsOutput& KinematicsController::step_traditional(const KinematicsInput& input) {
+  const ref::ReferencePoint& point = input.preview->points[0];
+  Vec4 error = input.pose - point.pose;
+  error(3) = wrap_angle(error(3));
+  const Mat4 jacobian = kinematic_jacobian(input.pose(3));
+  const Vec4 inertial = point.pose_rate - params_.traditional_gain * error;
+  BodySpeed command = jacobian.transpose() * inertial - current_in_body(input.current_estimate, input.pose(3));
+  output_.reference_speed = kinematic_jacobian(point.pose(3)).transpose() * point.pose_rate -
+                            current_in_body(input.current_estimate, point.pose(3));
+  for (int d = 0; d < 4; ++d) {
+    if (!std::isfinite(command(d))) command(d) = previous_command_(d);
+  }
+  output_.speed_command = command;
+  output_.cost = error.squaredNorm();
+  output_.iterations = 0;
+  output_.solver_ok = true;
+  previous_command_ = command;
+  return output_;
+}
+
+const KinematicsOutput& KinematicsController::step(const KinematicsInput& input) {
+  if (input.preview == nullptr || input.preview->count < preview_points_needed()) {
+    // Not enough preview: hold the last command (documented safe behaviour).
+    output_.speed_command = previous_command_;
+    output_.solver_ok = false;
+    return output_;
+  }
+  if (params_.type == KinematicsType::kTraditional) return step_traditional(input);
+  build_problem(input);
+  candidate_.setZero();
+  if (params_.type == KinematicsType::kQpMpc) {
+    output_.cost = solve_exact_last(candidate_);
+  } else {
+    output_.cost = solve_qpso_last(candidate_);
+  }
+  increments_ = candidate_;
+  previous_command_ += increments_.head<4>();
+  output_.speed_command = previous_command_;
+  return output_;
+}
+
+}  // namespace hov::kin

@@ -1,0 +1,266 @@
+#include "sim/closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "core/angles.hpp"
+
+namespace hov::sim {
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+}  // namespace
+
+void ClosedLoop::configure(const Scenario& scenario) {
+  scenario_ = scenario;
+  const double dt = scenario_.control_period;
+  vehicle_.configure(scenario_.vehicle, scenario_.thrusters.effectiveness, scenario_.simulator);
+  current_.configure(scenario_.current, scenario_.seed);
+  reference_.configure(scenario_.reference);
+  observer_.configure(scenario_.observer, dt);
+  kinematics_.configure(scenario_.kinematics, dt);
+  vehicle::VehicleParams nominal = scenario_.vehicle;
+  for (double& c : nominal.velocity_coefficients) c *= scenario_.nominal_model_scale;
+  nominal_model_.configure(nominal);
+  dynamics_.configure(scenario_.dynamics, nominal_model_, dt);
+  allocator_.configure(scenario_.thrusters.normalised, scenario_.allocator);
+  const int n = scenario_.thrusters.size();
+  reported_efficiency_ = ThrusterVector::Ones(n);
+  true_efficiency_ = ThrusterVector::Ones(n);
+  allocator_.set_efficiency(reported_efficiency_);
+  vehicle_.set_efficiency(true_efficiency_);
+  vehicle_.reset(scenario_.initial_pose, scenario_.initial_speed_through_water, current_.velocity());
+  observer_.reset(scenario_.initial_pose);
+  next_fault_ = 0;
+  last_saturated_ = false;
+  total_steps_ = static_cast<int>(std::llround(scenario_.duration / dt));
+  steps_done_ = 0;
+  record_ = StepRecord{};
+  record_.thrust = ThrusterVector::Zero(n);
+  record_.efficiency = true_efficiency_;
+}
+
+void ClosedLoop::apply_faults(double time) {
+  bool changed_true = false, changed_reported = false;
+  while (next_fault_ < scenario_.faults.size() && scenario_.faults[next_fault_].time <= time + 1e-9) {
+    const FaultEvent& fault = scenario_.faults[next_fault_];
+    for (int i = 0; i < true_efficiency_.size(); ++i) {
+      true_efficiency_(i) = fault.efficiency[static_cast<std::size_t>(i)];
+      if (fault.reported) reported_efficiency_(i) = fault.efficiency[static_cast<std::size_t>(i)];
+    }
+    changed_true = true;
+    changed_reported = changed_reported || fault.reported;
+    ++next_fault_;
+  }
+  if (changed_true) vehicle_.set_efficiency(true_efficiency_);
+  if (changed_reported) allocator_.set_efficiency(reported_efficiency_);
+}
+
+const StepRecord& ClosedLoop::step() {
+  const double dt = scenario_.control_period;
+  const vehicle::VehicleState& state = vehicle_.state();
+  const double t = state.time;
+  apply_faults(t);
+
+  // Observer (eq. 32): pose and speed through the water -> inertial current estimate.
+  const Vec3 estimate = scenario_.use_true_current ? current_.velocity()
+                                                   : observer_.step(state.pose, state.speed_through_water);
+
+  // Kinematics (eq. 4-21).
+  reference_.preview(t, dt, kinematics_.preview_points_needed(), preview_);
+  kin::KinematicsInput kin_input;
+  kin_input.pose = state.pose;
+  kin_input.current_estimate = estimate;
+  kin_input.preview = &preview_;
+  const auto kin_start = std::chrono::steady_clock::now();
+  const kin::KinematicsOutput& kin_output = kinematics_.step(kin_input);
+  const double kin_seconds = seconds_since(kin_start);
+
+  // Dynamics (eq. 28-31).
+  const dyn::DynamicsOutput& dyn_output =
+      dynamics_.step(kin_output.speed_command, state.speed_through_water, last_saturated_);
+
+  // Allocation (eq. 33-38).
+  const alloc::WrenchVector wrench_normalised = scenario_.thrusters.normalise(dyn_output.wrench);
+  const auto alloc_start = std::chrono::steady_clock::now();
+  const alloc::AllocationResult allocation = allocator_.allocate(wrench_normalised);
+  const double alloc_seconds = seconds_since(alloc_start);
+  const double unallocated = allocation.unallocated.size() ? allocation.unallocated.cwiseAbs().maxCoeff() : 0.0;
+  last_saturated_ = unallocated > 1e-6;
+
+  // Record (state k with the commands computed from it).
+  const ref::ReferencePoint& reference = preview_.points[0];
+  record_.sequence = static_cast<std::uint64_t>(steps_done_);
+  record_.time = t;
+  record_.pose = state.pose;
+  record_.reference = reference.pose;
+  record_.speed_over_ground = state.speed_over_ground;
+  record_.speed_through_water = state.speed_through_water;
+  record_.speed_command = kin_output.speed_command;
+  record_.wrench = dyn_output.wrench;
+  record_.thrust = allocation.thrust;
+  record_.efficiency = true_efficiency_;
+  record_.current = current_.velocity();
+  record_.current_estimate = estimate;
+  record_.position_error = (state.pose.head<3>() - reference.pose.head<3>()).norm();
+  record_.heading_error = wrap_angle(state.pose(3) - reference.pose(3));
+  record_.thrust_inf_norm = allocation.thrust_inf_norm;
+  record_.unallocated_norm = unallocated;
+  record_.reallocated = allocation.reallocated;
+  record_.kinematics_seconds = kin_seconds;
+  record_.allocation_seconds = alloc_seconds;
+  record_.mpc_cost = kin_output.cost;
+
+  // Vehicle: integrate over the period with the current held, then advance the current.
+  vehicle_.step(allocation.thrust, current_.velocity(), dt);
+  current_.step(dt);
+  ++steps_done_;
+  return record_;
+}
+
+TimingSummary TimingSummary::of(std::vector<double> seconds) {
+  TimingSummary s;
+  if (seconds.empty()) return s;
+  std::sort(seconds.begin(), seconds.end());
+  double sum = 0;
+  for (double v : seconds) sum += v;
+  auto pct = [&](double q) {
+    const std::size_t i = std::min(seconds.size() - 1, static_cast<std::size_t>(std::ceil(q * seconds.size())) - 1);
+    return seconds[i] * 1e6;
+  };
+  s.mean_us = sum / seconds.size() * 1e6;
+  s.p50_us = pct(0.5);
+  s.p99_us = pct(0.99);
+  s.max_us = seconds.back() * 1e6;
+  return s;
+}
+
+void MetricsAccumulator::Sums::add(double p, double h) {
+  sq_pos += p * p;
+  max_pos = std::max(max_pos, p);
+  sq_head += h * h;
+  max_head = std::max(max_head, std::abs(h));
+  ++n;
+}
+
+ErrorSummary MetricsAccumulator::Sums::summary() const {
+  ErrorSummary e;
+  e.samples = n;
+  if (n == 0) return e;
+  e.rms_position = std::sqrt(sq_pos / n);
+  e.max_position = max_pos;
+  e.rms_heading = std::sqrt(sq_head / n);
+  e.max_heading = max_head;
+  return e;
+}
+
+MetricsAccumulator::MetricsAccumulator(const Scenario& scenario)
+    : scenario_(scenario), windows_(scenario.settle_windows.size()), dt_(scenario.control_period) {}
+
+void MetricsAccumulator::add(const StepRecord& r) {
+  const double p = r.position_error, h = r.heading_error;
+  whole_.add(p, h);
+  const double fault_time = scenario_.first_fault_time();
+  if (fault_time < 0 || r.time < fault_time - 1e-9) {
+    before_.add(p, h);
+  } else {
+    after_.add(p, h);
+    if (p >= 0.1) last_time_outside_band_ = r.time;
+  }
+  for (std::size_t i = 0; i < windows_.size(); ++i) {
+    const TimeWindow& w = scenario_.settle_windows[i];
+    if (r.time >= w.start - 1e-9 && r.time < w.end - 1e-9) windows_[i].add(p, h);
+  }
+  metrics_.max_thrust = std::max(metrics_.max_thrust, r.thrust_inf_norm);
+  if (r.thrust_inf_norm > 1.0 + 1e-9) metrics_.time_thrust_above_one += dt_;
+  const auto& k = scenario_.kinematics;
+  bool command_outside = false, speed_outside = false;
+  for (int d = 0; d < 4; ++d) {
+    const double tol = 1e-9;
+    if (r.speed_command(d) < k.speed_min(d) - tol || r.speed_command(d) > k.speed_max(d) + tol) command_outside = true;
+    if (r.speed_through_water(d) < k.speed_min(d) - tol || r.speed_through_water(d) > k.speed_max(d) + tol) {
+      speed_outside = true;
+    }
+  }
+  metrics_.commanded_speed_violations += command_outside ? 1 : 0;
+  metrics_.speed_violations += speed_outside ? 1 : 0;
+  metrics_.reallocations += r.reallocated ? 1 : 0;
+  metrics_.max_unallocated = std::max(metrics_.max_unallocated, r.unallocated_norm);
+  kinematics_times_.push_back(r.kinematics_seconds);
+  allocation_times_.push_back(r.allocation_seconds);
+}
+
+Metrics MetricsAccumulator::finish() const {
+  Metrics m = metrics_;
+  m.whole = whole_.summary();
+  m.before_fault = before_.summary();
+  m.after_fault = after_.summary();
+  for (std::size_t i = 0; i < windows_.size(); ++i) m.windows.emplace_back(scenario_.settle_windows[i], windows_[i].summary());
+  m.kinematics_time = TimingSummary::of(kinematics_times_);
+  m.allocation_time = TimingSummary::of(allocation_times_);
+  const double fault_time = scenario_.first_fault_time();
+  if (fault_time >= 0) m.settle_time_after_fault = last_time_outside_band_ < 0 ? 0.0 : last_time_outside_band_ + dt_ - fault_time;
+  return m;
+}
+
+std::string format_metrics(const Scenario& scenario, const Metrics& m) {
+  std::ostringstream out;
+  char line[256];
+  out << "scenario: " << scenario.name << "\n";
+  if (!scenario.description.empty()) out << "  " << scenario.description << "\n";
+  out << "  kinematics " << kin::to_string(scenario.kinematics.type) << ", dynamics kd " << scenario.dynamics.kd
+      << ", allocator " << alloc::to_string(scenario.allocator.method) << ", seed " << scenario.seed << "\n\n";
+  std::snprintf(line, sizeof line, "%-22s %12s %12s %14s %14s\n", "tracking error", "RMS pos (m)", "max pos (m)",
+                "RMS head (rad)", "max head (rad)");
+  out << line;
+  auto row = [&](const char* name, const ErrorSummary& e) {
+    if (e.samples == 0) {
+      std::snprintf(line, sizeof line, "%-22s %12s %12s %14s %14s\n", name, "-", "-", "-", "-");
+    } else {
+      std::snprintf(line, sizeof line, "%-22s %12.4f %12.4f %14.4f %14.4f\n", name, e.rms_position, e.max_position,
+                    e.rms_heading, e.max_heading);
+    }
+    out << line;
+  };
+  row("whole run", m.whole);
+  row("before fault", m.before_fault);
+  row("after fault", m.after_fault);
+  for (const auto& [w, e] : m.windows) {
+    char name[64];
+    std::snprintf(name, sizeof name, "window %.0f-%.0f s", w.start, w.end);
+    row(name, e);
+  }
+  out << "\n";
+  std::snprintf(line, sizeof line, "%-34s %10.4f\n", "max |T| (normalised thrust)", m.max_thrust);
+  out << line;
+  std::snprintf(line, sizeof line, "%-34s %10.1f\n", "time with |T| > 1 (s)", m.time_thrust_above_one);
+  out << line;
+  std::snprintf(line, sizeof line, "%-34s %10d\n", "commanded speed-limit violations", m.commanded_speed_violations);
+  out << line;
+  std::snprintf(line, sizeof line, "%-34s %10d\n", "speed-limit violations (vehicle)", m.speed_violations);
+  out << line;
+  std::snprintf(line, sizeof line, "%-34s %10d\n", "steps with re-allocation", m.reallocations);
+  out << line;
+  std::snprintf(line, sizeof line, "%-34s %10.4f\n", "max unallocated |tau_bar|", m.max_unallocated);
+  out << line;
+  if (m.settle_time_after_fault >= 0) {
+    std::snprintf(line, sizeof line, "%-34s %10.1f\n", "settle after fault (< 0.1 m) (s)", m.settle_time_after_fault);
+    out << line;
+  }
+  out << "\n";
+  std::snprintf(line, sizeof line, "%-22s %10s %10s %10s %10s\n", "solve time (us)", "mean", "p50", "p99", "max");
+  out << line;
+  auto timing = [&](const char* name, const TimingSummary& t) {
+    std::snprintf(line, sizeof line, "%-22s %10.1f %10.1f %10.1f %10.1f\n", name, t.mean_us, t.p50_us, t.p99_us, t.max_us);
+    out << line;
+  };
+  timing("kinematics", m.kinematics_time);
+  timing("allocation", m.allocation_time);
+  return out.str();
+}
+
+}  // namespace hov::sim

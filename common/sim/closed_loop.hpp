@@ -1,0 +1,122 @@
+#pragma once
+// The whole cascade of the paper (Fig. 1, Fig. 3) composed in one process, in lockstep:
+//
+//   state k -> observer -> kinematics (reference preview, current estimate) -> dynamics -> allocator
+//           -> thruster command k -> vehicle integrates [t_k, t_k + T] -> state k+1
+//
+// The distributed stack runs exactly these objects in this order, one per process.
+#include <chrono>
+#include <vector>
+
+#include "sim/scenario.hpp"
+
+namespace hov::sim {
+
+/// Everything observable about one control step (one CSV row).
+struct StepRecord {
+  std::uint64_t sequence = 0;
+  double time = 0.0;
+  Pose pose = Pose::Zero();
+  Pose reference = Pose::Zero();
+  BodySpeed speed_over_ground = BodySpeed::Zero();
+  BodySpeed speed_through_water = BodySpeed::Zero();
+  BodySpeed speed_command = BodySpeed::Zero();
+  Wrench wrench = Wrench::Zero();
+  ThrusterVector thrust;             ///< commanded, normalised
+  ThrusterVector efficiency;         ///< the true fault state applied by the vehicle
+  Vec3 current = Vec3::Zero();
+  Vec3 current_estimate = Vec3::Zero();
+  double position_error = 0.0;       ///< |p - p_d| (m)
+  double heading_error = 0.0;        ///< wrap(psi - psi_d) (rad)
+  double thrust_inf_norm = 0.0;
+  double unallocated_norm = 0.0;     ///< |unallocated normalised wrench|_inf
+  bool reallocated = false;
+  double kinematics_seconds = 0.0;   ///< solve time of the kinematics step
+  double allocation_seconds = 0.0;   ///< solve time of the allocation step
+  double mpc_cost = 0.0;
+};
+
+class ClosedLoop {
+ public:
+  void configure(const Scenario& scenario);
+  int total_steps() const { return total_steps_; }
+  int steps_done() const { return steps_done_; }
+  bool done() const { return steps_done_ >= total_steps_; }
+  /// Runs one control period and returns what happened in it.
+  const StepRecord& step();
+  const Scenario& scenario() const { return scenario_; }
+  const vehicle::VehicleSimulator& vehicle() const { return vehicle_; }
+  const kin::KinematicsController& kinematics() const { return kinematics_; }
+
+ private:
+  void apply_faults(double time);
+
+  Scenario scenario_;
+  vehicle::VehicleSimulator vehicle_;
+  env::OceanCurrent current_;
+  ref::ReferenceGenerator reference_;
+  ref::ReferencePreview preview_;
+  obs::CurrentObserver observer_;
+  kin::KinematicsController kinematics_;
+  vehicle::HydrodynamicModel nominal_model_;
+  dyn::AdaptiveDynamicsController dynamics_;
+  alloc::Allocator allocator_;
+  std::size_t next_fault_ = 0;
+  ThrusterVector reported_efficiency_;
+  ThrusterVector true_efficiency_;
+  bool last_saturated_ = false;
+  int total_steps_ = 0;
+  int steps_done_ = 0;
+  StepRecord record_;
+};
+
+/// Summary statistics of a solve-time series (seconds in, microseconds out).
+struct TimingSummary {
+  double mean_us = 0, p50_us = 0, p99_us = 0, max_us = 0;
+  static TimingSummary of(std::vector<double> seconds);
+};
+
+struct ErrorSummary {
+  double rms_position = 0, max_position = 0, rms_heading = 0, max_heading = 0;
+  int samples = 0;
+};
+
+struct Metrics {
+  ErrorSummary whole, before_fault, after_fault;
+  std::vector<std::pair<TimeWindow, ErrorSummary>> windows;
+  double max_thrust = 0.0;            ///< max over steps of ||T||_inf (commanded)
+  double time_thrust_above_one = 0.0; ///< s with ||T||_inf > 1
+  int commanded_speed_violations = 0; ///< steps whose commanded speed is outside the limits
+  int speed_violations = 0;           ///< steps whose speed through the water is outside the limits
+  int reallocations = 0;
+  double max_unallocated = 0.0;
+  TimingSummary kinematics_time, allocation_time;
+  double settle_time_after_fault = -1;  ///< s after the first fault until the position error stays < 0.1 m
+};
+
+class MetricsAccumulator {
+ public:
+  explicit MetricsAccumulator(const Scenario& scenario);
+  void add(const StepRecord& record);
+  Metrics finish() const;
+
+ private:
+  struct Sums {
+    double sq_pos = 0, max_pos = 0, sq_head = 0, max_head = 0;
+    int n = 0;
+    void add(double p, double h);
+    ErrorSummary summary() const;
+  };
+  const Scenario& scenario_;
+  Sums whole_, before_, after_;
+  std::vector<Sums> windows_;
+  Metrics metrics_;
+  std::vector<double> kinematics_times_, allocation_times_;
+  double last_time_outside_band_ = -1;
+  double dt_;
+};
+
+/// The metrics table, as printed by the scenario runner and the distributed stack.
+std::string format_metrics(const Scenario& scenario, const Metrics& metrics);
+
+}  // namespace hov::sim

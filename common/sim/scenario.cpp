@@ -1,0 +1,87 @@
+#include "sim/scenario.hpp"
+
+#include <algorithm>
+
+namespace hov::sim {
+
+namespace {
+Vec4 vec4(const std::vector<double>& v) { return Vec4(v[0], v[1], v[2], v[3]); }
+}  // namespace
+
+Scenario Scenario::load(const std::filesystem::path& path) { return from_yaml(ConfigNode::load_file(path)); }
+
+Scenario Scenario::from_yaml(const ConfigNode& node) {
+  Scenario s;
+  s.file = node.file();
+  s.name = node.get_string("name", std::filesystem::path(node.file()).stem().string());
+  s.description = node.get_string("description", "");
+  s.duration = node.get_double("duration", s.duration, 0.1, 1e7);
+  s.control_period = node.get_double("control_period", s.control_period, 1e-4, 10.0);
+  s.seed = node.get_uint64("seed", s.seed);
+
+  const ConfigNode vehicle = node.child("vehicle");
+  {
+    const auto model_path = vehicle.get_path("model");
+    s.vehicle = vehicle::VehicleParams::load(model_path);
+    const auto thruster_path = vehicle.get_path("thrusters");
+    s.thrusters = alloc::ThrusterConfiguration::load(thruster_path);
+    if (s.thrusters.effectiveness.rows() != kDof) {
+      vehicle.fail("thrusters", "the vehicle needs a 4-DOF thruster configuration (dofs X Y Z N)");
+    }
+    s.simulator.substeps = vehicle.get_int("substeps", s.simulator.substeps, 1, 1000);
+    s.simulator.thrust_limit = vehicle.get_double("thrust_limit", s.simulator.thrust_limit, 0.0, 1e3);
+    s.simulator.thrust_disturbance = vehicle.get_double("thrust_disturbance", 0.0, 0.0, 1.0);
+    s.simulator.seed = s.seed;
+    s.initial_pose = vec4(vehicle.get_doubles("initial_pose", {0, 0, 0, 0}, 4));
+    s.initial_speed_through_water = vec4(vehicle.get_doubles("initial_speed_through_water", {0, 0, 0, 0}, 4));
+    vehicle.finish();
+  }
+  if (auto current = node.optional_child("current")) s.current = env::OceanCurrentParams::from_yaml(*current);
+  s.reference = ref::ReferenceParams::from_yaml(node.child("reference"));
+
+  if (auto faults = node.optional_child("faults")) {
+    if (!faults->is_sequence()) faults->fail("", "expected a list of {time, efficiency}");
+    for (std::size_t i = 0; i < faults->size(); ++i) {
+      const ConfigNode f = faults->at(i);
+      FaultEvent e;
+      e.time = f.get_double_in("time", 0.0, 1e7);
+      e.efficiency = f.get_doubles("efficiency", static_cast<std::size_t>(s.thrusters.size()));
+      for (double w : e.efficiency) {
+        if (w < 0.0 || w > 1.0) f.fail("efficiency", "each efficiency must be in [0, 1]");
+      }
+      e.reported = f.get_bool("reported", true);
+      f.finish();
+      s.faults.push_back(e);
+    }
+    std::stable_sort(s.faults.begin(), s.faults.end(),
+                     [](const FaultEvent& a, const FaultEvent& b) { return a.time < b.time; });
+  }
+  if (auto observer = node.optional_child("observer")) {
+    s.use_true_current = observer->get_bool("use_true_current", false);
+    s.observer = obs::ObserverParams::from_yaml(*observer);
+  }
+  if (auto kinematics = node.optional_child("kinematics")) s.kinematics = kin::KinematicsParams::from_yaml(*kinematics);
+  s.kinematics.seed = s.seed;
+  if (auto dynamics = node.optional_child("dynamics")) {
+    s.nominal_model_scale = dynamics->get_double("nominal_model_scale", 1.0, 0.0, 10.0);
+    s.dynamics = dyn::AdaptiveParams::from_yaml(*dynamics);
+  }
+  if (auto allocator = node.optional_child("allocator")) s.allocator = alloc::AllocatorParams::from_yaml(*allocator);
+  s.allocator.seed = s.seed;
+  if (auto metrics = node.optional_child("metrics")) {
+    if (auto windows = metrics->optional_child("settle_windows")) {
+      for (std::size_t i = 0; i < windows->size(); ++i) {
+        const ConfigNode w = windows->at(i);
+        if (!w.is_sequence() || w.size() != 2) w.fail("", "expected [start, end]");
+        TimeWindow tw{w.at(0).as_double(), w.at(1).as_double()};
+        if (!(tw.end > tw.start)) w.fail("", "end must be after start");
+        s.settle_windows.push_back(tw);
+      }
+    }
+    metrics->finish();
+  }
+  node.finish();
+  return s;
+}
+
+}  // namespace hov::sim

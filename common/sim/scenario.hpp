@@ -1,0 +1,60 @@
+#pragma once
+// A scenario file: vehicle, current, reference, faults with times, controller and allocator choice,
+// seed and duration. See deploy/scenarios/*.yaml and docs/SCENARIOS.md for the keys.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "allocation/allocator.hpp"
+#include "allocation/thruster_geometry.hpp"
+#include "core/config.hpp"
+#include "dynamics/adaptive_controller.hpp"
+#include "environment/ocean_current.hpp"
+#include "kinematics/kinematics_controller.hpp"
+#include "observer/current_observer.hpp"
+#include "reference/reference.hpp"
+#include "vehicle/hydrodynamics.hpp"
+#include "vehicle/vehicle_simulator.hpp"
+
+namespace hov::sim {
+
+struct FaultEvent {
+  double time = 0.0;               ///< s
+  std::vector<double> efficiency;  ///< per thruster, 0..1 (1 healthy, 0 failed)
+  bool reported = true;            ///< false: applied by the vehicle only (a silent fault)
+};
+
+struct TimeWindow {
+  double start = 0.0, end = 0.0;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::filesystem::path file;
+  double duration = 200.0;        ///< s
+  double control_period = 0.1;    ///< T (s)
+  std::uint64_t seed = 1;
+  vehicle::VehicleParams vehicle;
+  alloc::ThrusterConfiguration thrusters;
+  vehicle::SimulatorParams simulator;
+  Pose initial_pose = Pose::Zero();
+  BodySpeed initial_speed_through_water = BodySpeed::Zero();
+  env::OceanCurrentParams current;
+  ref::ReferenceParams reference;
+  std::vector<FaultEvent> faults;  ///< sorted by time
+  obs::ObserverParams observer;
+  bool use_true_current = false;   ///< feed the true current to the kinematics (observer bypassed)
+  kin::KinematicsParams kinematics;
+  dyn::AdaptiveParams dynamics;
+  double nominal_model_scale = 1.0;  ///< the dynamics controller's initial model: velocity coefficients x this
+  alloc::AllocatorParams allocator;
+  std::vector<TimeWindow> settle_windows;  ///< windows whose RMS error the metrics report
+  double first_fault_time() const { return faults.empty() ? -1.0 : faults.front().time; }
+
+  /// Loads and validates; throws ConfigError naming the file and key.
+  static Scenario load(const std::filesystem::path& path);
+  static Scenario from_yaml(const ConfigNode& node);
+};
+
+}  // namespace hov::sim

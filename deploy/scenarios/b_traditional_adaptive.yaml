@@ -1,0 +1,28 @@
+# Paper section 4.2/4.3 comparison: traditional adaptive (position-error speed law, Kd 25000), thrust not limited: shows the thrust it would need
+name: b_traditional_adaptive
+description: "traditional adaptive (position-error speed law, Kd 25000), thrust not limited: shows the thrust it would need"
+duration: 200.0
+control_period: 0.1
+seed: 1
+vehicle:
+  model: ../vehicles/deep_sea_warrior.yaml
+  thrusters: ../vehicles/thrusters_default.yaml
+  substeps: 10
+  thrust_limit: 0.0
+current:
+  model: constant
+  velocity: [0.2, 0.2, 0.2]
+reference:
+  type: polygon
+faults:
+  - {time: 50.0, efficiency: [0.6, 0.6, 1.0, 1.0, 1.0, 1.0]}
+observer:
+  type: adaptive_pi
+kinematics:
+  type: traditional
+dynamics:
+  kd: 25000.0
+allocator:
+  method: pseudo_inverse
+metrics:
+  settle_windows: [[25, 50], [75, 100], [125, 150], [175, 200]]

@@ -1,0 +1,28 @@
+# Paper section 4.2/4.3 comparison: QPSO-MPC + adaptive, weighted pseudo-inverse with truncation (no re-allocation)
+name: e_pinv_truncation
+description: "QPSO-MPC + adaptive, weighted pseudo-inverse with truncation (no re-allocation)"
+duration: 200.0
+control_period: 0.1
+seed: 1
+vehicle:
+  model: ../vehicles/deep_sea_warrior.yaml
+  thrusters: ../vehicles/thrusters_default.yaml
+  substeps: 10
+  thrust_limit: 1.0
+current:
+  model: constant
+  velocity: [0.2, 0.2, 0.2]
+reference:
+  type: polygon
+faults:
+  - {time: 50.0, efficiency: [0.6, 0.6, 1.0, 1.0, 1.0, 1.0]}
+observer:
+  type: adaptive_pi
+kinematics:
+  type: qpso_mpc
+dynamics:
+  kd: 100.0
+allocator:
+  method: pseudo_inverse_truncate
+metrics:
+  settle_windows: [[25, 50], [75, 100], [125, 150], [175, 200]]

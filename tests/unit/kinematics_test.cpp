@@ -1,0 +1,180 @@
+// Kinematics controllers: QPSO-MPC and exact QP-MPC respect the speed limits and increment bounds,
+// the exact solution is never worse than QPSO's, both converge, zero allocation, determinism.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "core/angles.hpp"
+#include "kinematics/kinematics_controller.hpp"
+
+namespace hov::kin {
+namespace {
+
+constexpr double kDt = 0.1;
+
+/// A straight-line reference at `speed` along heading `heading`, with a heading step at t_step.
+void line_preview(double t, int count, double speed, double heading, double t_step, double heading_after,
+                  ref::ReferencePreview& out) {
+  out.count = count;
+  for (int i = 0; i < count; ++i) {
+    const double ti = t + i * kDt;
+    auto& p = out.points[static_cast<std::size_t>(i)];
+    p.pose << speed * ti, 0.0, 0.05 * ti, ti < t_step ? heading : heading_after;
+    p.pose_rate << speed, 0.0, 0.05, 0.0;
+  }
+}
+
+/// Kinematic plant: the vehicle follows the commanded speed through the water exactly.
+Pose integrate(const Pose& pose, const BodySpeed& v, const Vec3& current) {
+  Pose next = pose + kDt * (kinematic_jacobian(pose(3)) * v);
+  next.head<3>() += kDt * current;
+  return next;
+}
+
+KinematicsParams mpc_params(KinematicsType type) {
+  KinematicsParams p;
+  p.type = type;
+  return p;
+}
+
+void check_limits(const KinematicsParams& p, const BodySpeed& previous, const BodySpeed& command) {
+  for (int d = 0; d < 4; ++d) {
+    ASSERT_GE(command(d), p.speed_min(d) - 1e-9);
+    ASSERT_LE(command(d), p.speed_max(d) + 1e-9);
+    ASSERT_LE(std::abs(command(d) - previous(d)), p.increment_max(d) + 1e-9);
+  }
+}
+
+class MpcLimits : public ::testing::TestWithParam<KinematicsType> {};
+
+TEST_P(MpcLimits, EveryCommandRespectsSpeedAndIncrementBounds) {
+  const KinematicsParams p = mpc_params(GetParam());
+  KinematicsController controller;
+  controller.configure(p, kDt);
+  ref::ReferencePreview preview;
+  const Vec3 current(0.2, 0.2, 0.2);
+  // Start far off the track and with a heading step mid-run: the unconstrained law would jump.
+  Pose pose(5.0, -4.0, 3.0, 2.5);
+  BodySpeed previous = BodySpeed::Zero();
+  for (int k = 0; k < 600; ++k) {
+    line_preview(k * kDt, controller.preview_points_needed(), 0.3, 0.0, 30.0, std::numbers::pi / 2, preview);
+    KinematicsInput in{pose, current, &preview};
+    const KinematicsOutput& out = controller.step(in);
+    check_limits(p, previous, out.speed_command);
+    previous = out.speed_command;
+    pose = integrate(pose, out.speed_command, current);
+  }
+  // And it has converged onto the reference.
+  line_preview(600 * kDt, controller.preview_points_needed(), 0.3, 0.0, 30.0, std::numbers::pi / 2, preview);
+  EXPECT_LT((pose.head<3>() - preview.points[0].pose.head<3>()).norm(), 0.05);
+  EXPECT_LT(std::abs(wrap_angle(pose(3) - preview.points[0].pose(3))), 0.02);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothSolvers, MpcLimits, ::testing::Values(KinematicsType::kQpsoMpc, KinematicsType::kQpMpc));
+
+TEST(Mpc, ExactCostNeverExceedsQpsoCost) {
+  KinematicsController controller;
+  controller.configure(mpc_params(KinematicsType::kQpsoMpc), kDt);
+  ref::ReferencePreview preview;
+  const Vec3 current(0.2, 0.2, 0.2);
+  Pose pose(3.0, -2.0, 1.0, 1.0);
+  std::vector<double> gaps;
+  Eigen::VectorXd exact(40), qpso(40);
+  int worse = 0;
+  for (int k = 0; k < 300; ++k) {
+    line_preview(k * kDt, controller.preview_points_needed(), 0.3, 0.0, 15.0, std::numbers::pi, preview);
+    KinematicsInput in{pose, current, &preview};
+    const KinematicsOutput& out = controller.step(in);  // QPSO step: builds the problem of this k
+    const double qpso_cost = out.cost;
+    const double exact_cost = controller.solve_exact_last(exact);
+    EXPECT_TRUE(std::isfinite(exact_cost));
+    if (exact_cost > qpso_cost + 1e-9 * (1.0 + std::abs(qpso_cost))) ++worse;
+    gaps.push_back((qpso_cost - exact_cost) / std::max(1e-12, std::abs(exact_cost)));
+    pose = integrate(pose, out.speed_command, current);
+  }
+  EXPECT_EQ(worse, 0);
+  std::sort(gaps.begin(), gaps.end());
+  const double median = gaps[gaps.size() / 2];
+  RecordProperty("median_relative_gap_qpso_minus_exact", std::to_string(median));
+  std::printf("[ info ] QPSO-MPC vs exact QP-MPC cost: median relative gap %.3e, max %.3e over %zu problems\n",
+              median, gaps.back(), gaps.size());
+  EXPECT_GE(gaps.front(), -1e-9);
+}
+
+TEST(Mpc, StepDoesNotAllocate) {
+  for (KinematicsType type : {KinematicsType::kQpsoMpc, KinematicsType::kQpMpc, KinematicsType::kTraditional}) {
+    KinematicsController controller;
+    controller.configure(mpc_params(type), kDt);
+    ref::ReferencePreview preview;
+    Pose pose(1.0, 1.0, 0.0, 0.3);
+    line_preview(0.0, controller.preview_points_needed(), 0.3, 0.0, 100.0, 0.0, preview);
+    controller.step({pose, Vec3::Zero(), &preview});  // first step outside the scope
+    test::AllocationScope scope;
+    for (int k = 1; k < 50; ++k) {
+      line_preview(k * kDt, controller.preview_points_needed(), 0.3, 0.0, 100.0, 0.0, preview);
+      pose = integrate(pose, controller.step({pose, Vec3::Zero(), &preview}).speed_command, Vec3::Zero());
+    }
+    EXPECT_EQ(scope.count(), 0u) << to_string(type);
+  }
+}
+
+TEST(Mpc, SameSeedSameCommandsBitForBit) {
+  auto run = [](std::uint64_t seed) {
+    KinematicsParams p = mpc_params(KinematicsType::kQpsoMpc);
+    p.seed = seed;
+    KinematicsController controller;
+    controller.configure(p, kDt);
+    ref::ReferencePreview preview;
+    Pose pose(2.0, 1.0, 0.0, 0.0);
+    std::vector<double> out;
+    for (int k = 0; k < 100; ++k) {
+      line_preview(k * kDt, controller.preview_points_needed(), 0.3, 0.0, 100.0, 0.0, preview);
+      const BodySpeed v = controller.step({pose, Vec3(0.1, 0, 0), &preview}).speed_command;
+      for (int d = 0; d < 4; ++d) out.push_back(v(d));
+      pose = integrate(pose, v, Vec3(0.1, 0, 0));
+    }
+    return out;
+  };
+  EXPECT_EQ(run(5), run(5));
+  EXPECT_NE(run(5), run(6));
+}
+
+TEST(Traditional, OnTrackCommandIsReferenceSpeedMinusCurrent) {
+  KinematicsParams p = mpc_params(KinematicsType::kTraditional);
+  KinematicsController controller;
+  controller.configure(p, kDt);
+  ref::ReferencePreview preview;
+  line_preview(0.0, controller.preview_points_needed(), 0.3, 0.0, 100.0, 0.0, preview);
+  const Vec3 current(0.2, 0.1, 0.0);
+  const BodySpeed v = controller.step({preview.points[0].pose, current, &preview}).speed_command;
+  EXPECT_NEAR(v(0), 0.3 - 0.2, 1e-12);
+  EXPECT_NEAR(v(1), -0.1, 1e-12);
+  EXPECT_NEAR(v(2), 0.05, 1e-12);
+  EXPECT_NEAR(v(3), 0.0, 1e-12);
+  // A heading error of pi/2 makes the unconstrained law command r = -k pi/2 at once.
+  Pose off = preview.points[0].pose;
+  off(3) = std::numbers::pi / 2;
+  EXPECT_NEAR(controller.step({off, Vec3::Zero(), &preview}).speed_command(3), -std::numbers::pi / 2, 1e-12);
+}
+
+TEST(KinematicsParams, BadValuesNameTheKey) {
+  try {
+    KinematicsParams::from_yaml(ConfigNode::load_string("type: qpso_mpc\nincrement_max: [0.1, 0.1]\n", "k.yaml"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("k.yaml: increment_max"), std::string::npos) << e.what();
+  }
+  try {
+    KinematicsParams::from_yaml(ConfigNode::load_string("type: fuzzy\n", "k.yaml"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected one of"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace hov::kin
