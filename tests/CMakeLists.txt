@@ -26,3 +26,8 @@ endforeach()
 if(HOV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# Command-line behaviour of the scenario runner.
+add_test(NAME scenario_cli_errors
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/scenario_errors.sh $<TARGET_FILE:hov_scenario> ${PROJECT_SOURCE_DIR})
+set_tests_properties(scenario_cli_errors PROPERTIES LABELS cli)

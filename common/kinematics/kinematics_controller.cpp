@@ -32,6 +32,7 @@ KinematicsParams KinematicsParams::from_yaml(const ConfigNode& node) {
   p.control_horizon = node.get_int("control_horizon", p.control_horizon, 1, 40);
   if (p.control_horizon > p.prediction_horizon) node.fail("control_horizon", "must not exceed prediction_horizon");
   p.pose_weight = vec4(node.get_doubles("pose_weight", list(p.pose_weight), 4));
+  p.speed_error_weight = vec4(node.get_doubles("speed_error_weight", list(p.speed_error_weight), 4));
   p.increment_weight = vec4(node.get_doubles("increment_weight", list(p.increment_weight), 4));
   p.terminal_weight = node.get_double("terminal_weight", p.terminal_weight, 0.0, 1e9);
   p.speed_min = vec4(node.get_doubles("speed_min", list(p.speed_min), 4));
@@ -39,6 +40,7 @@ KinematicsParams KinematicsParams::from_yaml(const ConfigNode& node) {
   p.increment_max = vec4(node.get_doubles("increment_max", list(p.increment_max), 4));
   for (int d = 0; d < 4; ++d) {
     if (p.pose_weight(d) < 0) node.fail("pose_weight", "weights must be >= 0");
+    if (p.speed_error_weight(d) < 0) node.fail("speed_error_weight", "weights must be >= 0");
     if (!(p.increment_weight(d) > 0)) node.fail("increment_weight", "weights must be > 0 (R makes the QP strictly convex)");
     if (!(p.speed_min(d) < 0 && p.speed_max(d) > 0)) node.fail("speed_min", "speed limits must bracket zero");
     if (!(p.increment_max(d) > 0)) node.fail("increment_max", "increment bounds must be > 0");
@@ -69,14 +71,15 @@ void KinematicsController::configure(const KinematicsParams& params, double dt) 
   const int np = params.prediction_horizon, nc = params.control_horizon;
   num_vars_ = 4 * nc;
   const int n = num_vars_;
-  prediction_gain_.setZero(4 * np, n);
-  prediction_free_.setZero(4 * np);
-  weights_.setZero(4 * np);
+  prediction_gain_.setZero(8 * np, n);
+  prediction_free_.setZero(8 * np);
+  weights_.setZero(8 * np);
   for (int i = 0; i < np; ++i) {
     const double factor = (i == np - 1) ? 1.0 + params.terminal_weight : 1.0;
-    weights_.segment<4>(4 * i) = factor * params.pose_weight;
+    weights_.segment<4>(8 * i) = factor * params.pose_weight;
+    weights_.segment<4>(8 * i + 4) = params.speed_error_weight;
   }
-  weighted_gain_.setZero(4 * np, n);
+  weighted_gain_.setZero(8 * np, n);
   hessian_.setZero(n, n);
   gradient_.setZero(n);
   // A_in x >= b_in: [I; -I; S; -S], S the cumulative-sum map from increments to speeds.
@@ -97,7 +100,7 @@ void KinematicsController::configure(const KinematicsParams& params, double dt) 
   no_equalities_rhs_.setZero(0);
   increments_.setZero(n);
   candidate_.setZero(n);
-  scratch_.setZero(4 * np);
+  scratch_.setZero(8 * np);
   lower_.setZero(n);
   upper_.setZero(n);
   for (int j = 0; j < nc; ++j) {
@@ -166,14 +169,17 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
     // Free response: f(i+1) = A_i f(i) + B_i (v(k-1) - v_d,i) + d_i
     const double free_psi = free(3);
     free = free + a_column * free_psi + b * (previous_command_ - reference_speed) + offset;
-    prediction_free_.segment<4>(4 * i) = free;
-    // Forced response: G(i+1) = A_i G(i) + B_i S_i
-    auto block = prediction_gain_.middleRows<4>(4 * i);
-    if (i > 0) {
-      block = prediction_gain_.middleRows<4>(4 * (i - 1));
-      block += a_column * prediction_gain_.row(4 * (i - 1) + 3);
-    }
+    prediction_free_.segment<4>(8 * i) = free;
+    // Speed error v~(i) = v(k-1) - v_d,i + S_i Delta V.
+    prediction_free_.segment<4>(8 * i + 4) = previous_command_ - reference_speed;
     const int last = std::min(i, nc - 1);
+    for (int j = 0; j <= last; ++j) prediction_gain_.block<4, 4>(8 * i + 4, 4 * j).setIdentity();
+    // Forced response: G(i+1) = A_i G(i) + B_i S_i
+    auto block = prediction_gain_.middleRows<4>(8 * i);
+    if (i > 0) {
+      block = prediction_gain_.middleRows<4>(8 * (i - 1));
+      block += a_column * prediction_gain_.row(8 * (i - 1) + 3);
+    }
     for (int j = 0; j <= last; ++j) block.middleCols<4>(4 * j) += b;
   }
   weighted_gain_.noalias() = weights_.asDiagonal() * prediction_gain_;

@@ -14,7 +14,11 @@
 //   Augmented state (eq. 10-11): xi = [eta~(k); v(k-1)], decision = the increments
 //     Delta V = [dv_0 ... dv_{Nc-1}],  v(i) = v(k-1) + sum_{j <= min(i, Nc-1)} dv_j.
 //   Condensed prediction (eq. 13): eta~(1..Np) = F + G Delta V.
-//   Cost (eq. 14, 17-18): sum_{i=1}^{Np} ||eta~(i)||^2_Q + sum_{j=0}^{Nc-1} ||dv_j||^2_R + rho ||eps||^2_Q
+//   Output (eq. 12): gamma(i) = [eta~(i); v~(i-1)], the pose error and the speed error v~ = v - v_d.
+//   Cost (eq. 14, 17-18): sum_{i=1}^{Np} (||eta~(i)||^2_Q + ||v~(i-1)||^2_S) + sum_{j=0}^{Nc-1} ||dv_j||^2_R
+//     + rho ||eps||^2_Q. The speed-error weight S is the part of eq. 14's output weight on the augmented
+//     state's speed: it gives the 1 s horizon the damping it lacks (without it the MPC commands the
+//     full yaw rate on a heading step and cannot stop in time); S = 0 is the bare printed cost.
 //     where the terminal "stability constraint" eta~(Np) = 0 (eq. 17) is softened to eta~(Np) = eps
 //     (NOTES item 2): it becomes the terminal weight (1 + rho) Q on eta~(Np).
 //     In QP form: 0.5 x'Hx + g'x with H = 2 (G' Qbar G + Rbar), g = 2 G' Qbar F.
@@ -42,6 +46,7 @@ struct KinematicsParams {
   int prediction_horizon = 10;  ///< Np (Table 1)
   int control_horizon = 10;     ///< Nc (Table 1)
   Vec4 pose_weight = (Vec4() << 1.0, 1.0, 1.0, 1.0).finished();         ///< Q diagonal (1/m^2, 1/rad^2)
+  Vec4 speed_error_weight = (Vec4() << 1.0, 1.0, 1.0, 25.0).finished();  ///< S diagonal (s^2/m^2, s^2/rad^2)
   Vec4 increment_weight = (Vec4() << 1.0, 1.0, 1.0, 1.0).finished();    ///< R diagonal (s^2/m^2, s^2/rad^2)
   double terminal_weight = 10.0;  ///< rho of the softened terminal constraint
   Vec4 speed_min = (Vec4() << -1.6, -1.6, -2.0, -1.0).finished();      ///< m/s, rad/s (section 4.2)
@@ -103,9 +108,9 @@ class KinematicsController {
   KinematicsOutput output_;
 
   // Problem data (preallocated).
-  Eigen::MatrixXd prediction_gain_;   // G: 4Np x 4Nc
-  Eigen::VectorXd prediction_free_;   // F: 4Np
-  Eigen::VectorXd weights_;           // Qbar diagonal: 4Np
+  Eigen::MatrixXd prediction_gain_;   // G: 8Np x 4Nc, rows [eta~(i+1); v~(i)] per step i
+  Eigen::VectorXd prediction_free_;   // F: 8Np
+  Eigen::VectorXd weights_;           // Qbar diagonal: 8Np
   Eigen::MatrixXd weighted_gain_;     // Qbar G
   Eigen::MatrixXd hessian_;
   Eigen::VectorXd gradient_;
