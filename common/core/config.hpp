@@ -66,6 +66,16 @@ class ConfigNode {
 
   /// Throws on the first key of this mapping that no getter asked for.
   void finish() const;
+  /// finish(), then `validate()`; a std::invalid_argument it throws becomes a ConfigError of this node.
+  template <class Validate>
+  void finish_validated(Validate&& validate) const {
+    finish();
+    try {
+      validate();
+    } catch (const std::invalid_argument& e) {
+      fail("", e.what());
+    }
+  }
 
   /// "file: key.path (line N)" for error messages about `key` (or this node when empty).
   std::string where(const std::string& key = "") const;

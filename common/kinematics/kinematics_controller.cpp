@@ -151,10 +151,15 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
   prediction_gain_.setZero();
   // Recursion over the horizon on one 4-row block at a time: block i holds eta~(i+1).
   Vec4 free = error;
+  // Linearisation heading: the reference heading shifted by the present heading error (held over
+  // the 1 s horizon). With heading_offset = 0 this is the paper's linearisation about the reference
+  // point; the offset keeps the position feedback in the vehicle's own body frame, which matters
+  // when the heading error is large (a heading step, or a start far off the track).
+  const double heading_offset = error(3);
   for (int i = 0; i < np; ++i) {
     const ref::ReferencePoint& point = preview.points[static_cast<std::size_t>(i)];
     const ref::ReferencePoint& next = preview.points[static_cast<std::size_t>(i + 1)];
-    const double psi = point.pose(3);
+    const double psi = point.pose(3) + heading_offset;
     const double c = std::cos(psi), s = std::sin(psi);
     const Mat4 jacobian = kinematic_jacobian(psi);
     const Vec4 reference_speed = jacobian.transpose() * (point.pose_rate - current);  // J^-1 = J^T (eq. 5-6)
@@ -166,9 +171,9 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
     Vec4 offset = point.pose + dt_ * point.pose_rate - next.pose;
     offset(3) = wrap_angle(offset(3));
     const Mat4 b = dt_ * jacobian;
-    // Free response: f(i+1) = A_i f(i) + B_i (v(k-1) - v_d,i) + d_i
+    // Free response: f(i+1) = f(i) + a_i (f_psi(i) - offset_psi) + B_i (v(k-1) - v_d,i) + d_i
     const double free_psi = free(3);
-    free = free + a_column * free_psi + b * (previous_command_ - reference_speed) + offset;
+    free = free + a_column * (free_psi - heading_offset) + b * (previous_command_ - reference_speed) + offset;
     prediction_free_.segment<4>(8 * i) = free;
     // Speed error v~(i) = v(k-1) - v_d,i + S_i Delta V.
     prediction_free_.segment<4>(8 * i + 4) = previous_command_ - reference_speed;

@@ -7,7 +7,8 @@
 //   Speed synthesis (eq. 5-6): the relative reference speed is  v_d,i = J(psi_d,i)^-1 (eta_d,i' - c_hat),
 //   with c_hat the observer's inertial current estimate [cx cy cz 0].
 //   Linear error model (eq. 7-9), about the reference point i of the preview:
-//     eta~(i+1) = A_i eta~(i) + B_i (v(i) - v_d,i) + d_i
+//     eta~(i+1) = A_i eta~(i) + B_i (v(i) - v_d,i) + d_i   (linearised at psi_d,i + the present heading
+//     error, see build_problem; the paper linearises at psi_d,i)
 //     A_i = I + T dJ(psi)v/dpsi |_(psi_d,i, v_d,i)   (only column psi non-zero: [-u sin - v cos, u cos - v sin, 0, 0])
 //     B_i = T J(psi_d,i)
 //     d_i = eta_d,i + T eta_d,i' - eta_d,i+1       (zero on smooth legs; carries the heading steps)
@@ -46,12 +47,12 @@ struct KinematicsParams {
   int prediction_horizon = 10;  ///< Np (Table 1)
   int control_horizon = 10;     ///< Nc (Table 1)
   Vec4 pose_weight = (Vec4() << 1.0, 1.0, 1.0, 1.0).finished();         ///< Q diagonal (1/m^2, 1/rad^2)
-  Vec4 speed_error_weight = (Vec4() << 1.0, 1.0, 1.0, 25.0).finished();  ///< S diagonal (s^2/m^2, s^2/rad^2)
+  Vec4 speed_error_weight = (Vec4() << 10.0, 10.0, 10.0, 3.0).finished();  ///< S diagonal (s^2/m^2, s^2/rad^2)
   Vec4 increment_weight = (Vec4() << 1.0, 1.0, 1.0, 1.0).finished();    ///< R diagonal (s^2/m^2, s^2/rad^2)
   double terminal_weight = 10.0;  ///< rho of the softened terminal constraint
   Vec4 speed_min = (Vec4() << -1.6, -1.6, -2.0, -1.0).finished();      ///< m/s, rad/s (section 4.2)
   Vec4 speed_max = (Vec4() << 1.6, 1.6, 2.0, 1.0).finished();
-  Vec4 increment_max = (Vec4() << 0.02, 0.02, 0.02, 0.01).finished();  ///< per control period, |dv_j| <= this
+  Vec4 increment_max = (Vec4() << 0.01, 0.005, 0.01, 0.01).finished();  ///< per control period, |dv_j| <= this
   QpsoParams qpso{};            ///< population 50, 50 iterations (section 4.1)
   std::uint64_t seed = 1;
   double traditional_gain = 1.0;  ///< k of the traditional law (Table 1)

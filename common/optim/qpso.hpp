@@ -29,7 +29,9 @@ struct QpsoParams {
 
 class Qpso {
  public:
-  void configure(int dimension, const QpsoParams& params) {
+  /// Allocates the swarm for problems of up to `max_dimension` variables.
+  void configure(int max_dimension, const QpsoParams& params) {
+    const int dimension = max_dimension;
     if (dimension < 1) throw std::invalid_argument("QPSO: dimension must be >= 1");
     if (params.population < 2) throw std::invalid_argument("QPSO: population must be >= 2");
     if (params.iterations < 1) throw std::invalid_argument("QPSO: iterations must be >= 1");
@@ -43,65 +45,70 @@ class Qpso {
     mbest_.setZero(dimension);
   }
 
-  int dimension() const { return dimension_; }
+  int max_dimension() const { return dimension_; }
   const QpsoParams& params() const { return params_; }
 
-  /// Minimises cost(x) over repair(x)'s range. `initial` holds `num_initial` particles (columns)
-  /// placed before the random ones; the others are drawn uniformly in [lower, upper] and repaired.
+  /// Minimises cost(x) over repair(x)'s range, x of dimension lower.size() <= max_dimension().
+  /// `initial` holds particles (columns) placed before the random ones; the others are drawn
+  /// uniformly in [lower, upper] and repaired.
   /// cost: double(const Eigen::Ref<const Eigen::VectorXd>&); repair: void(Eigen::Ref<Eigen::VectorXd>).
   /// Writes the best point to `best` and returns its cost.
   template <class Cost, class Repair>
   double minimise(Cost&& cost, Repair&& repair, const Eigen::Ref<const Eigen::VectorXd>& lower,
                   const Eigen::Ref<const Eigen::VectorXd>& upper, const Eigen::Ref<const Eigen::MatrixXd>& initial,
                   Random& random, Eigen::Ref<Eigen::VectorXd> best) {
-    const int n = dimension_;
+    const int n = static_cast<int>(lower.size());
     const int population = params_.population;
+    auto position = position_.topRows(n);
+    auto pbest = pbest_.topRows(n);
+    auto gbest = gbest_.head(n);
+    auto mbest = mbest_.head(n);
     const int num_initial = static_cast<int>(std::min<Eigen::Index>(initial.cols(), population));
     double gbest_cost = std::numeric_limits<double>::infinity();
     int gbest_index = 0;
     for (int p = 0; p < population; ++p) {
-      auto x = position_.col(p);
+      auto x = position.col(p);
       if (p < num_initial) {
         x = initial.col(p);
       } else {
         for (int d = 0; d < n; ++d) x(d) = lower(d) + (upper(d) - lower(d)) * random.uniform();
       }
       repair(x);
-      pbest_.col(p) = x;
+      pbest.col(p) = x;
       pbest_cost_(p) = cost(x);
       if (pbest_cost_(p) < gbest_cost) {
         gbest_cost = pbest_cost_(p);
         gbest_index = p;
       }
     }
-    gbest_ = pbest_.col(gbest_index);
+    gbest = pbest.col(gbest_index);
     const int iterations = params_.iterations;
     for (int k = 0; k < iterations; ++k) {
       const double beta = iterations > 1
                               ? params_.beta_start + (params_.beta_end - params_.beta_start) * k / (iterations - 1)
                               : params_.beta_start;
-      mbest_ = pbest_.rowwise().mean();
+      mbest = pbest.rowwise().mean();
       for (int p = 0; p < population; ++p) {
-        auto x = position_.col(p);
+        auto x = position.col(p);
         for (int d = 0; d < n; ++d) {
           const double phi = random.uniform();
-          const double attractor = phi * pbest_(d, p) + (1.0 - phi) * gbest_(d);
-          const double spread = beta * std::abs(mbest_(d) - x(d)) * -std::log(random.uniform_open0());
+          const double attractor = phi * pbest(d, p) + (1.0 - phi) * gbest(d);
+          const double spread = beta * std::abs(mbest(d) - x(d)) * -std::log(random.uniform_open0());
           x(d) = random.coin() ? attractor + spread : attractor - spread;
         }
         repair(x);
         const double f = cost(x);
         if (f < pbest_cost_(p)) {
           pbest_cost_(p) = f;
-          pbest_.col(p) = x;
+          pbest.col(p) = x;
           if (f < gbest_cost) {
             gbest_cost = f;
-            gbest_ = x;
+            gbest = x;
           }
         }
       }
     }
-    best = gbest_;
+    best = gbest;
     return gbest_cost;
   }
 

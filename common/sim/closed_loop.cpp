@@ -17,6 +17,11 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 void ClosedLoop::configure(const Scenario& scenario) {
   scenario_ = scenario;
+  // One seed drives every random process of the run (QPSO of the MPC and of the allocator, the
+  // current, the thrust disturbance).
+  scenario_.kinematics.seed = scenario_.seed;
+  scenario_.allocator.seed = scenario_.seed;
+  scenario_.simulator.seed = scenario_.seed;
   const double dt = scenario_.control_period;
   vehicle_.configure(scenario_.vehicle, scenario_.thrusters.effectiveness, scenario_.simulator);
   current_.configure(scenario_.current, scenario_.seed);

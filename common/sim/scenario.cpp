@@ -31,7 +31,6 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
     s.simulator.substeps = vehicle.get_int("substeps", s.simulator.substeps, 1, 1000);
     s.simulator.thrust_limit = vehicle.get_double("thrust_limit", s.simulator.thrust_limit, 0.0, 1e3);
     s.simulator.thrust_disturbance = vehicle.get_double("thrust_disturbance", 0.0, 0.0, 1.0);
-    s.simulator.seed = s.seed;
     s.initial_pose = vec4(vehicle.get_doubles("initial_pose", {0, 0, 0, 0}, 4));
     s.initial_speed_through_water = vec4(vehicle.get_doubles("initial_speed_through_water", {0, 0, 0, 0}, 4));
     vehicle.finish();
@@ -61,13 +60,11 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
     s.observer = obs::ObserverParams::from_yaml(*observer);
   }
   if (auto kinematics = node.optional_child("kinematics")) s.kinematics = kin::KinematicsParams::from_yaml(*kinematics);
-  s.kinematics.seed = s.seed;
   if (auto dynamics = node.optional_child("dynamics")) {
     s.nominal_model_scale = dynamics->get_double("nominal_model_scale", 1.0, 0.0, 10.0);
     s.dynamics = dyn::AdaptiveParams::from_yaml(*dynamics);
   }
   if (auto allocator = node.optional_child("allocator")) s.allocator = alloc::AllocatorParams::from_yaml(*allocator);
-  s.allocator.seed = s.seed;
   if (auto metrics = node.optional_child("metrics")) {
     if (auto windows = metrics->optional_child("settle_windows")) {
       for (std::size_t i = 0; i < windows->size(); ++i) {

@@ -20,8 +20,12 @@ observer:
   type: adaptive_pi
 kinematics:
   type: traditional
+  traditional_gain: 1.0                      # k of Table 1: v_c = J^-1 (eta_d' - k eta~) - current
+  speed_min: [-1.6, -1.6, -2.0, -1.0]        # only used to count violations: the law has no limits
+  speed_max: [1.6, 1.6, 2.0, 1.0]
 dynamics:
-  kd: 25000.0
+  kd: 25000.0                                # traditional adaptive baseline (section 4.1)
+  anti_windup: false                         # the paper's baseline law has none
 allocator:
   method: pseudo_inverse
 metrics:
