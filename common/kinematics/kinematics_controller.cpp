@@ -183,7 +183,7 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
     auto block = prediction_gain_.middleRows<4>(8 * i);
     if (i > 0) {
       block = prediction_gain_.middleRows<4>(8 * (i - 1));
-      block += a_column * prediction_gain_.row(8 * (i - 1) + 3);
+      block.noalias() += a_column * prediction_gain_.row(8 * (i - 1) + 3);  // rows differ: no aliasing
     }
     for (int j = 0; j <= last; ++j) block.middleCols<4>(4 * j) += b;
   }
@@ -209,7 +209,9 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
 }
 
 double KinematicsController::objective(const Eigen::Ref<const Eigen::VectorXd>& x) const {
-  return 0.5 * x.dot(hessian_ * x) + gradient_.dot(x) + constant_cost_;
+  double quadratic = 0.0;  // x'Hx without a heap temporary
+  for (int i = 0; i < num_vars_; ++i) quadratic += x(i) * hessian_.col(i).dot(x);  // H symmetric
+  return 0.5 * quadratic + gradient_.dot(x) + constant_cost_;
 }
 
 double KinematicsController::solve_exact_last(Eigen::Ref<Eigen::VectorXd> x) {

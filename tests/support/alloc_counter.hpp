@@ -19,6 +19,9 @@ class AllocationScope {
   std::size_t start_;
 };
 
+/// true when malloc and friends are counted too (not under AddressSanitizer, which owns malloc).
+bool counts_malloc();
+
 /// Total allocations counted on this thread while any scope was active.
 std::size_t allocations_while_counting();
 
