@@ -8,6 +8,15 @@
 
 namespace hov {
 
+/// Seed of random stream `stream` of a run seeded with `seed`: one scenario seed gives each random
+/// process (MPC swarm, allocator swarm, current, thrust disturbance) its own, independent stream.
+inline std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed ^ (0x9e3779b97f4a7c15ULL * (stream + 1));
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
 class Random {
  public:
   explicit Random(std::uint64_t seed = 1) { reseed(seed); }

@@ -17,14 +17,15 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 void ClosedLoop::configure(const Scenario& scenario) {
   scenario_ = scenario;
-  // One seed drives every random process of the run (QPSO of the MPC and of the allocator, the
-  // current, the thrust disturbance).
-  scenario_.kinematics.seed = scenario_.seed;
-  scenario_.allocator.seed = scenario_.seed;
-  scenario_.simulator.seed = scenario_.seed;
+  // One seed drives every random process of the run, each on its own stream (QPSO of the MPC and
+  // of the allocator, the current, the thrust disturbance).
+  enum Stream : std::uint64_t { kKinematics = 1, kAllocator = 2, kVehicle = 3, kCurrent = 4 };
+  scenario_.kinematics.seed = derive_seed(scenario_.seed, kKinematics);
+  scenario_.allocator.seed = derive_seed(scenario_.seed, kAllocator);
+  scenario_.simulator.seed = derive_seed(scenario_.seed, kVehicle);
   const double dt = scenario_.control_period;
   vehicle_.configure(scenario_.vehicle, scenario_.thrusters.effectiveness, scenario_.simulator);
-  current_.configure(scenario_.current, scenario_.seed);
+  current_.configure(scenario_.current, derive_seed(scenario_.seed, kCurrent));
   reference_.configure(scenario_.reference);
   observer_.configure(scenario_.observer, dt);
   kinematics_.configure(scenario_.kinematics, dt);
@@ -40,6 +41,7 @@ void ClosedLoop::configure(const Scenario& scenario) {
   vehicle_.set_efficiency(true_efficiency_);
   vehicle_.reset(scenario_.initial_pose, scenario_.initial_speed_through_water, current_.velocity());
   observer_.reset(scenario_.initial_pose);
+  kinematics_.reset(scenario_.initial_speed_through_water);
   next_fault_ = 0;
   last_saturated_ = false;
   total_steps_ = static_cast<int>(std::llround(scenario_.duration / dt));
@@ -68,7 +70,7 @@ void ClosedLoop::apply_faults(double time) {
 const StepRecord& ClosedLoop::step() {
   const double dt = scenario_.control_period;
   const vehicle::VehicleState& state = vehicle_.state();
-  const double t = state.time;
+  const double t = state.time;  // start + k T (exact multiples: the heading steps land on their step)
   apply_faults(t);
 
   // Observer (eq. 32): pose and speed through the water -> inertial current estimate.
@@ -119,6 +121,8 @@ const StepRecord& ClosedLoop::step() {
   record_.kinematics_seconds = kin_seconds;
   record_.allocation_seconds = alloc_seconds;
   record_.mpc_cost = kin_output.cost;
+  record_.kinematics_solver_ok = kin_output.solver_ok;
+  record_.allocator_fallbacks = allocator_.solver_fallbacks();
 
   // Vehicle: integrate over the period with the current held, then advance the current.
   vehicle_.step(allocation.thrust, current_.velocity(), dt);
@@ -174,7 +178,8 @@ void MetricsAccumulator::add(const StepRecord& r) {
     before_.add(p, h);
   } else {
     after_.add(p, h);
-    if (p >= 0.1) last_time_outside_band_ = r.time;
+    last_sample_outside_band_ = p >= 0.1;
+    if (last_sample_outside_band_) last_time_outside_band_ = r.time;
   }
   for (std::size_t i = 0; i < windows_.size(); ++i) {
     const TimeWindow& w = scenario_.settle_windows[i];
@@ -195,6 +200,8 @@ void MetricsAccumulator::add(const StepRecord& r) {
   metrics_.speed_violations += speed_outside ? 1 : 0;
   metrics_.reallocations += r.reallocated ? 1 : 0;
   metrics_.max_unallocated = std::max(metrics_.max_unallocated, r.unallocated_norm);
+  metrics_.kinematics_solver_failures += r.kinematics_solver_ok ? 0 : 1;
+  metrics_.allocator_fallbacks = r.allocator_fallbacks;
   kinematics_times_.push_back(r.kinematics_seconds);
   allocation_times_.push_back(r.allocation_seconds);
 }
@@ -208,7 +215,10 @@ Metrics MetricsAccumulator::finish() const {
   m.kinematics_time = TimingSummary::of(kinematics_times_);
   m.allocation_time = TimingSummary::of(allocation_times_);
   const double fault_time = scenario_.first_fault_time();
-  if (fault_time >= 0) m.settle_time_after_fault = last_time_outside_band_ < 0 ? 0.0 : last_time_outside_band_ + dt_ - fault_time;
+  if (fault_time >= 0 && after_.n > 0 && !last_sample_outside_band_) {
+    m.settled_after_fault = true;
+    m.settle_time_after_fault = last_time_outside_band_ < 0 ? 0.0 : last_time_outside_band_ + dt_ - fault_time;
+  }
   return m;
 }
 
@@ -252,10 +262,19 @@ std::string format_metrics(const Scenario& scenario, const Metrics& m) {
   out << line;
   std::snprintf(line, sizeof line, "%-34s %10.4f\n", "max unallocated |tau_bar|", m.max_unallocated);
   out << line;
-  if (m.settle_time_after_fault >= 0) {
-    std::snprintf(line, sizeof line, "%-34s %10.1f\n", "settle after fault (< 0.1 m) (s)", m.settle_time_after_fault);
+  if (scenario.first_fault_time() >= 0) {
+    if (m.settled_after_fault) {
+      std::snprintf(line, sizeof line, "%-34s %10.1f\n", "settle after fault (< 0.1 m) (s)", m.settle_time_after_fault);
+    } else {
+      std::snprintf(line, sizeof line, "%-34s %10s\n", "settle after fault (< 0.1 m) (s)", "never");
+    }
     out << line;
   }
+  std::snprintf(line, sizeof line, "%-34s %10d\n", "exact MPC solver failures", m.kinematics_solver_failures);
+  out << line;
+  std::snprintf(line, sizeof line, "%-34s %10llu\n", "allocator LP fallbacks",
+                static_cast<unsigned long long>(m.allocator_fallbacks));
+  out << line;
   out << "\n";
   std::snprintf(line, sizeof line, "%-22s %10s %10s %10s %10s\n", "solve time (us)", "mean", "p50", "p99", "max");
   out << line;

@@ -34,6 +34,8 @@ struct StepRecord {
   double kinematics_seconds = 0.0;   ///< solve time of the kinematics step
   double allocation_seconds = 0.0;   ///< solve time of the allocation step
   double mpc_cost = 0.0;
+  bool kinematics_solver_ok = true;  ///< false: the exact QP failed and the command was held
+  std::uint64_t allocator_fallbacks = 0;  ///< allocator solver fallbacks so far (cumulative)
 };
 
 class ClosedLoop {
@@ -91,7 +93,12 @@ struct Metrics {
   int reallocations = 0;
   double max_unallocated = 0.0;
   TimingSummary kinematics_time, allocation_time;
-  double settle_time_after_fault = -1;  ///< s after the first fault until the position error stays < 0.1 m
+  /// s after the first fault until the position error stays < 0.1 m to the end of the run;
+  /// -1 when it is >= 0.1 m at the end (not settled) or there is no fault.
+  double settle_time_after_fault = -1;
+  bool settled_after_fault = false;
+  int kinematics_solver_failures = 0;   ///< steps whose exact QP failed (command held)
+  std::uint64_t allocator_fallbacks = 0;  ///< allocations where the LP failed and a fallback was used
 };
 
 class MetricsAccumulator {
@@ -113,6 +120,7 @@ class MetricsAccumulator {
   Metrics metrics_;
   std::vector<double> kinematics_times_, allocation_times_;
   double last_time_outside_band_ = -1;
+  bool last_sample_outside_band_ = false;
   double dt_;
 };
 

@@ -32,6 +32,9 @@ void VehicleSimulator::configure(const VehicleParams& vehicle, const alloc::Effe
 
 void VehicleSimulator::reset(const Pose& pose, const BodySpeed& speed_through_water, const Vec3& current, double time) {
   state_.time = time;
+  start_time_ = time;
+  steps_ = 0;
+  random_.reseed(params_.seed);
   state_.pose = pose;
   state_.speed_through_water = speed_through_water;
   state_.speed_over_ground = speed_through_water + current_in_body(current, pose(3));
@@ -52,10 +55,9 @@ const VehicleState& VehicleSimulator::step(const ThrusterVector& thrust_command,
   for (int i = 0; i < n; ++i) {
     double t = i < thrust_command.size() ? thrust_command(i) : 0.0;
     if (!std::isfinite(t)) t = 0.0;
+    if (params_.thrust_disturbance > 0) t *= 1.0 + params_.thrust_disturbance * random_.uniform(-1.0, 1.0);
     if (params_.thrust_limit > 0) t = std::clamp(t, -params_.thrust_limit, params_.thrust_limit);
-    double disturbance = 1.0;
-    if (params_.thrust_disturbance > 0) disturbance += params_.thrust_disturbance * random_.uniform(-1.0, 1.0);
-    applied_thrust_(i) = t * efficiency_(i) * disturbance;
+    applied_thrust_(i) = t * efficiency_(i);
   }
   applied_wrench_ = effectiveness_ * applied_thrust_;
 
@@ -89,7 +91,8 @@ const VehicleState& VehicleSimulator::step(const ThrusterVector& thrust_command,
     eta += (h / 6.0) * (k1e + 2.0 * k2e + 2.0 * k3e + k4e);
     nu += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
   }
-  state_.time += dt;
+  ++steps_;
+  state_.time = start_time_ + static_cast<double>(steps_) * dt;
   state_.pose = eta;
   state_.speed_through_water = nu;
   state_.speed_over_ground = nu + current_in_body(current, eta(3));

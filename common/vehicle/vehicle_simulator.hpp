@@ -39,7 +39,9 @@ class VehicleSimulator {
   void set_efficiency(const ThrusterVector& efficiency);
   const ThrusterVector& efficiency() const { return efficiency_; }
 
-  /// Applies the thrust command (non-finite entries are treated as 0) for dt seconds.
+  /// Applies the thrust command (non-finite entries are treated as 0) for dt seconds. dt is the
+  /// control period and is the same on every call: the time is kept as start + k dt, not as a sum,
+  /// so t = 100 s is exactly 100.0 at step 1000 (a sum of 0.1 s is 99.9999999999986).
   const VehicleState& step(const ThrusterVector& thrust_command, const Vec3& current_inertial, double dt);
 
   const VehicleState& state() const { return state_; }
@@ -56,6 +58,8 @@ class VehicleSimulator {
   ThrusterVector applied_thrust_;
   Wrench applied_wrench_ = Wrench::Zero();
   VehicleState state_;
+  double start_time_ = 0.0;
+  std::uint64_t steps_ = 0;
   Random random_;
 };
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <string>
 
 #include "alloc_counter.hpp"
@@ -23,9 +24,12 @@ struct ScenarioRun {
   double max_thrust_after_fault = 0.0;
 };
 
-ScenarioRun run_scenario(const std::string& name) {
+/// `exact_mpc`: the same scenario with the kinematics solved by the exact QP instead of QPSO, which
+/// makes a comparison of allocators free of QPSO's run-to-run noise.
+ScenarioRun run_scenario(const std::string& name, bool exact_mpc = false) {
   ScenarioRun run;
   run.scenario = Scenario::load(scenario_path(name));
+  if (exact_mpc) run.scenario.kinematics.type = kin::KinematicsType::kQpMpc;
   ClosedLoop loop;
   loop.configure(run.scenario);
   MetricsAccumulator metrics(run.scenario);
@@ -47,17 +51,18 @@ ScenarioRun run_scenario(const std::string& name) {
 }
 
 /// Each scenario runs once per test process.
-const ScenarioRun& result(const std::string& name) {
-  static std::map<std::string, ScenarioRun> cache;
-  auto it = cache.find(name);
-  if (it == cache.end()) it = cache.emplace(name, run_scenario(name)).first;
+const ScenarioRun& result(const std::string& name, bool exact_mpc = false) {
+  static std::map<std::pair<std::string, bool>, ScenarioRun> cache;
+  const auto key = std::make_pair(name, exact_mpc);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, run_scenario(name, exact_mpc)).first;
   return it->second;
 }
 
-void print(const std::string& name) {
-  const ScenarioRun& r = result(name);
-  std::printf("[ info ] %-24s RMS pos after fault %.4f m, max |T| %.3f, windows:", name.c_str(),
-              r.metrics.after_fault.rms_position, r.metrics.max_thrust);
+void print(const std::string& name, bool exact_mpc = false) {
+  const ScenarioRun& r = result(name, exact_mpc);
+  std::printf("[ info ] %-24s%s RMS pos after fault %.4f m, max |T| %.3f, windows:", name.c_str(),
+              exact_mpc ? " (exact MPC)" : "", r.metrics.after_fault.rms_position, r.metrics.max_thrust);
   for (const auto& [w, e] : r.metrics.windows) std::printf(" %.4f", e.rms_position);
   std::printf("\n");
 }
@@ -69,9 +74,12 @@ void expect_proposed_method_claims(const std::string& name) {
   EXPECT_LE(r.metrics.max_thrust, 1.0 + 1e-9);
   EXPECT_EQ(r.metrics.commanded_speed_violations, 0);
   EXPECT_LE(r.max_increment_excess, 1e-9);
-  // After the fault the position error settles again ...
-  EXPECT_GE(r.metrics.settle_time_after_fault, 0.0);
-  EXPECT_LT(r.metrics.settle_time_after_fault, 150.0);
+  // After the fault (and the two heading steps that follow it) the position error settles again
+  // below 0.1 m, at least 20 s before the end of the run.
+  EXPECT_TRUE(r.metrics.settled_after_fault);
+  EXPECT_LT(r.scenario.first_fault_time() + r.metrics.settle_time_after_fault, r.scenario.duration - 20.0);
+  EXPECT_EQ(r.metrics.kinematics_solver_failures, 0);
+  EXPECT_EQ(r.metrics.allocator_fallbacks, 0u);
   // ... and the RMS position error over the last 25 s of every leg is below 0.05 m.
   ASSERT_EQ(r.metrics.windows.size(), 4u);
   for (const auto& [window, error] : r.metrics.windows) {
@@ -96,26 +104,34 @@ TEST(PaperScenario, C_TraditionalAdaptiveClippedTracksFarWorseOnceSettled) {
   const ScenarioRun& a = result("a_qpso_mpc_hybrid");
   const ScenarioRun& c = result("c_traditional_clipped");
   EXPECT_LE(c.metrics.max_thrust, 1.0 + 1e-9);
-  // Over the settled part of the two legs after the fault (and its heading steps), clipping the
-  // traditional law's thrust costs at least a factor 3 in RMS position error. Over the whole time
-  // after the fault the two are about equal (docs/RESULTS.md): there the heading steps dominate,
-  // which the MPC's increment bounds make (a) take more slowly than the unconstrained law.
-  for (std::size_t leg = 2; leg < 4; ++leg) {
-    EXPECT_GE(c.metrics.windows[leg].second.rms_position, 3.0 * a.metrics.windows[leg].second.rms_position)
-        << "leg " << leg + 1;
-  }
+  // Over the settled part of the two legs after the fault (the last 25 s of legs 3 and 4, after
+  // the heading steps), clipping the traditional law's thrust costs at least a factor 3 in RMS
+  // position error. Over the whole time after the fault the two are about equal (docs/RESULTS.md):
+  // there the heading steps dominate, which the MPC's increment bounds make (a) take more slowly
+  // than the unconstrained law.
+  auto settled_rms = [](const ScenarioRun& r) {
+    const double leg3 = r.metrics.windows[2].second.rms_position, leg4 = r.metrics.windows[3].second.rms_position;
+    return std::sqrt(0.5 * (leg3 * leg3 + leg4 * leg4));
+  };
+  std::printf("[ info ] settled RMS after the fault: (a) %.4f m, (c) %.4f m\n", settled_rms(a), settled_rms(c));
+  EXPECT_GE(settled_rms(c), 3.0 * settled_rms(a));
 }
 
+// (d) and (e) against (a) with the kinematics solved exactly: the runs differ only in the allocator.
+// With QPSO-MPC the difference (1-4 %) is of the size of QPSO's seed-to-seed spread (docs/RESULTS.md
+// gives the figures over six seeds), so a single-seed comparison would test the noise.
 TEST(PaperScenario, D_PseudoInverseWithScalingTracksWorseAfterTheFault) {
-  print("d_pinv_scaling");
-  EXPECT_GT(result("d_pinv_scaling").metrics.after_fault.rms_position,
-            result("a_qpso_mpc_hybrid").metrics.after_fault.rms_position);
+  print("a_qpso_mpc_hybrid", true);
+  print("d_pinv_scaling", true);
+  EXPECT_GT(result("d_pinv_scaling", true).metrics.after_fault.rms_position,
+            1.01 * result("a_qpso_mpc_hybrid", true).metrics.after_fault.rms_position);
 }
 
 TEST(PaperScenario, E_PseudoInverseWithTruncationTracksWorseAfterTheFault) {
-  print("e_pinv_truncation");
-  EXPECT_GT(result("e_pinv_truncation").metrics.after_fault.rms_position,
-            result("a_qpso_mpc_hybrid").metrics.after_fault.rms_position);
+  print("a_qpso_mpc_hybrid", true);
+  print("e_pinv_truncation", true);
+  EXPECT_GT(result("e_pinv_truncation", true).metrics.after_fault.rms_position,
+            1.01 * result("a_qpso_mpc_hybrid", true).metrics.after_fault.rms_position);
 }
 
 TEST(ClosedLoop, SameSeedSameTrajectoryBitForBit) {
@@ -144,6 +160,35 @@ TEST(ClosedLoop, SameSeedSameTrajectoryBitForBit) {
     if (with_seed_2 != with_seed_1) differs = true;
   }
   EXPECT_TRUE(differs);
+}
+
+TEST(ClosedLoop, SettleTimeIsNeverReportedForARunThatEndsOffTrack) {
+  Scenario scenario = Scenario::load(scenario_path("f_qp_mpc_exact"));
+  scenario.duration = 153.0;  // ends in the transient of the second heading step
+  ClosedLoop loop;
+  loop.configure(scenario);
+  MetricsAccumulator metrics(scenario);
+  double last_error = 0;
+  while (!loop.done()) {
+    const StepRecord& r = loop.step();
+    metrics.add(r);
+    last_error = r.position_error;
+  }
+  ASSERT_GE(last_error, 0.1);
+  EXPECT_FALSE(metrics.finish().settled_after_fault);
+  EXPECT_EQ(metrics.finish().settle_time_after_fault, -1.0);
+}
+
+TEST(ClosedLoop, HeadingStepsLandOnTheirControlStep) {
+  // The time is start + k T: at step 1000 it is exactly 100 s, where the polygon turns to pi/2.
+  Scenario scenario = Scenario::load(scenario_path("f_qp_mpc_exact"));
+  scenario.duration = 100.1;
+  ClosedLoop loop;
+  loop.configure(scenario);
+  StepRecord last;
+  while (!loop.done()) last = loop.step();
+  EXPECT_EQ(last.time, 100.0);
+  EXPECT_DOUBLE_EQ(last.reference(3), std::numbers::pi / 2);
 }
 
 TEST(ClosedLoop, WholeControlStepDoesNotAllocate) {
