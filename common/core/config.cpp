@@ -67,7 +67,13 @@ void ConfigNode::fail(const std::string& key, const std::string& message) const 
 
 bool ConfigNode::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull(); }
 
-void ConfigNode::mark_used(const std::string& key) const { used_->insert(key); }
+void ConfigNode::mark_used(const std::string& key) const {
+  used_->insert(key);
+  // A key written with no value ("kd:") must not silently mean "use the default".
+  if (node_.IsMap() && node_[key].IsDefined() && node_[key].IsNull()) {
+    fail(key, "empty value; give a value or remove the key to use the default");
+  }
+}
 
 ConfigNode ConfigNode::child(const std::string& key) const {
   mark_used(key);

@@ -18,6 +18,7 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
   s.duration = node.get_double("duration", s.duration, 0.1, 1e7);
   s.control_period = node.get_double("control_period", s.control_period, 1e-4, 10.0);
   s.seed = node.get_uint64("seed", s.seed);
+  if (s.duration < s.control_period) node.fail("duration", "must be at least one control period");
 
   const ConfigNode vehicle = node.child("vehicle");
   {
@@ -25,8 +26,13 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
     s.vehicle = vehicle::VehicleParams::load(model_path);
     const auto thruster_path = vehicle.get_path("thrusters");
     s.thrusters = alloc::ThrusterConfiguration::load(thruster_path);
-    if (s.thrusters.effectiveness.rows() != kDof) {
-      vehicle.fail("thrusters", "the vehicle needs a 4-DOF thruster configuration (dofs X Y Z N)");
+    if (s.thrusters.dofs != alloc::dofs_4dof()) {
+      vehicle.fail("thrusters", thruster_path.string() + ": the vehicle needs dofs X Y Z N (surge, sway, heave, yaw)");
+    }
+    if (s.thrusters.thrusters.empty()) {
+      vehicle.fail("thrusters", thruster_path.string() +
+                                    ": the vehicle needs a thruster geometry (positions, directions, max thrusts), "
+                                    "not a normalised matrix");
     }
     s.simulator.substeps = vehicle.get_int("substeps", s.simulator.substeps, 1, 1000);
     s.simulator.thrust_limit = vehicle.get_double("thrust_limit", s.simulator.thrust_limit, 0.0, 1e3);
@@ -66,7 +72,9 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
   }
   if (auto allocator = node.optional_child("allocator")) s.allocator = alloc::AllocatorParams::from_yaml(*allocator);
   if (auto metrics = node.optional_child("metrics")) {
+    if (!metrics->is_map()) metrics->fail("", "expected a mapping");
     if (auto windows = metrics->optional_child("settle_windows")) {
+      if (!windows->is_sequence()) windows->fail("", "expected a list of [start, end] pairs");
       for (std::size_t i = 0; i < windows->size(); ++i) {
         const ConfigNode w = windows->at(i);
         if (!w.is_sequence() || w.size() != 2) w.fail("", "expected [start, end]");

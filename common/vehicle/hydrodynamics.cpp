@@ -8,10 +8,11 @@ namespace hov::vehicle {
 
 namespace {
 // clang-format off
-const std::array<HydroTermSpec, 23> kTerms = {{
+const std::array<HydroTermSpec, kNumHydroTerms> kTerms = {{
     {"X_uu", 0, 2, Monomial::kUAbsU,  "u|u|"},
     {"X_vv", 0, 2, Monomial::kVV,     "v^2"},
     {"X_ww", 0, 2, Monomial::kWW,     "w^2"},
+    {"X_uw", 0, 2, Monomial::kUW,     "u w"},
     {"X_vr", 0, 3, Monomial::kVR,     "v r"},
     {"X_rr", 0, 4, Monomial::kRR,     "r^2"},
     {"Y_v",  1, 2, Monomial::kAbsUV,  "|u| v"},
@@ -34,8 +35,8 @@ const std::array<HydroTermSpec, 23> kTerms = {{
     {"N_vw", 3, 3, Monomial::kVW,     "v w"},
 }};
 // The paper's velocity derivatives (section 4, primed x 10^3), read as NOTES item 5 says.
-constexpr std::array<double, 23> kPaperVelocityCoefficients = {
-    -31.17, 3.44, 27.39, 13.56, 9.267,
+constexpr std::array<double, kNumHydroTerms> kPaperVelocityCoefficients = {
+    -31.17, 3.44, 27.39, 8.06, 13.56, 9.267,
     -251.81, 1.827, -306.12, -137.78, 1.25, 263.41,
     -101.67, -337.0, -38.04, 73.93, -55.75, 93.37,
     -65.04, -39.94, 31.72, -97.93, -6.699, -18.606};
@@ -47,6 +48,7 @@ double monomial(Monomial kind, const BodySpeed& nu) {
     case Monomial::kUAbsU: return u * std::abs(u);
     case Monomial::kVV: return v * v;
     case Monomial::kWW: return w * w;
+    case Monomial::kUW: return u * w;
     case Monomial::kVR: return v * r;
     case Monomial::kRR: return r * r;
     case Monomial::kAbsUV: return std::abs(u) * v;
@@ -64,7 +66,7 @@ double monomial(Monomial kind, const BodySpeed& nu) {
 }
 }  // namespace
 
-const std::array<HydroTermSpec, 23>& hydro_terms() { return kTerms; }
+const std::array<HydroTermSpec, kNumHydroTerms>& hydro_terms() { return kTerms; }
 
 VehicleParams VehicleParams::from_yaml(const ConfigNode& node) {
   VehicleParams p;

@@ -20,7 +20,9 @@
 // Deviations from the printed eq. 26, documented in docs/MODEL.md: terms proportional to forward speed
 // (Y'_v u v, Y'_r u r, Z'_w u w, N'_v u v, N'_r u r) use |u| so the model stays dissipative when the
 // vehicle backs; the rigid-body Coriolis uses the speed through the water; the ambiguous duplicated
-// heave coefficients Z'_|w| and the second Z'_ww of the paper's list are left out.
+// heave coefficients Z'_|w| and the second Z'_ww of the paper's list are left out; the cross-flow
+// factors (v^2 + w^2)^1/2 of eq. 26 are simplified to |v| (sway) and |w| (heave), i.e. the
+// terms v|v|, |v|w, w|w| of the usual submarine equations.
 #include <Eigen/Core>
 #include <array>
 #include <string>
@@ -32,9 +34,10 @@ namespace hov::vehicle {
 
 constexpr int kInertiaParams = 6;  ///< m11 m22 m33 m44 m24 m_rb
 constexpr int kMaxHydroParams = 40;
+constexpr std::size_t kNumHydroTerms = 24;  ///< velocity terms of eq. 26 in the model
 
 /// One velocity-derivative term of eq. 26.
-enum class Monomial { kUAbsU, kVV, kWW, kVR, kRR, kAbsUV, kAbsUR, kVAbsV, kVAbsR, kRAbsR, kVW, kAbsUW, kWAbsW, kAbsVW, kAbsVR };
+enum class Monomial { kUAbsU, kVV, kWW, kUW, kVR, kRR, kAbsUV, kAbsUR, kVAbsV, kVAbsR, kRAbsR, kVW, kAbsUW, kWAbsW, kAbsVW, kAbsVR };
 
 struct HydroTermSpec {
   const char* name;  ///< key in the vehicle file, e.g. "Y_vv" for Y'_{v|v|}
@@ -45,7 +48,7 @@ struct HydroTermSpec {
 };
 
 /// The terms the model knows (their order is the order of the parameter vector).
-const std::array<HydroTermSpec, 23>& hydro_terms();
+const std::array<HydroTermSpec, kNumHydroTerms>& hydro_terms();
 
 using ParameterVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kInertiaParams + kMaxHydroParams, 1>;
 using Regressor = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kInertiaParams + kMaxHydroParams>;
@@ -60,7 +63,7 @@ struct VehicleParams {
   double yaw_inertia = 0.0;     ///< kg m^2; 0 = from a uniform box: m (L^2 + W^2) / 12
   // acceleration derivatives, primed x 10^3 (NOTES item 5)
   double X_udot = -21.12, Y_vdot = -132.206, Y_rdot = 1.827, Z_wdot = -116.125, N_vdot = 1.827, N_rdot = -4.916;
-  std::array<double, 23> velocity_coefficients{};  ///< in hydro_terms() order, primed x 10^3
+  std::array<double, kNumHydroTerms> velocity_coefficients{};  ///< in hydro_terms() order, primed x 10^3
 
   static VehicleParams from_yaml(const ConfigNode& node);
   static VehicleParams load(const std::filesystem::path& path);

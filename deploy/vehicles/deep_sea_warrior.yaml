@@ -19,6 +19,7 @@ damping:               # velocity derivatives (the monomial each multiplies)
   X_uu: -31.17         # u|u|
   X_vv: 3.44           # v^2
   X_ww: 27.39          # w^2
+  X_uw: 8.06           # u w
   X_vr: 13.56          # v r
   X_rr: 9.267          # r^2
   Y_v: -251.81         # |u| v

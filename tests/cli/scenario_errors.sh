@@ -45,6 +45,10 @@ f=$(variant nested_key 's/^  type: adaptive_pi/  type: adaptive_pi\n  gain: 3/')
 f=$(variant fault_size 's/efficiency: \[0.6, 0.6, 1.0, 1.0, 1.0, 1.0\]/efficiency: [0.6, 0.6]/'); expect_error "fault vector size" "$f" "faults[0].efficiency" "expected 6 numbers"; rm -f "$f"
 f=$(variant fault_range 's/efficiency: \[0.6, 0.6,/efficiency: [1.6, 0.6,/'); expect_error "fault value range" "$f" "faults[0].efficiency" "[0, 1]"; rm -f "$f"
 f=$(variant missing_model 's|model: ../vehicles/deep_sea_warrior.yaml|model: ../vehicles/nope.yaml|'); expect_error "missing vehicle file" "$f" "nope.yaml" "no such file"; rm -f "$f"
+f=$(variant empty_value 's/^  kd: 100.0.*/  kd:/'); expect_error "empty value" "$f" "dynamics.kd" "empty value"; rm -f "$f"
+f=$(variant matrix_thrusters 's|thrusters_default.yaml|thrusters_paper_bbar.yaml|'); expect_error "6-DOF matrix as vehicle thrusters" "$f" "vehicle.thrusters" "dofs X Y Z N"; rm -f "$f"
+f=$(variant short_duration 's/^duration: 200.0/duration: 0.05/'); expect_error "duration too short" "$f" "duration" "out of range"; rm -f "$f"
+f=$(variant scalar_windows 's/^  settle_windows: .*/  settle_windows: 5/'); expect_error "scalar settle windows" "$f" "metrics.settle_windows" "expected a list"; rm -f "$f"
 expect_error "missing scenario file" "$tmp/absent.yaml" "$tmp/absent.yaml" "no such file"
 printf 'name: [unclosed\n' > "$tmp/syntax.yaml"; expect_error "YAML syntax" "$tmp/syntax.yaml" "$tmp/syntax.yaml" "YAML syntax error"
 
