@@ -42,18 +42,21 @@ KinematicsParams KinematicsParams::from_yaml(const ConfigNode& node) {
     if (p.pose_weight(d) < 0) node.fail("pose_weight", "weights must be >= 0");
     if (p.speed_error_weight(d) < 0) node.fail("speed_error_weight", "weights must be >= 0");
     if (!(p.increment_weight(d) > 0)) node.fail("increment_weight", "weights must be > 0 (R makes the QP strictly convex)");
-    if (!(p.speed_min(d) < 0 && p.speed_max(d) > 0)) node.fail("speed_min", "speed limits must bracket zero");
+    if (!(p.speed_min(d) < 0)) node.fail("speed_min", "lower speed limits must be < 0");
+    if (!(p.speed_max(d) > 0)) node.fail("speed_max", "upper speed limits must be > 0");
     if (!(p.increment_max(d) > 0)) node.fail("increment_max", "increment bounds must be > 0");
   }
   if (auto qpso = node.optional_child("qpso")) {
     p.qpso.population = qpso->get_int("population", p.qpso.population, 2, 10000);
     p.qpso.iterations = qpso->get_int("iterations", p.qpso.iterations, 1, 100000);
-    p.qpso.beta_start = qpso->get_double("beta_start", p.qpso.beta_start, 1e-3, 10.0);
-    p.qpso.beta_end = qpso->get_double("beta_end", p.qpso.beta_end, 1e-3, 10.0);
+    // QPSO converges only for beta below about 1.78 (Sun et al.).
+    p.qpso.beta_start = qpso->get_double("beta_start", p.qpso.beta_start, 1e-3, 1.7);
+    p.qpso.beta_end = qpso->get_double("beta_end", p.qpso.beta_end, 1e-3, 1.7);
     qpso->finish();
   }
   p.seed = node.get_uint64("seed", p.seed);
   p.traditional_gain = node.get_double("traditional_gain", p.traditional_gain, 0.0, 100.0);
+  p.linearise_at_vehicle_heading = node.get_bool("linearise_at_vehicle_heading", p.linearise_at_vehicle_heading);
   node.finish();
   return p;
 }
@@ -155,7 +158,7 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
   // the 1 s horizon). With heading_offset = 0 this is the paper's linearisation about the reference
   // point; the offset keeps the position feedback in the vehicle's own body frame, which matters
   // when the heading error is large (a heading step, or a start far off the track).
-  const double heading_offset = error(3);
+  const double heading_offset = params_.linearise_at_vehicle_heading ? error(3) : 0.0;
   for (int i = 0; i < np; ++i) {
     const ref::ReferencePoint& point = preview.points[static_cast<std::size_t>(i)];
     const ref::ReferencePoint& next = preview.points[static_cast<std::size_t>(i + 1)];

@@ -4,13 +4,15 @@
 //
 // 1. MPC (paper section 2.2, eq. 4-21), solved by QPSO as in the paper or exactly by a dense QP.
 //
-//   Speed synthesis (eq. 5-6): the relative reference speed is  v_d,i = J(psi_d,i)^-1 (eta_d,i' - c_hat),
+//   Speed synthesis (eq. 5-6): the relative reference speed is  v_d,i = J(psi_l,i)^-1 (eta_d,i' - c_hat),
 //   with c_hat the observer's inertial current estimate [cx cy cz 0].
-//   Linear error model (eq. 7-9), about the reference point i of the preview:
+//   Linear error model (eq. 7-9), about the reference point i of the preview, at the linearisation
+//   heading psi_l,i = psi_d,i + (psi(k) - psi_d(k)) (the paper: psi_l,i = psi_d,i; see
+//   linearise_at_vehicle_heading):
 //     eta~(i+1) = A_i eta~(i) + B_i (v(i) - v_d,i) + d_i   (linearised at psi_d,i + the present heading
 //     error, see build_problem; the paper linearises at psi_d,i)
-//     A_i = I + T dJ(psi)v/dpsi |_(psi_d,i, v_d,i)   (only column psi non-zero: [-u sin - v cos, u cos - v sin, 0, 0])
-//     B_i = T J(psi_d,i)
+//     A_i = I + T dJ(psi)v/dpsi |_(psi_l,i, v_d,i)   (only column psi non-zero: [-u sin - v cos, u cos - v sin, 0, 0])
+//     B_i = T J(psi_l,i)
 //     d_i = eta_d,i + T eta_d,i' - eta_d,i+1       (zero on smooth legs; carries the heading steps)
 //   Augmented state (eq. 10-11): xi = [eta~(k); v(k-1)], decision = the increments
 //     Delta V = [dv_0 ... dv_{Nc-1}],  v(i) = v(k-1) + sum_{j <= min(i, Nc-1)} dv_j.
@@ -56,6 +58,8 @@ struct KinematicsParams {
   QpsoParams qpso{};            ///< population 50, 50 iterations (section 4.1)
   std::uint64_t seed = 1;
   double traditional_gain = 1.0;  ///< k of the traditional law (Table 1)
+  /// Linearise at psi_d,i + the present heading error (true) or at psi_d,i as the paper does (false).
+  bool linearise_at_vehicle_heading = true;
 
   static KinematicsParams from_yaml(const ConfigNode& node);
 };

@@ -44,7 +44,8 @@
 // default). Both ODEs are integrated exactly over each period (rho frozen), so lambda_s stays in
 // [lambda_min, lambda_max] by construction. x, y and z share lambda_s; the heading channel keeps
 // the nominal gains. At the nominal gains the noise gain of the estimate (H2 norm^2 of
-// Ki s / (s^2 + Kp s + Ki), = Ki^2 / (2 Kp)) is 0.225 against 0.25 for the paper's plain PI.
+// Ki s / (s^2 + Kp s + Ki), = Ki^2 / (2 Kp) with the one-sided convention, 0.45 against 0.5
+// for the paper's plain PI; the ratio is what matters).
 // No-overshoot property: for every lambda_s the line x2 = -(x1 - c)/lambda_f is the slow
 // eigenvector of the error system (the same line for all gains, since lambda_f is fixed), and
 // the sector between it and x2 = 0 is invariant under the exact flow for any gain schedule. A

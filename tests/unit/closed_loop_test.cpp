@@ -134,6 +134,24 @@ TEST(PaperScenario, E_PseudoInverseWithTruncationTracksWorseAfterTheFault) {
             1.01 * result("a_qpso_mpc_hybrid", true).metrics.after_fault.rms_position);
 }
 
+TEST(ClosedLoop, LinearisingAtTheVehicleHeadingTracksTheHeadingStepsBetter) {
+  // The paper linearises the error model at the reference heading; across a heading step that maps
+  // the position feedback through the new heading while the vehicle still has the old one.
+  auto after_fault_rms = [](bool at_vehicle_heading) {
+    Scenario scenario = Scenario::load(scenario_path("f_qp_mpc_exact"));
+    scenario.kinematics.linearise_at_vehicle_heading = at_vehicle_heading;
+    ClosedLoop loop;
+    loop.configure(scenario);
+    MetricsAccumulator metrics(scenario);
+    while (!loop.done()) metrics.add(loop.step());
+    return metrics.finish().after_fault.rms_position;
+  };
+  const double paper = after_fault_rms(false), ours = after_fault_rms(true);
+  std::printf("[ info ] RMS position error after the fault: linearised at psi_d %.4f m, at the vehicle's heading %.4f m\n",
+              paper, ours);
+  EXPECT_LT(ours, 0.8 * paper);
+}
+
 TEST(ClosedLoop, SameSeedSameTrajectoryBitForBit) {
   Scenario scenario = Scenario::load(scenario_path("a_qpso_mpc_hybrid"));
   scenario.duration = 60.0;  // through the fault at 50 s
