@@ -92,6 +92,9 @@ TEST(PaperScenario, A_QpsoMpcAdaptiveHybridKeepsTheLimitsAndTracks) { expect_pro
 
 TEST(PaperScenario, F_ExactQpMpcAndExactAllocationKeepTheLimitsAndTrack) { expect_proposed_method_claims("f_qp_mpc_exact"); }
 
+// Section 4.4: the tracking still converges with a 20 % random disturbance on every thrust.
+TEST(PaperScenario, H_TrackingSurvivesA20PercentThrustDisturbance) { expect_proposed_method_claims("h_thrust_disturbance_20"); }
+
 TEST(PaperScenario, B_TraditionalAdaptiveNeedsFarMoreThanFullThrustAfterTheFault) {
   print("b_traditional_adaptive");
   // The paper reports a normalised thrust of 8.97 after the fault.
