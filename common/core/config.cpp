@@ -253,8 +253,13 @@ std::filesystem::path ConfigNode::get_path(const std::string& key) const { retur
 
 void ConfigNode::finish() const {
   if (!node_.IsMap()) return;
+  std::set<std::string> seen;
   for (const auto& item : node_) {
     const std::string key = item.first.as<std::string>();
+    if (!seen.insert(key).second) {
+      throw ConfigError(*file_ + ": " + child_path(key) + " (line " + std::to_string(item.first.Mark().line + 1) +
+                        "): duplicate key");
+    }
     if (used_->count(key) == 0) {
       std::string known;
       for (const auto& k : *used_) known += (known.empty() ? "" : ", ") + k;

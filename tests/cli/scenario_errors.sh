@@ -49,6 +49,7 @@ f=$(variant empty_value 's/^  kd: 100.0.*/  kd:/'); expect_error "empty value" "
 f=$(variant matrix_thrusters 's|thrusters_default.yaml|thrusters_paper_bbar.yaml|'); expect_error "6-DOF matrix as vehicle thrusters" "$f" "vehicle.thrusters" "dofs X Y Z N"; rm -f "$f"
 f=$(variant short_duration 's/^duration: 200.0/duration: 0.05/'); expect_error "duration too short" "$f" "duration" "out of range"; rm -f "$f"
 f=$(variant scalar_windows 's/^  settle_windows: .*/  settle_windows: 5/'); expect_error "scalar settle windows" "$f" "metrics.settle_windows" "expected a list"; rm -f "$f"
+f=$(variant duplicate_key 's/^seed: 1/seed: 1\nseed: 2/'); expect_error "duplicate key" "$f" "seed" "duplicate key"; rm -f "$f"
 expect_error "missing scenario file" "$tmp/absent.yaml" "$tmp/absent.yaml" "no such file"
 printf 'name: [unclosed\n' > "$tmp/syntax.yaml"; expect_error "YAML syntax" "$tmp/syntax.yaml" "$tmp/syntax.yaml" "YAML syntax error"
 
