@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <string>
 
 #include "alloc_counter.hpp"
 #include "vehicle/hydrodynamics.hpp"
@@ -40,6 +42,23 @@ TEST(Hydrodynamics, LoadsThePaperCoefficientsAndBoxInertia) {
   EXPECT_NEAR(model.mass_matrix()(1, 1), 20000.0 + 132.206e-3 * half_rho_l3, 1e-6);
   EXPECT_NEAR(model.mass_matrix()(1, 3), -1.827e-3 * half_rho_l3 * 9.3, 1e-6);
   EXPECT_DOUBLE_EQ(model.mass_matrix()(1, 3), model.mass_matrix()(3, 1));
+}
+
+TEST(Hydrodynamics, EveryVelocityCoefficientOfThePaperIsInTheModel) {
+  // Eq. 26 and the coefficient list of section 4, read as NOTES item 5 says (X'_uw was once missing).
+  const VehicleParams p = VehicleParams::load(kVehicleFile);
+  const std::map<std::string, double> paper = {
+      {"X_uu", -31.17}, {"X_vv", 3.44},   {"X_ww", 27.39},   {"X_uw", 8.06},    {"X_vr", 13.56},
+      {"X_rr", 9.267},  {"Y_v", -251.81}, {"Y_r", 1.827},    {"Y_vv", -306.12}, {"Y_vr", -137.78},
+      {"Y_rr", 1.25},   {"Y_vw", 263.41}, {"Z_w", -101.67},  {"Z_ww", -337.0},  {"Z_vv", -38.04},
+      {"Z_vw", 73.93},  {"Z_rr", -55.75}, {"Z_vr", 93.37},   {"N_v", -65.04},   {"N_r", -39.94},
+      {"N_vv", 31.72},  {"N_vr", -97.93}, {"N_rr", -6.699},  {"N_vw", -18.606}};
+  ASSERT_EQ(hydro_terms().size(), paper.size());
+  for (std::size_t k = 0; k < hydro_terms().size(); ++k) {
+    const auto it = paper.find(hydro_terms()[k].name);
+    ASSERT_NE(it, paper.end()) << hydro_terms()[k].name;
+    EXPECT_DOUBLE_EQ(p.velocity_coefficients[k], it->second) << it->first;
+  }
 }
 
 TEST(Hydrodynamics, RegressorTimesParametersIsTheModel) {
