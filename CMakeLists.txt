@@ -28,7 +28,10 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
 
+add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(tools)
 

@@ -27,6 +27,16 @@ if(HOV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# Tests that talk over Fast DDS: each test uses its own domain id (see the test files).
+file(GLOB HOV_DDS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*_test.cpp)
+foreach(test_source ${HOV_DDS_TESTS})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  add_executable(${test_name} ${test_source})
+  target_link_libraries(${test_name} PRIVATE hov_idl GTest::gtest_main Threads::Threads)
+  target_compile_definitions(${test_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds ENVIRONMENT SKIP_DEFAULT_XML_FILE=1)
+endforeach()
+
 # Command-line behaviour of the scenario runner.
 add_test(NAME scenario_cli_errors
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/scenario_errors.sh $<TARGET_FILE:hov_scenario> ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,53 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- Fast DDS 2.9 QoS profiles of the HOV stack. Load with FASTRTPS_DEFAULT_PROFILES_FILE=this file
+     or DomainParticipantFactory::load_XML_profiles_file. Control period 0.1 s; the deadline of the
+     control topics is 2.5 periods, so one late sample is tolerated and two are a missed deadline. -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <participant profile_name="hov_participant">
+      <rtps>
+        <name>hov</name>
+      </rtps>
+    </participant>
+
+    <!-- state, reference, current estimate, speed command, wrench, thruster command -->
+    <data_writer profile_name="control_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="control_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
+      </qos>
+    </data_reader>
+
+    <!-- thruster health: a late joiner learns the current faults (one sample per thruster key) -->
+    <data_writer profile_name="health_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="health_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>
