@@ -1,8 +1,16 @@
 # The control core: algorithms with no middleware in them (see docs/ARCHITECTURE.md).
-# Every .cpp below common/ belongs to the library; headers are included as "module/name.hpp".
+# Every .cpp below common/ except middleware/ belongs to it; headers are included as "module/name.hpp".
 file(GLOB_RECURSE HOV_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER HOV_CORE_SOURCES EXCLUDE REGEX "/middleware/")
 add_library(hov_core STATIC ${HOV_CORE_SOURCES})
 target_include_directories(hov_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hov_core PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog)
 # Eigen: no run-time allocation checks in release, but keep asserts meaningful in debug builds.
 target_compile_definitions(hov_core PUBLIC EIGEN_MPL2_ONLY)
+
+# The middleware layer: Fast DDS participants, typed readers and writers from named QoS profiles.
+file(GLOB HOV_MIDDLEWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/middleware/*.cpp)
+add_library(hov_middleware STATIC ${HOV_MIDDLEWARE_SOURCES})
+target_include_directories(hov_middleware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hov_middleware PUBLIC hov_idl fastrtps fastcdr spdlog::spdlog Threads::Threads)
+target_compile_definitions(hov_middleware PRIVATE HOV_DEFAULT_PROFILES_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/hov_profiles.xml")

@@ -32,7 +32,7 @@ file(GLOB HOV_DDS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*_test
 foreach(test_source ${HOV_DDS_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
-  target_link_libraries(${test_name} PRIVATE hov_idl GTest::gtest_main Threads::Threads)
+  target_link_libraries(${test_name} PRIVATE hov_middleware GTest::gtest_main Threads::Threads)
   target_compile_definitions(${test_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds ENVIRONMENT SKIP_DEFAULT_XML_FILE=1)
 endforeach()

@@ -1,0 +1,216 @@
+#pragma once
+// A small layer over Fast DDS 2.9 for the nodes: one participant per process created from a named
+// participant profile of the XML file (deploy/qos/hov_profiles.xml, or the file named by
+// FASTRTPS_DEFAULT_PROFILES_FILE), typed writers and readers created from named QoS profiles.
+//
+// Readers never block the control step: Fast DDS's listener thread takes every sample into a
+// small mutex-protected mailbox (the latest sample plus counters), and the node's loop copies the
+// latest one out with try_take_latest(). Missed deadlines reach the node as a counter it polls
+// (deadline_misses()) and, optionally, a callback run on the listener thread.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace hov::mw {
+
+class MiddlewareError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Wall-clock time for the publish_time_ns header field (CLOCK_REALTIME, ns).
+std::int64_t wall_time_ns();
+
+/// The default profiles file: $FASTRTPS_DEFAULT_PROFILES_FILE, else <repo>/deploy/qos/hov_profiles.xml
+/// as installed next to the sources (HOV_DEFAULT_PROFILES_FILE at build time).
+std::string default_profiles_file();
+
+class Participant {
+ public:
+  /// Loads `profiles_file` (throws MiddlewareError naming it if it cannot be parsed) and creates a
+  /// participant on `domain` from `participant_profile`.
+  Participant(int domain, const std::string& profiles_file = default_profiles_file(),
+              const std::string& participant_profile = "hov_participant");
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  int domain() const { return domain_; }
+
+  /// The topic `name` of type PubSubType (registered once per participant).
+  template <class PubSubType>
+  eprosima::fastdds::dds::Topic* topic(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+    type.register_type(participant_);
+    auto* t = participant_->create_topic(name, type.get_type_name(), eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw MiddlewareError("cannot create topic " + name);
+    topics_.emplace(name, t);
+    return t;
+  }
+
+ private:
+  int domain_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+/// Counts offered-deadline misses of a writer.
+class WriterStatus : public eprosima::fastdds::dds::DataWriterListener {
+ public:
+  void on_offered_deadline_missed(eprosima::fastdds::dds::DataWriter*,
+                                  const eprosima::fastdds::dds::OfferedDeadlineMissedStatus& status) override {
+    deadline_misses_ = status.total_count;
+  }
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
+    matched_ = status.current_count;
+  }
+  std::uint64_t deadline_misses() const { return deadline_misses_; }
+  int matched() const { return matched_; }
+
+ private:
+  std::atomic<std::uint64_t> deadline_misses_{0};
+  std::atomic<int> matched_{0};
+};
+
+template <class PubSubType>
+class Writer {
+ public:
+  using Sample = typename PubSubType::type;
+  Writer(Participant& participant, const std::string& topic, const std::string& profile) {
+    auto* t = participant.topic<PubSubType>(topic);
+    writer_ = participant.publisher()->create_datawriter_with_profile(t, profile, &status_,
+                                                                      eprosima::fastdds::dds::StatusMask::all());
+    if (writer_ == nullptr) throw MiddlewareError("cannot create writer on " + topic + " with profile " + profile);
+    publisher_ = participant.publisher();
+  }
+  ~Writer() {
+    if (writer_ != nullptr) publisher_->delete_datawriter(writer_);
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  /// Stamps header().publish_time_ns and writes. Returns false if Fast DDS refused the sample.
+  bool write(Sample& sample) {
+    sample.header().publish_time_ns(wall_time_ns());
+    const bool ok = writer_->write(&sample);
+    if (ok) ++written_;
+    return ok;
+  }
+  std::uint64_t written() const { return written_; }
+  std::uint64_t deadline_misses() const { return status_.deadline_misses(); }
+  int matched() const { return status_.matched(); }
+  eprosima::fastdds::dds::DataWriter* get() const { return writer_; }
+
+ private:
+  WriterStatus status_;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::uint64_t written_ = 0;
+};
+
+/// A reader whose listener keeps the latest sample; the node takes it without blocking.
+template <class PubSubType>
+class Reader : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  using Sample = typename PubSubType::type;
+  using DeadlineCallback = std::function<void(std::uint64_t total_misses)>;
+
+  Reader(Participant& participant, const std::string& topic, const std::string& profile,
+         DeadlineCallback on_deadline_missed = {})
+      : on_deadline_missed_(std::move(on_deadline_missed)) {
+    auto* t = participant.topic<PubSubType>(topic);
+    reader_ = participant.subscriber()->create_datareader_with_profile(t, profile, this,
+                                                                       eprosima::fastdds::dds::StatusMask::all());
+    if (reader_ == nullptr) throw MiddlewareError("cannot create reader on " + topic + " with profile " + profile);
+    subscriber_ = participant.subscriber();
+  }
+  ~Reader() override {
+    if (reader_ != nullptr) {
+      reader_->set_listener(nullptr);
+      subscriber_->delete_datareader(reader_);
+    }
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// Copies the newest sample not yet taken into `out`; false if none arrived since the last take.
+  bool try_take_latest(Sample& out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!fresh_) return false;
+    out = latest_;
+    fresh_ = false;
+    return true;
+  }
+  /// Waits up to `timeout` for a fresh sample (for lockstep mode and tests).
+  bool wait_take(Sample& out, std::chrono::nanoseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!arrived_.wait_for(lock, timeout, [this] { return fresh_; })) return false;
+    out = latest_;
+    fresh_ = false;
+    return true;
+  }
+  std::uint64_t received() const { return received_; }
+  std::uint64_t deadline_misses() const { return deadline_misses_; }
+  eprosima::fastdds::dds::DataReader* get() const { return reader_; }
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader->take_next_sample(&incoming_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        latest_ = incoming_;
+        fresh_ = true;
+      }
+      ++received_;
+      arrived_.notify_one();
+    }
+  }
+  void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
+                                    const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override {
+    deadline_misses_ = status.total_count;
+    if (on_deadline_missed_) on_deadline_missed_(static_cast<std::uint64_t>(status.total_count));
+  }
+
+ private:
+  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+  DeadlineCallback on_deadline_missed_;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::mutex mutex_;
+  std::condition_variable arrived_;
+  Sample incoming_{};  // only touched by the listener thread
+  Sample latest_{};
+  bool fresh_ = false;
+  std::atomic<std::uint64_t> received_{0};
+  std::atomic<std::uint64_t> deadline_misses_{0};
+};
+
+}  // namespace hov::mw
