@@ -33,6 +33,7 @@ find_package(fastrtps 2.9 REQUIRED)
 
 add_subdirectory(idl)
 add_subdirectory(common)
+add_subdirectory(components)
 add_subdirectory(tools)
 
 if(HOV_BUILD_TESTS)

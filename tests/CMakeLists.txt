@@ -33,7 +33,10 @@ foreach(test_source ${HOV_DDS_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
   target_link_libraries(${test_name} PRIVATE hov_middleware GTest::gtest_main Threads::Threads)
-  target_compile_definitions(${test_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(${test_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  HOV_ALLOCATOR_BIN="$<TARGET_FILE:hov_allocator>")
+  target_link_libraries(${test_name} PRIVATE hov_core)
+  add_dependencies(${test_name} hov_allocator)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds ENVIRONMENT SKIP_DEFAULT_XML_FILE=1)
 endforeach()
 

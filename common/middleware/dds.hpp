@@ -142,9 +142,12 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   using Sample = typename PubSubType::type;
   using DeadlineCallback = std::function<void(std::uint64_t total_misses)>;
 
+  /// mailbox = true: the listener keeps the latest sample (control inputs); false: samples stay in
+  /// the DDS history and the node takes each with take_next() (keyed topics such as thruster health,
+  /// where every instance's sample matters).
   Reader(Participant& participant, const std::string& topic, const std::string& profile,
-         DeadlineCallback on_deadline_missed = {})
-      : on_deadline_missed_(std::move(on_deadline_missed)) {
+         DeadlineCallback on_deadline_missed = {}, bool mailbox = true)
+      : on_deadline_missed_(std::move(on_deadline_missed)), mailbox_(mailbox) {
     auto* t = participant.topic<PubSubType>(topic);
     reader_ = participant.subscriber()->create_datareader_with_profile(t, profile, this,
                                                                        eprosima::fastdds::dds::StatusMask::all());
@@ -176,11 +179,23 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     fresh_ = false;
     return true;
   }
+  /// Queue mode: takes the next valid sample from the DDS history (never blocks).
+  bool take_next(Sample& out) {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&out, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        ++received_;
+        return true;
+      }
+    }
+    return false;
+  }
   std::uint64_t received() const { return received_; }
   std::uint64_t deadline_misses() const { return deadline_misses_; }
   eprosima::fastdds::dds::DataReader* get() const { return reader_; }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    if (!mailbox_) return;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&incoming_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
@@ -202,6 +217,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
  private:
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   DeadlineCallback on_deadline_missed_;
+  bool mailbox_ = true;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex mutex_;

@@ -1,0 +1,10 @@
+# One executable per control stage: components/<name>/*.cpp becomes hov_<name>.
+file(GLOB HOV_COMPONENT_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(component_dir ${HOV_COMPONENT_DIRS})
+  if(IS_DIRECTORY ${component_dir} AND EXISTS ${component_dir}/main.cpp)
+    get_filename_component(component_name ${component_dir} NAME)
+    file(GLOB component_sources CONFIGURE_DEPENDS ${component_dir}/*.cpp)
+    add_executable(hov_${component_name} ${component_sources})
+    target_link_libraries(hov_${component_name} PRIVATE hov_core hov_middleware CLI11::CLI11)
+  endif()
+endforeach()
