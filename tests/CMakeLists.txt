@@ -28,6 +28,8 @@ if(HOV_BUILD_BENCHMARKS)
 endif()
 
 # Tests that talk over Fast DDS: each test uses its own domain id (see the test files).
+# (Under ASan, one check is off for everything that links the middleware: common/middleware/dds.cpp.)
+set(HOV_DDS_TEST_ENV SKIP_DEFAULT_XML_FILE=1)
 file(GLOB HOV_DDS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*_test.cpp)
 foreach(test_source ${HOV_DDS_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
@@ -37,7 +39,7 @@ foreach(test_source ${HOV_DDS_TESTS})
                                                   HOV_ALLOCATOR_BIN="$<TARGET_FILE:hov_allocator>")
   target_link_libraries(${test_name} PRIVATE hov_core)
   add_dependencies(${test_name} hov_allocator)
-  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds ENVIRONMENT SKIP_DEFAULT_XML_FILE=1)
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds ENVIRONMENT "${HOV_DDS_TEST_ENV}")
 endforeach()
 
 # Command-line behaviour of the scenario runner.

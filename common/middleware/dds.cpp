@@ -6,6 +6,14 @@
 #include <ctime>
 #include <filesystem>
 
+#if defined(__SANITIZE_ADDRESS__)
+// Debian's libfastrtps 2.9.1 deletes an RTPSReader with a mismatched size inside the library
+// (~RTPSReader, allocated as StatisticsReaderImpl), which AddressSanitizer reports as
+// new-delete-type-mismatch. That one check is off in every program that links the middleware;
+// all other ASan and UBSan checks stay on.
+extern "C" const char* __asan_default_options() { return "new_delete_type_mismatch=0"; }
+#endif
+
 namespace hov::mw {
 
 using namespace eprosima::fastdds::dds;

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "hov_msgsPubSubTypes.h"
+#include "middleware/dds.hpp"
 
 namespace {
 
@@ -98,6 +99,7 @@ TEST(DdsTypes, VehicleStateRoundTripAndDeadlineMiss) {
   sent.vehicle_id(7);
   sent.header().source_sequence(42);
   sent.header().source_time(4.2);
+  sent.header().publish_time_ns(hov::mw::wall_time_ns());
   sent.pose({1.0, 2.0, 3.0, 0.5});
   sent.speed_through_water({0.1, -0.2, 0.3, 0.01});
   hov::msg::VehicleState received;
@@ -109,6 +111,7 @@ TEST(DdsTypes, VehicleStateRoundTripAndDeadlineMiss) {
   ASSERT_TRUE(got);
   EXPECT_EQ(received.vehicle_id(), 7u);
   EXPECT_EQ(received.header().source_sequence(), 42u);
+  EXPECT_EQ(received.header().publish_time_ns(), sent.header().publish_time_ns());
   EXPECT_EQ(received.pose(), sent.pose());
   EXPECT_EQ(received.speed_through_water(), sent.speed_through_water());
   // Stop writing: within a few deadline periods the reader reports the miss.
