@@ -167,3 +167,58 @@ TEST(AllocatorNode, CommandsEqualTheLibraryGarbageIsDroppedAndSilenceGivesZeroTh
 }
 
 }  // namespace
+
+namespace {
+
+TEST(AllocatorNode, TwoVehiclesOnOneDomainDoNotAffectEachOther) {
+  const int domain = 192;
+  NodeProcess vehicle1(HOV_ALLOCATOR_BIN, {"--config", kConfig, "--domain", std::to_string(domain), "--vehicle-id",
+                                           "1", "--log-level", "error"});
+  NodeProcess vehicle2(HOV_ALLOCATOR_BIN, {"--config", kConfig, "--domain", std::to_string(domain), "--vehicle-id",
+                                           "2", "--log-level", "error"});
+  ASSERT_TRUE(vehicle1.running());
+  ASSERT_TRUE(vehicle2.running());
+  Participant participant(domain);
+  Writer<hov::msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer");
+  Writer<hov::msg::ThrusterHealthPubSubType> health_out(participant, "hov/thruster_health", "health_writer");
+  Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, "hov/thruster_command", "control_reader", {},
+                                                       false);
+  // Vehicle 1 loses thruster 5 completely; vehicle 2 is healthy.
+  hov::msg::ThrusterHealth fault;
+  fault.vehicle_id(1);
+  fault.thruster(4);
+  fault.efficiency(0.0);
+  health_out.write(fault);
+
+  // The same wrench to both vehicles, until both have answered sequence k.
+  const hov::Wrench tau(500, 2000, 0, 3000);
+  hov::msg::ThrusterCommand command;
+  double thrust5[3] = {std::nan(""), std::nan(""), std::nan("")};
+  std::uint64_t k = 1;
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while ((std::isnan(thrust5[1]) || std::isnan(thrust5[2]) || thrust5[1] != 0.0) &&
+         std::chrono::steady_clock::now() < end) {
+    ++k;
+    for (unsigned vehicle : {1u, 2u}) {
+      auto w = make_wrench(vehicle, k, tau);
+      wrench_out.write(w);
+    }
+    const auto until = std::chrono::steady_clock::now() + 100ms;
+    while (std::chrono::steady_clock::now() < until) {
+      if (!commands.take_next(command)) {
+        std::this_thread::sleep_for(1ms);
+        continue;
+      }
+      if (command.header().source_sequence() != k || command.thrust().size() != 6) continue;
+      thrust5[command.vehicle_id() == 1 ? 1 : 2] = command.thrust()[4];
+    }
+  }
+  // Vehicle 1 allocates around its failed tunnel thruster; vehicle 2 uses it.
+  EXPECT_EQ(thrust5[1], 0.0);
+  EXPECT_FALSE(std::isnan(thrust5[2]));
+  EXPECT_NE(thrust5[2], 0.0);
+  EXPECT_EQ(vehicle1.stop(), 0);
+  EXPECT_EQ(vehicle2.stop(), 0);
+}
+
+}  // namespace
