@@ -63,7 +63,14 @@ class Participant {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
-    eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+    auto* data_type = new PubSubType();
+    // Fast DDS 2.9.1 crashes (TypeObjectFactory::build_dynamic_type -> DynamicType::get_all_members,
+    // on a discovery thread) when it builds dynamic types from the TypeObject of keyed types that
+    // remote endpoints announce, about once in ten starts of two nodes. The type objects stay
+    // generated and registered in every process (-typeobject), but are not announced in discovery.
+    data_type->auto_fill_type_object(false);
+    data_type->auto_fill_type_information(false);
+    eprosima::fastdds::dds::TypeSupport type(data_type);
     type.register_type(participant_);
     auto* t = participant_->create_topic(name, type.get_type_name(), eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
     if (t == nullptr) throw MiddlewareError("cannot create topic " + name);
@@ -179,17 +186,30 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     fresh_ = false;
     return true;
   }
+  /// Only samples of this vehicle enter the mailbox or are returned by take_next(); the others
+  /// (another vehicle's stack on the same domain) are counted in other_vehicle().
+  void accept_only_vehicle(unsigned vehicle_id) {
+    filter_vehicle_ = true;
+    vehicle_id_ = vehicle_id;
+  }
+
   /// Queue mode: takes the next valid sample from the DDS history (never blocks).
   bool take_next(Sample& out) {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader_->take_next_sample(&out, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) {
-        ++received_;
-        return true;
+      if (!info.valid_data) continue;
+      if (filter_vehicle_ && out.vehicle_id() != vehicle_id_) {
+        ++other_vehicle_;
+        continue;
       }
+      ++received_;
+      return true;
     }
     return false;
   }
+  /// Mailbox mode: samples replaced by a newer one before the node took them.
+  std::uint64_t superseded() const { return superseded_; }
+  std::uint64_t other_vehicle() const { return other_vehicle_; }
   std::uint64_t received() const { return received_; }
   std::uint64_t deadline_misses() const { return deadline_misses_; }
   eprosima::fastdds::dds::DataReader* get() const { return reader_; }
@@ -199,8 +219,13 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&incoming_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
+      if (filter_vehicle_ && incoming_.vehicle_id() != vehicle_id_) {
+        ++other_vehicle_;
+        continue;
+      }
       {
         std::lock_guard<std::mutex> lock(mutex_);
+        if (fresh_) ++superseded_;
         latest_ = incoming_;
         fresh_ = true;
       }
@@ -218,6 +243,10 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   DeadlineCallback on_deadline_missed_;
   bool mailbox_ = true;
+  std::atomic<bool> filter_vehicle_{false};
+  std::atomic<unsigned> vehicle_id_{0};
+  std::atomic<std::uint64_t> superseded_{0};
+  std::atomic<std::uint64_t> other_vehicle_{0};
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex mutex_;

@@ -7,29 +7,26 @@
 //   writes  hov/allocation_status AllocationStatus normalised wrench      control_writer, one per wrench
 //   writes  hov/component_status  ComponentStatus  counters, step times   control_writer, every status_period
 // Rate: driven by hov/wrench (10 Hz in the paper's stack).
-// Safety: a wrench that is non-finite, larger than max_wrench, for another vehicle, or older than
-// the last one is dropped, counted and logged (rate limited): it never reaches a thruster. No wrench
+// Safety: a wrench that is non-finite, larger than max_wrench, or older than the last one is
+// dropped, counted and logged (rate limited): it never reaches a thruster. Samples for another
+// vehicle never enter the node's mailbox (counted as samples_other_vehicle). No wrench
 // for input_timeout (a missed deadline): zero thrust is published every input_timeout until wrenches
 // arrive again, then allocation resumes. Health samples with an unknown thruster or an efficiency
 // outside [0, 1] are rejected; silent faults are the vehicle's alone and are ignored here.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 
 #include "allocation/allocator.hpp"
 #include "allocation/thruster_geometry.hpp"
 #include "core/config.hpp"
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/node.hpp"
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 struct NodeConfig {
   unsigned vehicle_id = 1;
@@ -38,6 +35,7 @@ struct NodeConfig {
   double input_timeout = 0.25;
   double status_period = 1.0;
   double max_wrench = 1e7;
+  double control_period = 0.1;
 };
 
 NodeConfig load_config(const std::string& path) {
@@ -50,6 +48,7 @@ NodeConfig load_config(const std::string& path) {
   c.input_timeout = node.get_double("input_timeout", c.input_timeout, 1e-3, 60.0);
   c.status_period = node.get_double("status_period", c.status_period, 0.01, 3600.0);
   c.max_wrench = node.get_double("max_wrench", c.max_wrench, 1.0, 1e12);
+  c.control_period = node.get_double("control_period", c.control_period, 1e-4, 10.0);
   node.finish();
   return c;
 }
@@ -83,8 +82,8 @@ int main(int argc, char** argv) {
   hov::alloc::Allocator allocator;
   allocator.configure(config.thrusters.normalised, config.allocator);
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  hov::mw::install_stop_handlers();
+  hov::mw::install_crash_reporter();
   try {
     hov::mw::Participant participant(domain, profiles);
     hov::mw::Reader<hov::msg::WrenchPubSubType> wrench_in(participant, "hov/wrench", "control_reader");
@@ -94,8 +93,10 @@ int main(int argc, char** argv) {
                                                                     "control_writer");
     hov::mw::Writer<hov::msg::AllocationStatusPubSubType> status_out(participant, "hov/allocation_status",
                                                                     "control_writer");
-    hov::mw::Writer<hov::msg::ComponentStatusPubSubType> component_out(participant, "hov/component_status",
-                                                                      "control_writer");
+    hov::mw::NodeStatus node_status(participant, "allocator", config.vehicle_id, config.status_period,
+                                    config.control_period);
+    wrench_in.accept_only_vehicle(config.vehicle_id);
+    health_in.accept_only_vehicle(config.vehicle_id);
     spdlog::info("vehicle {}, domain {}, {} thrusters, method {}", config.vehicle_id, domain, n,
                  hov::alloc::to_string(config.allocator.method));
 
@@ -107,26 +108,19 @@ int main(int argc, char** argv) {
     command.thrust(std::vector<double>(static_cast<std::size_t>(n), 0.0));
     hov::msg::AllocationStatus status;
     status.vehicle_id(config.vehicle_id);
-    hov::msg::ComponentStatus component;
-    component.vehicle_id(config.vehicle_id);
-    component.component_name("allocator");
-    component.lifecycle_state("active");
-    std::uint64_t rejected = 0, deadline_misses = 0, last_sequence = 0, steps = 0;
+    std::uint64_t last_sequence = 0, steps = 0;
     bool have_sequence = false, in_safe_state = false;
-    double step_time_sum = 0, step_time_max = 0;
-    auto last_status = std::chrono::steady_clock::now();
-    auto last_reject_log = std::chrono::steady_clock::now() - std::chrono::hours(1);
     const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
         std::chrono::duration<double>(config.input_timeout));
 
-    while (!g_stop) {
+    while (!hov::mw::stop_requested()) {
       // Fault state told to the allocator.
       while (health_in.take_next(health)) {
-        if (health.vehicle_id() != config.vehicle_id) continue;
+        node_status.sample_in();
         if (health.thruster() >= static_cast<unsigned>(n) || !std::isfinite(health.efficiency()) ||
             health.efficiency() < 0.0 || health.efficiency() > 1.0) {
-          ++rejected;
-          spdlog::warn("rejected thruster health: thruster {} efficiency {}", health.thruster(), health.efficiency());
+          node_status.rejected("thruster health: thruster " + std::to_string(health.thruster()) + " efficiency " +
+                               std::to_string(health.efficiency()));
           continue;
         }
         if (health.silent()) continue;
@@ -139,18 +133,13 @@ int main(int argc, char** argv) {
       }
 
       if (wrench_in.wait_take(wrench, timeout)) {
+        node_status.sample_in();
         const auto& tau = wrench.wrench();
-        bool valid = wrench.vehicle_id() == config.vehicle_id &&
-                     (!have_sequence || wrench.header().source_sequence() >= last_sequence);
+        bool valid = !have_sequence || wrench.header().source_sequence() >= last_sequence;
         for (double v : tau) valid = valid && std::isfinite(v) && std::abs(v) <= config.max_wrench;
         if (!valid) {
-          ++rejected;
-          const auto now = std::chrono::steady_clock::now();
-          if (now - last_reject_log > std::chrono::seconds(1)) {
-            spdlog::warn("rejected wrench (vehicle {}, sequence {}): {} rejected so far", wrench.vehicle_id(),
-                         wrench.header().source_sequence(), rejected);
-            last_reject_log = now;
-          }
+          node_status.rejected("wrench (vehicle " + std::to_string(wrench.vehicle_id()) + ", sequence " +
+                               std::to_string(wrench.header().source_sequence()) + ")");
           continue;
         }
         if (in_safe_state) spdlog::info("wrench input back: allocation resumes");
@@ -160,9 +149,8 @@ int main(int argc, char** argv) {
         const auto start = std::chrono::steady_clock::now();
         const hov::Wrench demand(tau[0], tau[1], tau[2], tau[3]);
         const hov::alloc::AllocationResult result = allocator.allocate(config.thrusters.normalise(demand));
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        step_time_sum += seconds;
-        step_time_max = std::max(step_time_max, seconds);
+        node_status.step_time(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        node_status.set_source(wrench.header());
         ++steps;
         for (int i = 0; i < n; ++i) command.thrust()[static_cast<std::size_t>(i)] = result.thrust(i);
         command.header(wrench.header());
@@ -179,31 +167,25 @@ int main(int argc, char** argv) {
         status.method(hov::alloc::to_string(result.method_used));
         status.handled_efficiency(std::vector<double>(efficiency.data(), efficiency.data() + n));
         status_out.write(status);
+        node_status.sample_out(2);
+        node_status.set_state("active");
       } else {
         // Missed deadline of hov/wrench: zero thrust until it returns.
-        ++deadline_misses;
+        node_status.deadline_missed();
+        node_status.set_state("inactive");
         if (!in_safe_state) spdlog::warn("hov/wrench missed its deadline ({:.3f} s): zero thrust", config.input_timeout);
         in_safe_state = true;
         for (auto& t : command.thrust()) t = 0.0;
         command.header().source_sequence(last_sequence);
         command_out.write(command);
+        node_status.sample_out();
       }
-
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_status > std::chrono::duration<double>(config.status_period)) {
-        last_status = now;
-        component.header().source_sequence(last_sequence);
-        component.samples_in(wrench_in.received() + health_in.received());
-        component.samples_out(command_out.written());
-        component.samples_rejected(rejected);
-        component.deadline_misses(deadline_misses);
-        component.step_time_mean(steps ? step_time_sum / static_cast<double>(steps) : 0.0);
-        component.step_time_max(step_time_max);
-        component.lifecycle_state(in_safe_state ? "inactive" : "active");
-        component_out.write(component);
-      }
+      node_status.set_input_totals(wrench_in.superseded(), wrench_in.other_vehicle() + health_in.other_vehicle());
+      node_status.publish_if_due();
     }
-    spdlog::info("stopping: {} wrenches allocated, {} rejected, {} deadline misses", steps, rejected, deadline_misses);
+    node_status.publish_now();
+    spdlog::info("stopping: {} wrenches allocated, {} rejected, {} deadline misses", steps, node_status.rejected_count(),
+                 node_status.deadline_misses());
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -46,8 +47,9 @@ class NodeProcess {
     kill(pid_, SIGTERM);
     int status = 0;
     waitpid(pid_, &status, 0);
-    pid_ = -1;
     exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (WIFSIGNALED(status)) std::fprintf(stderr, "node %d ended by signal %d\n", static_cast<int>(pid_), WTERMSIG(status));
+    pid_ = -1;
     return exit_status_;
   }
 
@@ -84,6 +86,7 @@ TEST(AllocatorNode, CommandsEqualTheLibraryGarbageIsDroppedAndSilenceGivesZeroTh
   Writer<hov::msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer");
   Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, "hov/thruster_command", "control_reader", {},
                                                        false);
+  Reader<hov::msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "control_reader");
   // The same allocation in-process, for comparison.
   const auto thrusters =
       hov::alloc::ThrusterConfiguration::load(std::string(HOV_SOURCE_DIR) + "/deploy/vehicles/thrusters_default.yaml");
@@ -121,7 +124,10 @@ TEST(AllocatorNode, CommandsEqualTheLibraryGarbageIsDroppedAndSilenceGivesZeroTh
                                            make_wrench(1, sequence + 3, hov::Wrench(0, 0, 1e30, 0)),
                                            make_wrench(2, sequence + 4, hov::Wrench(1, 1, 1, 1)),
                                            make_wrench(1, 0, hov::Wrench(1, 1, 1, 1))};
-  for (auto& g : garbage) wrench_out.write(g);
+  for (auto& g : garbage) {  // spaced so that the node takes each one (a burst keeps only the newest)
+    wrench_out.write(g);
+    std::this_thread::sleep_for(50ms);
+  }
   // Then a valid one: it is answered, and every command seen meanwhile is finite and in [-1, 1].
   const std::uint64_t valid_after_garbage = sequence + 10;
   auto w = make_wrench(1, valid_after_garbage, hov::Wrench(500, 0, 0, 0));
@@ -163,6 +169,24 @@ TEST(AllocatorNode, CommandsEqualTheLibraryGarbageIsDroppedAndSilenceGivesZeroTh
   wrench_out.write(w);
   ASSERT_TRUE(command_for(commands, resumed, command, 2000ms));
   EXPECT_NE(command.thrust()[0], 0.0);
+
+  // ComponentStatus (once a second) counts what happened: 4 rejected wrenches (NaN, infinite, huge,
+  // from the past), the other vehicle's one, missed deadlines.
+  hov::msg::ComponentStatus status;
+  bool counted = false;
+  const auto status_end = std::chrono::steady_clock::now() + 5s;
+  while (!counted && std::chrono::steady_clock::now() < status_end) {
+    if (statuses.wait_take(status, 200ms)) {
+      counted = status.samples_rejected() >= 4 && status.deadline_misses() >= 1 && status.samples_other_vehicle() >= 1;
+    }
+  }
+  ASSERT_TRUE(counted) << "rejected " << status.samples_rejected() << ", deadline misses " << status.deadline_misses();
+  EXPECT_EQ(status.component_name(), "allocator");
+  EXPECT_EQ(status.vehicle_id(), 1u);
+  EXPECT_EQ(status.samples_rejected(), 4u);
+  EXPECT_EQ(status.samples_other_vehicle(), 1u);
+  EXPECT_GT(status.samples_out(), 5u);
+  EXPECT_GT(status.step_time_max(), 0.0);
   EXPECT_EQ(node.stop(), 0);
 }
 

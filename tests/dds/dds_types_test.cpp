@@ -49,7 +49,10 @@ class Participant {
   bool ok() const { return loaded_ && participant_ && publisher_ && subscriber_; }
   template <class PubSubType>
   Topic* topic(const std::string& name) {
-    TypeSupport type(new PubSubType());
+    auto* data_type = new PubSubType();
+    data_type->auto_fill_type_object(false);  // see common/middleware/dds.hpp: a Fast DDS 2.9.1 crash
+    data_type->auto_fill_type_information(false);
+    TypeSupport type(data_type);
     type.register_type(participant_);
     return participant_->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
   }

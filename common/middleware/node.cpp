@@ -1,0 +1,85 @@
+#include "middleware/node.hpp"
+
+#include <execinfo.h>
+#include <unistd.h>
+
+#include <csignal>
+
+namespace hov::mw {
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+void install_stop_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+bool stop_requested() { return g_stop; }
+
+namespace {
+void on_crash(int sig) {
+  void* frames[64];
+  const int n = backtrace(frames, 64);
+  backtrace_symbols_fd(frames, n, STDERR_FILENO);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+}  // namespace
+
+void install_crash_reporter() {
+  for (int sig : {SIGSEGV, SIGBUS, SIGABRT}) std::signal(sig, on_crash);
+}
+
+NodeStatus::NodeStatus(Participant& participant, std::string component, unsigned vehicle_id, double status_period,
+                       double control_period)
+    : writer_(participant, "hov/component_status", "control_writer"),
+      component_(std::move(component)),
+      status_period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(status_period))),
+      control_period_(control_period),
+      last_status_(std::chrono::steady_clock::now()),
+      last_reject_log_(std::chrono::steady_clock::now() - std::chrono::hours(1)) {
+  status_.vehicle_id(vehicle_id);
+  status_.component_name(component_);
+}
+
+void NodeStatus::rejected(const std::string& what) {
+  ++rejected_;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_reject_log_ > std::chrono::seconds(1)) {
+    spdlog::warn("rejected {} ({} rejected so far)", what, rejected_);
+    last_reject_log_ = now;
+  }
+}
+
+void NodeStatus::step_time(double seconds) {
+  ++steps_;
+  step_time_sum_ += seconds;
+  step_time_max_ = std::max(step_time_max_, seconds);
+  if (seconds > control_period_) ++overruns_;
+}
+
+void NodeStatus::publish_now() {
+  last_status_ = std::chrono::steady_clock::now();
+  status_.header(source_);
+  status_.lifecycle_state(state_);
+  status_.samples_in(samples_in_);
+  status_.samples_out(samples_out_);
+  status_.samples_rejected(rejected_);
+  status_.samples_superseded(superseded_);
+  status_.samples_other_vehicle(other_vehicle_);
+  status_.deadline_misses(deadline_misses_);
+  status_.step_time_mean(steps_ ? step_time_sum_ / static_cast<double>(steps_) : 0.0);
+  status_.step_time_max(step_time_max_);
+  status_.overruns(overruns_);
+  writer_.write(status_);
+}
+
+void NodeStatus::publish_if_due() {
+  if (std::chrono::steady_clock::now() - last_status_ >= status_period_) publish_now();
+}
+
+}  // namespace hov::mw

@@ -1,0 +1,63 @@
+#pragma once
+// What every node shares: stop on SIGINT/SIGTERM, counters of samples in, out, rejected and missed
+// deadlines, step-time statistics and overruns, rate-limited logging of rejected samples, and the
+// ComponentStatus sample published once per status period (hov/component_status).
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <string>
+
+#include "hov_msgsPubSubTypes.h"
+#include "middleware/dds.hpp"
+
+namespace hov::mw {
+
+/// Installs SIGINT/SIGTERM handlers; stop_requested() turns true on either.
+void install_stop_handlers();
+bool stop_requested();
+/// On SIGSEGV, SIGBUS or SIGABRT prints a backtrace to stderr before dying (for the launcher's logs).
+void install_crash_reporter();
+
+class NodeStatus {
+ public:
+  NodeStatus(Participant& participant, std::string component, unsigned vehicle_id, double status_period,
+             double control_period);
+
+  void sample_in(std::uint64_t n = 1) { samples_in_ += n; }
+  void sample_out(std::uint64_t n = 1) { samples_out_ += n; }
+  void deadline_missed() { ++deadline_misses_; }
+  /// Counts a rejected sample and logs `what` at most once a second.
+  void rejected(const std::string& what);
+  /// One control step took `seconds` (counted as an overrun above the control period).
+  void step_time(double seconds);
+  void set_state(const char* lifecycle_state) { state_ = lifecycle_state; }
+  void set_source(const msg::MessageHeader& header) { source_ = header; }
+  /// Totals over the node's readers, reported as they are.
+  void set_input_totals(std::uint64_t superseded, std::uint64_t other_vehicle) {
+    superseded_ = superseded;
+    other_vehicle_ = other_vehicle;
+  }
+
+  /// Publishes ComponentStatus if the status period has passed since the last one.
+  void publish_if_due();
+  void publish_now();
+
+  std::uint64_t rejected_count() const { return rejected_; }
+  std::uint64_t deadline_misses() const { return deadline_misses_; }
+
+ private:
+  Writer<msg::ComponentStatusPubSubType> writer_;
+  msg::ComponentStatus status_;
+  msg::MessageHeader source_{};
+  std::string component_;
+  const char* state_ = "active";
+  std::chrono::steady_clock::duration status_period_;
+  double control_period_;
+  std::chrono::steady_clock::time_point last_status_, last_reject_log_;
+  std::uint64_t superseded_ = 0, other_vehicle_ = 0;
+  std::uint64_t samples_in_ = 0, samples_out_ = 0, rejected_ = 0, deadline_misses_ = 0, steps_ = 0, overruns_ = 0;
+  double step_time_sum_ = 0.0, step_time_max_ = 0.0;
+};
+
+}  // namespace hov::mw
