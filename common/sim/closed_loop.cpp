@@ -250,31 +250,27 @@ std::string format_metrics(const Scenario& scenario, const Metrics& m) {
     row(name, e);
   }
   out << "\n";
-  std::snprintf(line, sizeof line, "%-34s %10.4f\n", "max |T| (normalised thrust)", m.max_thrust);
-  out << line;
-  std::snprintf(line, sizeof line, "%-34s %10.1f\n", "time with |T| > 1 (s)", m.time_thrust_above_one);
-  out << line;
-  std::snprintf(line, sizeof line, "%-34s %10d\n", "commanded speed-limit violations", m.commanded_speed_violations);
-  out << line;
-  std::snprintf(line, sizeof line, "%-34s %10d\n", "speed-limit violations (vehicle)", m.speed_violations);
-  out << line;
-  std::snprintf(line, sizeof line, "%-34s %10d\n", "steps with re-allocation", m.reallocations);
-  out << line;
-  std::snprintf(line, sizeof line, "%-34s %10.4f\n", "max unallocated |tau_bar|", m.max_unallocated);
-  out << line;
+  auto field = [&](const char* name, const char* format, auto value) {
+    char text[64];
+    std::snprintf(text, sizeof text, format, value);
+    std::snprintf(line, sizeof line, "%-34s %10s\n", name, text);
+    out << line;
+  };
+  field("max |T| (normalised thrust)", "%.4f", m.max_thrust);
+  field("time with |T| > 1 (s)", "%.1f", m.time_thrust_above_one);
+  field("commanded speed-limit violations", "%d", m.commanded_speed_violations);
+  field("speed-limit violations (vehicle)", "%d", m.speed_violations);
+  field("steps with re-allocation", "%d", m.reallocations);
+  field("max unallocated |tau_bar|", "%.4f", m.max_unallocated);
   if (scenario.first_fault_time() >= 0) {
     if (m.settled_after_fault) {
-      std::snprintf(line, sizeof line, "%-34s %10.1f\n", "settle after fault (< 0.1 m) (s)", m.settle_time_after_fault);
+      field("settle after fault (< 0.1 m) (s)", "%.1f", m.settle_time_after_fault);
     } else {
-      std::snprintf(line, sizeof line, "%-34s %10s\n", "settle after fault (< 0.1 m) (s)", "never");
+      field("settle after fault (< 0.1 m) (s)", "%s", "never");
     }
-    out << line;
   }
-  std::snprintf(line, sizeof line, "%-34s %10d\n", "exact MPC solver failures", m.kinematics_solver_failures);
-  out << line;
-  std::snprintf(line, sizeof line, "%-34s %10llu\n", "allocator LP fallbacks",
-                static_cast<unsigned long long>(m.allocator_fallbacks));
-  out << line;
+  field("exact MPC solver failures", "%d", m.kinematics_solver_failures);
+  field("allocator LP fallbacks", "%llu", static_cast<unsigned long long>(m.allocator_fallbacks));
   out << "\n";
   std::snprintf(line, sizeof line, "%-22s %10s %10s %10s %10s\n", "solve time (us)", "mean", "p50", "p99", "max");
   out << line;
