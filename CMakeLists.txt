@@ -14,6 +14,9 @@ option(HOV_BUILD_TESTS "Build the unit and integration tests" ON)
 option(HOV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(HOV_WERROR "Treat warnings as errors" OFF)
 
+# Every program in <build>/bin, so the launcher finds the components next to itself.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 add_compile_options(-Wall -Wextra)
 if(HOV_WERROR)
   add_compile_options(-Werror)

@@ -103,6 +103,10 @@ struct AllocatorParams {
   static AllocatorParams from_yaml(const ConfigNode& node);
 };
 
+/// Largest |unallocated normalised wrench| component that still counts as delivered; above it the
+/// actuators are saturated and the dynamics controller freezes its integral and adaptation.
+constexpr double kSaturationTolerance = 1e-6;
+
 struct AllocationResult {
   ThrusterVector thrust;          ///< normalised thrust per thruster (what is sent)
   WrenchVector achieved;          ///< B_bar * diag(w) * thrust

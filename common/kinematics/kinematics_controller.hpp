@@ -86,7 +86,9 @@ class KinematicsController {
   void reset(const BodySpeed& previous_command = BodySpeed::Zero());
   const KinematicsOutput& step(const KinematicsInput& input);
 
-  int preview_points_needed() const { return params_.prediction_horizon + 1; }
+  int preview_points_needed() const { return preview_points_needed(params_); }
+  /// Reference points one step needs: k .. k+Np (the reference node publishes this many).
+  static int preview_points_needed(const KinematicsParams& params) { return params.prediction_horizon + 1; }
   const KinematicsParams& params() const { return params_; }
 
   // Exposed for tests and benchmarks: the condensed QP of the last step.

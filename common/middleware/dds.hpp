@@ -11,10 +11,12 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
@@ -87,6 +89,35 @@ class Participant {
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };
 
+/// Wakes a node that waits on several readers at once: every reader given this object notifies it
+/// when data arrives, and the node sleeps in wait_until() rather than polling.
+class Wakeup {
+ public:
+  void notify() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++generation_;
+    }
+    cv_.notify_all();
+  }
+  /// Returns true if notify() was called since the generation `seen` (updated), false at `deadline`.
+  bool wait_until(std::uint64_t& seen, std::chrono::steady_clock::time_point deadline) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const bool woke = cv_.wait_until(lock, deadline, [&] { return generation_ != seen; });
+    seen = generation_;
+    return woke;
+  }
+  std::uint64_t generation() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return generation_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint64_t generation_ = 0;
+};
+
 /// Counts offered-deadline misses of a writer.
 class WriterStatus : public eprosima::fastdds::dds::DataWriterListener {
  public:
@@ -110,10 +141,15 @@ template <class PubSubType>
 class Writer {
  public:
   using Sample = typename PubSubType::type;
-  Writer(Participant& participant, const std::string& topic, const std::string& profile) {
+  /// deadline_seconds > 0 replaces the profile's deadline (nodes derive it from the control period).
+  Writer(Participant& participant, const std::string& topic, const std::string& profile, double deadline_seconds = 0.0) {
     auto* t = participant.topic<PubSubType>(topic);
-    writer_ = participant.publisher()->create_datawriter_with_profile(t, profile, &status_,
-                                                                      eprosima::fastdds::dds::StatusMask::all());
+    eprosima::fastdds::dds::DataWriterQos qos;
+    if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw MiddlewareError("no data_writer profile '" + profile + "' in the QoS profiles (topic " + topic + ")");
+    }
+    if (deadline_seconds > 0.0) qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(deadline_seconds));
+    writer_ = participant.publisher()->create_datawriter(t, qos, &status_, eprosima::fastdds::dds::StatusMask::all());
     if (writer_ == nullptr) throw MiddlewareError("cannot create writer on " + topic + " with profile " + profile);
     publisher_ = participant.publisher();
   }
@@ -136,6 +172,7 @@ class Writer {
   eprosima::fastdds::dds::DataWriter* get() const { return writer_; }
 
  private:
+  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   WriterStatus status_;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
@@ -152,12 +189,17 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   /// mailbox = true: the listener keeps the latest sample (control inputs); false: samples stay in
   /// the DDS history and the node takes each with take_next() (keyed topics such as thruster health,
   /// where every instance's sample matters).
+  /// deadline_seconds > 0 replaces the profile's requested deadline.
   Reader(Participant& participant, const std::string& topic, const std::string& profile,
-         DeadlineCallback on_deadline_missed = {}, bool mailbox = true)
+         DeadlineCallback on_deadline_missed = {}, bool mailbox = true, double deadline_seconds = 0.0)
       : on_deadline_missed_(std::move(on_deadline_missed)), mailbox_(mailbox) {
     auto* t = participant.topic<PubSubType>(topic);
-    reader_ = participant.subscriber()->create_datareader_with_profile(t, profile, this,
-                                                                       eprosima::fastdds::dds::StatusMask::all());
+    eprosima::fastdds::dds::DataReaderQos qos;
+    if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw MiddlewareError("no data_reader profile '" + profile + "' in the QoS profiles (topic " + topic + ")");
+    }
+    if (deadline_seconds > 0.0) qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(deadline_seconds));
+    reader_ = participant.subscriber()->create_datareader(t, qos, this, eprosima::fastdds::dds::StatusMask::all());
     if (reader_ == nullptr) throw MiddlewareError("cannot create reader on " + topic + " with profile " + profile);
     subscriber_ = participant.subscriber();
   }
@@ -180,8 +222,12 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   }
   /// Waits up to `timeout` for a fresh sample (for lockstep mode and tests).
   bool wait_take(Sample& out, std::chrono::nanoseconds timeout) {
+    return wait_take_until(out, std::chrono::steady_clock::now() + timeout);
+  }
+  /// Waits until the absolute monotonic time `deadline` for a fresh sample.
+  bool wait_take_until(Sample& out, std::chrono::steady_clock::time_point deadline) {
     std::unique_lock<std::mutex> lock(mutex_);
-    if (!arrived_.wait_for(lock, timeout, [this] { return fresh_; })) return false;
+    if (!arrived_.wait_until(lock, deadline, [this] { return fresh_; })) return false;
     out = latest_;
     fresh_ = false;
     return true;
@@ -214,8 +260,14 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   std::uint64_t deadline_misses() const { return deadline_misses_; }
   eprosima::fastdds::dds::DataReader* get() const { return reader_; }
 
+  /// Data arriving on this reader also notifies `wakeup` (set before data flows).
+  void set_wakeup(Wakeup* wakeup) { wakeup_ = wakeup; }
+
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
-    if (!mailbox_) return;
+    if (!mailbox_) {
+      if (Wakeup* w = wakeup_.load()) w->notify();
+      return;
+    }
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&incoming_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
@@ -231,8 +283,16 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
       }
       ++received_;
       arrived_.notify_one();
+      if (Wakeup* w = wakeup_.load()) w->notify();
     }
   }
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
+    matched_ = status.current_count;
+  }
+  /// Writers currently matched with this reader.
+  int matched() const { return matched_; }
+
   void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
                                     const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override {
     deadline_misses_ = status.total_count;
@@ -242,6 +302,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
  private:
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   DeadlineCallback on_deadline_missed_;
+  std::atomic<Wakeup*> wakeup_{nullptr};
+  std::atomic<int> matched_{0};
   bool mailbox_ = true;
   std::atomic<bool> filter_vehicle_{false};
   std::atomic<unsigned> vehicle_id_{0};

@@ -35,7 +35,7 @@ void install_crash_reporter() {
 
 NodeStatus::NodeStatus(Participant& participant, std::string component, unsigned vehicle_id, double status_period,
                        double control_period)
-    : writer_(participant, "hov/component_status", "control_writer"),
+    : writer_(participant, "hov/component_status", "status_writer"),
       component_(std::move(component)),
       status_period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(status_period))),
@@ -46,13 +46,26 @@ NodeStatus::NodeStatus(Participant& participant, std::string component, unsigned
   status_.component_name(component_);
 }
 
-void NodeStatus::rejected(const std::string& what) {
+void NodeStatus::rejected(const char* topic, const char* reason, std::uint64_t sequence) {
   ++rejected_;
   const auto now = std::chrono::steady_clock::now();
   if (now - last_reject_log_ > std::chrono::seconds(1)) {
-    spdlog::warn("rejected {} ({} rejected so far)", what, rejected_);
+    spdlog::warn("rejected a sample of {} (sequence {}): {} ({} rejected so far)", topic, sequence, reason, rejected_);
     last_reject_log_ = now;
   }
+}
+
+void NodeStatus::input_missing(const char* what) {
+  ++deadline_misses_;
+  state_ = "inactive";
+  if (!missing_) spdlog::warn("{} ({} deadline misses so far)", what, deadline_misses_);
+  missing_ = true;
+}
+
+void NodeStatus::input_back() {
+  state_ = "active";
+  if (missing_) spdlog::info("inputs back after {} deadline misses: active", deadline_misses_);
+  missing_ = false;
 }
 
 void NodeStatus::step_time(double seconds) {

@@ -27,8 +27,14 @@ class NodeStatus {
   void sample_in(std::uint64_t n = 1) { samples_in_ += n; }
   void sample_out(std::uint64_t n = 1) { samples_out_ += n; }
   void deadline_missed() { ++deadline_misses_; }
-  /// Counts a rejected sample and logs `what` at most once a second.
-  void rejected(const std::string& what);
+  /// An input the node needs did not arrive within its deadline: counts a miss, marks the node
+  /// inactive and logs `what` on the first miss of an episode.
+  void input_missing(const char* what);
+  /// Inputs are back: active again, logged if an episode of misses ends.
+  void input_back();
+  bool inputs_missing() const { return missing_; }
+  /// Counts a rejected sample of `topic` and logs why at most once a second.
+  void rejected(const char* topic, const char* reason, std::uint64_t sequence);
   /// One control step took `seconds` (counted as an overrun above the control period).
   void step_time(double seconds);
   void set_state(const char* lifecycle_state) { state_ = lifecycle_state; }
@@ -52,6 +58,7 @@ class NodeStatus {
   msg::MessageHeader source_{};
   std::string component_;
   const char* state_ = "active";
+  bool missing_ = false;
   std::chrono::steady_clock::duration status_period_;
   double control_period_;
   std::chrono::steady_clock::time_point last_status_, last_reject_log_;

@@ -16,62 +16,38 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 void ClosedLoop::configure(const Scenario& scenario) {
-  scenario_ = scenario;
-  // One seed drives every random process of the run, each on its own stream (QPSO of the MPC and
-  // of the allocator, the current, the thrust disturbance).
-  enum Stream : std::uint64_t { kKinematics = 1, kAllocator = 2, kVehicle = 3, kCurrent = 4 };
-  scenario_.kinematics.seed = derive_seed(scenario_.seed, kKinematics);
-  scenario_.allocator.seed = derive_seed(scenario_.seed, kAllocator);
-  scenario_.simulator.seed = derive_seed(scenario_.seed, kVehicle);
+  scenario_ = scenario.with_derived_seeds();
   const double dt = scenario_.control_period;
   vehicle_.configure(scenario_.vehicle, scenario_.thrusters.effectiveness, scenario_.simulator);
-  current_.configure(scenario_.current, derive_seed(scenario_.seed, kCurrent));
+  current_.configure(scenario_.current, scenario_.seed_for(Scenario::SeedStream::current));
   reference_.configure(scenario_.reference);
   observer_.configure(scenario_.observer, dt);
   kinematics_.configure(scenario_.kinematics, dt);
-  vehicle::VehicleParams nominal = scenario_.vehicle;
-  for (double& c : nominal.velocity_coefficients) c *= scenario_.nominal_model_scale;
-  nominal_model_.configure(nominal);
+  nominal_model_.configure(scenario_.nominal_vehicle());
   dynamics_.configure(scenario_.dynamics, nominal_model_, dt);
   allocator_.configure(scenario_.thrusters.normalised, scenario_.allocator);
   const int n = scenario_.thrusters.size();
-  reported_efficiency_ = ThrusterVector::Ones(n);
-  true_efficiency_ = ThrusterVector::Ones(n);
-  allocator_.set_efficiency(reported_efficiency_);
-  vehicle_.set_efficiency(true_efficiency_);
+  faults_.configure(scenario_.faults, n);
+  allocator_.set_efficiency(faults_.reported_efficiency());
+  vehicle_.set_efficiency(faults_.true_efficiency());
   vehicle_.reset(scenario_.initial_pose, scenario_.initial_speed_through_water, current_.velocity());
   observer_.reset(scenario_.initial_pose);
   kinematics_.reset(scenario_.initial_speed_through_water);
-  next_fault_ = 0;
   last_saturated_ = false;
-  total_steps_ = static_cast<int>(std::llround(scenario_.duration / dt));
+  total_steps_ = scenario_.total_steps();
   steps_done_ = 0;
   record_ = StepRecord{};
   record_.thrust = ThrusterVector::Zero(n);
-  record_.efficiency = true_efficiency_;
-}
-
-void ClosedLoop::apply_faults(double time) {
-  bool changed_true = false, changed_reported = false;
-  while (next_fault_ < scenario_.faults.size() && scenario_.faults[next_fault_].time <= time + 1e-9) {
-    const FaultEvent& fault = scenario_.faults[next_fault_];
-    for (int i = 0; i < true_efficiency_.size(); ++i) {
-      true_efficiency_(i) = fault.efficiency[static_cast<std::size_t>(i)];
-      if (fault.reported) reported_efficiency_(i) = fault.efficiency[static_cast<std::size_t>(i)];
-    }
-    changed_true = true;
-    changed_reported = changed_reported || fault.reported;
-    ++next_fault_;
-  }
-  if (changed_true) vehicle_.set_efficiency(true_efficiency_);
-  if (changed_reported) allocator_.set_efficiency(reported_efficiency_);
+  record_.efficiency = faults_.true_efficiency();
 }
 
 const StepRecord& ClosedLoop::step() {
   const double dt = scenario_.control_period;
   const vehicle::VehicleState& state = vehicle_.state();
   const double t = state.time;  // start + k T (exact multiples: the heading steps land on their step)
-  apply_faults(t);
+  faults_.advance(t);
+  if (faults_.true_changed()) vehicle_.set_efficiency(faults_.true_efficiency());
+  if (faults_.reported_changed()) allocator_.set_efficiency(faults_.reported_efficiency());
 
   // Observer (eq. 32): pose and speed through the water -> inertial current estimate.
   const Vec3 estimate = scenario_.use_true_current ? current_.velocity()
@@ -97,7 +73,7 @@ const StepRecord& ClosedLoop::step() {
   const alloc::AllocationResult allocation = allocator_.allocate(wrench_normalised);
   const double alloc_seconds = seconds_since(alloc_start);
   const double unallocated = allocation.unallocated.size() ? allocation.unallocated.cwiseAbs().maxCoeff() : 0.0;
-  last_saturated_ = unallocated > 1e-6;
+  last_saturated_ = unallocated > alloc::kSaturationTolerance;
 
   // Record (state k with the commands computed from it).
   const ref::ReferencePoint& reference = preview_.points[0];
@@ -110,7 +86,7 @@ const StepRecord& ClosedLoop::step() {
   record_.speed_command = kin_output.speed_command;
   record_.wrench = dyn_output.wrench;
   record_.thrust = allocation.thrust;
-  record_.efficiency = true_efficiency_;
+  record_.efficiency = faults_.true_efficiency();
   record_.current = current_.velocity();
   record_.current_estimate = estimate;
   record_.position_error = (state.pose.head<3>() - reference.pose.head<3>()).norm();

@@ -51,8 +51,6 @@ class ClosedLoop {
   const kin::KinematicsController& kinematics() const { return kinematics_; }
 
  private:
-  void apply_faults(double time);
-
   Scenario scenario_;
   vehicle::VehicleSimulator vehicle_;
   env::OceanCurrent current_;
@@ -63,9 +61,7 @@ class ClosedLoop {
   vehicle::HydrodynamicModel nominal_model_;
   dyn::AdaptiveDynamicsController dynamics_;
   alloc::Allocator allocator_;
-  std::size_t next_fault_ = 0;
-  ThrusterVector reported_efficiency_;
-  ThrusterVector true_efficiency_;
+  FaultSchedule faults_;
   bool last_saturated_ = false;
   int total_steps_ = 0;
   int steps_done_ = 0;

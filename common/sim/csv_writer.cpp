@@ -17,7 +17,7 @@ CsvWriter::CsvWriter(const std::string& path, int num_thrusters) : out_(path), p
 void CsvWriter::write(const StepRecord& r) {
   char buffer[64];
   auto put = [&](double v) {
-    std::snprintf(buffer, sizeof buffer, ",%.9g", v);
+    std::snprintf(buffer, sizeof buffer, ",%.17g", v);  // round-trip exact: runs compare to 1e-9
     out_ << buffer;
   };
   std::snprintf(buffer, sizeof buffer, "%.3f", r.time);

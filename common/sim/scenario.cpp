@@ -1,6 +1,7 @@
 #include "sim/scenario.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace hov::sim {
 
@@ -87,6 +88,48 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
   }
   node.finish();
   return s;
+}
+
+int Scenario::total_steps() const { return static_cast<int>(std::llround(duration / control_period)); }
+
+std::uint64_t Scenario::seed_for(SeedStream stream) const {
+  return derive_seed(seed, static_cast<std::uint64_t>(stream));
+}
+
+Scenario Scenario::with_derived_seeds() const {
+  Scenario s = *this;
+  s.kinematics.seed = seed_for(SeedStream::kinematics);
+  s.allocator.seed = seed_for(SeedStream::allocator);
+  s.simulator.seed = seed_for(SeedStream::vehicle);
+  return s;
+}
+
+vehicle::VehicleParams Scenario::nominal_vehicle() const {
+  vehicle::VehicleParams nominal = vehicle;
+  for (double& c : nominal.velocity_coefficients) c *= nominal_model_scale;
+  return nominal;
+}
+
+void FaultSchedule::configure(const std::vector<FaultEvent>& faults, int num_thrusters) {
+  faults_ = faults;
+  next_ = 0;
+  true_ = ThrusterVector::Ones(num_thrusters);
+  reported_ = ThrusterVector::Ones(num_thrusters);
+  true_changed_ = reported_changed_ = false;
+}
+
+void FaultSchedule::advance(double time) {
+  true_changed_ = reported_changed_ = false;
+  while (next_ < faults_.size() && faults_[next_].time <= time + 1e-9) {
+    const FaultEvent& fault = faults_[next_];
+    for (int i = 0; i < true_.size(); ++i) {
+      true_(i) = fault.efficiency[static_cast<std::size_t>(i)];
+      if (fault.reported) reported_(i) = fault.efficiency[static_cast<std::size_t>(i)];
+    }
+    true_changed_ = true;
+    reported_changed_ = reported_changed_ || fault.reported;
+    ++next_;
+  }
 }
 
 }  // namespace hov::sim

@@ -51,10 +51,40 @@ struct Scenario {
   alloc::AllocatorParams allocator;
   std::vector<TimeWindow> settle_windows;  ///< windows whose RMS error the metrics report
   double first_fault_time() const { return faults.empty() ? -1.0 : faults.front().time; }
+  /// Number of control steps of the run (duration / control period, rounded).
+  int total_steps() const;
+
+  /// One seed drives every random process of a run, each on its own stream. Every process of the
+  /// distributed stack derives its stream the same way, so a lockstep run equals the in-process one.
+  enum class SeedStream : std::uint64_t { kinematics = 1, allocator = 2, vehicle = 3, current = 4 };
+  std::uint64_t seed_for(SeedStream stream) const;
+  /// A copy with kinematics.seed, allocator.seed and simulator.seed derived from `seed`.
+  Scenario with_derived_seeds() const;
+  /// The dynamics controller's initial model: the vehicle's velocity coefficients x nominal_model_scale.
+  vehicle::VehicleParams nominal_vehicle() const;
 
   /// Loads and validates; throws ConfigError naming the file and key.
   static Scenario load(const std::filesystem::path& path);
   static Scenario from_yaml(const ConfigNode& node);
+};
+
+/// Walks the scenario's fault events in time order: the true fault state (applied by the vehicle)
+/// and the reported one (told to the allocator; silent faults change only the true state).
+class FaultSchedule {
+ public:
+  void configure(const std::vector<FaultEvent>& faults, int num_thrusters);
+  /// Applies every event due at `time` (s, with 1e-9 tolerance). Never allocates.
+  void advance(double time);
+  bool true_changed() const { return true_changed_; }      ///< by the last advance()
+  bool reported_changed() const { return reported_changed_; }
+  const ThrusterVector& true_efficiency() const { return true_; }
+  const ThrusterVector& reported_efficiency() const { return reported_; }
+
+ private:
+  std::vector<FaultEvent> faults_;
+  std::size_t next_ = 0;
+  ThrusterVector true_, reported_;
+  bool true_changed_ = false, reported_changed_ = false;
 };
 
 }  // namespace hov::sim

@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- Fast DDS 2.9 QoS profiles of the HOV stack. Load with FASTRTPS_DEFAULT_PROFILES_FILE=this file
-     or DomainParticipantFactory::load_XML_profiles_file. Control period 0.1 s; the deadline of the
-     control topics is 2.5 periods, so one late sample is tolerated and two are a missed deadline. -->
+     or DomainParticipantFactory::load_XML_profiles_file. The deadline of the control topics here
+     (0.25 s) is for tools; the nodes replace it by deadline_periods x the scenario's control period
+     (deploy/config/*.yaml, default 2.5 periods: one late sample is tolerated, two are a miss). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <participant profile_name="hov_participant">
@@ -47,6 +48,37 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_reader>
+
+    <!-- component status: once a second from every node, no deadline; the latest per component -->
+    <data_writer profile_name="status_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="status_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_reader>
+
+    <!-- monitors and recorders: every sample of a run, deep history -->
+    <data_reader profile_name="monitor_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
+        <resourceLimitsQos><max_samples>10000</max_samples><max_instances>10</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
       </qos>
     </data_reader>
   </profiles>

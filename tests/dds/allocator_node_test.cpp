@@ -18,6 +18,7 @@
 #include "allocation/thruster_geometry.hpp"
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "sim/scenario.hpp"
 
 extern char** environ;
 
@@ -29,6 +30,7 @@ using hov::mw::Reader;
 using hov::mw::Writer;
 
 const std::string kConfig = std::string(HOV_SOURCE_DIR) + "/deploy/config/allocator.yaml";
+const std::string kScenario = std::string(HOV_SOURCE_DIR) + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml";
 
 class NodeProcess {
  public:
@@ -80,18 +82,18 @@ bool command_for(Reader<hov::msg::ThrusterCommandPubSubType>& reader, std::uint6
 
 TEST(AllocatorNode, CommandsEqualTheLibraryGarbageIsDroppedAndSilenceGivesZeroThrust) {
   const int domain = 191;
-  NodeProcess node(HOV_ALLOCATOR_BIN, {"--config", kConfig, "--domain", std::to_string(domain), "--log-level", "warn"});
+  NodeProcess node(HOV_ALLOCATOR_BIN, {"--scenario", kScenario, "--config", kConfig, "--domain", std::to_string(domain), "--log-level", "warn"});
   ASSERT_TRUE(node.running());
   Participant participant(domain);
   Writer<hov::msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer");
   Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, "hov/thruster_command", "control_reader", {},
                                                        false);
-  Reader<hov::msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "control_reader");
+  Reader<hov::msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_reader");
   // The same allocation in-process, for comparison.
-  const auto thrusters =
-      hov::alloc::ThrusterConfiguration::load(std::string(HOV_SOURCE_DIR) + "/deploy/vehicles/thrusters_default.yaml");
+  const hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario).with_derived_seeds();
+  const auto& thrusters = scenario.thrusters;
   hov::alloc::Allocator reference;
-  reference.configure(thrusters.normalised, hov::alloc::AllocatorParams{});
+  reference.configure(thrusters.normalised, scenario.allocator);
 
   // Wait for discovery: send the first wrench until it is answered.
   hov::msg::ThrusterCommand command;
@@ -196,9 +198,9 @@ namespace {
 
 TEST(AllocatorNode, TwoVehiclesOnOneDomainDoNotAffectEachOther) {
   const int domain = 192;
-  NodeProcess vehicle1(HOV_ALLOCATOR_BIN, {"--config", kConfig, "--domain", std::to_string(domain), "--vehicle-id",
+  NodeProcess vehicle1(HOV_ALLOCATOR_BIN, {"--scenario", kScenario, "--config", kConfig, "--domain", std::to_string(domain), "--vehicle-id",
                                            "1", "--log-level", "error"});
-  NodeProcess vehicle2(HOV_ALLOCATOR_BIN, {"--config", kConfig, "--domain", std::to_string(domain), "--vehicle-id",
+  NodeProcess vehicle2(HOV_ALLOCATOR_BIN, {"--scenario", kScenario, "--config", kConfig, "--domain", std::to_string(domain), "--vehicle-id",
                                            "2", "--log-level", "error"});
   ASSERT_TRUE(vehicle1.running());
   ASSERT_TRUE(vehicle2.running());

@@ -1,0 +1,55 @@
+#pragma once
+// Between IDL samples (std::array / std::vector fields) and the control core's Eigen types. None of
+// these allocates once the sample's sequences have their size.
+#include <array>
+#include <vector>
+
+#include "core/types.hpp"
+#include "hov_msgs.h"
+#include "reference/reference.hpp"
+
+namespace hov::mw {
+
+template <std::size_t N>
+Eigen::Matrix<double, static_cast<int>(N), 1> to_eigen(const std::array<double, N>& a) {
+  Eigen::Matrix<double, static_cast<int>(N), 1> v;
+  for (std::size_t i = 0; i < N; ++i) v(static_cast<Eigen::Index>(i)) = a[i];
+  return v;
+}
+
+template <std::size_t N, class Derived>
+void to_array(const Eigen::MatrixBase<Derived>& v, std::array<double, N>& out) {
+  for (std::size_t i = 0; i < N; ++i) out[i] = v(static_cast<Eigen::Index>(i));
+}
+
+inline ThrusterVector to_thrusters(const std::vector<double>& values) {
+  ThrusterVector t(static_cast<Eigen::Index>(values.size()));
+  for (std::size_t i = 0; i < values.size(); ++i) t(static_cast<Eigen::Index>(i)) = values[i];
+  return t;
+}
+
+/// Copies into `out`, which keeps its size (the sample is preallocated with the thruster count).
+inline void to_vector(const ThrusterVector& values, std::vector<double>& out) {
+  out.resize(static_cast<std::size_t>(values.size()));
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = values(static_cast<Eigen::Index>(i));
+}
+
+inline void to_message(const ref::ReferencePreview& preview, msg::Reference& out) {
+  out.points().resize(static_cast<std::size_t>(preview.count));
+  for (int i = 0; i < preview.count; ++i) {
+    to_array(preview.points[static_cast<std::size_t>(i)].pose, out.points()[static_cast<std::size_t>(i)].pose());
+    to_array(preview.points[static_cast<std::size_t>(i)].pose_rate,
+             out.points()[static_cast<std::size_t>(i)].pose_rate());
+  }
+}
+
+inline void from_message(const msg::Reference& in, ref::ReferencePreview& preview) {
+  preview.count = static_cast<int>(std::min<std::size_t>(in.points().size(), ref::kMaxPreview));
+  for (int i = 0; i < preview.count; ++i) {
+    preview.points[static_cast<std::size_t>(i)].pose = to_eigen(in.points()[static_cast<std::size_t>(i)].pose());
+    preview.points[static_cast<std::size_t>(i)].pose_rate =
+        to_eigen(in.points()[static_cast<std::size_t>(i)].pose_rate());
+  }
+}
+
+}  // namespace hov::mw

@@ -1,0 +1,157 @@
+#include "middleware/node_app.hpp"
+
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace hov::mw {
+
+const char* to_string(RunMode mode) { return mode == RunMode::lockstep ? "lockstep" : "realtime"; }
+
+void apply_realtime(const RealtimeOptions& options) {
+  if (options.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(options.cpu, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0) {
+      spdlog::warn("cannot pin to CPU {} ({}): running unpinned", options.cpu, std::strerror(errno));
+    } else {
+      spdlog::info("pinned to CPU {}", options.cpu);
+    }
+  }
+  if (options.fifo_priority > 0) {
+    sched_param param{};
+    param.sched_priority = options.fifo_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+      spdlog::warn("cannot use SCHED_FIFO priority {} ({}): running with normal scheduling", options.fifo_priority,
+                   std::strerror(errno));
+    } else {
+      spdlog::info("SCHED_FIFO priority {}", options.fifo_priority);
+    }
+  }
+  if (options.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      spdlog::warn("cannot lock memory ({}): pages may be swapped", std::strerror(errno));
+    } else {
+      spdlog::info("memory locked");
+    }
+  }
+}
+
+PeriodicClock::PeriodicClock(double period_seconds)
+    : period_(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(period_seconds))),
+      next_(std::chrono::steady_clock::now() + period_) {}
+
+int PeriodicClock::wait_next() {
+  // steady_clock is CLOCK_MONOTONIC on Linux: sleep to the absolute boundary.
+  const auto since_epoch = std::chrono::duration_cast<std::chrono::nanoseconds>(next_.time_since_epoch()).count();
+  timespec target{};
+  target.tv_sec = static_cast<time_t>(since_epoch / 1000000000);
+  target.tv_nsec = static_cast<long>(since_epoch % 1000000000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &target, nullptr) == EINTR) {
+    if (stop_requested()) break;
+  }
+  next_ += period_;
+  int skipped = 0;
+  const auto now = std::chrono::steady_clock::now();
+  while (next_ <= now) {  // overran by more than a period: skip the boundaries already passed
+    next_ += period_;
+    ++skipped;
+  }
+  return skipped;
+}
+
+NodeApp::NodeApp(std::string component, const std::string& description)
+    : component_(std::move(component)), app_(description, "hov_" + component_), profiles_(default_profiles_file()) {
+  app_.add_option("--scenario", scenario_path_, "Scenario file (deploy/scenarios/*.yaml): the algorithm's parameters")
+      ->required();
+  app_.add_option("--config", config_path_, "Node parameters (deploy/config/" + component_ + ".yaml); defaults if absent");
+  app_.add_option("--domain", domain_, "DDS domain id")->check(CLI::Range(0, 232));
+  app_.add_option("--vehicle-id", vehicle_id_override_, "Vehicle id (overrides the config)")->check(CLI::Range(0, 1 << 30));
+  app_.add_option("--mode", mode_name_, "lockstep (deterministic, as fast as the chain) or realtime (on the clock)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app_.add_option("--profiles", profiles_, "Fast DDS XML QoS profiles");
+  app_.add_option("--log-level", log_level_, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app_.add_option("--cpu", realtime_.cpu, "Pin the process to this CPU (real-time runs)")->check(CLI::Range(0, 1023));
+  app_.add_option("--fifo", realtime_.fifo_priority, "SCHED_FIFO priority 1-99 (needs CAP_SYS_NICE)")
+      ->check(CLI::Range(1, 99));
+  app_.add_flag("--mlockall", realtime_.lock_memory, "Lock the process's memory (needs CAP_IPC_LOCK)");
+}
+
+int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNode&)>& load_specific) {
+  try {
+    app_.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app_.exit(e);
+  }
+  // Logs go to stderr; stdout is for a program's results (the monitor's table).
+  spdlog::set_default_logger(spdlog::stderr_color_mt(component_));
+  spdlog::set_level(spdlog::level::from_str(log_level_));
+  spdlog::set_pattern("[%H:%M:%S.%e] [" + component_ + "] [%l] %v");
+  mode_ = mode_name_ == "realtime" ? RunMode::realtime : RunMode::lockstep;
+  try {
+    scenario_ = sim::Scenario::load(scenario_path_).with_derived_seeds();
+    params_.limits.num_thrusters = scenario_.thrusters.size();
+    if (!config_path_.empty()) {
+      const ConfigNode node = ConfigNode::load_file(config_path_);
+      params_.vehicle_id = static_cast<unsigned>(node.get_int("vehicle_id", 1, 0, 1 << 30));
+      params_.status_period = node.get_double("status_period", params_.status_period, 0.01, 3600.0);
+      params_.deadline_periods = node.get_double("deadline_periods", params_.deadline_periods, 1.0, 1000.0);
+      params_.lockstep_timeout = node.get_double("lockstep_timeout", params_.lockstep_timeout, 1e-3, 3600.0);
+      params_.join_periods = node.get_double("join_periods", params_.join_periods, 0.0, 10.0);
+      if (auto limits = node.optional_child("limits")) {
+        NodeLimits& l = params_.limits;
+        l.max_position = limits->get_double("max_position", l.max_position, 1.0, 1e9);
+        l.max_speed = limits->get_double("max_speed", l.max_speed, 1e-3, 1e6);
+        l.max_wrench = limits->get_double("max_wrench", l.max_wrench, 1.0, 1e12);
+        l.max_sequence_jump = limits->get_uint64("max_sequence_jump", l.max_sequence_jump);
+        limits->finish();
+      }
+      if (load_specific) load_specific(node);
+      node.finish();
+    } else if (load_specific) {
+      load_specific(ConfigNode::load_string("{}", "defaults of " + component_));
+    }
+    if (vehicle_id_override_ >= 0) params_.vehicle_id = static_cast<unsigned>(vehicle_id_override_);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+  return -1;
+}
+
+std::chrono::nanoseconds NodeApp::lockstep_timeout() const {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(params_.lockstep_timeout));
+}
+
+std::chrono::nanoseconds NodeApp::join_wait() const {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(params_.join_periods * scenario_.control_period));
+}
+
+int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
+  install_stop_handlers();
+  install_crash_reporter();
+  apply_realtime(realtime_);
+  try {
+    Participant participant(domain_, profiles_);
+    NodeStatus status(participant, component_, params_.vehicle_id, params_.status_period, scenario_.control_period);
+    spdlog::info("vehicle {}, domain {}, {} mode, scenario {}, control period {} s, deadline {} s", params_.vehicle_id,
+                 domain_, to_string(mode_), scenario_.name, scenario_.control_period, deadline());
+    body(participant, status);
+    status.set_state("finalized");
+    status.publish_now();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace hov::mw

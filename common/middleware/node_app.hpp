@@ -1,0 +1,194 @@
+#pragma once
+// The shell every node of the stack shares (components/<name>/main.cpp):
+//
+//   hov_<name> --scenario FILE [--config FILE] [--domain N] [--vehicle-id N] [--mode lockstep|realtime]
+//              [--log-level L] [--profiles XML] [--cpu N] [--fifo PRIORITY] [--mlockall]
+//
+// - The scenario file (deploy/scenarios/) gives the algorithm's parameters, so every process of a
+//   stack configures its common/ class exactly as the in-process runner does (same seeds).
+// - The node config file (deploy/config/<name>.yaml) gives the node's own parameters: vehicle id,
+//   status period, deadline (as a multiple of the control period), lockstep timeout, input limits,
+//   plus the node's specific keys. Unknown keys are errors naming the file, key and line.
+// - Logging (spdlog, to stderr) as "[time] [name] [level] message", level from --log-level.
+// - Real-time options degrade with a warning when not permitted.
+//
+// Input<T> wraps a reader with the node's validation: a sample that fails check_sample(), is for
+// another vehicle, or whose sequence is from the past is dropped, counted and logged (rate limited).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/config.hpp"
+#include "middleware/dds.hpp"
+#include "middleware/node.hpp"
+#include "middleware/validation.hpp"
+#include "sim/scenario.hpp"
+
+namespace hov::mw {
+
+enum class RunMode { lockstep, realtime };
+const char* to_string(RunMode mode);
+
+/// Parameters every node config file may set (defaults in brackets).
+struct NodeParams {
+  unsigned vehicle_id = 1;         ///< [1] key of every sample the node reads and writes
+  double status_period = 1.0;      ///< [1 s] between ComponentStatus samples
+  double deadline_periods = 2.5;   ///< [2.5] deadline of the control topics, in control periods
+  double lockstep_timeout = 10.0;  ///< [10 s] lockstep: wait for an input of the current step
+  /// [0.5] real time: after the triggering input, wait up to this many periods for the other inputs
+  /// of the same sequence before using the latest ones.
+  double join_periods = 0.5;
+  NodeLimits limits;
+};
+
+struct RealtimeOptions {
+  int cpu = -1;             ///< pin the process to this CPU (-1: no pinning)
+  int fifo_priority = 0;    ///< SCHED_FIFO priority 1..99 (0: normal scheduling)
+  bool lock_memory = false; ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+};
+/// Applies what it can; each refused request is a warning, never an error.
+void apply_realtime(const RealtimeOptions& options);
+
+/// Sleeps on the absolute monotonic clock: period k ends at start + k * period (no drift).
+class PeriodicClock {
+ public:
+  explicit PeriodicClock(double period_seconds);
+  /// Sleeps until the next period boundary; returns the number of boundaries that had already
+  /// passed (0 on time, > 0 when the loop overran and skipped them).
+  int wait_next();
+  std::chrono::steady_clock::time_point next() const { return next_; }
+
+ private:
+  std::chrono::nanoseconds period_;
+  std::chrono::steady_clock::time_point next_;
+};
+
+class NodeApp {
+ public:
+  NodeApp(std::string component, const std::string& description);
+
+  CLI::App& cli() { return app_; }
+  /// Parses the command line, sets up logging, loads the scenario and the node config;
+  /// `load_specific` reads the node's own keys (before unknown keys are rejected). Returns the
+  /// exit code main() should return (0 for --help, 1 for bad arguments or files), or -1 to go on.
+  int init(int argc, char** argv, const std::function<void(const ConfigNode&)>& load_specific = {});
+  /// Installs stop handlers and the crash reporter, applies the real-time options, creates the
+  /// participant and NodeStatus, and runs `body`. An exception ends the node with exit 2.
+  int run(const std::function<void(Participant&, NodeStatus&)>& body);
+
+  const std::string& component() const { return component_; }
+  /// The scenario with the per-process seeds derived (Scenario::with_derived_seeds()).
+  const sim::Scenario& scenario() const { return scenario_; }
+  const NodeParams& params() const { return params_; }
+  unsigned vehicle_id() const { return params_.vehicle_id; }
+  RunMode mode() const { return mode_; }
+  double control_period() const { return scenario_.control_period; }
+  /// Deadline of the control topics (s) = deadline_periods x control period.
+  double deadline() const { return params_.deadline_periods * scenario_.control_period; }
+  std::chrono::nanoseconds lockstep_timeout() const;
+  /// Real time: how long to wait for the remaining inputs of a step once the first one arrived.
+  std::chrono::nanoseconds join_wait() const;
+  /// How long to wait for a step's remaining inputs in this mode.
+  std::chrono::nanoseconds step_wait() const { return mode_ == RunMode::lockstep ? lockstep_timeout() : join_wait(); }
+  int domain() const { return domain_; }
+
+ private:
+  std::string component_;
+  CLI::App app_;
+  std::string config_path_, scenario_path_, profiles_, log_level_ = "info", mode_name_ = "lockstep";
+  int domain_ = 0;
+  int vehicle_id_override_ = -1;
+  RealtimeOptions realtime_;
+  sim::Scenario scenario_;
+  NodeParams params_;
+  RunMode mode_ = RunMode::lockstep;
+};
+
+/// A validated input topic of a node: a mailbox reader plus the latest accepted sample.
+template <class PubSubType>
+class Input {
+ public:
+  using Sample = typename PubSubType::type;
+
+  /// `wakeup` (optional) is notified whenever a sample arrives, for nodes waiting on several inputs.
+  Input(NodeApp& app, Participant& participant, NodeStatus& status, const char* topic, Wakeup* wakeup = nullptr,
+        const std::string& profile = "control_reader")
+      : reader_(participant, topic, profile, {}, true, app.deadline()),
+        status_(status),
+        limits_(app.params().limits),
+        topic_(topic) {
+    reader_.accept_only_vehicle(app.vehicle_id());
+    if (wakeup != nullptr) reader_.set_wakeup(wakeup);
+  }
+
+  /// Takes what arrived (never blocks); true if a new valid sample is now latest().
+  bool poll() {
+    bool fresh = false;
+    while (reader_.try_take_latest(candidate_)) fresh = accept() || fresh;
+    return fresh;
+  }
+  /// Waits until `deadline` for a new valid sample.
+  bool wait_new(std::chrono::steady_clock::time_point deadline) {
+    if (poll()) return true;
+    while (reader_.wait_take_until(candidate_, deadline)) {
+      if (accept()) return true;
+    }
+    return false;
+  }
+  /// True at once if latest() already derives from state `sequence` or a later one; else waits
+  /// until `deadline` for such a sample (older valid ones are accepted on the way).
+  bool wait_for_sequence(std::uint64_t sequence, std::chrono::steady_clock::time_point deadline) {
+    poll();
+    if (have_ && latest_.header().source_sequence() >= sequence) return true;
+    while (reader_.wait_take_until(candidate_, deadline)) {
+      if (accept() && latest_.header().source_sequence() >= sequence) return true;
+    }
+    return false;
+  }
+
+  /// Samples whose sequence is above `ceiling` are rejected as "from the future" (the vehicle, which
+  /// numbers the states, sets it to the state it waits for).
+  void set_sequence_ceiling(std::uint64_t ceiling) { ceiling_ = ceiling; }
+
+  bool have() const { return have_; }
+  const Sample& latest() const { return latest_; }
+  /// Monotonic time at which latest() was accepted.
+  std::chrono::steady_clock::time_point latest_time() const { return latest_time_; }
+  std::uint64_t superseded() const { return reader_.superseded(); }
+  std::uint64_t other_vehicle() const { return reader_.other_vehicle(); }
+  Reader<PubSubType>& reader() { return reader_; }
+
+ private:
+  bool accept() {
+    status_.sample_in();
+    const char* reason = check_sample(candidate_, limits_);
+    if (reason == nullptr) reason = guard_.check(candidate_.header().source_sequence(), limits_);
+    if (reason == nullptr && candidate_.header().source_sequence() > ceiling_) reason = "sequence from the future";
+    if (reason != nullptr) {
+      status_.rejected(topic_, reason, candidate_.header().source_sequence());
+      return false;
+    }
+    guard_.accept(candidate_.header().source_sequence());
+    std::swap(latest_, candidate_);
+    latest_time_ = std::chrono::steady_clock::now();
+    have_ = true;
+    return true;
+  }
+
+  Reader<PubSubType> reader_;
+  NodeStatus& status_;
+  NodeLimits limits_;
+  const char* topic_;
+  SequenceGuard guard_;
+  std::uint64_t ceiling_ = ~std::uint64_t{0};
+  Sample candidate_{};
+  Sample latest_{};
+  bool have_ = false;
+  std::chrono::steady_clock::time_point latest_time_{};
+};
+
+}  // namespace hov::mw

@@ -1,0 +1,53 @@
+// hov_reference: the reference generator (polygon, helix or waypoints of the scenario) as a process.
+//
+// Topics (QoS profiles of deploy/qos/hov_profiles.xml; deadline = deadline_periods x control period):
+//   reads   hov/state             VehicleState     its source_time t_k (s)                 control_reader
+//   writes  hov/reference         Reference        Np + 1 points at t_k, t_k + T, ...:     control_writer, one per state
+//                                                  pose (m, rad), inertial rate (m/s, rad/s)
+//   writes  hov/component_status  ComponentStatus  counters, step times                    status_writer, every status_period
+// Rate: driven by hov/state, so the preview is taken at the state's own time (lockstep and real
+// time alike). A bad state is dropped and counted; no state within the deadline: a missed
+// deadline, nothing is published (the kinematics controller holds its command).
+#include "kinematics/kinematics_controller.hpp"
+#include "middleware/convert.hpp"
+#include "middleware/node_app.hpp"
+#include "reference/reference.hpp"
+
+int main(int argc, char** argv) {
+  using namespace hov;
+  mw::NodeApp app("reference", "Reference generator node: hov/state -> hov/reference (the MPC's preview).");
+  if (const int rc = app.init(argc, argv); rc >= 0) return rc;
+  return app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
+    const sim::Scenario& scenario = app.scenario();
+    ref::ReferenceGenerator generator;
+    generator.configure(scenario.reference);
+    const int points = kin::KinematicsController::preview_points_needed(scenario.kinematics);
+    ref::ReferencePreview preview;
+
+    mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
+    mw::Writer<msg::ReferencePubSubType> reference_out(participant, "hov/reference", "control_writer", app.deadline());
+    msg::Reference reference;
+    reference.vehicle_id(app.vehicle_id());
+    reference.step_period(scenario.control_period);
+    reference.points().resize(static_cast<std::size_t>(points));
+    const auto deadline = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(app.deadline()));
+    while (!mw::stop_requested()) {
+      if (state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
+        const msg::VehicleState& state = state_in.latest();
+        const auto start = std::chrono::steady_clock::now();
+        generator.preview(state.header().source_time(), scenario.control_period, points, preview);
+        mw::to_message(preview, reference);
+        status.step_time(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        reference.header(state.header());
+        reference_out.write(reference);
+        status.sample_out();
+        status.set_source(state.header());
+        status.input_back();
+      } else {
+        if (state_in.have()) status.input_missing("hov/state missed its deadline: no reference");  // not before the stack has started
+      }
+      status.set_input_totals(state_in.superseded(), state_in.other_vehicle());
+      status.publish_if_due();
+    }
+  });
+}

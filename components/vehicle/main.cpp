@@ -1,0 +1,206 @@
+// hov_vehicle: the simulated vehicle (4-DOF dynamics, ocean current, thruster faults) as a process.
+// It numbers the states: state k starts the chain whose thruster command k it integrates.
+//
+// Topics (QoS profiles of deploy/qos/hov_profiles.xml; deadline = deadline_periods x control period):
+//   writes  hov/state             VehicleState     pose (m, rad), nu and nu_r (m/s, rad/s),   control_writer, one per period
+//                                                  thrust applied, true current (m/s)
+//   writes  hov/thruster_health   ThrusterHealth   the scenario's faults as they fall due      health_writer (transient local)
+//   reads   hov/thruster_command  ThrusterCommand  normalised thrust in [-1, 1]                control_reader
+//   reads   hov/thruster_health   ThrusterHealth   faults from the fault tool (physical:       health_reader
+//                                                  efficiency, stuck; silent ones too)
+//   reads   hov/allocation_status AllocationStatus handled fault state (lockstep acknowledgement) control_reader
+//   writes  hov/component_status  ComponentStatus  counters, step times                        status_writer, every status_period
+// Lockstep: publish state k, wait for thruster command k (re-publishing state k every
+// lockstep_retry until lockstep_timeout, so a sample lost at start-up costs nothing; the nodes
+// answer a repeated state with their cached output), then integrate one period. When a reported
+// fault falls due, the vehicle publishes it and waits for the allocator's acknowledgement before
+// publishing the state, so the allocation of state k uses the fault state of state k.
+// Real time: state k at each boundary of an absolute monotonic clock; the latest valid command is
+// applied over the next period.
+// Safety: a command that is non-finite, outside [-1, 1], of the wrong size, for another vehicle,
+// from the past or from the future is dropped and counted. No valid command for a deadline (real
+// time) or for lockstep_timeout (lockstep): a missed deadline, and zero thrust is applied until
+// commands return. When the scenario's duration is reached the node exits 0.
+#include "environment/ocean_current.hpp"
+#include "middleware/convert.hpp"
+#include "middleware/node_app.hpp"
+#include "vehicle/vehicle_simulator.hpp"
+
+namespace {
+
+struct VehicleNodeParams {
+  double lockstep_retry = 0.5;   ///< s: re-publish the state when its command has not come back
+  double startup_timeout = 10.0; ///< s: wait for the allocator's command writer before step 0
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace hov;
+  mw::NodeApp app("vehicle", "Vehicle simulator node: hov/thruster_command -> hov/state (the scenario's plant).");
+  VehicleNodeParams node_params;
+  if (const int rc = app.init(argc, argv, [&](const ConfigNode& node) {
+        node_params.lockstep_retry = node.get_double("lockstep_retry", node_params.lockstep_retry, 1e-3, 3600.0);
+        node_params.startup_timeout = node.get_double("startup_timeout", node_params.startup_timeout, 0.0, 3600.0);
+      });
+      rc >= 0) {
+    return rc;
+  }
+  return app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
+    const sim::Scenario& scenario = app.scenario();
+    const int n = scenario.thrusters.size();
+    const double dt = scenario.control_period;
+    vehicle::VehicleSimulator simulator;
+    simulator.configure(scenario.vehicle, scenario.thrusters.effectiveness, scenario.simulator);
+    env::OceanCurrent current;
+    current.configure(scenario.current, scenario.seed_for(sim::Scenario::SeedStream::current));
+    sim::FaultSchedule faults;
+    faults.configure(scenario.faults, n);
+    simulator.set_efficiency(faults.true_efficiency());
+    simulator.reset(scenario.initial_pose, scenario.initial_speed_through_water, current.velocity());
+
+    mw::Writer<msg::VehicleStatePubSubType> state_out(participant, "hov/state", "control_writer", app.deadline());
+    mw::Writer<msg::ThrusterHealthPubSubType> health_out(participant, "hov/thruster_health", "health_writer");
+    mw::Input<msg::ThrusterCommandPubSubType> command_in(app, participant, status, "hov/thruster_command");
+    mw::Input<msg::AllocationStatusPubSubType> allocation_in(app, participant, status, "hov/allocation_status");
+    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", "health_reader", {}, false);
+    health_in.accept_only_vehicle(app.vehicle_id());
+
+    const bool lockstep = app.mode() == mw::RunMode::lockstep;
+    const auto deadline = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(app.deadline()));
+    const auto retry = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(node_params.lockstep_retry));
+    {
+      const auto until = std::chrono::steady_clock::now() +
+                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(node_params.startup_timeout));
+      while (command_in.reader().matched() == 0 && std::chrono::steady_clock::now() < until && !mw::stop_requested()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      if (command_in.reader().matched() == 0) spdlog::warn("no thruster-command writer after {} s: starting anyway",
+                                                           node_params.startup_timeout);
+    }
+
+    msg::VehicleState state;
+    state.vehicle_id(app.vehicle_id());
+    state.thrust_applied(std::vector<double>(static_cast<std::size_t>(n), 0.0));
+    state.true_efficiency(std::vector<double>(static_cast<std::size_t>(n), 1.0));
+    msg::ThrusterHealth health;
+    health.vehicle_id(app.vehicle_id());
+    ThrusterVector thrust = ThrusterVector::Zero(n);
+    ThrusterVector stuck_value = ThrusterVector::Zero(n);
+    std::vector<bool> stuck(static_cast<std::size_t>(n), false);
+    ThrusterVector efficiency = faults.true_efficiency();
+    bool timed_out = false;
+    const int total_steps = scenario.total_steps();
+    mw::PeriodicClock clock(dt);
+
+    for (int step = 0; step < total_steps && !mw::stop_requested(); ++step) {
+      const std::uint64_t k = static_cast<std::uint64_t>(step);
+      const double t = simulator.state().time;
+      status.set_input_totals(command_in.superseded() + allocation_in.superseded(),
+                              command_in.other_vehicle() + allocation_in.other_vehicle() + health_in.other_vehicle());
+      status.publish_if_due();
+
+      // Faults: the scenario's, as they fall due (published for the allocator and the tools), and
+      // the fault tool's (physical: efficiency and stuck thrusters, silent ones included).
+      faults.advance(t);
+      if (faults.true_changed()) {
+        for (int i = 0; i < n; ++i) {
+          if (faults.true_efficiency()(i) == efficiency(i)) continue;
+          efficiency(i) = faults.true_efficiency()(i);
+          health.thruster(static_cast<unsigned>(i));
+          health.header().source_sequence(k);
+          health.header().source_time(t);
+          health.efficiency(efficiency(i));
+          health.stuck(false);
+          health.silent(faults.reported_efficiency()(i) != efficiency(i));
+          health_out.write(health);
+          status.sample_out();
+          spdlog::info("t = {} s: thruster {} efficiency {}{}", t, i + 1, efficiency(i), health.silent() ? " (silent)" : "");
+        }
+        simulator.set_efficiency(efficiency);
+      }
+      msg::ThrusterHealth external;
+      while (health_in.take_next(external)) {
+        status.sample_in();
+        if (const char* reason = mw::check_sample(external, app.params().limits)) {
+          status.rejected("hov/thruster_health", reason, external.header().source_sequence());
+          continue;
+        }
+        const auto i = static_cast<int>(external.thruster());
+        if (efficiency(i) != external.efficiency() || stuck[static_cast<std::size_t>(i)] != external.stuck()) {
+          efficiency(i) = external.efficiency();
+          stuck[static_cast<std::size_t>(i)] = external.stuck();
+          stuck_value(i) = external.stuck_value();
+          simulator.set_efficiency(efficiency);
+          spdlog::info("thruster {}: efficiency {}{}", i + 1, efficiency(i), external.stuck() ? " (stuck)" : "");
+        }
+      }
+      if (lockstep && faults.reported_changed()) {
+        // Wait for the allocator to acknowledge the reported fault state before state k.
+        const auto until = std::chrono::steady_clock::now() + app.lockstep_timeout();
+        bool acknowledged = false;
+        while (!acknowledged && allocation_in.wait_new(until)) {
+          const auto& handled = allocation_in.latest().handled_efficiency();
+          acknowledged = true;
+          for (int i = 0; i < n; ++i) acknowledged = acknowledged && handled[static_cast<std::size_t>(i)] == faults.reported_efficiency()(i);
+        }
+        if (!acknowledged) status.input_missing("the allocator did not acknowledge the fault state in time");
+      }
+
+      // State k.
+      const vehicle::VehicleState& now = simulator.state();
+      state.header().source_sequence(k);
+      state.header().source_time(now.time);
+      mw::to_array(now.pose, state.pose());
+      mw::to_array(now.speed_over_ground, state.speed_over_ground());
+      mw::to_array(now.speed_through_water, state.speed_through_water());
+      mw::to_array(current.velocity(), state.true_current());
+      mw::to_vector(simulator.efficiency(), state.true_efficiency());
+      state.thrust_timed_out(timed_out);
+      state_out.write(state);
+      status.sample_out();
+      status.set_source(state.header());
+
+      // Thruster command k.
+      command_in.set_sequence_ceiling(k);
+      bool have_command = false;
+      if (lockstep) {
+        const auto give_up = std::chrono::steady_clock::now() + app.lockstep_timeout();
+        for (auto attempt = std::chrono::steady_clock::now(); !mw::stop_requested(); attempt += retry) {
+          const auto until = std::min(give_up, attempt + retry);
+          have_command = command_in.wait_for_sequence(k, until) && command_in.latest().header().source_sequence() == k;
+          if (have_command || std::chrono::steady_clock::now() >= give_up) break;
+          state_out.write(state);  // lost or not yet discovered: ask again (nodes answer from cache)
+          status.sample_out();
+        }
+      } else {
+        clock.wait_next();
+        command_in.poll();
+        have_command = command_in.have() && std::chrono::steady_clock::now() - command_in.latest_time() <= deadline;
+      }
+      const auto start = std::chrono::steady_clock::now();
+      if (have_command) {
+        thrust = mw::to_thrusters(command_in.latest().thrust());
+        timed_out = false;
+        status.input_back();
+      } else {
+        thrust.setZero();
+        timed_out = true;
+        status.input_missing(lockstep ? "no thruster command for the state within lockstep_timeout: zero thrust"
+                                      : "no thruster command within the deadline: zero thrust");
+      }
+      for (int i = 0; i < n; ++i) {
+        if (stuck[static_cast<std::size_t>(i)]) thrust(i) = stuck_value(i);
+      }
+      mw::to_vector(thrust, state.thrust_applied());
+      simulator.step(thrust, current.velocity(), dt);
+      current.step(dt);
+      status.step_time(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    spdlog::info("scenario done: {} steps, t = {} s, {} deadline misses, {} rejected samples", total_steps,
+                 simulator.state().time, status.deadline_misses(), status.rejected_count());
+  });
+}

@@ -1,0 +1,6 @@
+# reference node (components/reference). Its algorithm's parameters come from the scenario file (--scenario).
+vehicle_id: 1
+status_period: 1.0       # s between ComponentStatus samples
+deadline_periods: 2.5    # deadline of the control topics, in control periods
+lockstep_timeout: 10.0   # s lockstep: wait for the other inputs of the step
+join_periods: 0.5        # real time: wait up to 0.5 periods for the other inputs of the step

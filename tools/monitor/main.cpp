@@ -1,0 +1,165 @@
+// hov_monitor: joins every topic of a running stack by source_sequence into the same step records
+// as the in-process runner, and prints the same metrics table (and optionally the same CSV).
+//
+// Topics (QoS profile monitor_reader: reliable, deep history, no deadline, so it never slows or
+// fails a stack): reads hov/state, hov/reference, hov/current_estimate, hov/speed_command,
+// hov/wrench, hov/thruster_command, hov/allocation_status of one vehicle; writes hov/component_status.
+// A step is recorded once all seven samples of its sequence are in. Lockstep: every step must be
+// complete (else exit 3). Real time: a step still incomplete when a step `skip_after` later is
+// complete is counted missing and skipped (a killed node, a lost sample).
+// The run ends when the scenario's last step is recorded, or on SIGINT/SIGTERM (what was joined is
+// reported, with the number of steps missing).
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include "allocation/allocator.hpp"
+#include "core/angles.hpp"
+#include "middleware/convert.hpp"
+#include "middleware/node_app.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/csv_writer.hpp"
+
+namespace {
+
+using namespace hov;
+
+struct Partial {
+  std::optional<msg::VehicleState> state;
+  std::optional<msg::Reference> reference;
+  std::optional<msg::CurrentEstimate> estimate;
+  std::optional<msg::SpeedCommand> speed;
+  std::optional<msg::Wrench> wrench;
+  std::optional<msg::ThrusterCommand> command;
+  std::optional<msg::AllocationStatus> allocation;
+  bool complete() const { return state && reference && estimate && speed && wrench && command && allocation; }
+};
+
+sim::StepRecord to_record(const Partial& p) {
+  sim::StepRecord r;
+  r.sequence = p.state->header().source_sequence();
+  r.time = p.state->header().source_time();
+  r.pose = mw::to_eigen(p.state->pose());
+  r.reference = mw::to_eigen(p.reference->points().at(0).pose());
+  r.speed_over_ground = mw::to_eigen(p.state->speed_over_ground());
+  r.speed_through_water = mw::to_eigen(p.state->speed_through_water());
+  r.speed_command = mw::to_eigen(p.speed->speed());
+  r.wrench = mw::to_eigen(p.wrench->wrench());
+  r.thrust = mw::to_thrusters(p.command->thrust());
+  r.efficiency = mw::to_thrusters(p.state->true_efficiency());
+  r.current = mw::to_eigen(p.state->true_current());
+  r.current_estimate = mw::to_eigen(p.estimate->current());
+  r.position_error = (r.pose.head<3>() - r.reference.head<3>()).norm();
+  r.heading_error = wrap_angle(r.pose(3) - r.reference(3));
+  r.thrust_inf_norm = p.allocation->thrust_inf_norm();
+  double unallocated = 0.0;
+  for (double u : p.allocation->unallocated()) unallocated = std::max(unallocated, std::abs(u));
+  r.unallocated_norm = unallocated;
+  r.reallocated = p.allocation->reallocated();
+  r.kinematics_seconds = p.speed->solve_time();
+  r.allocation_seconds = p.allocation->solve_time();
+  r.mpc_cost = p.speed->cost();
+  r.kinematics_solver_ok = p.speed->solver_ok();
+  r.allocator_fallbacks = p.allocation->solver_fallbacks();
+  return r;
+}
+
+/// Takes every queued sample of one topic into the partial records.
+template <class PubSub, class Field>
+void drain(mw::Reader<PubSub>& reader, std::map<std::uint64_t, Partial>& pending, std::uint64_t first_open,
+           Field field, mw::NodeStatus& status) {
+  typename PubSub::type sample;
+  while (reader.take_next(sample)) {
+    status.sample_in();
+    const std::uint64_t k = sample.header().source_sequence();
+    if (k < first_open) continue;  // a repeated sample of a step already recorded
+    (pending[k].*field) = sample;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mw::NodeApp app("monitor", "Stack monitor: joins the topics of a run and prints the in-process runner's metrics table.");
+  std::string csv_path;
+  int skip_after = 50;
+  app.cli().add_option("--csv", csv_path, "Write the time series (the in-process runner's CSV) to this file");
+  app.cli().add_option("--skip-after", skip_after, "Real time: steps after which an incomplete step is skipped")
+      ->check(CLI::Range(1, 100000));
+  if (const int rc = app.init(argc, argv); rc >= 0) return rc;
+  int exit_code = 0;
+  const int rc = app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
+    const sim::Scenario& scenario = app.scenario();
+    std::unique_ptr<sim::CsvWriter> csv;
+    if (!csv_path.empty()) csv = std::make_unique<sim::CsvWriter>(csv_path, scenario.thrusters.size());
+    mw::Wakeup wakeup;
+    auto reader = [&](auto tag, const char* topic) {
+      using PubSub = typename decltype(tag)::type;
+      auto r = std::make_unique<mw::Reader<PubSub>>(participant, topic, "monitor_reader",
+                                                    typename mw::Reader<PubSub>::DeadlineCallback{}, false);
+      r->accept_only_vehicle(app.vehicle_id());
+      r->set_wakeup(&wakeup);
+      return r;
+    };
+    auto states = reader(std::type_identity<msg::VehicleStatePubSubType>{}, "hov/state");
+    auto references = reader(std::type_identity<msg::ReferencePubSubType>{}, "hov/reference");
+    auto estimates = reader(std::type_identity<msg::CurrentEstimatePubSubType>{}, "hov/current_estimate");
+    auto speeds = reader(std::type_identity<msg::SpeedCommandPubSubType>{}, "hov/speed_command");
+    auto wrenches = reader(std::type_identity<msg::WrenchPubSubType>{}, "hov/wrench");
+    auto commands = reader(std::type_identity<msg::ThrusterCommandPubSubType>{}, "hov/thruster_command");
+    auto allocations = reader(std::type_identity<msg::AllocationStatusPubSubType>{}, "hov/allocation_status");
+
+    sim::MetricsAccumulator metrics(scenario);
+    std::map<std::uint64_t, Partial> pending;
+    const auto total = static_cast<std::uint64_t>(scenario.total_steps());
+    std::uint64_t next = 0, recorded = 0, missing = 0, seen = wakeup.generation();
+    const bool lockstep = app.mode() == mw::RunMode::lockstep;
+    while (next < total && !mw::stop_requested()) {
+      drain(*states, pending, next, &Partial::state, status);
+      drain(*references, pending, next, &Partial::reference, status);
+      drain(*estimates, pending, next, &Partial::estimate, status);
+      drain(*speeds, pending, next, &Partial::speed, status);
+      drain(*wrenches, pending, next, &Partial::wrench, status);
+      drain(*commands, pending, next, &Partial::command, status);
+      drain(*allocations, pending, next, &Partial::allocation, status);
+      while (next < total && !pending.empty()) {
+        auto it = pending.begin();
+        if (it->first > next) {  // nothing at all of step `next` (real time: skipped by the stack)
+          if (lockstep) break;
+          missing += it->first - next;
+          next = it->first;
+        }
+        if (it->second.complete()) {
+          const sim::StepRecord record = to_record(it->second);
+          metrics.add(record);
+          if (csv) csv->write(record);
+          ++recorded;
+        } else {
+          // Skip only in real time, once a later step is complete.
+          bool later_complete = false;
+          if (!lockstep) {
+            auto later = pending.lower_bound(next + static_cast<std::uint64_t>(skip_after));
+            for (; later != pending.end() && !later_complete; ++later) later_complete = later->second.complete();
+          }
+          if (!later_complete) break;
+          ++missing;
+        }
+        pending.erase(it);
+        ++next;
+      }
+      status.publish_if_due();
+      wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
+    }
+    if (next < total) missing += total - next;
+    if (csv) csv->close();
+    std::cout << sim::format_metrics(scenario, metrics.finish()) << std::flush;
+    if (missing > 0) {
+      spdlog::warn("{} of {} steps recorded, {} missing", recorded, total, missing);
+      if (lockstep) exit_code = 3;
+    } else {
+      spdlog::info("all {} steps recorded", recorded);
+    }
+  });
+  return rc != 0 ? rc : exit_code;
+}
