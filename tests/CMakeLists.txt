@@ -36,9 +36,11 @@ foreach(test_source ${HOV_DDS_TESTS})
   add_executable(${test_name} ${test_source})
   target_link_libraries(${test_name} PRIVATE hov_middleware GTest::gtest_main Threads::Threads)
   target_compile_definitions(${test_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                                  HOV_ALLOCATOR_BIN="$<TARGET_FILE:hov_allocator>")
+                                                  HOV_ALLOCATOR_BIN="$<TARGET_FILE:hov_allocator>"
+                                                  HOV_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
   target_link_libraries(${test_name} PRIVATE hov_core)
-  add_dependencies(${test_name} hov_allocator)
+  add_dependencies(${test_name} hov_allocator hov_vehicle hov_reference hov_observer hov_kinematics hov_dynamics
+                   hov_monitor hov_launch)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds ENVIRONMENT "${HOV_DDS_TEST_ENV}")
 endforeach()
 
@@ -46,3 +48,15 @@ endforeach()
 add_test(NAME scenario_cli_errors
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/scenario_errors.sh $<TARGET_FILE:hov_scenario> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scenario_cli_errors PROPERTIES LABELS cli)
+
+# --- launcher tests ---
+# hov_launch with fake components (tests/cli/launch_fixtures/fake_node.sh): one case per behaviour,
+# each in its own temporary directory (safe under ctest -j).
+foreach(launch_case argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal
+                    bad_stack missing_program start_failure dry_run)
+  add_test(NAME launch_${launch_case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/launch_test.sh $<TARGET_FILE:hov_launch> ${PROJECT_SOURCE_DIR}
+                   ${launch_case})
+  set_tests_properties(launch_${launch_case} PROPERTIES LABELS cli TIMEOUT 90)
+endforeach()
+# --- launcher tests ---

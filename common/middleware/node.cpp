@@ -91,6 +91,12 @@ void NodeStatus::publish_now() {
   writer_.write(status_);
 }
 
+void NodeStatus::publish_final(double timeout_s) {
+  state_ = "finalized";
+  publish_now();
+  writer_.get()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<long double>(timeout_s)));
+}
+
 void NodeStatus::publish_if_due() {
   if (std::chrono::steady_clock::now() - last_status_ >= status_period_) publish_now();
 }

@@ -48,6 +48,8 @@ class NodeStatus {
   /// Publishes ComponentStatus if the status period has passed since the last one.
   void publish_if_due();
   void publish_now();
+  /// Publishes the final status ("finalized") and waits up to `timeout_s` for readers to acknowledge it.
+  void publish_final(double timeout_s = 1.0);
 
   std::uint64_t rejected_count() const { return rejected_; }
   std::uint64_t deadline_misses() const { return deadline_misses_; }

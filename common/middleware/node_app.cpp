@@ -75,6 +75,8 @@ NodeApp::NodeApp(std::string component, const std::string& description)
   app_.add_option("--vehicle-id", vehicle_id_override_, "Vehicle id (overrides the config)")->check(CLI::Range(0, 1 << 30));
   app_.add_option("--mode", mode_name_, "lockstep (deterministic, as fast as the chain) or realtime (on the clock)")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app_.add_option("--duration", duration_override_, "Run for this many seconds instead of the scenario's duration")
+      ->check(CLI::Range(1e-3, 1e7));
   app_.add_option("--profiles", profiles_, "Fast DDS XML QoS profiles");
   app_.add_option("--log-level", log_level_, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
@@ -97,6 +99,7 @@ int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNo
   mode_ = mode_name_ == "realtime" ? RunMode::realtime : RunMode::lockstep;
   try {
     scenario_ = sim::Scenario::load(scenario_path_).with_derived_seeds();
+    if (duration_override_ > 0.0) scenario_.duration = std::max(duration_override_, scenario_.control_period);
     params_.limits.num_thrusters = scenario_.thrusters.size();
     if (!config_path_.empty()) {
       const ConfigNode node = ConfigNode::load_file(config_path_);
@@ -145,8 +148,7 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
     spdlog::info("vehicle {}, domain {}, {} mode, scenario {}, control period {} s, deadline {} s", params_.vehicle_id,
                  domain_, to_string(mode_), scenario_.name, scenario_.control_period, deadline());
     body(participant, status);
-    status.set_state("finalized");
-    status.publish_now();
+    status.publish_final();
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;

@@ -2,7 +2,7 @@
 // The shell every node of the stack shares (components/<name>/main.cpp):
 //
 //   hov_<name> --scenario FILE [--config FILE] [--domain N] [--vehicle-id N] [--mode lockstep|realtime]
-//              [--log-level L] [--profiles XML] [--cpu N] [--fifo PRIORITY] [--mlockall]
+//              [--duration S] [--log-level L] [--profiles XML] [--cpu N] [--fifo PRIORITY] [--mlockall]
 //
 // - The scenario file (deploy/scenarios/) gives the algorithm's parameters, so every process of a
 //   stack configures its common/ class exactly as the in-process runner does (same seeds).
@@ -90,6 +90,13 @@ class NodeApp {
   /// Deadline of the control topics (s) = deadline_periods x control period.
   double deadline() const { return params_.deadline_periods * scenario_.control_period; }
   std::chrono::nanoseconds lockstep_timeout() const;
+  /// How long a node waits for the input that drives it before it counts a missed deadline: the
+  /// deadline in real time; lockstep_timeout in lockstep, where the vehicle sets the pace and a
+  /// pause (a fault acknowledgement, a slow solver) is no fault.
+  std::chrono::nanoseconds input_deadline() const {
+    return mode_ == RunMode::lockstep ? lockstep_timeout()
+                                      : std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(deadline()));
+  }
   /// Real time: how long to wait for the remaining inputs of a step once the first one arrived.
   std::chrono::nanoseconds join_wait() const;
   /// How long to wait for a step's remaining inputs in this mode.
@@ -102,6 +109,7 @@ class NodeApp {
   std::string config_path_, scenario_path_, profiles_, log_level_ = "info", mode_name_ = "lockstep";
   int domain_ = 0;
   int vehicle_id_override_ = -1;
+  double duration_override_ = 0.0;
   RealtimeOptions realtime_;
   sim::Scenario scenario_;
   NodeParams params_;

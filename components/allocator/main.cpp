@@ -53,8 +53,7 @@ int main(int argc, char** argv) {
     allocation.vehicle_id(app.vehicle_id());
     allocation.method(alloc::to_string(scenario.allocator.method));
     mw::to_vector(efficiency, allocation.handled_efficiency());
-    const auto deadline = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(app.deadline()));
+    const auto deadline = std::chrono::duration_cast<std::chrono::steady_clock::duration>(app.input_deadline());
     auto wrench_due = std::chrono::steady_clock::now() + deadline;
     msg::ThrusterCommand zero_command = command;
     std::uint64_t seen = wakeup.generation(), allocations = 0, last_allocated = 0;

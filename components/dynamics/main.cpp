@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     mw::Writer<msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer", app.deadline());
     msg::Wrench wrench;
     wrench.vehicle_id(app.vehicle_id());
-    const auto deadline = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(app.deadline()));
+    const auto deadline = app.input_deadline();
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
     bool done_any = false;
     std::uint64_t last_done = 0;

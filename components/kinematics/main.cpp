@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
                                                         app.deadline());
     msg::SpeedCommand command;
     command.vehicle_id(app.vehicle_id());
-    const auto deadline = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(app.deadline()));
+    const auto deadline = app.input_deadline();
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
     bool done_any = false;
     std::uint64_t last_done = 0;

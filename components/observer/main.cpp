@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
                                                             app.deadline());
     msg::CurrentEstimate estimate;
     estimate.vehicle_id(app.vehicle_id());
-    const auto deadline = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(app.deadline()));
+    const auto deadline = app.input_deadline();
     bool done_any = false;
     std::uint64_t last_done = 0;
     while (!mw::stop_requested()) {

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     reference.vehicle_id(app.vehicle_id());
     reference.step_period(scenario.control_period);
     reference.points().resize(static_cast<std::size_t>(points));
-    const auto deadline = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(app.deadline()));
+    const auto deadline = app.input_deadline();
     while (!mw::stop_requested()) {
       if (state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
         const msg::VehicleState& state = state_in.latest();

@@ -91,7 +91,8 @@ int main(int argc, char** argv) {
     ThrusterVector thrust = ThrusterVector::Zero(n);
     ThrusterVector stuck_value = ThrusterVector::Zero(n);
     std::vector<bool> stuck(static_cast<std::size_t>(n), false);
-    ThrusterVector efficiency = faults.true_efficiency();
+    ThrusterVector efficiency = faults.true_efficiency();  // the physical fault state
+    ThrusterVector told = faults.reported_efficiency();    // what the allocator should handle
     bool timed_out = false;
     const int total_steps = scenario.total_steps();
     mw::PeriodicClock clock(dt);
@@ -105,17 +106,22 @@ int main(int argc, char** argv) {
 
       // Faults: the scenario's, as they fall due (published for the allocator and the tools), and
       // the fault tool's (physical: efficiency and stuck thrusters, silent ones included).
+      const ThrusterVector scenario_true = faults.true_efficiency(), scenario_reported = faults.reported_efficiency();
       faults.advance(t);
-      if (faults.true_changed()) {
+      if (faults.true_changed() || faults.reported_changed()) {
+        // Only the thrusters this event changes (a fault from the tool on another one stays).
         for (int i = 0; i < n; ++i) {
-          if (faults.true_efficiency()(i) == efficiency(i)) continue;
+          const bool true_changed = faults.true_efficiency()(i) != scenario_true(i);
+          const bool reported_changed = faults.reported_efficiency()(i) != scenario_reported(i);
+          if (!true_changed && !reported_changed) continue;
           efficiency(i) = faults.true_efficiency()(i);
+          if (reported_changed) told(i) = faults.reported_efficiency()(i);
           health.thruster(static_cast<unsigned>(i));
           health.header().source_sequence(k);
           health.header().source_time(t);
           health.efficiency(efficiency(i));
           health.stuck(false);
-          health.silent(faults.reported_efficiency()(i) != efficiency(i));
+          health.silent(!reported_changed);
           health_out.write(health);
           status.sample_out();
           spdlog::info("t = {} s: thruster {} efficiency {}{}", t, i + 1, efficiency(i), health.silent() ? " (silent)" : "");
@@ -130,6 +136,7 @@ int main(int argc, char** argv) {
           continue;
         }
         const auto i = static_cast<int>(external.thruster());
+        if (!external.silent()) told(i) = external.stuck() ? 0.0 : external.efficiency();
         if (efficiency(i) != external.efficiency() || stuck[static_cast<std::size_t>(i)] != external.stuck()) {
           efficiency(i) = external.efficiency();
           stuck[static_cast<std::size_t>(i)] = external.stuck();
@@ -145,7 +152,7 @@ int main(int argc, char** argv) {
         while (!acknowledged && allocation_in.wait_new(until)) {
           const auto& handled = allocation_in.latest().handled_efficiency();
           acknowledged = true;
-          for (int i = 0; i < n; ++i) acknowledged = acknowledged && handled[static_cast<std::size_t>(i)] == faults.reported_efficiency()(i);
+          for (int i = 0; i < n; ++i) acknowledged = acknowledged && handled[static_cast<std::size_t>(i)] == told(i);
         }
         if (!acknowledged) status.input_missing("the allocator did not acknowledge the fault state in time");
       }

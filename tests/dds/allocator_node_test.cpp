@@ -82,7 +82,9 @@ bool command_for(Reader<hov::msg::ThrusterCommandPubSubType>& reader, std::uint6
 
 TEST(AllocatorNode, CommandsEqualTheLibraryGarbageIsDroppedAndSilenceGivesZeroThrust) {
   const int domain = 191;
-  NodeProcess node(HOV_ALLOCATOR_BIN, {"--scenario", kScenario, "--config", kConfig, "--domain", std::to_string(domain), "--log-level", "warn"});
+  // Real-time mode: the wrench deadline (2.5 control periods) applies; in lockstep the vehicle sets the pace.
+  NodeProcess node(HOV_ALLOCATOR_BIN, {"--scenario", kScenario, "--config", kConfig, "--domain", std::to_string(domain),
+                                       "--mode", "realtime", "--log-level", "warn"});
   ASSERT_TRUE(node.running());
   Participant participant(domain);
   Writer<hov::msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer");

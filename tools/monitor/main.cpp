@@ -68,11 +68,19 @@ sim::StepRecord to_record(const Partial& p) {
 /// Takes every queued sample of one topic into the partial records.
 template <class PubSub, class Field>
 void drain(mw::Reader<PubSub>& reader, std::map<std::uint64_t, Partial>& pending, std::uint64_t first_open,
-           Field field, mw::NodeStatus& status) {
+           Field field, mw::NodeStatus& status, const mw::NodeLimits& limits, std::uint64_t max_open) {
   typename PubSub::type sample;
   while (reader.take_next(sample)) {
     status.sample_in();
     const std::uint64_t k = sample.header().source_sequence();
+    if (const char* reason = mw::check_sample(sample, limits)) {  // garbage is no part of the run
+      status.rejected(reader.get()->get_topicdescription()->get_name().c_str(), reason, k);
+      continue;
+    }
+    if (k > max_open) {
+      status.rejected(reader.get()->get_topicdescription()->get_name().c_str(), "sequence beyond the run", k);
+      continue;
+    }
     if (k < first_open) continue;  // a repeated sample of a step already recorded
     (pending[k].*field) = sample;
   }
@@ -110,19 +118,32 @@ int main(int argc, char** argv) {
     auto commands = reader(std::type_identity<msg::ThrusterCommandPubSubType>{}, "hov/thruster_command");
     auto allocations = reader(std::type_identity<msg::AllocationStatusPubSubType>{}, "hov/allocation_status");
 
+    // The vehicle's last ComponentStatus says "finalized": what has not arrived a second later never will.
+    mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", "status_reader", {},
+                                                                false);
+    component_status.accept_only_vehicle(app.vehicle_id());
+    std::optional<std::chrono::steady_clock::time_point> vehicle_done;
+    msg::ComponentStatus component;
+
     sim::MetricsAccumulator metrics(scenario);
     std::map<std::uint64_t, Partial> pending;
     const auto total = static_cast<std::uint64_t>(scenario.total_steps());
     std::uint64_t next = 0, recorded = 0, missing = 0, seen = wakeup.generation();
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
-    while (next < total && !mw::stop_requested()) {
-      drain(*states, pending, next, &Partial::state, status);
-      drain(*references, pending, next, &Partial::reference, status);
-      drain(*estimates, pending, next, &Partial::estimate, status);
-      drain(*speeds, pending, next, &Partial::speed, status);
-      drain(*wrenches, pending, next, &Partial::wrench, status);
-      drain(*commands, pending, next, &Partial::command, status);
-      drain(*allocations, pending, next, &Partial::allocation, status);
+    while (next < total && !mw::stop_requested() &&
+           !(vehicle_done && std::chrono::steady_clock::now() - *vehicle_done > std::chrono::seconds(1))) {
+      while (component_status.take_next(component)) {
+        if (component.component_name() == "vehicle" && component.lifecycle_state() == "finalized" && !vehicle_done) {
+          vehicle_done = std::chrono::steady_clock::now();
+        }
+      }
+      drain(*states, pending, next, &Partial::state, status, app.params().limits, total);
+      drain(*references, pending, next, &Partial::reference, status, app.params().limits, total);
+      drain(*estimates, pending, next, &Partial::estimate, status, app.params().limits, total);
+      drain(*speeds, pending, next, &Partial::speed, status, app.params().limits, total);
+      drain(*wrenches, pending, next, &Partial::wrench, status, app.params().limits, total);
+      drain(*commands, pending, next, &Partial::command, status, app.params().limits, total);
+      drain(*allocations, pending, next, &Partial::allocation, status, app.params().limits, total);
       while (next < total && !pending.empty()) {
         auto it = pending.begin();
         if (it->first > next) {  // nothing at all of step `next` (real time: skipped by the stack)
@@ -151,7 +172,18 @@ int main(int argc, char** argv) {
       status.publish_if_due();
       wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
     }
-    if (next < total) missing += total - next;
+    // Flush: steps complete in order, the rest missing.
+    for (; next < total; ++next) {
+      auto it = pending.find(next);
+      if (it != pending.end() && it->second.complete()) {
+        const sim::StepRecord record = to_record(it->second);
+        metrics.add(record);
+        if (csv) csv->write(record);
+        ++recorded;
+      } else {
+        ++missing;
+      }
+    }
     if (csv) csv->close();
     std::cout << sim::format_metrics(scenario, metrics.finish()) << std::flush;
     if (missing > 0) {

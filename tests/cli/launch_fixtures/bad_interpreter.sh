@@ -1,0 +1,2 @@
+#!/nonexistent/interpreter
+# An executable whose interpreter does not exist: exec fails (ENOENT).

@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# A fake component for tests/cli/launch_test.sh: it takes the arguments the launcher gives every
+# component (--scenario, --config, --domain, --vehicle-id, --mode, --log-level), then these from
+# the stack file's `args:`:
+#   --name NAME        marker files are $LAUNCH_TEST_DIR/<kind>_NAME
+#   --behave KIND      what to do:
+#      argv      write the whole argv, one per line, to argv_NAME, exit 0
+#      lines     print 1000 numbered lines on stdout and on stderr, then a partial line on each, exit 0
+#      quiet     exit 0 at once
+#      service   run until SIGTERM; on SIGTERM write "TERM" to term_NAME and exit 0
+#      stubborn  on SIGTERM write "TERM" to term_NAME and keep running (needs SIGKILL)
+#      vehicle   wait until ready_X exists for every X of --wait-for, print a line, touch
+#                done_NAME, exit --status
+#      monitor   like service, but once done_X exists for X of --after, print a results line on
+#                stdout and exit 0
+#      flaky     count runs in count_NAME; exit 1 on the first --fail-times runs, then be a service
+#      fail      wait like vehicle, then print an error on stderr and exit --status
+#      once      exit 0 every time, counting runs in count_NAME
+# Every kind except argv/lines/quiet touches ready_NAME once its SIGTERM handling is in place.
+# Waits poll every 20 ms and give up after 10 s (exit 99): a safety net, never the expected path.
+set -u
+dir="${LAUNCH_TEST_DIR:?LAUNCH_TEST_DIR must be set}"
+all=("$0" "$@")
+name=unnamed behave=quiet wait_for="" after="" status=0 fail_times=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --name) name=$2; shift 2 ;;
+    --behave) behave=$2; shift 2 ;;
+    --wait-for) wait_for=$2; shift 2 ;;
+    --after) after=$2; shift 2 ;;
+    --status) status=$2; shift 2 ;;
+    --fail-times) fail_times=$2; shift 2 ;;
+    --scenario | --config | --domain | --vehicle-id | --mode | --log-level) shift 2 ;;
+    *) shift ;;
+  esac
+done
+
+wait_files() {  # prefix, comma-separated names
+  local prefix=$1 n i
+  for n in ${2//,/ }; do
+    for ((i = 0; i < 500; ++i)); do
+      [ -e "$dir/${prefix}_$n" ] && break
+      sleep 0.02
+    done
+    [ -e "$dir/${prefix}_$n" ] || { echo "$name: gave up waiting for ${prefix}_$n" >&2; exit 99; }
+  done
+}
+
+serve() {
+  trap 'echo TERM > "$dir/term_$name"; exit 0' TERM
+  touch "$dir/ready_$name"
+  while :; do
+    sleep 5 &
+    wait $!
+  done
+}
+
+case "$behave" in
+  argv) printf '%s\n' "${all[@]}" > "$dir/argv_$name" ;;
+  lines)
+    for ((i = 1; i <= 1000; ++i)); do
+      echo "out $i"
+      echo "err $i" >&2
+    done
+    printf 'out tail'
+    printf 'err tail' >&2
+    ;;
+  quiet) ;;
+  service) serve ;;
+  stubborn)
+    trap 'echo TERM > "$dir/term_$name"' TERM
+    touch "$dir/ready_$name"
+    while :; do sleep 5; done
+    ;;
+  vehicle)
+    touch "$dir/ready_$name"
+    wait_files ready "$wait_for"
+    echo "$name: final line"
+    touch "$dir/done_$name"
+    exit "$status"
+    ;;
+  monitor)
+    trap 'echo TERM > "$dir/term_$name"; exit 0' TERM
+    touch "$dir/ready_$name"
+    wait_files done "$after"
+    echo "results: rms 0.354 m"
+    echo "$name: wrote the results" >&2
+    ;;
+  flaky)
+    count=$(($(cat "$dir/count_$name" 2>/dev/null || echo 0) + 1))
+    echo "$count" > "$dir/count_$name"
+    if [ "$count" -le "$fail_times" ]; then
+      echo "$name: failing on run $count" >&2
+      exit 1
+    fi
+    serve
+    ;;
+  fail)
+    touch "$dir/ready_$name"
+    wait_files ready "$wait_for"
+    echo "$name: giving up" >&2
+    exit "$status"
+    ;;
+  once)
+    count=$(($(cat "$dir/count_$name" 2>/dev/null || echo 0) + 1))
+    echo "$count" > "$dir/count_$name"
+    ;;
+  *) echo "fake_node.sh: unknown --behave $behave" >&2; exit 98 ;;
+esac
+exit 0

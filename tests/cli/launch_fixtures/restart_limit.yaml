@@ -1,0 +1,15 @@
+# Launcher test: flaky fails twice but may be restarted only once: the run fails (exit 2).
+name: restart_limit_test
+scenario: scenario.yaml
+stop_timeout: 10
+components:
+  - name: flaky
+    program: ./fake_node.sh
+    args: [--name, flaky, --behave, flaky, --fail-times, "2"]
+    restart: on-failure
+    restart_delay: 0.05
+    max_restarts: 1
+  - name: vehicle
+    program: ./fake_node.sh
+    args: [--name, vehicle, --behave, vehicle, --wait-for, flaky]
+    ends_stack: true

@@ -1,0 +1,15 @@
+# Launcher test: SIGTERM (or SIGINT) to the launcher stops every component; "stubborn" ignores
+# SIGTERM and is killed after stop_timeout.
+name: sigterm_test
+scenario: scenario.yaml
+stop_timeout: 0.5
+components:
+  - name: ctl_a
+    program: ./fake_node.sh
+    args: [--name, ctl_a, --behave, service]
+  - name: ctl_b
+    program: ./fake_node.sh
+    args: [--name, ctl_b, --behave, service]
+  - name: stubborn
+    program: ./fake_node.sh
+    args: [--name, stubborn, --behave, stubborn]

@@ -1,0 +1,127 @@
+// The distributed stack in lockstep (deploy/stacks/paper_a_lockstep.yaml, six processes plus the
+// monitor, started by hov_launch): the same trajectory as the in-process runner, every pose to
+// 1e-9 at every step, and the same metrics table. And two vehicles' stacks on one DDS domain: a
+// fault injected on one changes nothing on the other. Own DDS domain ids (60, 64).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hov_msgsPubSubTypes.h"
+#include "middleware/dds.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/csv_writer.hpp"
+#include "stack_support.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+const std::string kSource = HOV_SOURCE_DIR;
+const std::string kLaunch = std::string(HOV_BIN_DIR) + "/hov_launch";
+const std::string kScenario = kSource + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml";
+const std::string kStack = kSource + "/deploy/stacks/paper_a_lockstep.yaml";
+
+/// The in-process run of `scenario` as CSV (what hov_scenario --csv writes) and its metrics table.
+std::string in_process(hov::sim::Scenario scenario, const std::filesystem::path& csv_path) {
+  hov::sim::ClosedLoop loop;
+  loop.configure(scenario);
+  hov::sim::CsvWriter csv(csv_path.string(), scenario.thrusters.size());
+  hov::sim::MetricsAccumulator metrics(scenario);
+  while (!loop.done()) {
+    const auto& record = loop.step();
+    metrics.add(record);
+    csv.write(record);
+  }
+  csv.close();
+  return hov::sim::format_metrics(scenario, metrics.finish());
+}
+
+/// The table without its last block (solve times: wall-clock, differ between any two runs).
+std::string without_timing(const std::string& table) { return table.substr(0, table.find("solve time (us)")); }
+
+/// Largest |difference| per column between two runs' CSVs, timing columns excepted.
+void expect_same_trajectory(const hov::test::Csv& distributed, const hov::test::Csv& reference, double tolerance) {
+  ASSERT_EQ(distributed.header, reference.header);
+  ASSERT_EQ(distributed.rows.size(), reference.rows.size());
+  const int kin_us = reference.column("kinematics_us"), alloc_us = reference.column("allocation_us");
+  double max_pose_difference = 0.0;
+  for (std::size_t k = 0; k < reference.rows.size(); ++k) {
+    for (int c = 0; c < static_cast<int>(reference.header.size()); ++c) {
+      if (c == kin_us || c == alloc_us) continue;
+      const double d = std::abs(distributed.rows[k][static_cast<std::size_t>(c)] - reference.rows[k][static_cast<std::size_t>(c)]);
+      if (c >= 1 && c <= 4) max_pose_difference = std::max(max_pose_difference, d);
+      ASSERT_LE(d, tolerance) << "step " << k << ", column " << reference.header[static_cast<std::size_t>(c)];
+    }
+  }
+  std::printf("max |pose difference| over %zu steps: %.3g\n", reference.rows.size(), max_pose_difference);
+}
+
+TEST(StackLockstep, PaperScenarioAOverDdsEqualsTheInProcessRun) {
+  const auto dir = hov::test::temp_dir("lockstep_a");
+  const auto csv = dir / "distributed.csv";
+  hov::test::ChildProcess launch(kLaunch, {kStack, "--domain", "60", "--log-level", "warn", "--arg",
+                                           "monitor=--csv=" + csv.string()},
+                                 dir / "stdout.txt", dir / "stderr.txt");
+  ASSERT_TRUE(launch.running());
+  const int status = launch.wait_exit(600s);
+  ASSERT_EQ(status, 0) << launch.err();
+
+  const hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario);
+  const std::string table = in_process(scenario, dir / "in_process.csv");
+  expect_same_trajectory(hov::test::read_csv(csv), hov::test::read_csv(dir / "in_process.csv"), 1e-9);
+  // The same metrics table on the launcher's stdout (the monitor's output, passed through).
+  const std::string out = launch.out();
+  EXPECT_NE(out.find(without_timing(table)), std::string::npos) << "distributed:\n" << out << "\nin-process:\n" << table;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(StackLockstep, TwoVehiclesOnOneDomainAFaultOnOneChangesNothingOnTheOther) {
+  const auto dir = hov::test::temp_dir("two_vehicles");
+  const std::string domain = "64";
+  // Vehicle 1 loses its tunnel thruster 5 completely, before its stack starts (transient local:
+  // its nodes learn it when they join). Vehicle 2 is told nothing.
+  hov::mw::Participant participant(64);
+  hov::mw::Writer<hov::msg::ThrusterHealthPubSubType> health(participant, "hov/thruster_health", "health_writer");
+  hov::msg::ThrusterHealth fault;
+  fault.vehicle_id(1);
+  fault.thruster(4);
+  fault.efficiency(0.0);
+  ASSERT_TRUE(health.write(fault));
+
+  const std::string duration = "60";  // includes the scenario's own fault at 50 s
+  auto start = [&](int vehicle) {
+    const std::string v = std::to_string(vehicle);
+    return std::make_unique<hov::test::ChildProcess>(
+        kLaunch,
+        std::vector<std::string>{kStack, "--domain", domain, "--vehicle-id", v, "--log-level", "warn", "--arg",
+                                 "monitor=--csv=" + (dir / ("vehicle" + v + ".csv")).string(), "--arg",
+                                 "monitor=--duration=" + duration, "--arg", "vehicle=--duration=" + duration},
+        dir / ("stdout" + v + ".txt"), dir / ("stderr" + v + ".txt"));
+  };
+  auto stack1 = start(1);
+  auto stack2 = start(2);
+  ASSERT_EQ(stack1->wait_exit(600s), 0) << stack1->err();
+  ASSERT_EQ(stack2->wait_exit(600s), 0) << stack2->err();
+
+  hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario);
+  scenario.duration = std::stod(duration);
+  in_process(scenario, dir / "in_process.csv");
+  const auto reference = hov::test::read_csv(dir / "in_process.csv");
+  // Vehicle 2 is exactly the in-process run.
+  expect_same_trajectory(hov::test::read_csv(dir / "vehicle2.csv"), reference, 1e-9);
+  // Vehicle 1 flew without thruster 5: its commands for thruster 5 are zero and its track differs.
+  const auto one = hov::test::read_csv(dir / "vehicle1.csv");
+  ASSERT_EQ(one.rows.size(), reference.rows.size());
+  // (When its nodes learn the fault depends on discovery; from then on thruster 5 is never used.)
+  const int t5 = one.column("T5"), x = one.column("x");
+  std::size_t first_unused = one.rows.size();
+  for (std::size_t k = one.rows.size(); k-- > 0 && one.rows[k][static_cast<std::size_t>(t5)] == 0.0;) first_unused = k;
+  EXPECT_LT(first_unused, one.rows.size() / 2) << "thruster 5 of vehicle 1 was still used at step " << first_unused;
+  double max_dx = 0.0;
+  for (std::size_t k = 0; k < one.rows.size(); ++k) {
+    max_dx = std::max(max_dx, std::abs(one.rows[k][static_cast<std::size_t>(x)] - reference.rows[k][static_cast<std::size_t>(x)]));
+  }
+  EXPECT_GT(max_dx, 1e-6);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,144 @@
+#pragma once
+// Helpers for tests that run whole stacks with the launcher (tests/dds/stack_*_test.cpp): a child
+// process whose stdout and stderr go to files, and reading those files.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace hov::test {
+
+inline std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A fresh directory under the build tree's temporary area, removed by the caller if wanted.
+inline std::filesystem::path temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("hov_" + name + "_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+class ChildProcess {
+ public:
+  ChildProcess(const std::string& binary, std::vector<std::string> args, const std::filesystem::path& stdout_file,
+               const std::filesystem::path& stderr_file)
+      : stdout_file_(stdout_file), stderr_file_(stderr_file) {
+    args.insert(args.begin(), binary);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid_, binary.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~ChildProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      wait_exit(std::chrono::seconds(20));
+      if (pid_ > 0) {
+        kill(pid_, SIGKILL);
+        wait_exit(std::chrono::seconds(5));
+      }
+    }
+  }
+  bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
+  /// Waits for the exit; returns the exit status, 128 + signal, or -1 on timeout.
+  int wait_exit(std::chrono::seconds timeout) {
+    if (pid_ <= 0) return status_;
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      int raw = 0;
+      const pid_t r = waitpid(pid_, &raw, WNOHANG);
+      if (r == pid_) {
+        status_ = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+        pid_ = -1;
+        return status_;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return -1;
+  }
+  std::string out() const { return read_file(stdout_file_); }
+  std::string err() const { return read_file(stderr_file_); }
+
+ private:
+  pid_t pid_ = -1;
+  int status_ = -1;
+  std::filesystem::path stdout_file_, stderr_file_;
+};
+
+/// The pids the launcher reported for `component` ("started NAME (pid N)"), in order.
+inline std::vector<pid_t> started_pids(const std::string& launcher_log, const std::string& component) {
+  std::vector<pid_t> pids;
+  const std::regex line("started " + component + " \\(pid ([0-9]+)\\)");
+  for (auto it = std::sregex_iterator(launcher_log.begin(), launcher_log.end(), line); it != std::sregex_iterator(); ++it) {
+    pids.push_back(static_cast<pid_t>(std::stol((*it)[1].str())));
+  }
+  return pids;
+}
+
+/// Waits until `predicate()` or the timeout (a safety net, not a measured time).
+template <class Predicate>
+bool eventually(Predicate predicate, std::chrono::seconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (predicate()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return predicate();
+}
+
+/// The CSV written by the scenario runner and the monitor: header names and rows of numbers.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  int column(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+};
+
+inline Csv read_csv(const std::filesystem::path& path) {
+  Csv csv;
+  std::ifstream in(path);
+  std::string line;
+  if (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) csv.header.push_back(cell);
+  }
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) row.push_back(std::stod(cell));
+    csv.rows.push_back(std::move(row));
+  }
+  return csv;
+}
+
+}  // namespace hov::test

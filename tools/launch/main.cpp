@@ -1,0 +1,185 @@
+// hov_launch: starts the component programs of one stack file (deploy/stacks/*.yaml), relays
+// their output and supervises them (restarts, end of run, orderly stop). The stack-file format
+// and the run rules are in deploy/stacks/README.md.
+// Exit status: 0 normal end; 1 bad command line or stack file; 2 a component failed and was not
+// recovered, or a program could not be started; 128 + signal (130, 143, 129) when stopped by
+// SIGINT, SIGTERM or SIGHUP with no component failure.
+#include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "core/config.hpp"
+#include "stack.hpp"
+#include "supervisor.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using hov::launch::ComponentSpec;
+using hov::launch::Stack;
+
+std::string known_names(const Stack& stack) {
+  std::string out;
+  for (const auto& c : stack.components) out += (out.empty() ? "" : ", ") + c.name;
+  return out;
+}
+
+[[noreturn]] void unknown_component(const Stack& stack, const std::string& option, const std::string& name) {
+  throw hov::ConfigError(stack.components_where + ": " + option + " names '" + name +
+                         "', which is not a component of this stack (components: " + known_names(stack) + ")");
+}
+
+std::string describe_policy(const ComponentSpec& c) {
+  std::ostringstream out;
+  out << "restart " << hov::launch::to_string(c.restart);
+  if (c.restart != hov::launch::Restart::never) {
+    out << ", max_restarts " << c.max_restarts << ", restart_delay " << c.restart_delay << " s";
+  }
+  if (c.ends_stack) out << ", ends_stack";
+  if (c.finish == hov::launch::Finish::wait) out << ", finish wait";
+  return out.str();
+}
+
+fs::path own_directory() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path() : exe.parent_path();
+}
+
+// Children get their stdio from pipes, but the launcher's own 0, 1, 2 must be open so that no
+// pipe is ever created on one of them.
+void ensure_standard_fds() {
+  for (int fd = 0; fd < 3; ++fd) {
+    if (::fcntl(fd, F_GETFD) < 0) {
+      const int null_fd = ::open("/dev/null", O_RDWR);
+      if (null_fd >= 0 && null_fd != fd) {
+        ::dup2(null_fd, fd);
+        ::close(null_fd);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ensure_standard_fds();
+  CLI::App app{"Start and supervise the component programs of an HOV stack file (deploy/stacks/*.yaml).\n"
+               "Exit status: 0 normal end, 1 bad command line or stack file, 2 a component failed\n"
+               "(not recovered) or could not be started, 130/143 stopped by SIGINT/SIGTERM."};
+  std::string stack_path, mode, log_level, log_file;
+  std::optional<int> domain, vehicle_id;
+  std::vector<std::string> extra_args, only;
+  bool dry_run = false;
+  app.add_option("STACK_FILE", stack_path, "Stack file (YAML), e.g. deploy/stacks/paper_a_lockstep.yaml")->required();
+  app.add_option("--domain", domain, "DDS domain id (overrides the stack file)")->check(CLI::Range(0, 232));
+  app.add_option("--mode", mode, "lockstep or realtime (overrides the stack file)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--vehicle-id", vehicle_id, "Vehicle id (overrides the stack file)")->check(CLI::Range(0, 1 << 30));
+  app.add_option("--log-level", log_level, "trace, debug, info, warn or error (overrides the stack file)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_option("--arg", extra_args, "NAME=ARG: append one argument to component NAME (repeatable)")
+      ->allow_extra_args(false)
+      ->type_name("NAME=ARG");
+  app.add_option("--log-file", log_file, "Also append every line (prefixed) to this file");
+  app.add_flag("--dry-run", dry_run, "Print the command lines and exit");
+  app.add_option("--only", only, "Start only these components (comma-separated; overrides enabled: false)")
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->type_name("NAME,...");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 1;
+  }
+
+  Stack stack;
+  try {
+    stack = hov::launch::load_stack(stack_path);
+    if (domain) stack.domain = *domain;
+    if (!mode.empty()) stack.mode = mode;
+    if (vehicle_id) stack.vehicle_id = *vehicle_id;
+    if (!log_level.empty()) stack.log_level = log_level;
+    if (!only.empty()) {
+      for (auto& c : stack.components) c.selected = false;
+      for (const auto& name : only) {
+        ComponentSpec* c = stack.find(name);
+        if (!c) unknown_component(stack, "--only", name);
+        c->selected = true;
+      }
+    }
+    for (const auto& a : extra_args) {
+      const std::size_t eq = a.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        std::cerr << "error: --arg " << a << ": expected NAME=ARG, e.g. --arg monitor=--csv=out.csv\n";
+        return 1;
+      }
+      ComponentSpec* c = stack.find(a.substr(0, eq));
+      if (!c) unknown_component(stack, "--arg", a.substr(0, eq));
+      c->args.push_back(a.substr(eq + 1));
+    }
+    bool any = false;
+    for (const auto& c : stack.components) any = any || c.selected;
+    if (!any) throw hov::ConfigError(stack.components_where + ": no component is enabled");
+  } catch (const hov::ConfigError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+
+  const auto program_errors = hov::launch::resolve_programs(stack, own_directory());
+  if (!program_errors.empty()) {
+    for (const auto& e : program_errors) std::cerr << "error: " << e.message << "\n";
+    return 2;
+  }
+
+  if (dry_run) {
+    std::cout << "# stack " << stack.name << " (" << stack.file.string() << "): domain " << stack.domain << ", mode "
+              << stack.mode << ", vehicle_id " << stack.vehicle_id << ", log_level " << stack.log_level << "\n";
+    for (const auto& c : stack.components) {
+      if (!c.selected) {
+        std::cout << "# " << c.name << ": not started (" << (only.empty() ? "enabled: false" : "not in --only")
+                  << ")\n";
+        continue;
+      }
+      std::cout << "# " << c.name << ": " << describe_policy(c) << "\n"
+                << hov::launch::shell_join(stack.command(c)) << "\n";
+    }
+    return 0;
+  }
+
+  int log_fd = -1;
+  if (!log_file.empty()) {
+    log_fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (log_fd < 0) {
+      std::cerr << "error: --log-file " << log_file << ": " << std::strerror(errno) << "\n";
+      return 1;
+    }
+  }
+  const int signal_fd = hov::launch::Supervisor::install_signal_handling();
+  if (signal_fd < 0) {
+    std::cerr << "error: cannot set up signal handling: " << std::strerror(errno) << "\n";
+    return 2;
+  }
+  std::cout.flush();
+  int status = 0;
+  {
+    hov::launch::Supervisor supervisor(stack, log_fd, signal_fd);
+    status = supervisor.run();
+  }
+  ::close(signal_fd);
+  if (log_fd >= 0) ::close(log_fd);
+  return status;
+}
