@@ -1,0 +1,185 @@
+// The distributed stack in real time (deploy/stacks/paper_a_realtime.yaml, 10 Hz): SIGKILL the
+// allocator, or the dynamics controller, mid-run. Within two deadline periods the vehicle applies
+// zero thrust, the kill shows in the logs and in the status counters, the launcher restarts the
+// component (restart: on-failure) and tracking resumes without restarting anything else.
+// Deadlines are counted in control periods of the vehicle's own clock (state sequence numbers), not
+// in wall-clock time, so a loaded machine does not break the test; the wall-clock figures are
+// printed for docs/BENCHMARKS.md. Own DDS domain ids (61, 62).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "hov_msgsPubSubTypes.h"
+#include "middleware/dds.hpp"
+#include "stack_support.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+const std::string kSource = HOV_SOURCE_DIR;
+const std::string kLaunch = std::string(HOV_BIN_DIR) + "/hov_launch";
+const std::string kStack = kSource + "/deploy/stacks/paper_a_realtime.yaml";
+constexpr double kDeadlinePeriods = 2.5;  // deploy/config/*.yaml
+
+struct Observed {
+  std::uint64_t sequence = 0;
+  std::int64_t publish_time_ns = 0;
+  bool zero_thrust = false;
+  bool timed_out = false;
+  double position_error = -1.0;  // against the reference of the same sequence, when it arrived
+};
+
+/// Collects the vehicle's states, the references and the component statuses of one run.
+class StackObserver {
+ public:
+  explicit StackObserver(int domain)
+      : participant_(domain),
+        states_(participant_, "hov/state", "monitor_reader", {}, false),
+        references_(participant_, "hov/reference", "monitor_reader", {}, false),
+        statuses_(participant_, "hov/component_status", "status_reader", {}, false) {}
+
+  void drain() {
+    hov::msg::VehicleState state;
+    while (states_.take_next(state)) {
+      Observed& o = observed_[state.header().source_sequence()];
+      o.sequence = state.header().source_sequence();
+      o.publish_time_ns = state.header().publish_time_ns();
+      o.timed_out = state.thrust_timed_out();
+      o.zero_thrust = true;
+      for (double t : state.thrust_applied()) o.zero_thrust = o.zero_thrust && t == 0.0;
+      poses_[o.sequence] = state.pose();
+      join(o.sequence);
+    }
+    hov::msg::Reference reference;
+    while (references_.take_next(reference)) {
+      if (reference.points().empty()) continue;
+      reference_poses_[reference.header().source_sequence()] = reference.points()[0].pose();
+      join(reference.header().source_sequence());
+    }
+    hov::msg::ComponentStatus status;
+    while (statuses_.take_next(status)) last_status_[status.component_name().to_string()] = status;
+  }
+  std::uint64_t latest_sequence() const { return observed_.empty() ? 0 : observed_.rbegin()->first; }
+  const std::map<std::uint64_t, Observed>& observed() const { return observed_; }
+  const std::map<std::string, hov::msg::ComponentStatus>& statuses() const { return last_status_; }
+
+ private:
+  void join(std::uint64_t k) {
+    auto p = poses_.find(k);
+    auto r = reference_poses_.find(k);
+    if (p == poses_.end() || r == reference_poses_.end()) return;
+    double sq = 0.0;
+    for (int i = 0; i < 3; ++i) sq += (p->second[i] - r->second[i]) * (p->second[i] - r->second[i]);
+    observed_[k].position_error = std::sqrt(sq);
+  }
+
+  hov::mw::Participant participant_;
+  hov::mw::Reader<hov::msg::VehicleStatePubSubType> states_;
+  hov::mw::Reader<hov::msg::ReferencePubSubType> references_;
+  hov::mw::Reader<hov::msg::ComponentStatusPubSubType> statuses_;
+  std::map<std::uint64_t, Observed> observed_;
+  std::map<std::uint64_t, std::array<double, 4>> poses_, reference_poses_;
+  std::map<std::string, hov::msg::ComponentStatus> last_status_;
+};
+
+/// Kills `victim` with SIGKILL once the stack tracks, and checks the safety and recovery.
+void kill_and_recover(int domain, const std::string& victim, const std::string& counting_component) {
+  const auto dir = hov::test::temp_dir("kill_" + victim);
+  const std::string duration = "40";
+  StackObserver observer(domain);
+  hov::test::ChildProcess launch(kLaunch,
+                                 {kStack, "--domain", std::to_string(domain), "--log-level", "info", "--arg",
+                                  "vehicle=--duration=" + duration, "--arg", "monitor=--duration=" + duration},
+                                 dir / "stdout.txt", dir / "stderr.txt");
+  ASSERT_TRUE(launch.running());
+  // Tracking: 10 s of the scenario with thrust applied.
+  ASSERT_TRUE(hov::test::eventually(
+      [&] {
+        observer.drain();
+        return observer.latest_sequence() >= 100;
+      },
+      120s))
+      << launch.err();
+  const auto pids = hov::test::started_pids(launch.err(), victim);
+  ASSERT_EQ(pids.size(), 1u) << launch.err();
+  observer.drain();
+  const std::uint64_t kill_sequence = observer.latest_sequence();
+  const std::int64_t kill_time_ns = hov::mw::wall_time_ns();
+  ASSERT_EQ(kill(pids[0], SIGKILL), 0);
+
+  // Zero thrust, then the restart and thrust again.
+  std::uint64_t zero_sequence = 0, resumed_sequence = 0;
+  ASSERT_TRUE(hov::test::eventually(
+      [&] {
+        observer.drain();
+        for (const auto& [k, o] : observer.observed()) {
+          if (k > kill_sequence && o.zero_thrust && zero_sequence == 0) zero_sequence = k;
+          if (zero_sequence != 0 && k > zero_sequence && !o.zero_thrust) {
+            resumed_sequence = k;
+            return true;
+          }
+        }
+        return false;
+      },
+      60s))
+      << "kill at sequence " << kill_sequence << ", zero thrust at " << zero_sequence << "\n"
+      << launch.err();
+  const int status = launch.wait_exit(120s);
+  observer.drain();
+  const std::string log = launch.err();
+  EXPECT_EQ(status, 0) << log;
+
+  // Within two deadline periods of the kill the vehicle applied zero thrust (the state published
+  // at kill_sequence was already out; each later state reports the thrust of the period before it).
+  const auto periods_to_zero = static_cast<double>(zero_sequence - kill_sequence);
+  EXPECT_LE(periods_to_zero, 2.0 * kDeadlinePeriods + 1.0);
+  const double wall_ms = 1e-6 * static_cast<double>(observer.observed().at(zero_sequence).publish_time_ns - kill_time_ns);
+  std::printf("%s killed at state %llu: zero thrust in state %llu (%.0f periods, %.0f ms wall clock), thrust again in "
+              "state %llu (%.1f s after the kill)\n",
+              victim.c_str(), static_cast<unsigned long long>(kill_sequence),
+              static_cast<unsigned long long>(zero_sequence), periods_to_zero, wall_ms,
+              static_cast<unsigned long long>(resumed_sequence), 0.1 * static_cast<double>(resumed_sequence - kill_sequence));
+
+  // The launcher saw the kill and restarted only the victim.
+  EXPECT_NE(log.find(victim + " killed by signal"), std::string::npos) << log;
+  EXPECT_NE(log.find("restarting " + victim), std::string::npos) << log;
+  EXPECT_EQ(hov::test::started_pids(log, victim).size(), 2u);
+  for (const char* other : {"vehicle", "observer", "reference", "kinematics", "dynamics", "allocator", "monitor"}) {
+    if (other != victim) {
+      EXPECT_EQ(hov::test::started_pids(log, other).size(), 1u) << other;
+    }
+  }
+  // The status counters show the missed deadlines.
+  ASSERT_TRUE(observer.statuses().count(counting_component));
+  EXPECT_GE(observer.statuses().at(counting_component).deadline_misses(), 1u);
+  std::printf("%s status: %llu deadline misses\n", counting_component.c_str(),
+              static_cast<unsigned long long>(observer.statuses().at(counting_component).deadline_misses()));
+
+  // Tracking resumed: over the last 5 s the position error is back near the undisturbed level.
+  double worst_recent = 0.0;
+  int joined = 0;
+  const std::uint64_t last = observer.latest_sequence();
+  for (const auto& [k, o] : observer.observed()) {
+    if (k + 50 > last && o.position_error >= 0.0) {
+      worst_recent = std::max(worst_recent, o.position_error);
+      ++joined;
+    }
+  }
+  std::printf("max position error over the last 5 s: %.3f m (%d states)\n", worst_recent, joined);
+  EXPECT_GT(joined, 25);
+  EXPECT_LT(worst_recent, 0.5);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(StackRealtime, KilledAllocatorGivesZeroThrustAndTrackingResumesAfterItsRestart) {
+  // The vehicle's thruster-command deadline passes: it applies zero thrust and counts the misses.
+  kill_and_recover(61, "allocator", "vehicle");
+}
+
+TEST(StackRealtime, KilledDynamicsControllerGivesZeroThrustAndTrackingResumesAfterItsRestart) {
+  // The allocator's wrench deadline passes: it commands zero thrust and counts the misses.
+  kill_and_recover(62, "dynamics", "allocator");
+}
+
+}  // namespace
