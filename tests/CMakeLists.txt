@@ -48,12 +48,15 @@ endforeach()
 add_test(NAME scenario_cli_errors
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/scenario_errors.sh $<TARGET_FILE:hov_scenario> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scenario_cli_errors PROPERTIES LABELS cli)
+# Command line of the stack's programs (DDS domain 65).
+add_test(NAME node_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/node_cli.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 65)
+set_tests_properties(node_cli PROPERTIES LABELS cli ENVIRONMENT "${HOV_DDS_TEST_ENV}")
 
 # --- launcher tests ---
 # hov_launch with fake components (tests/cli/launch_fixtures/fake_node.sh): one case per behaviour,
 # each in its own temporary directory (safe under ctest -j).
 foreach(launch_case argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal
-                    bad_stack missing_program start_failure dry_run)
+                    escaped_helper bad_stack missing_program start_failure dry_run)
   add_test(NAME launch_${launch_case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/launch_test.sh $<TARGET_FILE:hov_launch> ${PROJECT_SOURCE_DIR}
                    ${launch_case})

@@ -31,6 +31,9 @@
 namespace hov::mw {
 
 enum class RunMode { lockstep, realtime };
+
+/// Longest time a waiting node takes to notice a stop request.
+constexpr std::chrono::milliseconds kStopCheck{100};
 const char* to_string(RunMode mode);
 
 /// Parameters every node config file may set (defaults in brackets).
@@ -139,10 +142,10 @@ class Input {
     while (reader_.try_take_latest(candidate_)) fresh = accept() || fresh;
     return fresh;
   }
-  /// Waits until `deadline` for a new valid sample.
+  /// Waits until `deadline` for a new valid sample (returns early, false, on a stop request).
   bool wait_new(std::chrono::steady_clock::time_point deadline) {
     if (poll()) return true;
-    while (reader_.wait_take_until(candidate_, deadline)) {
+    while (wait_slice(deadline)) {
       if (accept()) return true;
     }
     return false;
@@ -152,7 +155,7 @@ class Input {
   bool wait_for_sequence(std::uint64_t sequence, std::chrono::steady_clock::time_point deadline) {
     poll();
     if (have_ && latest_.header().source_sequence() >= sequence) return true;
-    while (reader_.wait_take_until(candidate_, deadline)) {
+    while (wait_slice(deadline)) {
       if (accept() && latest_.header().source_sequence() >= sequence) return true;
     }
     return false;
@@ -171,6 +174,17 @@ class Input {
   Reader<PubSubType>& reader() { return reader_; }
 
  private:
+  /// A sample into candidate_ before `deadline`; waits in slices so that a stop request (SIGTERM)
+  /// ends a long lockstep wait within kStopCheck.
+  bool wait_slice(std::chrono::steady_clock::time_point deadline) {
+    while (!stop_requested()) {
+      const auto slice = std::min(deadline, std::chrono::steady_clock::now() + kStopCheck);
+      if (reader_.wait_take_until(candidate_, slice)) return true;
+      if (slice >= deadline) return false;
+    }
+    return false;
+  }
+
   bool accept() {
     status_.sample_in();
     const char* reason = check_sample(candidate_, limits_);

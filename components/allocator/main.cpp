@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
         wrench_due = std::chrono::steady_clock::now() + deadline;
         continue;
       }
-      wakeup.wait_until(seen, std::min(wrench_due, std::chrono::steady_clock::now() + std::chrono::seconds(1)));
+      wakeup.wait_until(seen, std::min(wrench_due, std::chrono::steady_clock::now() + mw::kStopCheck));
     }
     spdlog::info("stopping: {} wrenches allocated, {} rejected samples, {} deadline misses", allocations,
                  status.rejected_count(), status.deadline_misses());

@@ -210,7 +210,7 @@ case_streams() {
 # ---- 3. ends_stack, finish: wait ---------------------------------------------------------------
 case_ends_stack() {
   fresh
-  launch "$fx/ends_stack.yaml"
+  launch "$fx/ends_stack.yaml" --log-file "$run_dir/launch.log"
   expect_status 0
   expect_file "$run_dir/term_ctl_a" TERM
   expect_file "$run_dir/term_ctl_b" TERM
@@ -312,8 +312,8 @@ case_sigterm() {
   expect_file "$run_dir/term_ctl_a" TERM
   expect_file "$run_dir/term_ctl_b" TERM
   expect_file "$run_dir/term_stubborn" TERM  # got SIGTERM too, and went on running
-  expect_before "launch | received SIGTERM" "launch | stopping: SIGTERM to stubborn, ctl_b, ctl_a (stop_timeout 0.5 s)" "$tmp/errn"
-  expect_before "launch | stop_timeout 0.5 s expired: SIGKILL to stubborn" "launch | stubborn killed by signal SIGKILL" "$tmp/errn"
+  expect_before "launch | received SIGTERM" "launch | stopping: SIGTERM to stubborn, ctl_b, ctl_a (stop_timeout 1.0 s)" "$tmp/errn"
+  expect_before "launch | stop_timeout 1.0 s expired: SIGKILL to stubborn" "launch | stubborn killed by signal SIGKILL" "$tmp/errn"
   expect_line "launch | summary: ctl_a stopped (exited 0), ctl_b stopped (exited 0), stubborn killed (SIGKILL); exit status 143" "$tmp/errn"
   expect_no_orphans
 }
@@ -332,6 +332,23 @@ case_second_signal() {  # SIGINT (which a shell makes background jobs ignore: th
   expect_no_line_matching "expired" "$tmp/errn"
   expect_line "launch | summary: ctl_a stopped (exited 0), ctl_b stopped (exited 0), stubborn killed (SIGKILL); exit status 130" "$tmp/errn"
   expect_no_orphans
+}
+
+# A helper that escaped the component's process group: output closed after the grace period, the
+# helper (re-parented to the launcher, a subreaper) killed at the end.
+case_escaped_helper() {
+  fresh
+  launch "$fx/escape.yaml"
+  expect_status 0
+  expect_file "$tmp/out" "esc: left a helper behind"
+  expect_before "launch | esc: output still open 2 s after it exited (a process outside its group holds it); closing it" "launch | esc exited with status 0" "$tmp/errn"
+  expect_line "launch | killed 1 leftover descendant process(es)" "$tmp/errn"
+  expect_line "launch | summary: esc exited 0; exit status 0" "$tmp/errn"
+  helper=$(cat "$run_dir/pid_esc")
+  if kill -0 "$helper" 2>/dev/null; then
+    fail "helper $helper still running"
+    kill -KILL "$helper"
+  fi
 }
 
 # ---- 7. bad stack files and command lines ----------------------------------------------------
@@ -512,7 +529,7 @@ EOF
   expect_line "# monitor: restart never, finish wait" "$tmp/out"
 }
 
-cases="argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal bad_stack missing_program start_failure dry_run"
+cases="argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal escaped_helper bad_stack missing_program start_failure dry_run"
 [ -n "$only_case" ] && cases="$only_case"
 for c in $cases; do
   if ! declare -F "case_$c" >/dev/null; then

@@ -125,3 +125,28 @@ TEST(StackLockstep, TwoVehiclesOnOneDomainAFaultOnOneChangesNothingOnTheOther) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(StackLockstep, SigtermToTheLauncherStopsEveryComponentCleanly) {
+  const auto dir = hov::test::temp_dir("sigterm");
+  hov::test::ChildProcess launch(kLaunch, {kStack, "--domain", "66", "--log-level", "info"}, dir / "stdout.txt",
+                                 dir / "stderr.txt");
+  ASSERT_TRUE(launch.running());
+  // Mid-run: the vehicle has announced the scenario's fault handling or at least started stepping.
+  ASSERT_TRUE(hov::test::eventually([&] { return hov::test::started_pids(launch.err(), "vehicle").size() == 1; }, 60s));
+  std::this_thread::sleep_for(2s);
+  ASSERT_EQ(kill(launch.pid(), SIGTERM), 0);
+  EXPECT_EQ(launch.wait_exit(60s), 143);
+  const std::string log = launch.err();
+  // Every component ended on the SIGTERM with status 0 (none needed SIGKILL), and said so.
+  for (const char* component : {"vehicle", "observer", "reference", "kinematics", "dynamics", "allocator", "monitor"}) {
+    EXPECT_NE(log.find(std::string(component) + " exited with status 0"), std::string::npos) << component << "\n" << log;
+  }
+  EXPECT_EQ(log.find("SIGKILL"), std::string::npos) << log;
+  // The monitor still printed the table of the steps it had joined.
+  EXPECT_NE(launch.out().find("tracking error"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace

@@ -188,7 +188,7 @@ int main(int argc, char** argv) {
     std::cout << sim::format_metrics(scenario, metrics.finish()) << std::flush;
     if (missing > 0) {
       spdlog::warn("{} of {} steps recorded, {} missing", recorded, total, missing);
-      if (lockstep) exit_code = 3;
+      if (lockstep && !mw::stop_requested()) exit_code = 3;  // a lockstep run that lost steps (not a user stop)
     } else {
       spdlog::info("all {} steps recorded", recorded);
     }

@@ -11,23 +11,25 @@
 #      stubborn  on SIGTERM write "TERM" to term_NAME and keep running (needs SIGKILL)
 #      vehicle   wait until ready_X exists for every X of --wait-for, print a line, touch
 #                done_NAME, exit --status
-#      monitor   like service, but once done_X exists for X of --after, print a results line on
-#                stdout and exit 0
+#      monitor   like service, but once the launcher's log file ($LAUNCH_TEST_DIR/launch.log, from
+#                --log-file) has its line "launch | waiting up to ... to finish" (the run is over),
+#                print a results line on stdout and exit 0
 #      flaky     count runs in count_NAME; exit 1 on the first --fail-times runs, then be a service
 #      fail      wait like vehicle, then print an error on stderr and exit --status
 #      once      exit 0 every time, counting runs in count_NAME
+#      escape    start a helper in a new session (out of the component's process group) that keeps
+#                stdout and stderr open, write its pid to pid_NAME, print a line, exit 0
 # Every kind except argv/lines/quiet touches ready_NAME once its SIGTERM handling is in place.
-# Waits poll every 20 ms and give up after 10 s (exit 99): a safety net, never the expected path.
+# Waits poll every 20 ms and give up after about 30 s (exit 99): a safety net, never the expected path.
 set -u
 dir="${LAUNCH_TEST_DIR:?LAUNCH_TEST_DIR must be set}"
 all=("$0" "$@")
-name=unnamed behave=quiet wait_for="" after="" status=0 fail_times=0
+name=unnamed behave=quiet wait_for="" status=0 fail_times=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --name) name=$2; shift 2 ;;
     --behave) behave=$2; shift 2 ;;
     --wait-for) wait_for=$2; shift 2 ;;
-    --after) after=$2; shift 2 ;;
     --status) status=$2; shift 2 ;;
     --fail-times) fail_times=$2; shift 2 ;;
     --scenario | --config | --domain | --vehicle-id | --mode | --log-level) shift 2 ;;
@@ -38,7 +40,7 @@ done
 wait_files() {  # prefix, comma-separated names
   local prefix=$1 n i
   for n in ${2//,/ }; do
-    for ((i = 0; i < 500; ++i)); do
+    for ((i = 0; i < 1500; ++i)); do
       [ -e "$dir/${prefix}_$n" ] && break
       sleep 0.02
     done
@@ -82,7 +84,12 @@ case "$behave" in
   monitor)
     trap 'echo TERM > "$dir/term_$name"; exit 0' TERM
     touch "$dir/ready_$name"
-    wait_files done "$after"
+    over='^launch +\| waiting up to .* to finish$'
+    for ((i = 0; i < 1500; ++i)); do
+      grep -qE -- "$over" "$dir/launch.log" 2>/dev/null && break
+      sleep 0.02
+    done
+    grep -qE -- "$over" "$dir/launch.log" || { echo "$name: gave up waiting for the end of the run" >&2; exit 99; }
     echo "results: rms 0.354 m"
     echo "$name: wrote the results" >&2
     ;;
@@ -104,6 +111,13 @@ case "$behave" in
   once)
     count=$(($(cat "$dir/count_$name" 2>/dev/null || echo 0) + 1))
     echo "$count" > "$dir/count_$name"
+    ;;
+  escape)
+    # The helper says when it is in its own session (before that, it is still in our group).
+    setsid bash -c 'touch "$0"; exec sleep 300' "$dir/helper_$name" &
+    echo $! > "$dir/pid_$name"
+    wait_files helper "$name"
+    echo "$name: left a helper behind"
     ;;
   *) echo "fake_node.sh: unknown --behave $behave" >&2; exit 98 ;;
 esac

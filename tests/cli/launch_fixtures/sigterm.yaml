@@ -2,7 +2,7 @@
 # SIGTERM and is killed after stop_timeout.
 name: sigterm_test
 scenario: scenario.yaml
-stop_timeout: 0.5
+stop_timeout: 1.0
 components:
   - name: ctl_a
     program: ./fake_node.sh

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Command line of the stack's programs: --help on each, one clear error (file, key, line) and exit 1
+# for a bad config file or a missing scenario, and real-time options that degrade with a warning
+# when not permitted. Usage: node_cli.sh BIN_DIR REPO_ROOT DOMAIN
+set -u
+bin="$1"
+root="$2"
+domain="$3"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+scenario="$root/deploy/scenarios/a_qpso_mpc_hybrid.yaml"
+fail() { echo "FAIL $1"; shift; printf '%s\n' "$@"; failures=$((failures + 1)); }
+
+for node in vehicle reference observer kinematics dynamics allocator monitor; do
+  out="$("$bin/hov_$node" --help 2>&1)"; status=$?
+  if [ $status -ne 0 ] || ! grep -q -- "--scenario" <<<"$out" || ! grep -q -- "--domain" <<<"$out"; then
+    fail "hov_$node --help (status $status)" "$out"
+  else
+    echo "ok   hov_$node --help"
+  fi
+done
+
+# A typo in a node config: exit 1, the file, the key and the line.
+printf 'vehicle_id: 1\nstatus_period: 1.0\ndeadline_period: 2.5\n' >"$tmp/typo.yaml"
+out="$("$bin/hov_kinematics" --scenario "$scenario" --config "$tmp/typo.yaml" --domain "$domain" 2>&1)"; status=$?
+if [ $status -ne 1 ] || ! grep -qF "typo.yaml" <<<"$out" || ! grep -qF "deadline_period" <<<"$out" || ! grep -qF "line 3" <<<"$out"; then
+  fail "config typo (status $status)" "$out"
+else
+  echo "ok   config typo: $out"
+fi
+# Out of range.
+printf 'deadline_periods: 0.1\n' >"$tmp/range.yaml"
+out="$("$bin/hov_vehicle" --scenario "$scenario" --config "$tmp/range.yaml" --domain "$domain" 2>&1)"; status=$?
+if [ $status -ne 1 ] || ! grep -qF "deadline_periods" <<<"$out"; then
+  fail "config out of range (status $status)" "$out"
+else
+  echo "ok   config out of range: $out"
+fi
+# Missing scenario file.
+out="$("$bin/hov_allocator" --scenario "$tmp/nope.yaml" --domain "$domain" 2>&1)"; status=$?
+if [ $status -ne 1 ] || ! grep -qF "nope.yaml" <<<"$out"; then
+  fail "missing scenario (status $status)" "$out"
+else
+  echo "ok   missing scenario: $out"
+fi
+
+# Real-time options without the privileges (no CAP_SYS_NICE / CAP_IPC_LOCK, zero rlimits) and a
+# CPU that does not exist: three warnings, and the node runs and stops cleanly on SIGTERM.
+run_briefly() {  # prefix... -- args
+  "$@" >"$tmp/out.txt" 2>&1 &
+  local pid=$!
+  sleep 1.5
+  kill -TERM $pid
+  wait $pid
+}
+if command -v setpriv >/dev/null && command -v prlimit >/dev/null && [ "$(id -u)" = 0 ]; then
+  run_briefly prlimit --rtprio=0 --memlock=0 setpriv --bounding-set=-sys_nice,-ipc_lock --inh-caps=-sys_nice,-ipc_lock \
+    "$bin/hov_reference" --scenario "$scenario" --domain "$domain" --cpu 1023 --fifo 20 --mlockall
+  status=$?
+  out="$(cat "$tmp/out.txt")"
+  if [ $status -ne 0 ] || ! grep -qF "cannot pin to CPU 1023" <<<"$out" || ! grep -qF "cannot use SCHED_FIFO priority 20" <<<"$out" \
+     || ! grep -qF "cannot lock memory" <<<"$out"; then
+    fail "real-time options degrade (status $status)" "$out"
+  else
+    echo "ok   real-time options degrade with warnings"
+  fi
+  # Permitted: pinned to CPU 0 and memory locked.
+  run_briefly "$bin/hov_reference" --scenario "$scenario" --domain "$domain" --cpu 0 --mlockall
+  status=$?
+  out="$(cat "$tmp/out.txt")"
+  if [ $status -ne 0 ] || ! grep -qF "pinned to CPU 0" <<<"$out" || ! grep -qF "memory locked" <<<"$out"; then
+    fail "real-time options applied (status $status)" "$out"
+  else
+    echo "ok   real-time options applied"
+  fi
+else
+  echo "skip real-time privilege cases (need root, setpriv and prlimit)"
+fi
+
+[ $failures -eq 0 ] || { echo "$failures failure(s)"; exit 1; }
+echo "all node command-line cases passed"
