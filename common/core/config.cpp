@@ -55,8 +55,8 @@ std::string ConfigNode::child_path(const std::string& key) const {
 std::string ConfigNode::where(const std::string& key) const {
   std::ostringstream out;
   out << *file_ << ": " << (child_path(key).empty() ? std::string("<top level>") : child_path(key));
-  YAML::Node target = node_;
-  if (!key.empty() && node_.IsMap() && node_[key]) target = node_[key];
+  // Initialised, never assigned: assigning to a YAML::Node writes through to the document.
+  const YAML::Node target = (!key.empty() && node_.IsMap() && node_[key]) ? node_[key] : node_;
   if (target.Mark().line >= 0 && !target.Mark().is_null()) out << " (line " << target.Mark().line + 1 << ")";
   return out.str();
 }

@@ -56,6 +56,7 @@ void NodeStatus::rejected(const char* topic, const char* reason, std::uint64_t s
 }
 
 void NodeStatus::input_missing(const char* what) {
+  if (stop_requested()) return;  // a wait cut short by SIGTERM is no missed deadline
   ++deadline_misses_;
   state_ = "inactive";
   if (!missing_) spdlog::warn("{} ({} deadline misses so far)", what, deadline_misses_);

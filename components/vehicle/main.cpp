@@ -30,7 +30,10 @@ namespace {
 
 struct VehicleNodeParams {
   double lockstep_retry = 0.5;   ///< s: re-publish the state when its command has not come back
-  double startup_timeout = 10.0; ///< s: wait for the allocator's command writer before step 0
+  double startup_timeout = 10.0; ///< s: wait for the stack before step 0
+  /// Readers of hov/state to wait for before step 0 (observer, reference, kinematics, dynamics,
+  /// monitor), so that no one misses the first states of a lockstep run.
+  int startup_readers = 5;
 };
 
 }  // namespace
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
   if (const int rc = app.init(argc, argv, [&](const ConfigNode& node) {
         node_params.lockstep_retry = node.get_double("lockstep_retry", node_params.lockstep_retry, 1e-3, 3600.0);
         node_params.startup_timeout = node.get_double("startup_timeout", node_params.startup_timeout, 0.0, 3600.0);
+        node_params.startup_readers = node.get_int("startup_readers", node_params.startup_readers, 0, 1000);
       });
       rc >= 0) {
     return rc;
@@ -75,11 +79,16 @@ int main(int argc, char** argv) {
       const auto until = std::chrono::steady_clock::now() +
                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                              std::chrono::duration<double>(node_params.startup_timeout));
-      while (command_in.reader().matched() == 0 && std::chrono::steady_clock::now() < until && !mw::stop_requested()) {
+      auto ready = [&] { return command_in.reader().matched() > 0 && state_out.matched() >= node_params.startup_readers; };
+      while (!ready() && std::chrono::steady_clock::now() < until && !mw::stop_requested()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
-      if (command_in.reader().matched() == 0) spdlog::warn("no thruster-command writer after {} s: starting anyway",
-                                                           node_params.startup_timeout);
+      if (!ready()) {
+        spdlog::warn("after {} s: {} thruster-command writer(s), {} of {} hov/state readers; starting anyway",
+                     node_params.startup_timeout, command_in.reader().matched(), state_out.matched(),
+                     node_params.startup_readers);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the remaining endpoint matches of the stack
     }
 
     msg::VehicleState state;

@@ -5,4 +5,5 @@ status_period: 1.0       # s between ComponentStatus samples
 deadline_periods: 2.5    # real time: no valid thruster command for 2.5 periods -> zero thrust
 lockstep_timeout: 10.0   # s lockstep: no command for the state -> missed deadline, zero thrust for the step
 lockstep_retry: 0.5      # s lockstep: re-publish the state when its command has not come back
-startup_timeout: 10.0    # s to wait for the allocator before the first state
+startup_timeout: 10.0    # s to wait for the stack before the first state
+startup_readers: 5       # hov/state readers to wait for: observer, reference, kinematics, dynamics, monitor

@@ -552,6 +552,7 @@ void Supervisor::kill_remaining_descendants() {
   // moment ago and not yet reaped. Kill and reap them, so that nothing outlives the launcher.
   const pid_t self = ::getpid();
   std::vector<pid_t> left;
+  std::size_t running = 0;  // not zombies: processes that really were still alive
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator("/proc", ec)) {
     const std::string name = entry.path().filename().string();
@@ -568,6 +569,7 @@ void Supervisor::kill_remaining_descendants() {
     int ppid = 0;
     if (close && std::sscanf(close + 1, " %c %d", &state, &ppid) == 2 && ppid == self) {
       left.push_back(static_cast<pid_t>(std::stoi(name)));
+      if (state != 'Z' && state != 'X') ++running;
     }
   }
   for (const pid_t pid : left) {
@@ -576,7 +578,7 @@ void Supervisor::kill_remaining_descendants() {
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
   }
-  if (!left.empty()) output_.event("killed " + std::to_string(left.size()) + " leftover descendant process(es)");
+  if (running > 0) output_.event("killed " + std::to_string(running) + " leftover descendant process(es)");
 }
 
 // ---- the loop -------------------------------------------------------------------------------
