@@ -213,4 +213,25 @@ class Input {
   std::chrono::steady_clock::time_point latest_time_{};
 };
 
+/// Lockstep re-publication: the vehicle repeats state k when its command has not come back; a node
+/// whose algorithm has state answers a repeated sequence from its cached output instead of stepping.
+class RepeatGuard {
+ public:
+  bool repeated(std::uint64_t sequence) const { return done_ && sequence == last_; }
+  void done(std::uint64_t sequence) {
+    done_ = true;
+    last_ = sequence;
+  }
+
+ private:
+  bool done_ = false;
+  std::uint64_t last_ = 0;
+};
+
+/// Reports the inputs' superseded and other-vehicle totals in the node's ComponentStatus.
+template <class... Inputs>
+void report_inputs(NodeStatus& status, const Inputs&... inputs) {
+  status.set_input_totals((inputs.superseded() + ... + 0), (inputs.other_vehicle() + ... + 0));
+}
+
 }  // namespace hov::mw

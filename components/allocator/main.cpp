@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     std::uint64_t seen = wakeup.generation(), allocations = 0, last_allocated = 0;
 
     while (!mw::stop_requested()) {
-      status.set_input_totals(wrench_in.superseded(), wrench_in.other_vehicle() + health_in.other_vehicle());
+      mw::report_inputs(status, wrench_in, health_in);
       status.publish_if_due();
 
       // The fault state told to the allocator: apply every change, then acknowledge it.

@@ -38,11 +38,9 @@ int main(int argc, char** argv) {
     wrench.vehicle_id(app.vehicle_id());
     const auto deadline = app.input_deadline();
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
-    bool done_any = false;
-    std::uint64_t last_done = 0;
+    mw::RepeatGuard repeat;
     while (!mw::stop_requested()) {
-      status.set_input_totals(command_in.superseded() + state_in.superseded() + allocation_in.superseded(),
-                              command_in.other_vehicle() + state_in.other_vehicle() + allocation_in.other_vehicle());
+      mw::report_inputs(status, command_in, state_in, allocation_in);
       status.publish_if_due();
       if (!command_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
         if (command_in.have()) status.input_missing("hov/speed_command missed its deadline: no wrench (zero thrust downstream)");  // not before the stack has started
@@ -50,7 +48,7 @@ int main(int argc, char** argv) {
       }
       const msg::SpeedCommand& command = command_in.latest();
       const std::uint64_t k = command.header().source_sequence();
-      if (done_any && k == last_done) {
+      if (repeat.repeated(k)) {
         wrench_out.write(wrench);  // a repeated speed command k (lockstep): answer from cache
         status.sample_out();
         continue;
@@ -77,8 +75,7 @@ int main(int argc, char** argv) {
       mw::to_array(output.sliding, wrench.sliding());
       wrench_out.write(wrench);
       status.sample_out();
-      done_any = true;
-      last_done = k;
+      repeat.done(k);
       status.set_source(command.header());
       status.input_back();
     }

@@ -41,11 +41,9 @@ int main(int argc, char** argv) {
     command.vehicle_id(app.vehicle_id());
     const auto deadline = app.input_deadline();
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
-    bool done_any = false;
-    std::uint64_t last_done = 0;
+    mw::RepeatGuard repeat;
     while (!mw::stop_requested()) {
-      status.set_input_totals(state_in.superseded() + reference_in.superseded() + estimate_in.superseded(),
-                              state_in.other_vehicle() + reference_in.other_vehicle() + estimate_in.other_vehicle());
+      mw::report_inputs(status, state_in, reference_in, estimate_in);
       status.publish_if_due();
       if (!state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
         if (state_in.have()) status.input_missing("hov/state missed its deadline: speed command held");  // not before the stack has started
@@ -53,7 +51,7 @@ int main(int argc, char** argv) {
       }
       const msg::VehicleState& state = state_in.latest();
       const std::uint64_t k = state.header().source_sequence();
-      if (done_any && k == last_done) {
+      if (repeat.repeated(k)) {
         command_out.write(command);  // the vehicle repeated state k (lockstep): answer from cache
         status.sample_out();
         continue;
@@ -89,8 +87,7 @@ int main(int argc, char** argv) {
       command.solve_time(seconds);
       command_out.write(command);
       status.sample_out();
-      done_any = true;
-      last_done = k;
+      repeat.done(k);
       status.set_source(state.header());
       status.input_back();
     }

@@ -29,12 +29,11 @@ int main(int argc, char** argv) {
     msg::CurrentEstimate estimate;
     estimate.vehicle_id(app.vehicle_id());
     const auto deadline = app.input_deadline();
-    bool done_any = false;
-    std::uint64_t last_done = 0;
+    mw::RepeatGuard repeat;
     while (!mw::stop_requested()) {
       if (state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
         const msg::VehicleState& state = state_in.latest();
-        if (done_any && state.header().source_sequence() == last_done) {
+        if (repeat.repeated(state.header().source_sequence())) {
           estimate_out.write(estimate);  // the vehicle repeated state k (lockstep): answer from cache
           status.sample_out();
           continue;
@@ -50,14 +49,13 @@ int main(int argc, char** argv) {
         estimate.ki(observer.ki_now());
         estimate_out.write(estimate);
         status.sample_out();
-        done_any = true;
-        last_done = state.header().source_sequence();
+        repeat.done(state.header().source_sequence());
         status.set_source(state.header());
         status.input_back();
       } else {
         if (state_in.have()) status.input_missing("hov/state missed its deadline: no estimate");  // not before the stack has started
       }
-      status.set_input_totals(state_in.superseded(), state_in.other_vehicle());
+      mw::report_inputs(status, state_in);
       status.publish_if_due();
     }
   });

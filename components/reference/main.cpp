@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
       } else {
         if (state_in.have()) status.input_missing("hov/state missed its deadline: no reference");  // not before the stack has started
       }
-      status.set_input_totals(state_in.superseded(), state_in.other_vehicle());
+      mw::report_inputs(status, state_in);
       status.publish_if_due();
     }
   });

@@ -109,8 +109,7 @@ int main(int argc, char** argv) {
     for (int step = 0; step < total_steps && !mw::stop_requested(); ++step) {
       const std::uint64_t k = static_cast<std::uint64_t>(step);
       const double t = simulator.state().time;
-      status.set_input_totals(command_in.superseded() + allocation_in.superseded(),
-                              command_in.other_vehicle() + allocation_in.other_vehicle() + health_in.other_vehicle());
+      mw::report_inputs(status, command_in, allocation_in, health_in);
       status.publish_if_due();
 
       // Faults: the scenario's, as they fall due (published for the allocator and the tools), and
