@@ -1,0 +1,108 @@
+// Input validation at the nodes' boundary (common/middleware/validation.hpp): each check names
+// what is wrong, and the sequence guard rejects the past and absurd jumps. No DDS traffic.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "middleware/validation.hpp"
+
+namespace {
+
+using namespace hov;
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
+
+mw::NodeLimits limits() {
+  mw::NodeLimits l;
+  l.num_thrusters = 6;
+  return l;
+}
+
+msg::VehicleState good_state() {
+  msg::VehicleState s;
+  s.header().source_sequence(10);
+  s.header().source_time(1.0);
+  s.pose({1, 2, 3, 0.5});
+  return s;
+}
+
+TEST(Validation, StateChecks) {
+  EXPECT_EQ(mw::check_sample(good_state(), limits()), nullptr);
+  auto s = good_state();
+  s.pose()[0] = kNan;
+  EXPECT_STREQ(mw::check_sample(s, limits()), "pose not finite or out of range");
+  s = good_state();
+  s.pose()[2] = 1e30;
+  EXPECT_STREQ(mw::check_sample(s, limits()), "pose not finite or out of range");
+  s = good_state();
+  s.speed_through_water()[3] = kInf;
+  EXPECT_STREQ(mw::check_sample(s, limits()), "speed through the water not finite or out of range");
+  s = good_state();
+  s.header().source_time(-1.0);
+  EXPECT_STREQ(mw::check_sample(s, limits()), "source time not finite or out of range");
+  s = good_state();
+  s.header().source_sequence(std::uint64_t{1} << 60);
+  EXPECT_STREQ(mw::check_sample(s, limits()), "sequence number out of range");
+}
+
+TEST(Validation, ThrusterCommandAndHealthChecks) {
+  msg::ThrusterCommand c;
+  c.thrust(std::vector<double>(6, 0.5));
+  EXPECT_EQ(mw::check_sample(c, limits()), nullptr);
+  c.thrust()[2] = 1.0000001;
+  EXPECT_STREQ(mw::check_sample(c, limits()), "thrust not finite or outside [-1, 1]");
+  c.thrust()[2] = kNan;
+  EXPECT_STREQ(mw::check_sample(c, limits()), "thrust not finite or outside [-1, 1]");
+  c.thrust(std::vector<double>(3, 0.0));
+  EXPECT_STREQ(mw::check_sample(c, limits()), "wrong number of thrusters");
+
+  msg::ThrusterHealth h;
+  h.thruster(5);
+  h.efficiency(0.6);
+  EXPECT_EQ(mw::check_sample(h, limits()), nullptr);
+  h.thruster(6);
+  EXPECT_STREQ(mw::check_sample(h, limits()), "unknown thruster");
+  h.thruster(0);
+  h.efficiency(1.5);
+  EXPECT_STREQ(mw::check_sample(h, limits()), "efficiency outside [0, 1]");
+  h.efficiency(1.0);
+  h.stuck(true);
+  h.stuck_value(-2.0);
+  EXPECT_STREQ(mw::check_sample(h, limits()), "stuck value outside [-1, 1]");
+}
+
+TEST(Validation, WrenchReferenceAndStatusChecks) {
+  msg::Wrench w;
+  w.wrench({1e3, 0, 0, 0});
+  EXPECT_EQ(mw::check_sample(w, limits()), nullptr);
+  w.wrench()[3] = 1e8;
+  EXPECT_STREQ(mw::check_sample(w, limits()), "wrench not finite or out of range");
+
+  msg::Reference r;
+  r.step_period(0.1);
+  EXPECT_STREQ(mw::check_sample(r, limits()), "no reference points");
+  r.points().resize(3);
+  EXPECT_EQ(mw::check_sample(r, limits()), nullptr);
+  r.points()[1].pose_rate()[0] = kInf;
+  EXPECT_STREQ(mw::check_sample(r, limits()), "reference rate not finite or out of range");
+
+  msg::AllocationStatus a;
+  a.handled_efficiency(std::vector<double>(6, 1.0));
+  EXPECT_EQ(mw::check_sample(a, limits()), nullptr);
+  a.handled_efficiency(std::vector<double>(2, 1.0));
+  EXPECT_STREQ(mw::check_sample(a, limits()), "wrong number of thrusters");
+}
+
+TEST(Validation, SequenceGuard) {
+  mw::SequenceGuard guard;
+  const auto l = limits();
+  EXPECT_EQ(guard.check(1000, l), nullptr);  // the first sample sets the origin
+  guard.accept(1000);
+  EXPECT_EQ(guard.check(1000, l), nullptr);  // the same step again (a repeat, an acknowledgement)
+  EXPECT_EQ(guard.check(1001, l), nullptr);
+  EXPECT_STREQ(guard.check(999, l), "sequence from the past");
+  EXPECT_STREQ(guard.check(1000 + l.max_sequence_jump + 1, l), "sequence jumps too far ahead");
+}
+
+}  // namespace
