@@ -5,7 +5,26 @@
      (deploy/config/*.yaml, default 2.5 periods: one late sample is tolerated, two are a miss). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>hov_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <!-- The nodes' participant: UDPv4 only. Fast DDS's shared-memory transport does not always
+         recover when a peer process is SIGKILLed mid-run (eProsima/Fast-DDS#5469): once in a full
+         suite run, a restarted dynamics controller's wrenches never reached the allocator. UDP on
+         loopback survives kills and restarts. hov_participant_shm is the fast variant for
+         latency work on one host. -->
     <participant profile_name="hov_participant">
+      <rtps>
+        <name>hov</name>
+        <userTransports><transport_id>hov_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+    <participant profile_name="hov_participant_shm">
       <rtps>
         <name>hov</name>
       </rtps>

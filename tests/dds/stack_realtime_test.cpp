@@ -83,6 +83,17 @@ class StackObserver {
   std::map<std::string, hov::msg::ComponentStatus> last_status_;
 };
 
+/// Every component's last status in one line each (for failure messages).
+std::string describe(const std::map<std::string, hov::msg::ComponentStatus>& statuses) {
+  std::string out;
+  for (const auto& [name, s] : statuses) {
+    out += name + ": " + s.lifecycle_state().to_string() + ", in " + std::to_string(s.samples_in()) + ", out " +
+           std::to_string(s.samples_out()) + ", rejected " + std::to_string(s.samples_rejected()) + ", misses " +
+           std::to_string(s.deadline_misses()) + "\n";
+  }
+  return out;
+}
+
 /// Kills `victim` with SIGKILL once the stack tracks, and checks the safety and recovery.
 void kill_and_recover(int domain, const std::string& victim, const std::string& counting_component) {
   const auto dir = hov::test::temp_dir("kill_" + victim);
@@ -124,7 +135,7 @@ void kill_and_recover(int domain, const std::string& victim, const std::string& 
       },
       60s))
       << "kill at sequence " << kill_sequence << ", zero thrust at " << zero_sequence << "\n"
-      << launch.err();
+      << describe(observer.statuses()) << launch.err();
   const int status = launch.wait_exit(120s);
   observer.drain();
   const std::string log = launch.err();
