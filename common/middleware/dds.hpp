@@ -248,6 +248,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
         ++other_vehicle_;
         continue;
       }
+      if (!admit(out)) continue;
       ++received_;
       return true;
     }
@@ -263,6 +264,16 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   /// Data arriving on this reader also notifies `wakeup` (set before data flows).
   void set_wakeup(Wakeup* wakeup) { wakeup_ = wakeup; }
 
+  /// Admission check run on every sample of this vehicle before it enters the mailbox (listener
+  /// thread) or is returned by take_next(): nullptr admits, else the reason it is rejected. So an
+  /// invalid sample never pushes a valid one out of the mailbox. Set before data flows.
+  using Admission = std::function<const char*(const Sample&)>;
+  void set_admission(Admission admission) { admission_ = std::move(admission); }
+  /// Samples the admission check rejected, and the reason and sequence of the last one.
+  std::uint64_t rejected() const { return rejected_; }
+  const char* last_reject_reason() const { return last_reject_reason_; }
+  std::uint64_t last_reject_sequence() const { return last_reject_sequence_; }
+
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     if (!mailbox_) {
       if (Wakeup* w = wakeup_.load()) w->notify();
@@ -275,6 +286,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
         ++other_vehicle_;
         continue;
       }
+      if (!admit(incoming_)) continue;
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (fresh_) ++superseded_;
@@ -300,7 +312,21 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   }
 
  private:
+  bool admit(const Sample& sample) {
+    if (!admission_) return true;
+    const char* reason = admission_(sample);
+    if (reason == nullptr) return true;
+    last_reject_reason_ = reason;
+    last_reject_sequence_ = sample.header().source_sequence();
+    ++rejected_;
+    return false;
+  }
+
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+  Admission admission_;
+  std::atomic<std::uint64_t> rejected_{0};
+  std::atomic<const char*> last_reject_reason_{""};
+  std::atomic<std::uint64_t> last_reject_sequence_{0};
   DeadlineCallback on_deadline_missed_;
   std::atomic<Wakeup*> wakeup_{nullptr};
   std::atomic<int> matched_{0};

@@ -46,8 +46,8 @@ NodeStatus::NodeStatus(Participant& participant, std::string component, unsigned
   status_.component_name(component_);
 }
 
-void NodeStatus::rejected(const char* topic, const char* reason, std::uint64_t sequence) {
-  ++rejected_;
+void NodeStatus::rejected(const char* topic, const char* reason, std::uint64_t sequence, std::uint64_t count) {
+  rejected_ += count;
   const auto now = std::chrono::steady_clock::now();
   if (now - last_reject_log_ > std::chrono::seconds(1)) {
     spdlog::warn("rejected a sample of {} (sequence {}): {} ({} rejected so far)", topic, sequence, reason, rejected_);

@@ -33,8 +33,8 @@ class NodeStatus {
   /// Inputs are back: active again, logged if an episode of misses ends.
   void input_back();
   bool inputs_missing() const { return missing_; }
-  /// Counts a rejected sample of `topic` and logs why at most once a second.
-  void rejected(const char* topic, const char* reason, std::uint64_t sequence);
+  /// Counts `count` rejected samples of `topic` and logs why (the last one's reason) at most once a second.
+  void rejected(const char* topic, const char* reason, std::uint64_t sequence, std::uint64_t count = 1);
   /// One control step took `seconds` (counted as an overrun above the control period).
   void step_time(double seconds);
   void set_state(const char* lifecycle_state) { state_ = lifecycle_state; }

@@ -105,6 +105,8 @@ class NodeApp {
   /// How long to wait for a step's remaining inputs in this mode.
   std::chrono::nanoseconds step_wait() const { return mode_ == RunMode::lockstep ? lockstep_timeout() : join_wait(); }
   int domain() const { return domain_; }
+  /// A reference with fewer points is rejected at the boundary (the kinematics node: Np + 1).
+  void require_reference_points(int points) { params_.limits.min_reference_points = points; }
 
  private:
   std::string component_;
@@ -119,7 +121,8 @@ class NodeApp {
   RunMode mode_ = RunMode::lockstep;
 };
 
-/// A validated input topic of a node: a mailbox reader plus the latest accepted sample.
+/// A validated input topic of a node: a mailbox reader whose listener admits only valid samples,
+/// plus the latest one the node took.
 template <class PubSubType>
 class Input {
  public:
@@ -133,32 +136,41 @@ class Input {
         limits_(app.params().limits),
         topic_(topic) {
     reader_.accept_only_vehicle(app.vehicle_id());
+    // Runs on the listener thread, before the mailbox: the guard and the ceiling live there.
+    reader_.set_admission([this](const Sample& sample) -> const char* {
+      const std::uint64_t sequence = sample.header().source_sequence();
+      if (const char* reason = check_sample(sample, limits_)) return reason;
+      if (const char* reason = guard_.check(sequence, limits_)) return reason;
+      if (sequence > ceiling_.load()) return "sequence from the future";
+      guard_.accept(sequence);
+      return nullptr;
+    });
     if (wakeup != nullptr) reader_.set_wakeup(wakeup);
   }
 
   /// Takes what arrived (never blocks); true if a new valid sample is now latest().
   bool poll() {
     bool fresh = false;
-    while (reader_.try_take_latest(candidate_)) fresh = accept() || fresh;
+    while (reader_.try_take_latest(candidate_)) fresh = take();
+    report_rejected();
     return fresh;
   }
   /// Waits until `deadline` for a new valid sample (returns early, false, on a stop request).
   bool wait_new(std::chrono::steady_clock::time_point deadline) {
     if (poll()) return true;
-    while (wait_slice(deadline)) {
-      if (accept()) return true;
-    }
-    return false;
+    const bool fresh = wait_slice(deadline) && take();
+    report_rejected();
+    return fresh;
   }
   /// True at once if latest() already derives from state `sequence` or a later one; else waits
-  /// until `deadline` for such a sample (older valid ones are accepted on the way).
+  /// until `deadline` for such a sample (older valid ones are taken on the way).
   bool wait_for_sequence(std::uint64_t sequence, std::chrono::steady_clock::time_point deadline) {
     poll();
     if (have_ && latest_.header().source_sequence() >= sequence) return true;
-    while (wait_slice(deadline)) {
-      if (accept() && latest_.header().source_sequence() >= sequence) return true;
-    }
-    return false;
+    bool found = false;
+    while (!found && wait_slice(deadline)) found = take() && latest_.header().source_sequence() >= sequence;
+    report_rejected();
+    return found;
   }
 
   /// Samples whose sequence is above `ceiling` are rejected as "from the future" (the vehicle, which
@@ -167,7 +179,7 @@ class Input {
 
   bool have() const { return have_; }
   const Sample& latest() const { return latest_; }
-  /// Monotonic time at which latest() was accepted.
+  /// Monotonic time at which latest() was taken.
   std::chrono::steady_clock::time_point latest_time() const { return latest_time_; }
   std::uint64_t superseded() const { return reader_.superseded(); }
   std::uint64_t other_vehicle() const { return reader_.other_vehicle(); }
@@ -185,28 +197,30 @@ class Input {
     return false;
   }
 
-  bool accept() {
+  bool take() {
     status_.sample_in();
-    const char* reason = check_sample(candidate_, limits_);
-    if (reason == nullptr) reason = guard_.check(candidate_.header().source_sequence(), limits_);
-    if (reason == nullptr && candidate_.header().source_sequence() > ceiling_) reason = "sequence from the future";
-    if (reason != nullptr) {
-      status_.rejected(topic_, reason, candidate_.header().source_sequence());
-      return false;
-    }
-    guard_.accept(candidate_.header().source_sequence());
     std::swap(latest_, candidate_);
     latest_time_ = std::chrono::steady_clock::now();
     have_ = true;
     return true;
   }
 
+  /// Counts (and logs, rate limited) what the listener rejected since the last report.
+  void report_rejected() {
+    const std::uint64_t total = reader_.rejected();
+    if (total == reported_rejected_) return;
+    status_.sample_in(total - reported_rejected_);
+    status_.rejected(topic_, reader_.last_reject_reason(), reader_.last_reject_sequence(), total - reported_rejected_);
+    reported_rejected_ = total;
+  }
+
   Reader<PubSubType> reader_;
   NodeStatus& status_;
-  NodeLimits limits_;
+  const NodeLimits limits_;
   const char* topic_;
-  SequenceGuard guard_;
-  std::uint64_t ceiling_ = ~std::uint64_t{0};
+  SequenceGuard guard_;  // listener thread only
+  std::atomic<std::uint64_t> ceiling_{~std::uint64_t{0}};
+  std::uint64_t reported_rejected_ = 0;
   Sample candidate_{};
   Sample latest_{};
   bool have_ = false;

@@ -1,5 +1,6 @@
 #include "middleware/validation.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hov::mw {
@@ -46,7 +47,9 @@ const char* check_sample(const msg::VehicleState& state, const NodeLimits& limit
 const char* check_sample(const msg::Reference& reference, const NodeLimits& limits) {
   if (const char* e = check_header(reference.header(), limits)) return e;
   if (!std::isfinite(reference.step_period()) || reference.step_period() <= 0.0) return "bad step period";
-  if (reference.points().empty()) return "no reference points";
+  if (static_cast<int>(reference.points().size()) < std::max(1, limits.min_reference_points)) {
+    return reference.points().empty() ? "no reference points" : "fewer preview points than the horizon needs";
+  }
   for (const auto& p : reference.points()) {
     if (!pose_ok(p.pose(), limits)) return "reference pose not finite or out of range";
     if (!all_within(p.pose_rate(), limits.max_speed)) return "reference rate not finite or out of range";
@@ -85,6 +88,9 @@ const char* check_sample(const msg::AllocationStatus& status, const NodeLimits& 
     return "allocation status not finite or out of range";
   }
   if (static_cast<int>(status.handled_efficiency().size()) != limits.num_thrusters) return "wrong number of thrusters";
+  for (double w : status.handled_efficiency()) {
+    if (!std::isfinite(w) || w < 0.0 || w > 1.0) return "handled efficiency outside [0, 1]";
+  }
   return nullptr;
 }
 

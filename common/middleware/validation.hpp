@@ -13,6 +13,7 @@ struct NodeLimits {
   double max_speed = 50.0;     ///< m/s and rad/s: any speed, speed command or current
   double max_wrench = 1e7;     ///< N, N m: any wrench component
   int num_thrusters = 0;       ///< thruster commands and health must have exactly this many / index below it
+  int min_reference_points = 1;  ///< a reference needs at least this many preview points
   /// Sequence numbers above this are garbage whatever came before (2^48 steps is 890 years at 10 kHz).
   std::uint64_t max_sequence = std::uint64_t{1} << 48;
   /// A sample whose sequence is more than this ahead of the last accepted one is rejected.

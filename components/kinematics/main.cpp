@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   mw::NodeApp app("kinematics",
                   "Kinematics controller node: hov/state + hov/reference + hov/current_estimate -> hov/speed_command.");
   if (const int rc = app.init(argc, argv); rc >= 0) return rc;
+  app.require_reference_points(kin::KinematicsController::preview_points_needed(app.scenario().kinematics));
   return app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
     const sim::Scenario& scenario = app.scenario();
     kin::KinematicsController controller;

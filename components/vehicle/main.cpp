@@ -194,6 +194,7 @@ int main(int argc, char** argv) {
       } else {
         clock.wait_next();
         command_in.poll();
+        allocation_in.poll();  // only lockstep waits on it; taking it keeps the superseded count meaningful
         have_command = command_in.have() && std::chrono::steady_clock::now() - command_in.latest_time() <= deadline;
       }
       const auto start = std::chrono::steady_clock::now();

@@ -30,10 +30,15 @@
       </rtps>
     </participant>
 
+    <!-- Resource limits: every topic is keyed by vehicle id (health by vehicle and thruster, status
+         by vehicle and component). Fast DDS's default of 10 instances per reader would make an
+         eleventh key (another vehicle, or garbage) silently push out a real fault. -->
+
     <!-- state, reference, current estimate, speed command, wrench, thruster command -->
     <data_writer profile_name="control_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
+        <resourceLimitsQos><max_samples>640</max_samples><max_instances>64</max_instances><max_samples_per_instance>10</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -43,6 +48,7 @@
     <data_reader profile_name="control_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
+        <resourceLimitsQos><max_samples>640</max_samples><max_instances>64</max_instances><max_samples_per_instance>10</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -54,6 +60,7 @@
     <data_writer profile_name="health_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>1024</max_samples><max_instances>1024</max_instances><max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -63,6 +70,7 @@
     <data_reader profile_name="health_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>1024</max_samples><max_instances>1024</max_instances><max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -74,6 +82,7 @@
     <data_writer profile_name="status_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>1024</max_samples><max_instances>1024</max_instances><max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -83,6 +92,7 @@
     <data_reader profile_name="status_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>1024</max_samples><max_instances>1024</max_instances><max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -94,7 +104,7 @@
     <data_reader profile_name="monitor_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
-        <resourceLimitsQos><max_samples>10000</max_samples><max_instances>10</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
+        <resourceLimitsQos><max_samples>64000</max_samples><max_instances>64</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>

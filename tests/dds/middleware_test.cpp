@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <thread>
 
@@ -14,6 +15,12 @@ namespace hov::mw {
 namespace {
 
 using namespace std::chrono_literals;
+
+template <class R>
+bool eventually_rejected(R& reader, std::uint64_t count) {
+  for (int i = 0; i < 200 && reader.rejected() < count; ++i) std::this_thread::sleep_for(10ms);
+  return reader.rejected() >= count;
+}
 
 TEST(Middleware, TypedWriterAndReaderExchangeTheLatestSample) {
   Participant participant(181);
@@ -76,6 +83,74 @@ TEST(Middleware, ABadProfilesFileIsAClearError) {
   }
   Participant participant(183);
   EXPECT_THROW((Writer<msg::WrenchPubSubType>(participant, "hov/wrench", "no_such_profile")), MiddlewareError);
+}
+
+TEST(Middleware, AnInvalidSampleNeverPushesAValidOneOutOfTheMailbox) {
+  // Bug: the listener put every sample of the vehicle into the one-sample mailbox and the node
+  // validated only what it took, so a burst of garbage after a valid command replaced it (the
+  // vehicle then timed out and applied zero thrust).
+  Participant participant(184);
+  Writer<msg::ThrusterCommandPubSubType> writer(participant, "hov/thruster_command", "control_writer");
+  Reader<msg::ThrusterCommandPubSubType> reader(participant, "hov/thruster_command", "control_reader");
+  reader.accept_only_vehicle(1);
+  reader.set_admission([](const msg::ThrusterCommand& c) -> const char* {
+    for (double t : c.thrust()) {
+      if (!std::isfinite(t)) return "not finite";
+    }
+    return nullptr;
+  });
+  msg::ThrusterCommand valid;
+  valid.vehicle_id(1);
+  valid.header().source_sequence(7);
+  valid.thrust({0.5, -0.5});
+  msg::ThrusterCommand got;
+  for (int i = 0; i < 50 && !reader.wait_take(got, 50ms); ++i) writer.write(valid);
+  ASSERT_EQ(got.thrust()[0], 0.5);
+  valid.header().source_sequence(8);
+  writer.write(valid);
+  msg::ThrusterCommand garbage = valid;
+  garbage.thrust()[1] = std::nan("");
+  for (int i = 0; i < 20; ++i) writer.write(garbage);
+  ASSERT_TRUE(eventually_rejected(reader, 20));
+  ASSERT_TRUE(reader.try_take_latest(got));
+  EXPECT_EQ(got.header().source_sequence(), 8u);
+  EXPECT_EQ(got.thrust()[1], -0.5);
+  EXPECT_STREQ(reader.last_reject_reason(), "not finite");
+}
+
+TEST(Middleware, HealthOfManyOtherKeysDoesNotCrowdOutARealFault) {
+  // Bug: the profiles set no resource limits, so Fast DDS kept at most 10 instances per reader:
+  // after 10 other (vehicle, thruster) keys, a real fault for this vehicle was silently dropped.
+  Participant participant(185);
+  Writer<msg::ThrusterHealthPubSubType> writer(participant, "hov/thruster_health", "health_writer");
+  Reader<msg::ThrusterHealthPubSubType> reader(participant, "hov/thruster_health", "health_reader", {}, false);
+  reader.accept_only_vehicle(1);
+  for (int i = 0; i < 100 && (writer.matched() == 0 || reader.matched() == 0); ++i) std::this_thread::sleep_for(20ms);
+  msg::ThrusterHealth health;
+  for (unsigned vehicle = 2; vehicle < 30; ++vehicle) {
+    health.vehicle_id(vehicle);
+    health.thruster(vehicle % 6);
+    health.efficiency(1.0);
+    ASSERT_TRUE(writer.write(health)) << "vehicle " << vehicle;
+  }
+  for (int i = 0; i < 100 && reader.other_vehicle() < 28; ++i) {
+    while (reader.take_next(health)) {
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(reader.other_vehicle(), 28u);
+  health.vehicle_id(1);
+  health.thruster(0);
+  health.efficiency(0.0);
+  ASSERT_TRUE(writer.write(health));
+  bool got = false;
+  for (int i = 0; i < 100 && !got; ++i) {
+    got = reader.take_next(health);
+    if (!got) std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_TRUE(got);
+  EXPECT_EQ(health.vehicle_id(), 1u);
+  EXPECT_EQ(health.efficiency(), 0.0);
 }
 
 }  // namespace

@@ -169,6 +169,7 @@ int main(int argc, char** argv) {
         pending.erase(it);
         ++next;
       }
+      mw::report_inputs(status, *states, *references, *estimates, *speeds, *wrenches, *commands, *allocations);
       status.publish_if_due();
       wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
     }
