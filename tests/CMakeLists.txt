@@ -50,7 +50,11 @@ add_test(NAME scenario_cli_errors
 set_tests_properties(scenario_cli_errors PROPERTIES LABELS cli)
 # Command line of the stack's programs (DDS domain 65).
 add_test(NAME node_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/node_cli.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 65)
-set_tests_properties(node_cli PROPERTIES LABELS cli ENVIRONMENT "${HOV_DDS_TEST_ENV}")
+set(HOV_NODE_CLI_ENV ${HOV_DDS_TEST_ENV})
+if(HOV_SANITIZE)
+  list(APPEND HOV_NODE_CLI_ENV HOV_SANITIZED=1)
+endif()
+set_tests_properties(node_cli PROPERTIES LABELS cli ENVIRONMENT "${HOV_NODE_CLI_ENV}")
 
 # --- launcher tests ---
 # hov_launch with fake components (tests/cli/launch_fixtures/fake_node.sh): one case per behaviour,
