@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Start and supervise the component programs of an HOV stack file (deploy/stacks/*.yaml).\n"
                "Exit status: 0 normal end, 1 bad command line or stack file, 2 a component failed\n"
                "(not recovered) or could not be started, 130/143 stopped by SIGINT/SIGTERM."};
-  std::string stack_path, mode, log_level, log_file;
+  std::string stack_path, mode, log_level, log_file, scenario;
   std::optional<int> domain, vehicle_id;
   std::vector<std::string> extra_args, only;
   bool dry_run = false;
@@ -89,6 +89,8 @@ int main(int argc, char** argv) {
   app.add_option("--arg", extra_args, "NAME=ARG: append one argument to component NAME (repeatable)")
       ->allow_extra_args(false)
       ->type_name("NAME=ARG");
+  app.add_option("--scenario", scenario, "Scenario file (overrides the stack file's), e.g. deploy/scenarios/f_qp_mpc_exact.yaml")
+      ->check(CLI::ExistingFile);
   app.add_option("--log-file", log_file, "Also append every line (prefixed) to this file");
   app.add_flag("--dry-run", dry_run, "Print the command lines and exit");
   app.add_option("--only", only, "Start only these components (comma-separated; overrides enabled: false)")
@@ -113,6 +115,7 @@ int main(int argc, char** argv) {
     if (!mode.empty()) stack.mode = mode;
     if (vehicle_id) stack.vehicle_id = *vehicle_id;
     if (!log_level.empty()) stack.log_level = log_level;
+    if (!scenario.empty()) stack.scenario = std::filesystem::absolute(scenario);
     if (!only.empty()) {
       for (auto& c : stack.components) c.selected = false;
       for (const auto& name : only) {
