@@ -527,6 +527,11 @@ EOF
   expect_line "# vehicle: restart never, ends_stack" "$tmp/out"
   launch "$fx/ends_stack.yaml" --dry-run
   expect_line "# monitor: restart never, finish wait" "$tmp/out"
+  # --scenario replaces the stack file's scenario in every command line.
+  cp "$fx/scenario.yaml" "$tmp/other_scenario.yaml"
+  launch "$fx/argv.yaml" --dry-run --only spare --scenario "$tmp/other_scenario.yaml"
+  expect_status 0
+  expect_line "$fx/fake_node.sh --scenario $tmp/other_scenario.yaml --domain 7 --vehicle-id 3 --mode realtime --log-level debug --name spare --behave argv" "$tmp/out"
 }
 
 cases="argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal escaped_helper bad_stack missing_program start_failure dry_run"
