@@ -7,7 +7,8 @@
 //   writes  hov/thruster_health   ThrusterHealth   the scenario's faults as they fall due      health_writer (transient local)
 //   reads   hov/thruster_command  ThrusterCommand  normalised thrust in [-1, 1]                control_reader
 //   reads   hov/thruster_health   ThrusterHealth   faults from the fault tool (physical:       health_reader
-//                                                  efficiency, stuck; silent ones too)
+//                                                  efficiency, stuck; silent ones too), republished
+//                                                  on its own writer as the fault state of record
 //   reads   hov/allocation_status AllocationStatus handled fault state (lockstep acknowledgement) control_reader
 //   writes  hov/component_status  ComponentStatus  counters, step times                        status_writer, every status_period
 // Lockstep: publish state k, wait for thruster command k (re-publishing state k every
@@ -150,7 +151,12 @@ int main(int argc, char** argv) {
           stuck[static_cast<std::size_t>(i)] = external.stuck();
           stuck_value(i) = external.stuck_value();
           simulator.set_efficiency(efficiency);
-          spdlog::info("thruster {}: efficiency {}{}", i + 1, efficiency(i), external.stuck() ? " (stuck)" : "");
+          spdlog::info("thruster {}: efficiency {}{}{}", i + 1, efficiency(i), external.stuck() ? " (stuck)" : "",
+                       external.silent() ? " (silent)" : "");
+          // The vehicle keeps the fault state of record: republished on its own transient-local
+          // writer, so it outlives the fault tool and a restarted allocator still learns it.
+          health_out.write(external);
+          status.sample_out();
         }
       }
       if (lockstep && faults.reported_changed()) {

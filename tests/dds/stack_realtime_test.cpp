@@ -12,7 +12,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
-#include "stack_support.hpp"
+#include "stack_observer.hpp"
 
 namespace {
 
@@ -21,67 +21,6 @@ const std::string kSource = HOV_SOURCE_DIR;
 const std::string kLaunch = std::string(HOV_BIN_DIR) + "/hov_launch";
 const std::string kStack = kSource + "/deploy/stacks/paper_a_realtime.yaml";
 constexpr double kDeadlinePeriods = 2.5;  // deploy/config/*.yaml
-
-struct Observed {
-  std::uint64_t sequence = 0;
-  std::int64_t publish_time_ns = 0;
-  bool zero_thrust = false;
-  bool timed_out = false;
-  double position_error = -1.0;  // against the reference of the same sequence, when it arrived
-};
-
-/// Collects the vehicle's states, the references and the component statuses of one run.
-class StackObserver {
- public:
-  explicit StackObserver(int domain)
-      : participant_(domain),
-        states_(participant_, "hov/state", "monitor_reader", {}, false),
-        references_(participant_, "hov/reference", "monitor_reader", {}, false),
-        statuses_(participant_, "hov/component_status", "status_reader", {}, false) {}
-
-  void drain() {
-    hov::msg::VehicleState state;
-    while (states_.take_next(state)) {
-      Observed& o = observed_[state.header().source_sequence()];
-      o.sequence = state.header().source_sequence();
-      o.publish_time_ns = state.header().publish_time_ns();
-      o.timed_out = state.thrust_timed_out();
-      o.zero_thrust = true;
-      for (double t : state.thrust_applied()) o.zero_thrust = o.zero_thrust && t == 0.0;
-      poses_[o.sequence] = state.pose();
-      join(o.sequence);
-    }
-    hov::msg::Reference reference;
-    while (references_.take_next(reference)) {
-      if (reference.points().empty()) continue;
-      reference_poses_[reference.header().source_sequence()] = reference.points()[0].pose();
-      join(reference.header().source_sequence());
-    }
-    hov::msg::ComponentStatus status;
-    while (statuses_.take_next(status)) last_status_[status.component_name().to_string()] = status;
-  }
-  std::uint64_t latest_sequence() const { return observed_.empty() ? 0 : observed_.rbegin()->first; }
-  const std::map<std::uint64_t, Observed>& observed() const { return observed_; }
-  const std::map<std::string, hov::msg::ComponentStatus>& statuses() const { return last_status_; }
-
- private:
-  void join(std::uint64_t k) {
-    auto p = poses_.find(k);
-    auto r = reference_poses_.find(k);
-    if (p == poses_.end() || r == reference_poses_.end()) return;
-    double sq = 0.0;
-    for (int i = 0; i < 3; ++i) sq += (p->second[i] - r->second[i]) * (p->second[i] - r->second[i]);
-    observed_[k].position_error = std::sqrt(sq);
-  }
-
-  hov::mw::Participant participant_;
-  hov::mw::Reader<hov::msg::VehicleStatePubSubType> states_;
-  hov::mw::Reader<hov::msg::ReferencePubSubType> references_;
-  hov::mw::Reader<hov::msg::ComponentStatusPubSubType> statuses_;
-  std::map<std::uint64_t, Observed> observed_;
-  std::map<std::uint64_t, std::array<double, 4>> poses_, reference_poses_;
-  std::map<std::string, hov::msg::ComponentStatus> last_status_;
-};
 
 /// Every component's last status in one line each (for failure messages).
 std::string describe(const std::map<std::string, hov::msg::ComponentStatus>& statuses) {
@@ -98,7 +37,7 @@ std::string describe(const std::map<std::string, hov::msg::ComponentStatus>& sta
 void kill_and_recover(int domain, const std::string& victim, const std::string& counting_component) {
   const auto dir = hov::test::temp_dir("kill_" + victim);
   const std::string duration = "40";
-  StackObserver observer(domain);
+  hov::test::StackObserver observer(domain);
   hov::test::ChildProcess launch(kLaunch,
                                  {kStack, "--domain", std::to_string(domain), "--log-level", "info", "--arg",
                                   "vehicle=--duration=" + duration, "--arg", "monitor=--duration=" + duration},

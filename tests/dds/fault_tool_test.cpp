@@ -1,0 +1,153 @@
+// hov_fault on a real-time stack (scenario (a) without its scheduled fault, 10 Hz): the paper's
+// fault injected at run time is acknowledged by the allocator and tracking stays within bounds;
+// clearing it returns the allocator to the fault-free allocation; bad requests are refused with a
+// clear message and nothing published; a schedule runs on the vehicle's clock. Own DDS domain 67
+// (68: nobody there).
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "allocation/allocator.hpp"
+#include "middleware/convert.hpp"
+#include "sim/scenario.hpp"
+#include "stack_observer.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+const std::string kSource = HOV_SOURCE_DIR;
+const std::string kBin = HOV_BIN_DIR;
+const std::string kScenario = kSource + "/deploy/scenarios/a0_no_scheduled_fault.yaml";
+
+struct ToolRun {
+  int status;
+  std::string out, err;
+};
+
+ToolRun fault_tool(const std::filesystem::path& dir, std::vector<std::string> args) {
+  static int count = 0;
+  const auto out = dir / ("fault" + std::to_string(count) + ".out"), err = dir / ("fault" + std::to_string(count) + ".err");
+  ++count;
+  hov::test::ChildProcess tool(kBin + "/hov_fault", std::move(args), out, err);
+  const int status = tool.wait_exit(60s);
+  return {status, tool.out(), tool.err()};
+}
+
+/// The position errors of the states in [from, to).
+double max_error(const hov::test::StackObserver& observer, std::uint64_t from, std::uint64_t to, int& joined) {
+  double worst = 0.0;
+  joined = 0;
+  for (const auto& [k, o] : observer.observed()) {
+    if (k >= from && k < to && o.position_error >= 0.0) {
+      worst = std::max(worst, o.position_error);
+      ++joined;
+    }
+  }
+  return worst;
+}
+
+TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
+  const int domain = 67;
+  const std::string d = std::to_string(domain);
+  const auto dir = hov::test::temp_dir("fault_tool");
+  hov::test::StackObserver observer(domain);
+  hov::test::ChildProcess launch(kBin + "/hov_launch",
+                                 {kSource + "/deploy/stacks/paper_a_realtime.yaml", "--scenario", kScenario, "--domain", d,
+                                  "--log-level", "info", "--arg", "vehicle=--duration=45", "--arg", "monitor=--duration=45"},
+                                 dir / "stdout.txt", dir / "stderr.txt");
+  ASSERT_TRUE(launch.running());
+  auto wait_state = [&](std::uint64_t k) {
+    return hov::test::eventually(
+        [&] {
+          observer.drain();
+          return observer.latest_sequence() >= k;
+        },
+        120s);
+  };
+  ASSERT_TRUE(wait_state(50)) << launch.err();
+
+  // Refusals: nothing is published, exit 1 and a message naming the problem; no allocator: exit 3.
+  ToolRun bad = fault_tool(dir, {"--domain", d, "set", "9", "0.5"});
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("unknown thruster 9: the vehicle has 6"), std::string::npos) << bad.err;
+  bad = fault_tool(dir, {"--domain", d, "set", "1", "1.5"});
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("efficiency 1.5"), std::string::npos) << bad.err;
+  bad = fault_tool(dir, {"--domain", "68", "--timeout", "1", "fail", "1"});
+  EXPECT_EQ(bad.status, 3);
+  EXPECT_NE(bad.err.find("no allocator status for vehicle 1 on domain 68"), std::string::npos) << bad.err;
+
+  // The paper's fault: thrusters 1 and 2 lose 40 %.
+  observer.drain();
+  const std::uint64_t fault_sequence = observer.latest_sequence();
+  ToolRun set = fault_tool(dir, {"--domain", d, "--timeout", "5", "set", "1,2", "0.6"});
+  ASSERT_EQ(set.status, 0) << set.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(set.out, m, std::regex("acknowledged in ([0-9.]+) ms"))) << set.out;
+  std::printf("paper fault acknowledged in %s ms\n", m[1].str().c_str());
+  // The allocator's status shows the fault state it handles.
+  observer.drain();
+  bool handled = false;
+  for (const auto& a : observer.allocations()) {
+    const auto& w = a.handled_efficiency();
+    handled = handled || (w.size() == 6 && w[0] == 0.6 && w[1] == 0.6 && w[2] == 1.0 && w[5] == 1.0);
+  }
+  EXPECT_TRUE(handled);
+  // 15 s with the fault: the last 5 s track within 0.1 m (the paper's settled legs are within a few cm).
+  ASSERT_TRUE(wait_state(fault_sequence + 150));
+  int joined = 0;
+  const double faulted_error = max_error(observer, fault_sequence + 100, fault_sequence + 150, joined);
+  std::printf("with the fault: max position error %.3f m over 5 s (%d states)\n", faulted_error, joined);
+  EXPECT_GT(joined, 25);
+  EXPECT_LT(faulted_error, 0.1);
+
+  // A schedule on the vehicle's clock: thruster 5 fails 0.5 s from now and is cleared 1 s later.
+  observer.drain();
+  const double now = 0.1 * static_cast<double>(observer.latest_sequence());
+  const auto schedule = dir / "schedule.yaml";
+  {
+    std::ofstream f(schedule);
+    f << "events:\n  - {time: " << now + 0.5 << ", action: fail, thrusters: [5]}\n  - {time: " << now + 1.5
+      << ", action: clear, thrusters: [5]}\n";
+  }
+  ToolRun scheduled = fault_tool(dir, {"--domain", d, "schedule", schedule.string()});
+  ASSERT_EQ(scheduled.status, 0) << scheduled.err;
+  EXPECT_NE(scheduled.out.find("thruster 5 efficiency 0.000"), std::string::npos) << scheduled.out;
+  EXPECT_NE(scheduled.out.find("thruster 5 efficiency 1.000"), std::string::npos) << scheduled.out;
+
+  // Clear: the allocator handles a healthy vehicle again ...
+  ToolRun clear = fault_tool(dir, {"--domain", d, "clear", "--all"});
+  ASSERT_EQ(clear.status, 0) << clear.err;
+  observer.drain();
+  const std::uint64_t clear_sequence = observer.latest_sequence();
+  ASSERT_TRUE(wait_state(clear_sequence + 30));
+  // ... and every command that was not re-allocated is the fault-free pseudo-inverse of its wrench.
+  const hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario).with_derived_seeds();
+  hov::alloc::AllocatorParams pinv_only = scenario.allocator;
+  pinv_only.method = hov::alloc::Method::kPseudoInverse;
+  hov::alloc::Allocator fault_free;
+  fault_free.configure(scenario.thrusters.normalised, pinv_only);
+  int compared = 0;
+  for (const auto& a : observer.allocations()) {
+    const std::uint64_t k = a.header().source_sequence();
+    if (k <= clear_sequence + 2 || a.reallocated()) continue;
+    for (double w : a.handled_efficiency()) ASSERT_EQ(w, 1.0) << "sequence " << k;
+    auto wrench = observer.wrenches().find(k);
+    auto command = observer.commands().find(k);
+    if (wrench == observer.wrenches().end() || command == observer.commands().end()) continue;
+    const auto expected = fault_free.allocate(scenario.thrusters.normalise(hov::mw::to_eigen(wrench->second.wrench())));
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(command->second.thrust()[static_cast<std::size_t>(i)], expected.thrust(i), 1e-12);
+    ++compared;
+  }
+  EXPECT_GT(compared, 10);
+  std::printf("after the clear: %d commands equal the fault-free pseudo-inverse\n", compared);
+  EXPECT_EQ(launch.wait_exit(120s), 0) << launch.err();
+  // The allocator logged every transition.
+  const std::string log = launch.err();
+  EXPECT_NE(log.find("thruster 1: efficiency 1 -> 0.6"), std::string::npos);
+  EXPECT_NE(log.find("thruster 5: efficiency 1 -> 0"), std::string::npos);
+  EXPECT_NE(log.find("thruster 1: efficiency 0.6 -> 1"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,97 @@
+#pragma once
+// A test's view of a running stack: the vehicle's states, the references (for the position error of
+// each state), the allocation statuses and every component's latest ComponentStatus.
+#include <array>
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "hov_msgsPubSubTypes.h"
+#include "middleware/dds.hpp"
+#include "stack_support.hpp"
+
+namespace hov::test {
+
+struct Observed {
+  std::uint64_t sequence = 0;
+  std::int64_t publish_time_ns = 0;
+  bool zero_thrust = false;
+  bool timed_out = false;
+  double position_error = -1.0;  // against the reference of the same sequence, when it arrived
+};
+
+/// Collects the vehicle's states, the references and the component statuses of one run.
+class StackObserver {
+ public:
+  explicit StackObserver(int domain)
+      : participant_(domain),
+        states_(participant_, "hov/state", "monitor_reader", {}, false),
+        references_(participant_, "hov/reference", "monitor_reader", {}, false),
+        statuses_(participant_, "hov/component_status", "status_reader", {}, false),
+        allocations_(participant_, "hov/allocation_status", "monitor_reader", {}, false),
+        wrenches_(participant_, "hov/wrench", "monitor_reader", {}, false),
+        commands_(participant_, "hov/thruster_command", "monitor_reader", {}, false) {}
+
+  void drain() {
+    msg::VehicleState state;
+    while (states_.take_next(state)) {
+      Observed& o = observed_[state.header().source_sequence()];
+      o.sequence = state.header().source_sequence();
+      o.publish_time_ns = state.header().publish_time_ns();
+      o.timed_out = state.thrust_timed_out();
+      o.zero_thrust = true;
+      for (double t : state.thrust_applied()) o.zero_thrust = o.zero_thrust && t == 0.0;
+      poses_[o.sequence] = state.pose();
+      join(o.sequence);
+    }
+    msg::Reference reference;
+    while (references_.take_next(reference)) {
+      if (reference.points().empty()) continue;
+      reference_poses_[reference.header().source_sequence()] = reference.points()[0].pose();
+      join(reference.header().source_sequence());
+    }
+    msg::ComponentStatus status;
+    while (statuses_.take_next(status)) last_status_[status.component_name().to_string()] = status;
+    msg::AllocationStatus allocation;
+    while (allocations_.take_next(allocation)) allocation_log_.push_back(allocation);
+    msg::Wrench wrench;
+    while (wrenches_.take_next(wrench)) wrenches_by_sequence_[wrench.header().source_sequence()] = wrench;
+    msg::ThrusterCommand command;
+    while (commands_.take_next(command)) commands_by_sequence_[command.header().source_sequence()] = command;
+  }
+  /// Every AllocationStatus in arrival order (per-wrench ones and fault acknowledgements).
+  const std::vector<msg::AllocationStatus>& allocations() const { return allocation_log_; }
+  const std::map<std::uint64_t, msg::Wrench>& wrenches() const { return wrenches_by_sequence_; }
+  /// The last thruster command per sequence (a zero-thrust one after a missed deadline repeats the last sequence).
+  const std::map<std::uint64_t, msg::ThrusterCommand>& commands() const { return commands_by_sequence_; }
+  std::uint64_t latest_sequence() const { return observed_.empty() ? 0 : observed_.rbegin()->first; }
+  const std::map<std::uint64_t, Observed>& observed() const { return observed_; }
+  const std::map<std::string, msg::ComponentStatus>& statuses() const { return last_status_; }
+
+ private:
+  void join(std::uint64_t k) {
+    auto p = poses_.find(k);
+    auto r = reference_poses_.find(k);
+    if (p == poses_.end() || r == reference_poses_.end()) return;
+    double sq = 0.0;
+    for (int i = 0; i < 3; ++i) sq += (p->second[i] - r->second[i]) * (p->second[i] - r->second[i]);
+    observed_[k].position_error = std::sqrt(sq);
+  }
+
+  mw::Participant participant_;
+  mw::Reader<msg::VehicleStatePubSubType> states_;
+  mw::Reader<msg::ReferencePubSubType> references_;
+  mw::Reader<msg::ComponentStatusPubSubType> statuses_;
+  mw::Reader<msg::AllocationStatusPubSubType> allocations_;
+  mw::Reader<msg::WrenchPubSubType> wrenches_;
+  mw::Reader<msg::ThrusterCommandPubSubType> commands_;
+  std::vector<msg::AllocationStatus> allocation_log_;
+  std::map<std::uint64_t, msg::Wrench> wrenches_by_sequence_;
+  std::map<std::uint64_t, msg::ThrusterCommand> commands_by_sequence_;
+  std::map<std::uint64_t, Observed> observed_;
+  std::map<std::uint64_t, std::array<double, 4>> poses_, reference_poses_;
+  std::map<std::string, msg::ComponentStatus> last_status_;
+};
+
+}  // namespace hov::test
