@@ -29,7 +29,8 @@ std::string default_profiles_file() {
   return HOV_DEFAULT_PROFILES_FILE;
 }
 
-Participant::Participant(int domain, const std::string& profiles_file, const std::string& participant_profile)
+Participant::Participant(int domain, const std::string& profiles_file, const std::string& participant_profile,
+                         DomainParticipantListener* listener)
     : domain_(domain) {
   if (!std::filesystem::is_regular_file(profiles_file)) {
     throw MiddlewareError(profiles_file + ": QoS profiles file not found");
@@ -38,7 +39,9 @@ Participant::Participant(int domain, const std::string& profiles_file, const std
   if (factory->load_XML_profiles_file(profiles_file) != ReturnCode_t::RETCODE_OK) {
     throw MiddlewareError(profiles_file + ": cannot parse the QoS profiles (see the XMLPARSER errors above)");
   }
-  participant_ = factory->create_participant_with_profile(domain, participant_profile);
+  participant_ = listener == nullptr
+                     ? factory->create_participant_with_profile(domain, participant_profile)
+                     : factory->create_participant_with_profile(domain, participant_profile, listener, StatusMask::none());
   if (participant_ == nullptr) {
     throw MiddlewareError(profiles_file + ": cannot create a participant on domain " + std::to_string(domain) +
                           " with profile '" + participant_profile + "'");

@@ -8,6 +8,7 @@
 // latest one out with try_take_latest(). Missed deadlines reach the node as a counter it polls
 // (deadline_misses()) and, optionally, a callback run on the listener thread.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -48,8 +49,10 @@ class Participant {
  public:
   /// Loads `profiles_file` (throws MiddlewareError naming it if it cannot be parsed) and creates a
   /// participant on `domain` from `participant_profile`.
+  /// `listener` (optional, e.g. a tool's discovery listener) must outlive the participant.
   Participant(int domain, const std::string& profiles_file = default_profiles_file(),
-              const std::string& participant_profile = "hov_participant");
+              const std::string& participant_profile = "hov_participant",
+              eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
