@@ -23,3 +23,10 @@ add_library(hov_idl STATIC ${HOV_IDL_SOURCES})
 set_source_files_properties(${HOV_IDL_SOURCES} PROPERTIES COMPILE_OPTIONS "-w")
 target_include_directories(hov_idl SYSTEM PUBLIC ${HOV_IDL_OUT})
 target_link_libraries(hov_idl PUBLIC fastrtps fastcdr)
+
+# The IDL text itself, for recordings: each MCAP schema (encoding omgidl) carries it.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HOV_IDL})
+file(READ ${HOV_IDL} HOV_IDL_TEXT)
+file(WRITE ${HOV_IDL_OUT}/hov_msgs_idl_text.cpp
+     "// Generated from idl/hov_msgs.idl at configure time.\nnamespace hov::msg {\nextern const char* const kIdlText = R\"hovidl(${HOV_IDL_TEXT})hovidl\";\n}\n")
+target_sources(hov_idl PRIVATE ${HOV_IDL_OUT}/hov_msgs_idl_text.cpp)

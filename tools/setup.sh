@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libglpk-dev
+  libglpk-dev libzstd-dev zlib1g-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
 )
 

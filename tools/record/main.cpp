@@ -1,0 +1,164 @@
+// hov_record: records topics of a running stack into an MCAP file.
+//
+//   hov_record -o run.mcap [--domain N] [--topics hov/state,hov/wrench] [--compression zstd|none]
+//              [--duration S] [--vehicle-id N]
+//
+// One channel per topic (message encoding cdr: the serialized payload with its 4-byte
+// encapsulation header, as the writer sent it), one schema per type (encoding omgidl, the text of
+// idl/hov_msgs.idl, named like hov::msg::VehicleState). Log time = reception (CLOCK_REALTIME ns),
+// publish time = the sample's header.publish_time_ns (stamped by the writer). Chunks are closed and
+// flushed at least every second, so a killed recorder loses at most the last second. Stops on
+// SIGINT/SIGTERM or after --duration, then writes the summary (indexes, statistics) and prints the
+// message count per topic.
+//
+// Topics: reads the chosen topics with the monitor_reader profile (reliable, deep history, no
+// deadline), health and component status with their transient-local profiles.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "hov_msgsPubSubTypes.h"
+#include "middleware/dds.hpp"
+#include "middleware/node.hpp"
+#include "record/mcap_writer.hpp"
+
+namespace hov::msg {
+extern const char* const kIdlText;
+}
+
+namespace {
+
+using namespace hov;
+
+const std::vector<std::string> kAllTopics = {"hov/state",          "hov/reference",         "hov/current_estimate",
+                                             "hov/speed_command",  "hov/wrench",            "hov/thruster_command",
+                                             "hov/thruster_health", "hov/allocation_status", "hov/component_status"};
+
+/// One recorded topic: a typed reader in queue mode and its MCAP channel.
+class Channel {
+ public:
+  virtual ~Channel() = default;
+  /// Writes every queued sample; returns how many.
+  virtual std::size_t drain(record::McapWriter& writer) = 0;
+};
+
+template <class PubSub>
+class TypedChannel : public Channel {
+ public:
+  TypedChannel(mw::Participant& participant, const std::string& topic, const std::string& profile, int vehicle_id,
+               mw::Wakeup& wakeup, record::McapWriter& writer)
+      : reader_(participant, topic, profile, {}, false) {
+    if (vehicle_id >= 0) reader_.accept_only_vehicle(static_cast<unsigned>(vehicle_id));
+    reader_.set_wakeup(&wakeup);
+    PubSub type;
+    const std::uint16_t schema = writer.add_schema(type.getName(), "omgidl", msg::kIdlText);
+    channel_ = writer.add_channel(schema, topic, "cdr");
+  }
+  std::size_t drain(record::McapWriter& writer) override {
+    std::size_t n = 0;
+    while (reader_.take_next(sample_)) {
+      const std::uint32_t size = type_.getSerializedSizeProvider(&sample_)();
+      if (payload_.max_size < size) payload_.reserve(size);
+      payload_.length = 0;
+      payload_.pos = 0;
+      if (!type_.serialize(&sample_, &payload_)) continue;
+      writer.write_message(channel_, sequence_++, static_cast<std::uint64_t>(mw::wall_time_ns()),
+                           static_cast<std::uint64_t>(sample_.header().publish_time_ns()), payload_.data,
+                           payload_.length);
+      ++n;
+    }
+    return n;
+  }
+
+ private:
+  mw::Reader<PubSub> reader_;
+  PubSub type_;
+  typename PubSub::type sample_;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload_;
+  std::uint16_t channel_ = 0;
+  std::uint32_t sequence_ = 0;
+};
+
+std::unique_ptr<Channel> make_channel(const std::string& topic, mw::Participant& p, int vehicle, mw::Wakeup& w,
+                                      record::McapWriter& writer) {
+  const std::string profile = topic == "hov/thruster_health"    ? "health_reader"
+                              : topic == "hov/component_status" ? "status_reader"
+                                                                : "monitor_reader";
+#define HOV_CHANNEL(name, Type) \
+  if (topic == name) return std::make_unique<TypedChannel<msg::Type>>(p, topic, profile, vehicle, w, writer);
+  HOV_CHANNEL("hov/state", VehicleStatePubSubType)
+  HOV_CHANNEL("hov/reference", ReferencePubSubType)
+  HOV_CHANNEL("hov/current_estimate", CurrentEstimatePubSubType)
+  HOV_CHANNEL("hov/speed_command", SpeedCommandPubSubType)
+  HOV_CHANNEL("hov/wrench", WrenchPubSubType)
+  HOV_CHANNEL("hov/thruster_command", ThrusterCommandPubSubType)
+  HOV_CHANNEL("hov/thruster_health", ThrusterHealthPubSubType)
+  HOV_CHANNEL("hov/allocation_status", AllocationStatusPubSubType)
+  HOV_CHANNEL("hov/component_status", ComponentStatusPubSubType)
+#undef HOV_CHANNEL
+  return nullptr;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Record topics of a running HOV stack into an MCAP file (omgidl schemas, cdr payloads).", "hov_record"};
+  std::string output, compression = "zstd", profiles = mw::default_profiles_file();
+  std::vector<std::string> topics = kAllTopics;
+  int domain = 0, vehicle_id = -1;
+  double duration = 0.0;
+  app.add_option("-o,--output", output, "MCAP file to write")->required();
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--topics", topics, "Topics to record (default: all of the project's)")->delimiter(',');
+  app.add_option("--vehicle-id", vehicle_id, "Only this vehicle's samples (default: every vehicle)");
+  app.add_option("--compression", compression, "Chunk compression")->check(CLI::IsMember({"zstd", "none"}));
+  app.add_option("--duration", duration, "Stop after this many seconds (default: until SIGINT/SIGTERM)");
+  app.add_option("--profiles", profiles, "Fast DDS XML QoS profiles");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;
+  }
+  for (const auto& t : topics) {
+    if (std::find(kAllTopics.begin(), kAllTopics.end(), t) == kAllTopics.end()) {
+      std::fprintf(stderr, "error: unknown topic '%s'\n", t.c_str());
+      return 1;
+    }
+  }
+  mw::install_stop_handlers();
+  try {
+    record::McapWriterOptions options;
+    options.compression = compression == "zstd" ? record::Compression::zstd : record::Compression::none;
+    record::McapWriter writer(output, options);
+    mw::Participant participant(domain, profiles);
+    mw::Wakeup wakeup;
+    std::vector<std::unique_ptr<Channel>> channels;
+    for (const auto& t : topics) channels.push_back(make_channel(t, participant, vehicle_id, wakeup, writer));
+    std::fprintf(stderr, "recording %zu topics of domain %d to %s\n", channels.size(), domain, output.c_str());
+    const auto start = std::chrono::steady_clock::now();
+    std::uint64_t seen = wakeup.generation();
+    while (!mw::stop_requested() &&
+           (duration <= 0.0 || std::chrono::steady_clock::now() - start < std::chrono::duration<double>(duration))) {
+      for (auto& c : channels) c->drain(writer);
+      writer.flush_if_due();
+      wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+    }
+    for (auto& c : channels) c->drain(writer);
+    writer.close();
+    std::printf("%llu messages recorded to %s\n", static_cast<unsigned long long>(writer.message_count()),
+                output.c_str());
+    std::size_t i = 0;
+    for (const auto& [channel, n] : writer.channel_message_counts()) {
+      std::printf("  %-24s %10llu\n", topics[i++].c_str(), static_cast<unsigned long long>(n));
+      (void)channel;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
