@@ -232,6 +232,11 @@ std::vector<double> ConfigNode::get_doubles(const std::string& key, const std::v
   return has(key) ? get_doubles(key, expected_size) : fallback;
 }
 
+std::string ConfigNode::as_string() const {
+  if (!node_.IsScalar() || node_.Scalar().empty()) fail("", "expected a non-empty string");
+  return node_.Scalar();
+}
+
 double ConfigNode::as_double() const {
   if (!node_.IsScalar()) fail("", "expected a number");
   try {

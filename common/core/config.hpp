@@ -59,6 +59,7 @@ class ConfigNode {
 
   /// This node as a scalar of the given kind (for sequence elements).
   double as_double() const;
+  std::string as_string() const;
 
   /// A path written in this file, resolved against the file's directory.
   std::filesystem::path resolve_path(const std::string& written) const;

@@ -22,6 +22,8 @@
 // from the past or from the future is dropped and counted. No valid command for a deadline (real
 // time) or for lockstep_timeout (lockstep): a missed deadline, and zero thrust is applied until
 // commands return. When the scenario's duration is reached the node exits 0.
+#include <set>
+
 #include "environment/ocean_current.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
@@ -35,6 +37,9 @@ struct VehicleNodeParams {
   /// Readers of hov/state to wait for before step 0 (observer, reference, kinematics, dynamics,
   /// monitor), so that no one misses the first states of a lockstep run.
   int startup_readers = 5;
+  /// Components whose ComponentStatus must say "ready" (all their readers matched) before step 0:
+  /// the monitor and a recorder must not miss the first steps of a lockstep run.
+  std::vector<std::string> startup_components = {"monitor"};
 };
 
 }  // namespace
@@ -47,6 +52,12 @@ int main(int argc, char** argv) {
         node_params.lockstep_retry = node.get_double("lockstep_retry", node_params.lockstep_retry, 1e-3, 3600.0);
         node_params.startup_timeout = node.get_double("startup_timeout", node_params.startup_timeout, 0.0, 3600.0);
         node_params.startup_readers = node.get_int("startup_readers", node_params.startup_readers, 0, 1000);
+        if (node.has("startup_components")) {
+          const ConfigNode list = node.child("startup_components");
+          if (!list.is_sequence()) list.fail("", "expected a list of component names");
+          node_params.startup_components.clear();
+          for (std::size_t i = 0; i < list.size(); ++i) node_params.startup_components.push_back(list.at(i).as_string());
+        }
       });
       rc >= 0) {
     return rc;
@@ -80,14 +91,32 @@ int main(int argc, char** argv) {
       const auto until = std::chrono::steady_clock::now() +
                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                              std::chrono::duration<double>(node_params.startup_timeout));
-      auto ready = [&] { return command_in.reader().matched() > 0 && state_out.matched() >= node_params.startup_readers; };
+      mw::Reader<msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_reader", {}, false);
+      statuses.accept_only_vehicle(app.vehicle_id());
+      std::set<std::string> ready_components;
+      msg::ComponentStatus component;
+      auto ready = [&] {
+        while (statuses.take_next(component)) {
+          if (component.lifecycle_state() == "ready" || component.lifecycle_state() == "active") {
+            ready_components.insert(component.component_name().to_string());
+          }
+        }
+        for (const auto& name : node_params.startup_components) {
+          if (!ready_components.count(name)) return false;
+        }
+        return command_in.reader().matched() > 0 && state_out.matched() >= node_params.startup_readers;
+      };
       while (!ready() && std::chrono::steady_clock::now() < until && !mw::stop_requested()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
       if (!ready()) {
-        spdlog::warn("after {} s: {} thruster-command writer(s), {} of {} hov/state readers; starting anyway",
+        std::string missing;
+        for (const auto& name : node_params.startup_components) {
+          if (!ready_components.count(name)) missing += " " + name;
+        }
+        spdlog::warn("after {} s: {} thruster-command writer(s), {} of {} hov/state readers, not ready:{}; starting anyway",
                      node_params.startup_timeout, command_in.reader().matched(), state_out.matched(),
-                     node_params.startup_readers);
+                     node_params.startup_readers, missing.empty() ? " -" : missing);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the remaining endpoint matches of the stack
     }

@@ -7,3 +7,4 @@ lockstep_timeout: 10.0   # s lockstep: no command for the state -> missed deadli
 lockstep_retry: 0.5      # s lockstep: re-publish the state when its command has not come back
 startup_timeout: 10.0    # s to wait for the stack before the first state
 startup_readers: 5       # hov/state readers to wait for: observer, reference, kinematics, dynamics, monitor
+startup_components: [monitor]   # ComponentStatus "ready" (all readers matched) before step 0

@@ -130,6 +130,12 @@ int main(int argc, char** argv) {
     const auto total = static_cast<std::uint64_t>(scenario.total_steps());
     std::uint64_t next = 0, recorded = 0, missing = 0, seen = wakeup.generation();
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
+    // Ready (every reader matched a writer): the vehicle waits for this before its first state.
+    bool announced_ready = false;
+    auto all_matched = [&] {
+      return states->matched() > 0 && references->matched() > 0 && estimates->matched() > 0 && speeds->matched() > 0 &&
+             wrenches->matched() > 0 && commands->matched() > 0 && allocations->matched() > 0;
+    };
     while (next < total && !mw::stop_requested() &&
            !(vehicle_done && std::chrono::steady_clock::now() - *vehicle_done > std::chrono::seconds(1))) {
       while (component_status.take_next(component)) {
@@ -170,6 +176,11 @@ int main(int argc, char** argv) {
         ++next;
       }
       mw::report_inputs(status, *states, *references, *estimates, *speeds, *wrenches, *commands, *allocations);
+      if (!announced_ready && all_matched()) {
+        announced_ready = true;
+        status.set_state("ready");
+        status.publish_now();
+      }
       status.publish_if_due();
       wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
     }

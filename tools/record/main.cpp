@@ -44,6 +44,8 @@ class Channel {
   virtual ~Channel() = default;
   /// Writes every queued sample; returns how many.
   virtual std::size_t drain(record::McapWriter& writer) = 0;
+  /// Writers matched with this channel's reader.
+  virtual int matched() const = 0;
 };
 
 template <class PubSub>
@@ -58,6 +60,7 @@ class TypedChannel : public Channel {
     const std::uint16_t schema = writer.add_schema(type.getName(), "omgidl", msg::kIdlText);
     channel_ = writer.add_channel(schema, topic, "cdr");
   }
+  int matched() const override { return reader_.matched(); }
   std::size_t drain(record::McapWriter& writer) override {
     std::size_t n = 0;
     while (reader_.take_next(sample_)) {
@@ -111,13 +114,21 @@ int main(int argc, char** argv) {
   std::vector<std::string> topics = kAllTopics;
   int domain = 0, vehicle_id = -1;
   double duration = 0.0;
-  app.add_option("-o,--output", output, "MCAP file to write")->required();
+  app.add_option("-o,--output", output, "MCAP file to write (given twice: the last one)")
+      ->required()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--topics", topics, "Topics to record (default: all of the project's)")->delimiter(',');
   app.add_option("--vehicle-id", vehicle_id, "Only this vehicle's samples (default: every vehicle)");
   app.add_option("--compression", compression, "Chunk compression")->check(CLI::IsMember({"zstd", "none"}));
   app.add_option("--duration", duration, "Stop after this many seconds (default: until SIGINT/SIGTERM)");
   app.add_option("--profiles", profiles, "Fast DDS XML QoS profiles");
+  // Accepted so that the recorder can be a component of a stack file (hov_launch passes them).
+  std::string unused_scenario, unused_config, unused_mode, unused_log_level;
+  app.add_option("--scenario", unused_scenario, "Ignored (given by hov_launch)");
+  app.add_option("--config", unused_config, "Ignored (given by hov_launch)");
+  app.add_option("--mode", unused_mode, "Ignored (given by hov_launch)");
+  app.add_option("--log-level", unused_log_level, "Ignored (given by hov_launch)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -139,12 +150,25 @@ int main(int argc, char** argv) {
     std::vector<std::unique_ptr<Channel>> channels;
     for (const auto& t : topics) channels.push_back(make_channel(t, participant, vehicle_id, wakeup, writer));
     std::fprintf(stderr, "recording %zu topics of domain %d to %s\n", channels.size(), domain, output.c_str());
+    // ComponentStatus "ready" once every channel has matched a writer: a lockstep vehicle whose
+    // config lists the recorder in startup_components waits for it, so no step is missed.
+    mw::NodeStatus status(participant, "recorder", vehicle_id >= 0 ? static_cast<unsigned>(vehicle_id) : 1u, 1.0, 0.1);
+    status.set_state("inactive");
+    bool announced_ready = false;
     const auto start = std::chrono::steady_clock::now();
     std::uint64_t seen = wakeup.generation();
     while (!mw::stop_requested() &&
            (duration <= 0.0 || std::chrono::steady_clock::now() - start < std::chrono::duration<double>(duration))) {
-      for (auto& c : channels) c->drain(writer);
+      for (auto& c : channels) status.sample_in(c->drain(writer));
       writer.flush_if_due();
+      if (!announced_ready) {
+        announced_ready = std::all_of(channels.begin(), channels.end(), [](const auto& c) { return c->matched() > 0; });
+        if (announced_ready) {
+          status.set_state("ready");
+          status.publish_now();
+        }
+      }
+      status.publish_if_due();
       wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
     }
     for (auto& c : channels) c->drain(writer);

@@ -1,0 +1,10 @@
+# Vehicle node for a recorded lockstep run (deploy/stacks/paper_a_lockstep_recorded.yaml): as
+# vehicle.yaml, and step 0 waits until the recorder has matched every topic's writer too.
+vehicle_id: 1
+status_period: 1.0
+deadline_periods: 2.5
+lockstep_timeout: 10.0
+lockstep_retry: 0.5
+startup_timeout: 20.0
+startup_readers: 6       # observer, reference, kinematics, dynamics, monitor, recorder
+startup_components: [monitor, recorder]
