@@ -44,6 +44,12 @@ foreach(test_source ${HOV_DDS_TESTS})
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds ENVIRONMENT "${HOV_DDS_TEST_ENV}")
 endforeach()
 
+# A recorded lockstep run read back by independent MCAP/CDR readers from npm (DDS domain 78).
+add_test(NAME mcap_recording_independent_reader
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap/recording_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/mcap_node 78)
+set_tests_properties(mcap_recording_independent_reader PROPERTIES LABELS dds ENVIRONMENT "${HOV_DDS_TEST_ENV}" TIMEOUT 600)
+
 # Command-line behaviour of the scenario runner.
 add_test(NAME scenario_cli_errors
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/scenario_errors.sh $<TARGET_FILE:hov_scenario> ${PROJECT_SOURCE_DIR})

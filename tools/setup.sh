@@ -18,6 +18,12 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# Node.js and npm, for the tests' independent MCAP/CDR readers (npm packages, tests/mcap): by
+# command, since a machine may have them from another source (e.g. NodeSource's nodejs).
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  missing+=(nodejs npm)
+fi
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "[setup] all ${#PACKAGES[@]} packages present"
   exit 0

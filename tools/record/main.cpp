@@ -8,7 +8,7 @@
 // idl/hov_msgs.idl, named like hov::msg::VehicleState). Log time = reception (CLOCK_REALTIME ns),
 // publish time = the sample's header.publish_time_ns (stamped by the writer). Chunks are closed and
 // flushed at least every second, so a killed recorder loses at most the last second. Stops on
-// SIGINT/SIGTERM or after --duration, then writes the summary (indexes, statistics) and prints the
+// SIGINT/SIGTERM (after --stop-grace) or after --duration, then writes the summary (indexes, statistics) and prints the
 // message count per topic.
 //
 // Topics: reads the chosen topics with the monitor_reader profile (reliable, deep history, no
@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -113,7 +114,7 @@ int main(int argc, char** argv) {
   std::string output, compression = "zstd", profiles = mw::default_profiles_file();
   std::vector<std::string> topics = kAllTopics;
   int domain = 0, vehicle_id = -1;
-  double duration = 0.0;
+  double duration = 0.0, stop_grace = 1.5;
   app.add_option("-o,--output", output, "MCAP file to write (given twice: the last one)")
       ->required()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
@@ -122,6 +123,8 @@ int main(int argc, char** argv) {
   app.add_option("--vehicle-id", vehicle_id, "Only this vehicle's samples (default: every vehicle)");
   app.add_option("--compression", compression, "Chunk compression")->check(CLI::IsMember({"zstd", "none"}));
   app.add_option("--duration", duration, "Stop after this many seconds (default: until SIGINT/SIGTERM)");
+  app.add_option("--stop-grace", stop_grace, "s to keep recording after SIGINT/SIGTERM (final statuses of the others)")
+      ->check(CLI::Range(0.0, 60.0));
   app.add_option("--profiles", profiles, "Fast DDS XML QoS profiles");
   // Accepted so that the recorder can be a component of a stack file (hov_launch passes them).
   std::string unused_scenario, unused_config, unused_mode, unused_log_level;
@@ -157,8 +160,15 @@ int main(int argc, char** argv) {
     bool announced_ready = false;
     const auto start = std::chrono::steady_clock::now();
     std::uint64_t seen = wakeup.generation();
-    while (!mw::stop_requested() &&
+    // On SIGINT/SIGTERM keep recording for stop_grace: components stopped at the same moment (by
+    // the launcher) publish their final status then, and it belongs in the recording.
+    std::optional<std::chrono::steady_clock::time_point> stop_at;
+    while (!(stop_at && std::chrono::steady_clock::now() >= *stop_at) &&
            (duration <= 0.0 || std::chrono::steady_clock::now() - start < std::chrono::duration<double>(duration))) {
+      if (mw::stop_requested() && !stop_at) {
+        stop_at = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                         std::chrono::duration<double>(stop_grace));
+      }
       for (auto& c : channels) status.sample_in(c->drain(writer));
       writer.flush_if_due();
       if (!announced_ready) {

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# A lockstep run of scenario (a) (30 s) recorded by hov_record in the stack
+# (deploy/stacks/paper_a_lockstep_recorded.yaml), then read by independent readers from the npm
+# registry (tests/mcap/package.json, installed once into the build tree).
+# Usage: recording_test.sh BIN_DIR REPO_ROOT NODE_DIR DOMAIN
+set -euo pipefail
+bin="$1"; root="$2"; node_dir="$3"; domain="$4"
+command -v node >/dev/null && command -v npm >/dev/null || { echo "FAIL: node and npm are needed (tools/setup.sh installs them)"; exit 1; }
+mkdir -p "$node_dir"
+cp "$root/tests/mcap/package.json" "$root/tests/mcap/check_recording.mjs" "$node_dir/"
+if [ ! -d "$node_dir/node_modules/@mcap/core" ]; then
+  (cd "$node_dir" && npm install --no-audit --no-fund --loglevel=error)
+fi
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+steps=300
+"$bin/hov_launch" "$root/deploy/stacks/paper_a_lockstep_recorded.yaml" --domain "$domain" --log-level warn \
+  --arg "recorder=--output=$tmp/run.mcap" --arg "monitor=--csv=$tmp/monitor.csv" \
+  --arg vehicle=--duration=30 --arg monitor=--duration=30 >"$tmp/out.txt" 2>"$tmp/err.txt" \
+  || { echo "FAIL: the stack failed"; cat "$tmp/err.txt"; exit 1; }
+node "$node_dir/check_recording.mjs" "$tmp/run.mcap" "$tmp/monitor.csv" "$steps"
