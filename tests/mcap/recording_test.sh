@@ -7,7 +7,7 @@ set -euo pipefail
 bin="$1"; root="$2"; node_dir="$3"; domain="$4"
 command -v node >/dev/null && command -v npm >/dev/null || { echo "FAIL: node and npm are needed (tools/setup.sh installs them)"; exit 1; }
 mkdir -p "$node_dir"
-cp "$root/tests/mcap/package.json" "$root/tests/mcap/check_recording.mjs" "$node_dir/"
+cp "$root/tests/mcap/package.json" "$root/tests/mcap/check_recording.mjs" "$root/tests/mcap/check_killed.mjs" "$node_dir/"
 if [ ! -d "$node_dir/node_modules/@mcap/core" ]; then
   (cd "$node_dir" && npm install --no-audit --no-fund --loglevel=error)
 fi
@@ -19,3 +19,16 @@ steps=300
   --arg vehicle=--duration=30 --arg monitor=--duration=30 >"$tmp/out.txt" 2>"$tmp/err.txt" \
   || { echo "FAIL: the stack failed"; cat "$tmp/err.txt"; exit 1; }
 node "$node_dir/check_recording.mjs" "$tmp/run.mcap" "$tmp/monitor.csv" "$steps"
+
+# SIGKILL a recorder of a real-time run after 3 s: the file is readable up to the last flush (at
+# most a second lost: 10 Hz x 7 control topics, so at least 2 s of messages must be there).
+"$bin/hov_launch" "$root/deploy/stacks/paper_a_realtime.yaml" --domain "$domain" --log-level warn \
+  --arg vehicle=--duration=8 --arg monitor=--duration=8 >"$tmp/rt_out.txt" 2>"$tmp/rt_err.txt" &
+launch_pid=$!
+"$bin/hov_record" --domain "$domain" --output "$tmp/killed.mcap" >"$tmp/rec_out.txt" 2>&1 &
+record_pid=$!
+sleep 4
+kill -KILL "$record_pid"
+wait "$record_pid" || true
+node "$node_dir/check_killed.mjs" "$tmp/killed.mcap" 100
+wait "$launch_pid"
