@@ -1,0 +1,263 @@
+// hov_bag: look at and replay MCAP recordings of the stack (written by hov_record).
+//
+//   hov_bag info FILE
+//   hov_bag play FILE [--domain N] [--rate X | --as-fast-as-possible] [--topics a,b] [--start S] [--end S]
+//                     [--loop] [--topic-prefix P] [--pace-on TOPIC] [--timeout S]
+//
+// info prints the duration, the message count, rate and size per topic, the chunks, and whether
+// the file is complete (summary and footer) or was cut short. play republishes the recorded
+// samples (decoded with the generated types and written with the control_writer profile;
+// thruster health with health_writer) at the recorded timing scaled by --rate, or as fast as
+// possible; --start/--end are offsets (s) from the first message; --topic-prefix publishes on
+// PREFIX + topic so a replay does not collide with a live stack. --pace-on TOPIC replays state by
+// state: the samples of state k are published only once a sample of TOPIC answering state k-1
+// has arrived (e.g. hov/speed_command from a lone kinematics controller in lockstep mode).
+// A bad file (wrong magic, corrupted chunk, malformed record) is one clear error and exit 1.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <optional>
+#include <thread>
+#include <algorithm>
+#include <cstring>
+
+#include "hov_msgsPubSubTypes.h"
+#include "middleware/dds.hpp"
+#include "middleware/node.hpp"
+#include "record/mcap_reader.hpp"
+
+namespace {
+
+using namespace hov;
+using Clock = std::chrono::steady_clock;
+
+int run_info(const std::string& file) {
+  record::McapReader reader(file);
+  struct Stats {
+    std::uint64_t count = 0, bytes = 0;
+  };
+  std::map<std::uint16_t, Stats> stats;
+  std::uint64_t first = 0, last = 0, total = 0;
+  reader.read([&](const record::McapMessage& m) {
+    if (total == 0) first = last = m.log_time;
+    first = std::min(first, m.log_time);
+    last = std::max(last, m.log_time);
+    ++total;
+    stats[m.channel_id].count++;
+    stats[m.channel_id].bytes += m.size;
+  });
+  const double duration = total > 1 ? 1e-9 * static_cast<double>(last - first) : 0.0;
+  std::printf("file:      %s (%zu bytes)\n", file.c_str(), reader.file_size());
+  std::printf("complete:  %s\n", reader.has_footer() ? "yes (summary and footer)"
+                                                   : (reader.truncated() ? "no: cut short (read up to the last complete record)"
+                                                                         : "no footer"));
+  std::printf("duration:  %.3f s\n", duration);
+  std::printf("messages:  %llu in %zu chunks\n", static_cast<unsigned long long>(total), reader.chunks());
+  std::printf("%-24s %-28s %10s %10s %12s\n", "topic", "type", "messages", "rate (Hz)", "bytes");
+  for (const auto& [id, channel] : reader.channels()) {
+    const Stats s = stats.count(id) ? stats.at(id) : Stats{};
+    const std::string type = reader.schemas().count(channel.schema_id) ? reader.schemas().at(channel.schema_id).name : "-";
+    std::printf("%-24s %-28s %10llu %10.2f %12llu\n", channel.topic.c_str(), type.c_str(),
+                static_cast<unsigned long long>(s.count), duration > 0 ? static_cast<double>(s.count) / duration : 0.0,
+                static_cast<unsigned long long>(s.bytes));
+  }
+  return 0;
+}
+
+/// Republishes one topic's payloads: decode with the generated type, write.
+class Player {
+ public:
+  virtual ~Player() = default;
+  /// Publishes the payload; returns its source_sequence (or false if it does not decode).
+  virtual bool play(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) = 0;
+  virtual int matched() const = 0;
+};
+
+template <class PubSub>
+class TypedPlayer : public Player {
+ public:
+  TypedPlayer(mw::Participant& participant, const std::string& topic, const std::string& profile)
+      : writer_(participant, topic, profile) {}
+  int matched() const override { return writer_.matched(); }
+  bool play(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) override {
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
+    std::memcpy(payload.data, data, size);
+    payload.length = static_cast<std::uint32_t>(size);
+    if (!type_.deserialize(&payload, &sample_)) return false;
+    sequence = sample_.header().source_sequence();
+    return writer_.write(sample_);
+  }
+
+ private:
+  mw::Writer<PubSub> writer_;
+  PubSub type_;
+  typename PubSub::type sample_;
+};
+
+std::unique_ptr<Player> make_player(const std::string& type, mw::Participant& p, const std::string& topic) {
+#define HOV_PLAYER(Type, profile) \
+  if (type == "hov::msg::" #Type) return std::make_unique<TypedPlayer<msg::Type##PubSubType>>(p, topic, profile);
+  HOV_PLAYER(VehicleState, "control_writer")
+  HOV_PLAYER(Reference, "control_writer")
+  HOV_PLAYER(CurrentEstimate, "control_writer")
+  HOV_PLAYER(SpeedCommand, "control_writer")
+  HOV_PLAYER(Wrench, "control_writer")
+  HOV_PLAYER(ThrusterCommand, "control_writer")
+  HOV_PLAYER(ThrusterHealth, "health_writer")
+  HOV_PLAYER(AllocationStatus, "control_writer")
+  HOV_PLAYER(ComponentStatus, "status_writer")
+#undef HOV_PLAYER
+  return nullptr;
+}
+
+/// The latest source_sequence seen on the pacing topic.
+template <class PubSub>
+class Pacer {
+ public:
+  Pacer(mw::Participant& participant, const std::string& topic) : reader_(participant, topic, "monitor_reader", {}, false) {}
+  bool wait_for(std::uint64_t sequence, Clock::time_point until) {
+    while (!mw::stop_requested()) {
+      while (reader_.take_next(sample_)) {
+        if (!seen_ || sample_.header().source_sequence() > latest_) latest_ = sample_.header().source_sequence();
+        seen_ = true;
+      }
+      if (seen_ && latest_ >= sequence) return true;
+      if (Clock::now() >= until) return false;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    return false;
+  }
+
+ private:
+  mw::Reader<PubSub> reader_;
+  typename PubSub::type sample_;
+  std::uint64_t latest_ = 0;
+  bool seen_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"MCAP recordings of the HOV stack: info, play.", "hov_bag"};
+  app.require_subcommand(1);
+  std::string file, profiles = mw::default_profiles_file(), prefix, pace_topic;
+  std::vector<std::string> topics;
+  int domain = 0;
+  double rate = 1.0, start = 0.0, end = 0.0, timeout = 10.0;
+  bool fast = false, loop = false;
+  auto* info = app.add_subcommand("info", "Duration, counts, rates and sizes per topic");
+  info->add_option("file", file, "MCAP file")->required()->check(CLI::ExistingFile);
+  auto* play = app.add_subcommand("play", "Republish a recording");
+  play->add_option("file", file, "MCAP file")->required()->check(CLI::ExistingFile);
+  play->add_option("--domain", domain, "DDS domain id to publish on")->check(CLI::Range(0, 232));
+  play->add_option("--rate", rate, "Speed factor on the recorded timing (2: twice as fast)")->check(CLI::Range(1e-3, 1e3));
+  play->add_flag("--as-fast-as-possible", fast, "Ignore the recorded timing");
+  play->add_option("--topics", topics, "Only these topics")->delimiter(',');
+  play->add_option("--start", start, "Start at this offset (s) from the first message")->check(CLI::Range(0.0, 1e9));
+  play->add_option("--end", end, "End at this offset (s) (0: the end)")->check(CLI::Range(0.0, 1e9));
+  play->add_flag("--loop", loop, "Start again at the end");
+  play->add_option("--topic-prefix", prefix, "Publish on PREFIX + topic (e.g. replay/)");
+  play->add_option("--pace-on", pace_topic, "Publish state k only after TOPIC answered state k-1");
+  play->add_option("--timeout", timeout, "s to wait for readers and for each paced answer")->check(CLI::Range(0.01, 3600.0));
+  play->add_option("--profiles", profiles, "Fast DDS XML QoS profiles");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;
+  }
+  try {
+    if (*info) return run_info(file);
+    mw::install_stop_handlers();
+    record::McapReader reader(file);
+    // Pass 1: the channels and the time span (a cheap walk; the file is in memory).
+    std::uint64_t first = 0;
+    bool any = false;
+    reader.read([&](const record::McapMessage& m) {
+      if (!any || m.log_time < first) first = m.log_time;
+      any = true;
+    });
+    if (!any) {
+      std::fprintf(stderr, "error: %s: no messages\n", file.c_str());
+      return 1;
+    }
+    mw::Participant participant(domain, profiles);
+    std::map<std::uint16_t, std::unique_ptr<Player>> players;
+    for (const auto& [id, channel] : reader.channels()) {
+      if (!topics.empty() && std::find(topics.begin(), topics.end(), channel.topic) == topics.end()) continue;
+      const auto& schema = reader.schemas().at(channel.schema_id);
+      auto player = make_player(schema.name, participant, prefix + channel.topic);
+      if (!player) {
+        std::fprintf(stderr, "error: %s: channel %s has type %s, not one of the project's\n", file.c_str(),
+                     channel.topic.c_str(), schema.name.c_str());
+        return 1;
+      }
+      players[id] = std::move(player);
+    }
+    std::unique_ptr<Pacer<msg::SpeedCommandPubSubType>> pacer;
+    if (!pace_topic.empty()) {
+      if (pace_topic != "hov/speed_command") {
+        std::fprintf(stderr, "error: --pace-on supports hov/speed_command (the kinematics controller's answer)\n");
+        return 1;
+      }
+      pacer = std::make_unique<Pacer<msg::SpeedCommandPubSubType>>(participant, prefix + pace_topic);
+    }
+    const auto wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+    if (pacer) {
+      // State by state: every replayed topic must have its reader before the first sample.
+      const auto until = Clock::now() + wait;
+      auto all_matched = [&] {
+        return std::all_of(players.begin(), players.end(), [](const auto& p) { return p.second->matched() > 0; });
+      };
+      while (!all_matched() && Clock::now() < until && !mw::stop_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (!all_matched()) {
+        std::fprintf(stderr, "error: not every replayed topic has a reader after %.1f s\n", timeout);
+        return 3;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // discovery of whoever listens
+    }
+    std::uint64_t published = 0;
+    bool failed = false;
+    do {
+      const auto wall_start = Clock::now();
+      std::optional<std::uint64_t> last_state_sequence;
+      reader.read([&](const record::McapMessage& m) {
+        if (failed || mw::stop_requested()) return;
+        auto it = players.find(m.channel_id);
+        if (it == players.end()) return;
+        const double offset = 1e-9 * static_cast<double>(m.log_time - first);
+        if (offset < start - 1e-9 || (end > 0.0 && offset > end + 1e-9)) return;
+        if (!fast && pacer == nullptr) {
+          std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(
+                                                         std::chrono::duration<double>((offset - start) / rate)));
+        }
+        if (pacer && reader.channels().at(m.channel_id).topic == "hov/state") {
+          // Peek at the state's sequence by publishing only after the answer to the previous one.
+          if (last_state_sequence && !pacer->wait_for(*last_state_sequence, Clock::now() + wait)) {
+            std::fprintf(stderr, "error: no %s answering state %llu within %.1f s\n", pace_topic.c_str(),
+                         static_cast<unsigned long long>(*last_state_sequence), timeout);
+            failed = true;
+            return;
+          }
+        }
+        std::uint64_t sequence = 0;
+        if (it->second->play(m.data, m.size, sequence)) ++published;
+        if (reader.channels().at(m.channel_id).topic == "hov/state") last_state_sequence = sequence;
+      });
+      if (pacer && last_state_sequence && !failed) pacer->wait_for(*last_state_sequence, Clock::now() + wait);
+    } while (loop && !failed && !mw::stop_requested());
+    std::printf("%llu messages published%s\n", static_cast<unsigned long long>(published),
+                reader.truncated() ? " (the recording was cut short)" : "");
+    return failed ? 3 : 0;
+  } catch (const record::McapError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
+}
