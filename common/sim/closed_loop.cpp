@@ -97,6 +97,16 @@ const StepRecord& ClosedLoop::step() {
   record_.kinematics_seconds = kin_seconds;
   record_.allocation_seconds = alloc_seconds;
   record_.mpc_cost = kin_output.cost;
+  record_.reference_speed = kin_output.reference_speed;
+  record_.kinematics_iterations = kin_output.iterations;
+  record_.sliding = dyn_output.sliding;
+  for (int j = 0; j < 4; ++j) {
+    record_.achieved(j) = j < allocation.achieved.size() ? allocation.achieved(j) : 0.0;
+    record_.unallocated(j) = j < allocation.unallocated.size() ? allocation.unallocated(j) : 0.0;
+  }
+  record_.pinv_inf_norm = allocation.pinv_inf_norm;
+  record_.delivered_fraction = allocation.delivered_fraction;
+  record_.allocation_method = alloc::to_string(allocation.method_used);
   record_.kinematics_solver_ok = kin_output.solver_ok;
   record_.allocator_fallbacks = allocator_.solver_fallbacks();
 

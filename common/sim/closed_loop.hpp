@@ -34,6 +34,14 @@ struct StepRecord {
   double kinematics_seconds = 0.0;   ///< solve time of the kinematics step
   double allocation_seconds = 0.0;   ///< solve time of the allocation step
   double mpc_cost = 0.0;
+  BodySpeed reference_speed = BodySpeed::Zero();  ///< v_d of the first preview point
+  int kinematics_iterations = 0;
+  BodySpeed sliding = BodySpeed::Zero();          ///< s of the adaptive law
+  Vec4 achieved = Vec4::Zero();                   ///< normalised wrench delivered
+  Vec4 unallocated = Vec4::Zero();                ///< normalised wrench not delivered
+  double pinv_inf_norm = 0.0;
+  double delivered_fraction = 1.0;
+  const char* allocation_method = "";
   bool kinematics_solver_ok = true;  ///< false: the exact QP failed and the command was held
   std::uint64_t allocator_fallbacks = 0;  ///< allocator solver fallbacks so far (cumulative)
 };
@@ -49,6 +57,11 @@ class ClosedLoop {
   const Scenario& scenario() const { return scenario_; }
   const vehicle::VehicleSimulator& vehicle() const { return vehicle_; }
   const kin::KinematicsController& kinematics() const { return kinematics_; }
+  /// The reference preview and the observer of the last step (for recordings of a run).
+  const ref::ReferencePreview& preview() const { return preview_; }
+  const obs::CurrentObserver& observer() const { return observer_; }
+  /// The fault state told to the allocator (silent faults excluded).
+  const ThrusterVector& reported_efficiency() const { return faults_.reported_efficiency(); }
 
  private:
   Scenario scenario_;

@@ -59,6 +59,31 @@ TEST(Replay, RecordedInputsIntoALoneKinematicsControllerReproduceItsCommands) {
   const auto recorded = speed_commands(recording.string());
   ASSERT_EQ(recorded.size(), 200u);
 
+  // The in-process runner writes the same recording: same channels and schemas, same commands.
+  const auto in_process = dir / "in_process.mcap";
+  {
+    hov::test::ChildProcess runner(kBin + "/hov_scenario",
+                                   {kScenario, "--duration", "20", "--mcap", in_process.string(), "--no-progress"},
+                                   dir / "scenario.out", dir / "scenario.err");
+    ASSERT_EQ(runner.wait_exit(300s), 0) << runner.err();
+    hov::record::McapReader distributed(recording.string()), local(in_process.string());
+    distributed.read([](const hov::record::McapMessage&) {});
+    local.read([](const hov::record::McapMessage&) {});
+    std::map<std::string, std::string> types_distributed, types_local;
+    for (const auto& [id, c] : distributed.channels()) types_distributed[c.topic] = distributed.schemas().at(c.schema_id).name;
+    for (const auto& [id, c] : local.channels()) types_local[c.topic] = local.schemas().at(c.schema_id).name;
+    for (const auto& [topic, type] : types_local) EXPECT_EQ(types_distributed[topic], type) << topic;
+    EXPECT_EQ(types_local.size(), 7u);  // the control topics (no health, no component status in one process)
+    const auto local_commands = speed_commands(in_process.string());
+    ASSERT_EQ(local_commands.size(), recorded.size());
+    for (const auto& [k, c] : recorded) {
+      for (int i = 0; i < 4; ++i) {
+        ASSERT_EQ(local_commands.at(k).speed()[static_cast<std::size_t>(i)], c.speed()[static_cast<std::size_t>(i)]) << k;
+      }
+      ASSERT_EQ(local_commands.at(k).cost(), c.cost()) << k;
+    }
+  }
+
   // The lone kinematics controller, and a recorder of its answers, on another domain.
   const auto answers = dir / "answers.mcap";
   hov::test::ChildProcess kinematics(kBin + "/hov_kinematics",

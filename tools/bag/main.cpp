@@ -10,8 +10,9 @@
 // thruster health with health_writer) at the recorded timing scaled by --rate, or as fast as
 // possible; --start/--end are offsets (s) from the first message; --topic-prefix publishes on
 // PREFIX + topic so a replay does not collide with a live stack. --pace-on TOPIC replays state by
-// state: the samples of state k are published only once a sample of TOPIC answering state k-1
-// has arrived (e.g. hov/speed_command from a lone kinematics controller in lockstep mode).
+// state: every sample deriving from state k (whatever order the recorder wrote them in) is
+// published only once a sample of TOPIC answering state k-1 has arrived (e.g. hov/speed_command
+// from a lone kinematics controller in lockstep mode).
 // A bad file (wrong magic, corrupted chunk, malformed record) is one clear error and exit 1.
 #include <CLI/CLI.hpp>
 
@@ -72,7 +73,10 @@ class Player {
  public:
   virtual ~Player() = default;
   /// Publishes the payload; returns its source_sequence (or false if it does not decode).
-  virtual bool play(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) = 0;
+  /// Decodes the payload; its source_sequence into `sequence` (false if it does not decode).
+  virtual bool decode(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) = 0;
+  /// Publishes the last decoded sample.
+  virtual bool publish() = 0;
   virtual int matched() const = 0;
 };
 
@@ -82,14 +86,15 @@ class TypedPlayer : public Player {
   TypedPlayer(mw::Participant& participant, const std::string& topic, const std::string& profile)
       : writer_(participant, topic, profile) {}
   int matched() const override { return writer_.matched(); }
-  bool play(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) override {
+  bool decode(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) override {
     eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
     std::memcpy(payload.data, data, size);
     payload.length = static_cast<std::uint32_t>(size);
     if (!type_.deserialize(&payload, &sample_)) return false;
     sequence = sample_.header().source_sequence();
-    return writer_.write(sample_);
+    return true;
   }
+  bool publish() override { return writer_.write(sample_); }
 
  private:
   mw::Writer<PubSub> writer_;
@@ -235,17 +240,17 @@ int main(int argc, char** argv) {
           std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(
                                                          std::chrono::duration<double>((offset - start) / rate)));
         }
-        if (pacer && reader.channels().at(m.channel_id).topic == "hov/state") {
-          // Peek at the state's sequence by publishing only after the answer to the previous one.
-          if (last_state_sequence && !pacer->wait_for(*last_state_sequence, Clock::now() + wait)) {
-            std::fprintf(stderr, "error: no %s answering state %llu within %.1f s\n", pace_topic.c_str(),
-                         static_cast<unsigned long long>(*last_state_sequence), timeout);
-            failed = true;
-            return;
-          }
-        }
         std::uint64_t sequence = 0;
-        if (it->second->play(m.data, m.size, sequence)) ++published;
+        if (!it->second->decode(m.data, m.size, sequence)) return;
+        // Paced: every sample of state k (the state and whatever derives from it, in whatever
+        // order the recorder wrote them) waits until TOPIC has answered state k-1.
+        if (pacer && sequence > 0 && !pacer->wait_for(sequence - 1, Clock::now() + wait)) {
+          std::fprintf(stderr, "error: no %s answering state %llu within %.1f s\n", pace_topic.c_str(),
+                       static_cast<unsigned long long>(sequence - 1), timeout);
+          failed = true;
+          return;
+        }
+        if (it->second->publish()) ++published;
         if (reader.channels().at(m.channel_id).topic == "hov/state") last_state_sequence = sequence;
       });
       if (pacer && last_state_sequence && !failed) pacer->wait_for(*last_state_sequence, Clock::now() + wait);

@@ -25,11 +25,8 @@
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
 #include "middleware/node.hpp"
+#include "middleware/mcap_topic.hpp"
 #include "record/mcap_writer.hpp"
-
-namespace hov::msg {
-extern const char* const kIdlText;
-}
 
 namespace {
 
@@ -54,37 +51,26 @@ class TypedChannel : public Channel {
  public:
   TypedChannel(mw::Participant& participant, const std::string& topic, const std::string& profile, int vehicle_id,
                mw::Wakeup& wakeup, record::McapWriter& writer)
-      : reader_(participant, topic, profile, {}, false) {
+      : reader_(participant, topic, profile, {}, false), topic_(writer, topic) {
     if (vehicle_id >= 0) reader_.accept_only_vehicle(static_cast<unsigned>(vehicle_id));
     reader_.set_wakeup(&wakeup);
-    PubSub type;
-    const std::uint16_t schema = writer.add_schema(type.getName(), "omgidl", msg::kIdlText);
-    channel_ = writer.add_channel(schema, topic, "cdr");
   }
   int matched() const override { return reader_.matched(); }
-  std::size_t drain(record::McapWriter& writer) override {
+  std::size_t drain(record::McapWriter&) override {
     std::size_t n = 0;
     while (reader_.take_next(sample_)) {
-      const std::uint32_t size = type_.getSerializedSizeProvider(&sample_)();
-      if (payload_.max_size < size) payload_.reserve(size);
-      payload_.length = 0;
-      payload_.pos = 0;
-      if (!type_.serialize(&sample_, &payload_)) continue;
-      writer.write_message(channel_, sequence_++, static_cast<std::uint64_t>(mw::wall_time_ns()),
-                           static_cast<std::uint64_t>(sample_.header().publish_time_ns()), payload_.data,
-                           payload_.length);
-      ++n;
+      n += topic_.write(sample_, static_cast<std::uint64_t>(mw::wall_time_ns()),
+                        static_cast<std::uint64_t>(sample_.header().publish_time_ns()))
+               ? 1
+               : 0;
     }
     return n;
   }
 
  private:
   mw::Reader<PubSub> reader_;
-  PubSub type_;
+  mw::McapTopic<PubSub> topic_;
   typename PubSub::type sample_;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload_;
-  std::uint16_t channel_ = 0;
-  std::uint32_t sequence_ = 0;
 };
 
 std::unique_ptr<Channel> make_channel(const std::string& topic, mw::Participant& p, int vehicle, mw::Wakeup& w,
