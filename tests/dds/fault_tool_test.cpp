@@ -115,6 +115,14 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
   EXPECT_NE(scheduled.out.find("thruster 5 efficiency 0.000"), std::string::npos) << scheduled.out;
   EXPECT_NE(scheduled.out.find("thruster 5 efficiency 1.000"), std::string::npos) << scheduled.out;
 
+  // A silent fault: the vehicle applies it, the allocator is not told (its handled state stays 1).
+  ToolRun silent = fault_tool(dir, {"--domain", d, "fail", "6", "--silent"});
+  ASSERT_EQ(silent.status, 0) << silent.err;
+  EXPECT_NE(silent.out.find("thruster 6 efficiency 0.000 (silent)"), std::string::npos) << silent.out;
+  observer.drain();
+  ASSERT_FALSE(observer.allocations().empty());
+  EXPECT_EQ(observer.allocations().back().handled_efficiency()[5], 1.0);
+
   // Clear: the allocator handles a healthy vehicle again ...
   ToolRun clear = fault_tool(dir, {"--domain", d, "clear", "--all"});
   ASSERT_EQ(clear.status, 0) << clear.err;
