@@ -23,6 +23,9 @@ if(HOV_WERROR)
 endif()
 if(HOV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++'s std::regex when sanitizers change
+  # its inlining (the tests' log parsing); the Release build keeps the warning on.
+  add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
