@@ -50,6 +50,10 @@ add_test(NAME mcap_recording_independent_reader
                  ${CMAKE_BINARY_DIR}/mcap_node 78)
 set_tests_properties(mcap_recording_independent_reader PROPERTIES LABELS dds ENVIRONMENT "${HOV_DDS_TEST_ENV}" TIMEOUT 600)
 
+# Test hosts (network namespaces) for multi-host runs (DDS domain 91; needs root).
+add_test(NAME test_hosts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hosts.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 91)
+set_tests_properties(test_hosts PROPERTIES LABELS cli ENVIRONMENT "${HOV_DDS_TEST_ENV}" TIMEOUT 120)
+
 # Command-line behaviour of the scenario runner.
 add_test(NAME scenario_cli_errors
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/scenario_errors.sh $<TARGET_FILE:hov_scenario> ${PROJECT_SOURCE_DIR})
