@@ -30,7 +30,6 @@ int main(int argc, char** argv) {
     kin::KinematicsController controller;
     controller.configure(scenario.kinematics, scenario.control_period);
     controller.reset(scenario.initial_speed_through_water);
-    const int points_needed = controller.preview_points_needed();
     ref::ReferencePreview preview;
 
     mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
@@ -65,12 +64,7 @@ int main(int argc, char** argv) {
                                              : "no hov/current_estimate for the state: speed command held");
         continue;
       }
-      mw::from_message(reference_in.latest(), preview);
-      if (preview.count < points_needed) {
-        status.rejected("hov/reference", "fewer preview points than the MPC horizon needs",
-                        reference_in.latest().header().source_sequence());
-        continue;
-      }
+      mw::from_message(reference_in.latest(), preview);  // at least Np + 1 points: checked at the boundary
       kin::KinematicsInput input;
       input.pose = mw::to_eigen(state.pose());
       input.current_estimate = mw::to_eigen(estimate_in.latest().current());

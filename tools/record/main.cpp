@@ -41,7 +41,7 @@ class Channel {
  public:
   virtual ~Channel() = default;
   /// Writes every queued sample; returns how many.
-  virtual std::size_t drain(record::McapWriter& writer) = 0;
+  virtual std::size_t drain() = 0;
   /// Writers matched with this channel's reader.
   virtual int matched() const = 0;
 };
@@ -56,7 +56,7 @@ class TypedChannel : public Channel {
     reader_.set_wakeup(&wakeup);
   }
   int matched() const override { return reader_.matched(); }
-  std::size_t drain(record::McapWriter&) override {
+  std::size_t drain() override {
     std::size_t n = 0;
     while (reader_.take_next(sample_)) {
       n += topic_.write(sample_, static_cast<std::uint64_t>(mw::wall_time_ns()),
@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
         stop_at = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                          std::chrono::duration<double>(stop_grace));
       }
-      for (auto& c : channels) status.sample_in(c->drain(writer));
+      for (auto& c : channels) status.sample_in(c->drain());
       writer.flush_if_due();
       if (!announced_ready) {
         announced_ready = std::all_of(channels.begin(), channels.end(), [](const auto& c) { return c->matched() > 0; });
@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
       status.publish_if_due();
       wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
     }
-    for (auto& c : channels) c->drain(writer);
+    for (auto& c : channels) c->drain();
     writer.close();
     std::printf("%llu messages recorded to %s\n", static_cast<unsigned long long>(writer.message_count()),
                 output.c_str());
