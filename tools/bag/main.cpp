@@ -227,33 +227,45 @@ int main(int argc, char** argv) {
     }
     std::uint64_t published = 0;
     bool failed = false;
+    // The samples to play, in file order; paced, in sequence order: a recorder writes what it
+    // drains in the order it drains it, so a sample may stand behind a later state in the file.
+    struct Entry {
+      std::uint64_t sequence;
+      std::uint16_t channel;
+      double offset;
+      std::vector<std::uint8_t> data;
+    };
+    std::vector<Entry> entries;
+    reader.read([&](const record::McapMessage& m) {
+      auto it = players.find(m.channel_id);
+      if (it == players.end()) return;
+      const double offset = 1e-9 * static_cast<double>(m.log_time - first);
+      if (offset < start - 1e-9 || (end > 0.0 && offset > end + 1e-9)) return;
+      std::uint64_t sequence = 0;
+      if (!it->second->decode(m.data, m.size, sequence)) return;
+      entries.push_back({sequence, m.channel_id, offset, std::vector<std::uint8_t>(m.data, m.data + m.size)});
+    });
+    if (pacer) std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.sequence < b.sequence; });
     do {
       const auto wall_start = Clock::now();
-      std::optional<std::uint64_t> last_state_sequence;
-      reader.read([&](const record::McapMessage& m) {
-        if (failed || mw::stop_requested()) return;
-        auto it = players.find(m.channel_id);
-        if (it == players.end()) return;
-        const double offset = 1e-9 * static_cast<double>(m.log_time - first);
-        if (offset < start - 1e-9 || (end > 0.0 && offset > end + 1e-9)) return;
+      for (const Entry& e : entries) {
+        if (mw::stop_requested()) break;
         if (!fast && pacer == nullptr) {
           std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(
-                                                         std::chrono::duration<double>((offset - start) / rate)));
+                                                         std::chrono::duration<double>((e.offset - start) / rate)));
         }
-        std::uint64_t sequence = 0;
-        if (!it->second->decode(m.data, m.size, sequence)) return;
-        // Paced: every sample of state k (the state and whatever derives from it, in whatever
-        // order the recorder wrote them) waits until TOPIC has answered state k-1.
-        if (pacer && sequence > 0 && !pacer->wait_for(sequence - 1, Clock::now() + wait)) {
+        // Paced: every sample of state k waits until TOPIC has answered state k-1.
+        if (pacer && e.sequence > 0 && !pacer->wait_for(e.sequence - 1, Clock::now() + wait)) {
           std::fprintf(stderr, "error: no %s answering state %llu within %.1f s\n", pace_topic.c_str(),
-                       static_cast<unsigned long long>(sequence - 1), timeout);
+                       static_cast<unsigned long long>(e.sequence - 1), timeout);
           failed = true;
-          return;
+          break;
         }
-        if (it->second->publish()) ++published;
-        if (reader.channels().at(m.channel_id).topic == "hov/state") last_state_sequence = sequence;
-      });
-      if (pacer && last_state_sequence && !failed) pacer->wait_for(*last_state_sequence, Clock::now() + wait);
+        Player& player = *players.at(e.channel);
+        std::uint64_t sequence = 0;
+        if (player.decode(e.data.data(), e.data.size(), sequence) && player.publish()) ++published;
+      }
+      if (pacer && !entries.empty() && !failed) pacer->wait_for(entries.back().sequence, Clock::now() + wait);
     } while (loop && !failed && !mw::stop_requested());
     std::printf("%llu messages published%s\n", static_cast<unsigned long long>(published),
                 reader.truncated() ? " (the recording was cut short)" : "");
