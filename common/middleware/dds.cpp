@@ -1,6 +1,10 @@
 #include "middleware/dds.hpp"
 
+#include <arpa/inet.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include <cstdlib>
 #include <ctime>
@@ -29,22 +33,138 @@ std::string default_profiles_file() {
   return HOV_DEFAULT_PROFILES_FILE;
 }
 
-Participant::Participant(int domain, const std::string& profiles_file, const std::string& participant_profile,
-                         DomainParticipantListener* listener)
-    : domain_(domain) {
-  if (!std::filesystem::is_regular_file(profiles_file)) {
-    throw MiddlewareError(profiles_file + ": QoS profiles file not found");
-  }
-  auto* factory = DomainParticipantFactory::get_instance();
-  if (factory->load_XML_profiles_file(profiles_file) != ReturnCode_t::RETCODE_OK) {
+namespace {
+
+namespace fs = std::filesystem;
+using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
+
+void load_profiles(const std::string& profiles_file) {
+  if (!fs::is_regular_file(profiles_file)) throw MiddlewareError(profiles_file + ": QoS profiles file not found");
+  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(profiles_file) != ReturnCode_t::RETCODE_OK) {
     throw MiddlewareError(profiles_file + ": cannot parse the QoS profiles (see the XMLPARSER errors above)");
   }
-  participant_ = listener == nullptr
-                     ? factory->create_participant_with_profile(domain, participant_profile)
-                     : factory->create_participant_with_profile(domain, participant_profile, listener, StatusMask::none());
+}
+
+bool valid_ipv4(const std::string& text) {
+  in_addr address{};
+  return ::inet_pton(AF_INET, text.c_str(), &address) == 1;
+}
+
+/// Every UDPv4 transport of the profile may use only `interfaces` (copies: the descriptors of a
+/// loaded profile are shared with every participant made from it).
+void apply_interfaces(DomainParticipantQos& qos, const ParticipantOptions& o) {
+  for (const auto& address : o.interfaces) {
+    if (!valid_ipv4(address)) {
+      throw MiddlewareError("--interface " + address + ": not an IPv4 address (e.g. 10.77.0.1)");
+    }
+  }
+  bool any_udp = false;
+  for (auto& transport : qos.transport().user_transports) {
+    const auto udp = std::dynamic_pointer_cast<UDPv4TransportDescriptor>(transport);
+    if (!udp) continue;
+    auto narrowed = std::make_shared<UDPv4TransportDescriptor>(*udp);
+    narrowed->interfaceWhiteList.insert(narrowed->interfaceWhiteList.end(), o.interfaces.begin(), o.interfaces.end());
+    transport = narrowed;
+    any_udp = true;
+  }
+  if (!any_udp) {
+    throw MiddlewareError(o.profiles_file + ": participant profile '" + o.profile +
+                          "' has no UDPv4 user transport, so --interface cannot restrict it (use hov_participant)");
+  }
+}
+
+/// Fast DDS's Discovery Server protocol. Server i has the GUID prefix that
+/// `fast-discovery-server -i i` uses, at the given unicast locator.
+void apply_discovery_servers(DomainParticipantQos& qos, const ParticipantOptions& o) {
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.discoveryProtocol =
+      o.role == ParticipantOptions::Role::super_client ? DiscoveryProtocol_t::SUPER_CLIENT : DiscoveryProtocol_t::CLIENT;
+  discovery.m_DiscoveryServers.clear();
+  for (std::size_t id = 0; id < o.discovery_servers.size(); ++id) {
+    const std::string& server = o.discovery_servers[id];
+    const std::size_t colon = server.rfind(':');
+    const std::string ip = colon == std::string::npos ? server : server.substr(0, colon);
+    long port = 11811;
+    if (colon != std::string::npos) {
+      char* end = nullptr;
+      port = std::strtol(server.c_str() + colon + 1, &end, 10);
+      if (end == server.c_str() + colon + 1 || *end != '\0' || port < 1 || port > 65535) port = -1;
+    }
+    if (!valid_ipv4(ip) || port < 0) {
+      throw MiddlewareError("--discovery-server " + server + ": expected IPv4:PORT, e.g. 10.77.0.1:11811");
+    }
+    eprosima::fastdds::rtps::RemoteServerAttributes attributes;
+    if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(static_cast<int>(id), attributes.guidPrefix)) {
+      throw MiddlewareError("--discovery-server: at most 256 servers");
+    }
+    eprosima::fastrtps::rtps::Locator_t locator;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, ip);
+    locator.port = static_cast<std::uint32_t>(port);
+    attributes.metatrafficUnicastLocatorList.push_back(locator);
+    discovery.m_DiscoveryServers.push_back(attributes);
+  }
+}
+
+/// The builtin DDS Security plugins (PKI-DH authentication, Access-Permissions, AES-GCM-GMAC),
+/// configured from one identity directory made by hov_pki.
+void apply_security(DomainParticipantQos& qos, const ParticipantOptions& o) {
+  const fs::path dir = o.security_dir;
+  if (!fs::is_directory(dir)) {
+    throw MiddlewareError("--security " + o.security_dir + ": no such identity directory (make one with hov_pki init)");
+  }
+  auto file = [&](const char* name) {
+    const fs::path p = fs::absolute(dir / name);
+    if (!fs::is_regular_file(p)) {
+      throw MiddlewareError("--security " + o.security_dir + ": missing " + p.string() +
+                            " (an identity directory from hov_pki has identity_ca.pem, cert.pem, key.pem, "
+                            "permissions_ca.pem, governance.p7s, permissions.p7s)");
+    }
+    return "file:" + p.string();
+  };
+  auto& properties = qos.properties().properties();
+  const std::pair<const char*, std::string> settings[] = {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_ca", file("identity_ca.pem")},
+      {"dds.sec.auth.builtin.PKI-DH.identity_certificate", file("cert.pem")},
+      {"dds.sec.auth.builtin.PKI-DH.private_key", file("key.pem")},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions_ca", file("permissions_ca.pem")},
+      {"dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s")},
+      {"dds.sec.access.builtin.Access-Permissions.permissions", file("permissions.p7s")},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
+  for (const auto& [name, value] : settings) properties.emplace_back(name, value);
+}
+
+}  // namespace
+
+DomainParticipantQos participant_qos(const ParticipantOptions& o) {
+  load_profiles(o.profiles_file);
+  DomainParticipantQos qos;
+  if (DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(o.profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw MiddlewareError(o.profiles_file + ": no participant profile '" + o.profile + "'");
+  }
+  if (!o.interfaces.empty()) apply_interfaces(qos, o);
+  if (!o.discovery_servers.empty()) apply_discovery_servers(qos, o);
+  if (!o.security_dir.empty()) apply_security(qos, o);
+  return qos;
+}
+
+Participant::Participant(int domain, const std::string& profiles_file, const std::string& participant_profile,
+                         DomainParticipantListener* listener)
+    : Participant(ParticipantOptions{domain, profiles_file, participant_profile, {}, {}, {}, {}}, listener) {}
+
+Participant::Participant(const ParticipantOptions& o, DomainParticipantListener* listener) : domain_(o.domain) {
+  const DomainParticipantQos qos = participant_qos(o);
+  auto* factory = DomainParticipantFactory::get_instance();
+  participant_ = factory->create_participant(o.domain, qos, listener, StatusMask::none());
   if (participant_ == nullptr) {
-    throw MiddlewareError(profiles_file + ": cannot create a participant on domain " + std::to_string(domain) +
-                          " with profile '" + participant_profile + "'");
+    throw MiddlewareError(o.profiles_file + ": cannot create a participant on domain " + std::to_string(o.domain) +
+                          " with profile '" + o.profile + "'" +
+                          (o.security_dir.empty() ? std::string() : " and security identity " + o.security_dir) +
+                          " (see the Fast DDS errors above)");
   }
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);

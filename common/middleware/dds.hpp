@@ -30,6 +30,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace hov::mw {
 
@@ -45,6 +46,34 @@ std::int64_t wall_time_ns();
 /// as installed next to the sources (HOV_DEFAULT_PROFILES_FILE at build time).
 std::string default_profiles_file();
 
+/// How a process joins the DDS network (every program's --profiles, --participant-profile,
+/// --interface, --discovery-server and --security options; add_participant_options() in cli.hpp).
+/// The profile gives the transports and QoS; the other fields adapt it to one host of one
+/// deployment without a per-host XML file.
+struct ParticipantOptions {
+  enum class Role { client, super_client };
+
+  int domain = 0;
+  std::string profiles_file = default_profiles_file();
+  std::string profile = "hov_participant";
+  /// IPv4 addresses the UDPv4 transports may use (Fast DDS interfaceWhiteList); empty = all.
+  std::vector<std::string> interfaces;
+  /// Discovery servers "IP:PORT", in server-id order (id 0 first, as `fast-discovery-server -i 0`).
+  /// Empty: simple (multicast) discovery, unless ROS_DISCOVERY_SERVER is set (Fast DDS's own rule).
+  std::vector<std::string> discovery_servers;
+  /// With discovery servers: a client learns only the endpoints that match its own; a super
+  /// client (monitor, recorder, topic tool) learns every endpoint of the domain.
+  Role role = Role::client;
+  /// DDS Security identity directory (made by hov_pki: identity_ca.pem, cert.pem, key.pem,
+  /// permissions_ca.pem, governance.p7s, permissions.p7s); empty = security off.
+  std::string security_dir;
+};
+
+/// The DomainParticipantQos that `options` describes: the profile's QoS with the allow-list, the
+/// discovery servers and the security properties applied. Throws MiddlewareError naming the
+/// option, file or value at fault. Loads the profiles file.
+eprosima::fastdds::dds::DomainParticipantQos participant_qos(const ParticipantOptions& options);
+
 class Participant {
  public:
   /// Loads `profiles_file` (throws MiddlewareError naming it if it cannot be parsed) and creates a
@@ -53,6 +82,9 @@ class Participant {
   Participant(int domain, const std::string& profiles_file = default_profiles_file(),
               const std::string& participant_profile = "hov_participant",
               eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
+  /// The participant that `options` describes (see participant_qos()).
+  explicit Participant(const ParticipantOptions& options,
+                       eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

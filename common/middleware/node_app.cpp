@@ -1,5 +1,7 @@
 #include "middleware/node_app.hpp"
 
+#include "middleware/participant_cli.hpp"
+
 #include <sched.h>
 #include <sys/mman.h>
 #include <time.h>
@@ -67,7 +69,7 @@ int PeriodicClock::wait_next() {
 }
 
 NodeApp::NodeApp(std::string component, const std::string& description)
-    : component_(std::move(component)), app_(description, "hov_" + component_), profiles_(default_profiles_file()) {
+    : component_(std::move(component)), app_(description, "hov_" + component_) {
   app_.add_option("--scenario", scenario_path_, "Scenario file (deploy/scenarios/*.yaml): the algorithm's parameters")
       ->required();
   app_.add_option("--config", config_path_, "Node parameters (deploy/config/" + component_ + ".yaml); defaults if absent");
@@ -77,7 +79,7 @@ NodeApp::NodeApp(std::string component, const std::string& description)
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app_.add_option("--duration", duration_override_, "Run for this many seconds instead of the scenario's duration")
       ->check(CLI::Range(1e-3, 1e7));
-  app_.add_option("--profiles", profiles_, "Fast DDS XML QoS profiles");
+  add_participant_options(app_, participant_);
   app_.add_option("--log-level", log_level_, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app_.add_option("--cpu", realtime_.cpu, "Pin the process to this CPU (real-time runs)")->check(CLI::Range(0, 1023));
@@ -143,7 +145,8 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
   install_crash_reporter();
   apply_realtime(realtime_);
   try {
-    Participant participant(domain_, profiles_);
+    participant_.domain = domain_;
+    Participant participant(participant_);
     NodeStatus status(participant, component_, params_.vehicle_id, params_.status_period, scenario_.control_period);
     spdlog::info("vehicle {}, domain {}, {} mode, scenario {}, control period {} s, deadline {} s", params_.vehicle_id,
                  domain_, to_string(mode_), scenario_.name, scenario_.control_period, deadline());

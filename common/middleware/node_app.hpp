@@ -2,7 +2,9 @@
 // The shell every node of the stack shares (components/<name>/main.cpp):
 //
 //   hov_<name> --scenario FILE [--config FILE] [--domain N] [--vehicle-id N] [--mode lockstep|realtime]
-//              [--duration S] [--log-level L] [--profiles XML] [--cpu N] [--fifo PRIORITY] [--mlockall]
+//              [--duration S] [--log-level L] [--cpu N] [--fifo PRIORITY] [--mlockall]
+//              [--profiles XML] [--participant-profile NAME] [--interface ADDR]... [--discovery-server IP:PORT]...
+//              [--security DIR]        (the network options of middleware/participant_cli.hpp)
 //
 // - The scenario file (deploy/scenarios/) gives the algorithm's parameters, so every process of a
 //   stack configures its common/ class exactly as the in-process runner does (same seeds).
@@ -107,11 +109,14 @@ class NodeApp {
   int domain() const { return domain_; }
   /// A reference with fewer points is rejected at the boundary (the kinematics node: Np + 1).
   void require_reference_points(int points) { params_.limits.min_reference_points = points; }
+  /// With discovery servers, learn every endpoint of the domain (the monitor), not only matches.
+  void discover_everything() { participant_.role = ParticipantOptions::Role::super_client; }
 
  private:
   std::string component_;
   CLI::App app_;
-  std::string config_path_, scenario_path_, profiles_, log_level_ = "info", mode_name_ = "lockstep";
+  std::string config_path_, scenario_path_, log_level_ = "info", mode_name_ = "lockstep";
+  ParticipantOptions participant_;
   int domain_ = 0;
   int vehicle_id_override_ = -1;
   double duration_override_ = 0.0;

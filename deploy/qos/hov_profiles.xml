@@ -24,6 +24,40 @@
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
+    <!-- Multi-host use: hov_participant as it is (UDPv4 only: between hosts shared memory cannot
+         carry data, and test hosts made of network namespaces share /dev/shm, so a shared-memory
+         path would survive a cut link). Two per-host settings adapt it without a per-host copy of
+         this file, given by the launcher from the stack file's hosts (or by hand, as the
+         programs' options with two leading dashes):
+           interface allow-list:  option interface 192.168.10.2   (adds to the UDPv4 interfaceWhiteList)
+           Discovery Server:      option discovery-server 192.168.10.1:11811, repeated for 192.168.10.2:11811
+         A fixed installation can instead write them here: <interfaceWhiteList><address>..</address>
+         </interfaceWhiteList> in a transport_descriptor, and a profile like the one below. -->
+
+    <!-- Discovery Server variant for networks where multicast is not allowed: the participant is
+         a CLIENT of server 0 (GUID prefix of `fast-discovery-server -i 0`) at 127.0.0.1:11811;
+         copy it with your servers' addresses (one RemoteServer per server, prefix 44.53.0N...
+         for id N). The option discovery-server replaces this list. No multicast locators are used. -->
+    <participant profile_name="hov_participant_discovery_client">
+      <rtps>
+        <name>hov</name>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+                <metatrafficUnicastLocatorList>
+                  <locator><udpv4><address>127.0.0.1</address><port>11811</port></udpv4></locator>
+                </metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+          </discovery_config>
+        </builtin>
+        <userTransports><transport_id>hov_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
     <participant profile_name="hov_participant_shm">
       <rtps>
         <name>hov</name>

@@ -6,16 +6,16 @@
 set -u
 bin="$1"; root="$2"; domain="$3"
 hosts="$root/deploy/netns/test_hosts.sh"
-prefix="hovt$$"
-prefix="${prefix:0:8}"
+prefix="hovtst"   # its own prefix and subnet: runs at the same time as the multihost tests
+subnet="10.77.1"
 if [ "$(id -u)" != 0 ]; then echo "skip: needs root"; exit 0; fi
 trap '"$hosts" down "$prefix" >/dev/null 2>&1; pkill -f "hov_reference.*--domain $domain" 2>/dev/null' EXIT
 fail() { echo "FAIL $*"; exit 1; }
 
-"$hosts" up 3 "$prefix" >/dev/null || fail "up"
-"$hosts" up 3 "$prefix" >/dev/null || fail "up again"
+"$hosts" up 3 "$prefix" "$subnet" >/dev/null || fail "up"
+"$hosts" up 3 "$prefix" "$subnet" >/dev/null || fail "up again"
 [ "$("$hosts" list "$prefix" | wc -l)" = 3 ] || fail "expected 3 hosts: $("$hosts" list "$prefix")"
-"$hosts" run "${prefix}1" ip -4 addr show | grep -q "10.77.0.1/24" || fail "host 1 has no 10.77.0.1"
+"$hosts" run "${prefix}1" ip -4 addr show | grep -q "$subnet.1/24" || fail "host 1 has no $subnet.1"
 
 "$hosts" run "${prefix}2" "$bin/hov_reference" --scenario "$root/deploy/scenarios/a_qpso_mpc_hybrid.yaml" \
   --domain "$domain" >/dev/null 2>&1 &

@@ -27,6 +27,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/participant_cli.hpp"
 #include "middleware/node.hpp"
 #include "record/mcap_reader.hpp"
 
@@ -148,7 +149,8 @@ class Pacer {
 int main(int argc, char** argv) {
   CLI::App app{"MCAP recordings of the HOV stack: info, play.", "hov_bag"};
   app.require_subcommand(1);
-  std::string file, profiles = mw::default_profiles_file(), prefix, pace_topic;
+  std::string file, prefix, pace_topic;
+  mw::ParticipantOptions network;
   std::vector<std::string> topics;
   int domain = 0;
   double rate = 1.0, start = 0.0, end = 0.0, timeout = 10.0;
@@ -167,7 +169,7 @@ int main(int argc, char** argv) {
   play->add_option("--topic-prefix", prefix, "Publish on PREFIX + topic (e.g. replay/)");
   play->add_option("--pace-on", pace_topic, "Publish state k only after TOPIC answered state k-1");
   play->add_option("--timeout", timeout, "s to wait for readers and for each paced answer")->check(CLI::Range(0.01, 3600.0));
-  play->add_option("--profiles", profiles, "Fast DDS XML QoS profiles");
+  mw::add_participant_options(*play, network);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -188,7 +190,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "error: %s: no messages\n", file.c_str());
       return 1;
     }
-    mw::Participant participant(domain, profiles);
+    network.domain = domain;
+    mw::Participant participant(network);
     std::map<std::uint16_t, std::unique_ptr<Player>> players;
     for (const auto& [id, channel] : reader.channels()) {
       if (!topics.empty() && std::find(topics.begin(), topics.end(), channel.topic) == topics.end()) continue;

@@ -31,6 +31,7 @@
 #include "core/config.hpp"
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/participant_cli.hpp"
 
 namespace {
 
@@ -54,8 +55,8 @@ struct FaultEventSpec {
 
 class FaultClient {
  public:
-  FaultClient(int domain, unsigned vehicle_id, const std::string& profiles)
-      : participant_(domain, profiles),
+  FaultClient(const mw::ParticipantOptions& network, unsigned vehicle_id)
+      : participant_(network),
         health_out_(participant_, "hov/thruster_health", "health_writer"),
         allocation_in_(participant_, "hov/allocation_status", "monitor_reader", {}, false),
         state_in_(participant_, "hov/state", "monitor_reader", {}, false),
@@ -238,14 +239,15 @@ int main(int argc, char** argv) {
   CLI::App app{"Thruster faults on a running HOV stack: set, fail, stuck, clear, list, schedule.", "hov_fault"};
   int domain = 0, vehicle_id = 1;
   double timeout = 5.0;
-  std::string profiles = mw::default_profiles_file();
+  mw::ParticipantOptions network;
   bool no_wait = false;
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--vehicle-id", vehicle_id, "Vehicle id")->check(CLI::Range(0, 1 << 30));
   app.add_option("--timeout", timeout, "s to wait for the allocator and for each acknowledgement")->check(CLI::Range(0.01, 3600.0));
-  app.add_option("--profiles", profiles, "Fast DDS XML QoS profiles");
+  mw::add_participant_options(app, network);
   app.add_flag("--no-wait", no_wait, "Publish and exit without waiting for the acknowledgement");
   app.require_subcommand(1);
+  app.fallthrough();  // the common options may also follow the subcommand
 
   std::vector<std::string> thrusters_words;
   std::string thrusters_word;
@@ -292,7 +294,8 @@ int main(int argc, char** argv) {
     }
     if (*clear && all && !thrusters_words.empty()) throw std::invalid_argument("clear: thrusters or --all, not both");
 
-    FaultClient client(domain, static_cast<unsigned>(vehicle_id), profiles);
+    network.domain = domain;
+    FaultClient client(network, static_cast<unsigned>(vehicle_id));
     const auto wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
     if (!client.wait_for_allocator(Clock::now() + wait)) {
       std::fprintf(stderr, "error: no allocator status for vehicle %d on domain %d within %.1f s\n", vehicle_id, domain,

@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   app.cli().add_option("--csv", csv_path, "Write the time series (the in-process runner's CSV) to this file");
   app.cli().add_option("--skip-after", skip_after, "Real time: steps after which an incomplete step is skipped")
       ->check(CLI::Range(1, 100000));
+  app.discover_everything();
   if (const int rc = app.init(argc, argv); rc >= 0) return rc;
   int exit_code = 0;
   const int rc = app.run([&](mw::Participant& participant, mw::NodeStatus& status) {

@@ -24,6 +24,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/participant_cli.hpp"
 #include "middleware/node.hpp"
 #include "middleware/mcap_topic.hpp"
 #include "record/mcap_writer.hpp"
@@ -97,7 +98,9 @@ std::unique_ptr<Channel> make_channel(const std::string& topic, mw::Participant&
 
 int main(int argc, char** argv) {
   CLI::App app{"Record topics of a running HOV stack into an MCAP file (omgidl schemas, cdr payloads).", "hov_record"};
-  std::string output, compression = "zstd", profiles = mw::default_profiles_file();
+  std::string output, compression = "zstd";
+  mw::ParticipantOptions network;
+  network.role = mw::ParticipantOptions::Role::super_client;
   std::vector<std::string> topics = kAllTopics;
   int domain = 0, vehicle_id = -1;
   double duration = 0.0, stop_grace = 1.5;
@@ -111,7 +114,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "Stop after this many seconds (default: until SIGINT/SIGTERM)");
   app.add_option("--stop-grace", stop_grace, "s to keep recording after SIGINT/SIGTERM (final statuses of the others)")
       ->check(CLI::Range(0.0, 60.0));
-  app.add_option("--profiles", profiles, "Fast DDS XML QoS profiles");
+  mw::add_participant_options(app, network);
   // Accepted so that the recorder can be a component of a stack file (hov_launch passes them).
   std::string unused_scenario, unused_config, unused_mode, unused_log_level;
   app.add_option("--scenario", unused_scenario, "Ignored (given by hov_launch)");
@@ -134,7 +137,8 @@ int main(int argc, char** argv) {
     record::McapWriterOptions options;
     options.compression = compression == "zstd" ? record::Compression::zstd : record::Compression::none;
     record::McapWriter writer(output, options);
-    mw::Participant participant(domain, profiles);
+    network.domain = domain;
+    mw::Participant participant(network);
     mw::Wakeup wakeup;
     std::vector<std::unique_ptr<Channel>> channels;
     for (const auto& t : topics) channels.push_back(make_channel(t, participant, vehicle_id, wakeup, writer));

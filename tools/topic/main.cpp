@@ -22,6 +22,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/participant_cli.hpp"
 #include "middleware/node.hpp"
 #include "print.hpp"
 
@@ -97,9 +98,10 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   std::map<std::string, Entry> topics_;
 };
 
-int run_list(int domain, const std::string& profiles, double wait) {
+int run_list(const mw::ParticipantOptions& network, double wait) {
+  const int domain = network.domain;
   DiscoveryListener listener;
-  mw::Participant participant(domain, profiles, "hov_participant", &listener);
+  mw::Participant participant(network, &listener);
   std::this_thread::sleep_for(std::chrono::duration<double>(wait));
   const auto topics = listener.topics();
   std::printf("%-24s %-26s %8s %8s\n", "topic", "type", "writers", "readers");
@@ -187,12 +189,15 @@ int run_hz(mw::Participant& participant, const std::string& topic, int vehicle_i
 int main(int argc, char** argv) {
   CLI::App app{"Topics of a running HOV stack: list, echo, hz.", "hov_topic"};
   int domain = 0, vehicle_id = -1;
-  std::string profiles = mw::default_profiles_file(), topic, format = "json";
+  std::string topic, format = "json";
+  mw::ParticipantOptions network;
+  network.role = mw::ParticipantOptions::Role::super_client;
   double wait = 2.0, window = 5.0, deadline = 0.25;
   long count = 0;
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--profiles", profiles, "Fast DDS XML QoS profiles");
+  mw::add_participant_options(app, network);
   app.require_subcommand(1);
+  app.fallthrough();  // the common options may also follow the subcommand
   auto* list = app.add_subcommand("list", "Topics on the domain, their types, writers and readers");
   list->add_option("--wait", wait, "s to listen for discovery")->check(CLI::Range(0.1, 600.0));
   auto* echo = app.add_subcommand("echo", "Print every sample of TOPIC");
@@ -213,8 +218,9 @@ int main(int argc, char** argv) {
   }
   mw::install_stop_handlers();
   try {
-    if (*list) return run_list(domain, profiles, wait);
-    mw::Participant participant(domain, profiles);
+    network.domain = domain;
+    if (*list) return run_list(network, wait);
+    mw::Participant participant(network);
     int rc = 0;
     const bool known = with_topic(topic, [&](auto tag) {
       using PubSub = typename decltype(tag)::type;

@@ -1,0 +1,22 @@
+#include "middleware/participant_cli.hpp"
+
+namespace hov::mw {
+
+void add_participant_options(CLI::App& app, ParticipantOptions& o) {
+  app.add_option("--profiles", o.profiles_file, "Fast DDS XML QoS profiles");
+  app.add_option("--participant-profile", o.profile,
+                 "Participant profile of that file (hov_participant: UDPv4 only; hov_participant_shm: shared memory)");
+  app.add_option("--interface", o.interfaces, "Use only this local IPv4 address for UDP (repeatable): the allow-list")
+      ->type_name("ADDR")
+      ->allow_extra_args(false);
+  app.add_option("--discovery-server", o.discovery_servers,
+                 "Discovery Server IP:PORT instead of multicast discovery (repeatable; the order gives the server ids "
+                 "0, 1, ... of fast-discovery-server -i)")
+      ->type_name("IP:PORT")
+      ->allow_extra_args(false);
+  app.add_option("--security", o.security_dir,
+                 "DDS Security identity directory (authentication, encryption, access control), made by hov_pki")
+      ->type_name("DIR");
+}
+
+}  // namespace hov::mw
