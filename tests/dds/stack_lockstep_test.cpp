@@ -8,9 +8,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
-#include "sim/closed_loop.hpp"
-#include "sim/csv_writer.hpp"
-#include "stack_support.hpp"
+#include "lockstep_compare.hpp"
 
 namespace {
 
@@ -19,41 +17,6 @@ const std::string kSource = HOV_SOURCE_DIR;
 const std::string kLaunch = std::string(HOV_BIN_DIR) + "/hov_launch";
 const std::string kScenario = kSource + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml";
 const std::string kStack = kSource + "/deploy/stacks/paper_a_lockstep.yaml";
-
-/// The in-process run of `scenario` as CSV (what hov_scenario --csv writes) and its metrics table.
-std::string in_process(hov::sim::Scenario scenario, const std::filesystem::path& csv_path) {
-  hov::sim::ClosedLoop loop;
-  loop.configure(scenario);
-  hov::sim::CsvWriter csv(csv_path.string(), scenario.thrusters.size());
-  hov::sim::MetricsAccumulator metrics(scenario);
-  while (!loop.done()) {
-    const auto& record = loop.step();
-    metrics.add(record);
-    csv.write(record);
-  }
-  csv.close();
-  return hov::sim::format_metrics(scenario, metrics.finish());
-}
-
-/// The table without its last block (solve times: wall-clock, differ between any two runs).
-std::string without_timing(const std::string& table) { return table.substr(0, table.find("solve time (us)")); }
-
-/// Largest |difference| per column between two runs' CSVs, timing columns excepted.
-void expect_same_trajectory(const hov::test::Csv& distributed, const hov::test::Csv& reference, double tolerance) {
-  ASSERT_EQ(distributed.header, reference.header);
-  ASSERT_EQ(distributed.rows.size(), reference.rows.size());
-  const int kin_us = reference.column("kinematics_us"), alloc_us = reference.column("allocation_us");
-  double max_pose_difference = 0.0;
-  for (std::size_t k = 0; k < reference.rows.size(); ++k) {
-    for (int c = 0; c < static_cast<int>(reference.header.size()); ++c) {
-      if (c == kin_us || c == alloc_us) continue;
-      const double d = std::abs(distributed.rows[k][static_cast<std::size_t>(c)] - reference.rows[k][static_cast<std::size_t>(c)]);
-      if (c >= 1 && c <= 4) max_pose_difference = std::max(max_pose_difference, d);
-      ASSERT_LE(d, tolerance) << "step " << k << ", column " << reference.header[static_cast<std::size_t>(c)];
-    }
-  }
-  std::printf("max |pose difference| over %zu steps: %.3g\n", reference.rows.size(), max_pose_difference);
-}
 
 TEST(StackLockstep, PaperScenarioAOverDdsEqualsTheInProcessRun) {
   const auto dir = hov::test::temp_dir("lockstep_a");
@@ -66,11 +29,11 @@ TEST(StackLockstep, PaperScenarioAOverDdsEqualsTheInProcessRun) {
   ASSERT_EQ(status, 0) << launch.err();
 
   const hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario);
-  const std::string table = in_process(scenario, dir / "in_process.csv");
-  expect_same_trajectory(hov::test::read_csv(csv), hov::test::read_csv(dir / "in_process.csv"), 1e-9);
+  const std::string table = hov::test::in_process(scenario, dir / "in_process.csv");
+  hov::test::expect_same_trajectory(hov::test::read_csv(csv), hov::test::read_csv(dir / "in_process.csv"), 1e-9);
   // The same metrics table on the launcher's stdout (the monitor's output, passed through).
   const std::string out = launch.out();
-  EXPECT_NE(out.find(without_timing(table)), std::string::npos) << "distributed:\n" << out << "\nin-process:\n" << table;
+  EXPECT_NE(out.find(hov::test::without_timing(table)), std::string::npos) << "distributed:\n" << out << "\nin-process:\n" << table;
   std::filesystem::remove_all(dir);
 }
 
@@ -104,10 +67,10 @@ TEST(StackLockstep, TwoVehiclesOnOneDomainAFaultOnOneChangesNothingOnTheOther) {
 
   hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario);
   scenario.duration = std::stod(duration);
-  in_process(scenario, dir / "in_process.csv");
+  hov::test::in_process(scenario, dir / "in_process.csv");
   const auto reference = hov::test::read_csv(dir / "in_process.csv");
   // Vehicle 2 is exactly the in-process run.
-  expect_same_trajectory(hov::test::read_csv(dir / "vehicle2.csv"), reference, 1e-9);
+  hov::test::expect_same_trajectory(hov::test::read_csv(dir / "vehicle2.csv"), reference, 1e-9);
   // Vehicle 1 flew without thruster 5: its commands for thruster 5 are zero and its track differs.
   const auto one = hov::test::read_csv(dir / "vehicle1.csv");
   ASSERT_EQ(one.rows.size(), reference.rows.size());

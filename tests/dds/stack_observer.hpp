@@ -23,9 +23,17 @@ struct Observed {
 
 /// Collects the vehicle's states, the references and the component statuses of one run.
 class StackObserver {
+  static mw::ParticipantOptions on_domain(int domain) {
+    mw::ParticipantOptions options;
+    options.domain = domain;
+    return options;
+  }
+
  public:
-  explicit StackObserver(int domain)
-      : participant_(domain),
+  explicit StackObserver(int domain) : StackObserver(on_domain(domain)) {}
+  /// On another network than the local default (a test host's bridge, a discovery server).
+  explicit StackObserver(const mw::ParticipantOptions& network)
+      : participant_(network),
         states_(participant_, "hov/state", "monitor_reader", {}, false),
         references_(participant_, "hov/reference", "monitor_reader", {}, false),
         statuses_(participant_, "hov/component_status", "status_reader", {}, false),
