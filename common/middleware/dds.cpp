@@ -120,7 +120,7 @@ void apply_security(DomainParticipantQos& qos, const ParticipantOptions& o) {
                             " (an identity directory from hov_pki has identity_ca.pem, cert.pem, key.pem, "
                             "permissions_ca.pem, governance.p7s, permissions.p7s)");
     }
-    return "file:" + p.string();
+    return "file://" + p.string();  // Fast DDS 2.9 accepts only the file:// form
   };
   auto& properties = qos.properties().properties();
   const std::pair<const char*, std::string> settings[] = {

@@ -185,7 +185,10 @@ class Writer {
     }
     if (deadline_seconds > 0.0) qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(deadline_seconds));
     writer_ = participant.publisher()->create_datawriter(t, qos, &status_, eprosima::fastdds::dds::StatusMask::all());
-    if (writer_ == nullptr) throw MiddlewareError("cannot create writer on " + topic + " with profile " + profile);
+    if (writer_ == nullptr) {
+      throw MiddlewareError("cannot create writer on " + topic + " with profile " + profile +
+                            " (with DDS Security: this identity's permissions may not allow publishing it)");
+    }
     publisher_ = participant.publisher();
   }
   ~Writer() {
@@ -235,7 +238,10 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     }
     if (deadline_seconds > 0.0) qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(deadline_seconds));
     reader_ = participant.subscriber()->create_datareader(t, qos, this, eprosima::fastdds::dds::StatusMask::all());
-    if (reader_ == nullptr) throw MiddlewareError("cannot create reader on " + topic + " with profile " + profile);
+    if (reader_ == nullptr) {
+      throw MiddlewareError("cannot create reader on " + topic + " with profile " + profile +
+                            " (with DDS Security: this identity's permissions may not allow subscribing to it)");
+    }
     subscriber_ = participant.subscriber();
   }
   ~Reader() override {

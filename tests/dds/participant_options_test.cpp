@@ -104,9 +104,9 @@ TEST(ParticipantOptions, SecurityDirectoryGivesTheBuiltinPluginsWithItsFiles) {
   EXPECT_EQ(property(qos, "dds.sec.auth.plugin"), "builtin.PKI-DH");
   EXPECT_EQ(property(qos, "dds.sec.access.plugin"), "builtin.Access-Permissions");
   EXPECT_EQ(property(qos, "dds.sec.crypto.plugin"), "builtin.AES-GCM-GMAC");
-  EXPECT_EQ(property(qos, "dds.sec.auth.builtin.PKI-DH.identity_certificate"), "file:" + (dir / "cert.pem").string());
+  EXPECT_EQ(property(qos, "dds.sec.auth.builtin.PKI-DH.identity_certificate"), "file://" + (dir / "cert.pem").string());
   EXPECT_EQ(property(qos, "dds.sec.access.builtin.Access-Permissions.permissions"),
-            "file:" + (dir / "permissions.p7s").string());
+            "file://" + (dir / "permissions.p7s").string());
 
   fs::remove(dir / "permissions.p7s");
   EXPECT_NE(error_of(o).find("missing " + (dir / "permissions.p7s").string()), std::string::npos) << error_of(o);
