@@ -77,3 +77,7 @@ foreach(launch_case argv streams ends_stack restart restart_limit restart_always
   set_tests_properties(launch_${launch_case} PROPERTIES LABELS cli TIMEOUT 90)
 endforeach()
 # --- launcher tests ---
+
+# The DDS Security PKI tool (bin/hov_pki, from tools/pki/hov_pki): openssl only, no DDS.
+add_test(NAME pki_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pki_test.sh ${CMAKE_BINARY_DIR}/bin/hov_pki ${PROJECT_SOURCE_DIR})
+set_tests_properties(pki_cli PROPERTIES LABELS cli TIMEOUT 300)

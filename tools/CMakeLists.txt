@@ -8,3 +8,9 @@ foreach(tool_dir ${HOV_TOOL_DIRS})
     target_link_libraries(hov_${tool_name} PRIVATE hov_core hov_middleware CLI11::CLI11)
   endif()
 endforeach()
+
+# hov_pki (tools/pki/hov_pki, a bash script: the DDS Security PKI) is copied to bin/ with the
+# repository's path filled in, for its default policy and governance template (deploy/security/).
+set(HOV_PKI_REPO_DIR ${PROJECT_SOURCE_DIR})
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/pki/hov_pki ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/hov_pki @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

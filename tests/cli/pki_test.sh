@@ -1,0 +1,282 @@
+#!/usr/bin/env bash
+# The deployment's PKI tool (hov_pki, tools/pki/hov_pki): init creates every file of the contract,
+# the certificates' subjects are the permissions' subject names, verify passes and names a
+# tampered file, a re-run keeps the CA and the keys, --force replaces them, the permissions give
+# each identity what the policy says, `identity` adds a restricted identity, and a bad policy
+# line is an error naming file:line. Everything happens in a temporary directory.
+# Usage: pki_test.sh PATH_TO_hov_pki REPO_ROOT
+set -u
+pki="$1"
+root="$2"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+passed=0
+ok() { echo "ok   $*"; passed=$((passed + 1)); }
+bad() { echo "FAIL $*"; failures=$((failures + 1)); }
+check() {  # DESCRIPTION COMMAND...: the command must succeed
+  local what="$1"; shift
+  if "$@"; then ok "$what"; else bad "$what"; fi
+}
+
+policy="$root/deploy/security/policy.yaml"
+names=(vehicle reference observer kinematics dynamics allocator monitor recorder fault_tool detector topic_tool player)
+files=(identity_ca.pem permissions_ca.pem governance.p7s cert.pem key.pem permissions.xml permissions.p7s)
+dir="$tmp/pki"
+
+fingerprint() { openssl x509 -in "$1" -noout -fingerprint -sha256; }
+subject() { local s; s="$(openssl x509 -in "$1" -noout -subject -nameopt RFC2253)"; echo "${s#subject=}"; }
+subject_name() { sed -n 's/^ *<subject_name>\(.*\)<\/subject_name>$/\1/p' "$1"; }
+published() {  # PERMISSIONS_XML -> the topics of <publish>, one a line
+  awk '/<publish>/ { p = 1 } /<\/publish>/ { p = 0 } p && /<topic>/ { gsub(/.*<topic>|<\/topic>.*/, ""); print }' "$1"
+}
+subscribed() {
+  awk '/<subscribe>/ { p = 1 } /<\/subscribe>/ { p = 0 } p && /<topic>/ { gsub(/.*<topic>|<\/topic>.*/, ""); print }' "$1"
+}
+signed_content() {  # P7S CA -> the content (as Fast DDS reads it: S/MIME, text/plain)
+  openssl smime -verify -text -in "$1" -CAfile "$2" 2>/dev/null | tr -d '\r'
+}
+chains() { openssl verify -CAfile "$2" "$1" >/dev/null 2>&1; }  # CERT CA
+key_sums() { (cd "$dir" && sha256sum ca/ca.key.pem identities/*/key.pem); }
+
+# --- help ---
+out="$("$pki" --help)"; check "--help: exit 0, names the commands" grep -q "init DIR" <<<"$out"
+for c in init identity list verify; do
+  out="$("$pki" "$c" --help)"; st=$?
+  if [ "$st" = 0 ] && grep -q "^Usage: hov_pki $c" <<<"$out"; then ok "$c --help"; else bad "$c --help (exit $st): $out"; fi
+done
+check "init --help names the default policy of the repository" grep -qF "$policy" <<<"$("$pki" init --help)"
+# The unconfigured script in the source tree finds the repository relative to itself.
+check "tools/pki/hov_pki (source) finds the default policy" grep -qF "$(cd "$root" && pwd)/deploy/security/policy.yaml" \
+  <<<"$(bash "$root/tools/pki/hov_pki" init --help)"
+"$pki" frobnicate >/dev/null 2>&1; st=$?; check "unknown command: exit 2" test "$st" = 2
+
+# --- init (default policy) ---
+out="$("$pki" init "$dir" 2>&1)"; st=$?
+if [ "$st" = 0 ]; then ok "init exit 0"; else bad "init exit $st: $out"; fi
+missing=""
+for f in ca/ca.key.pem ca/ca.cert.pem governance.xml governance.p7s; do [ -f "$dir/$f" ] || missing="$missing $f"; done
+for n in "${names[@]}"; do for f in "${files[@]}"; do [ -f "$dir/identities/$n/$f" ] || missing="$missing $n/$f"; done; done
+check "init created all files (12 identities x 7 + CA + governance)${missing:+; missing:$missing}" test -z "$missing"
+check "exactly the policy's 12 identities" test "$(ls "$dir/identities" | sort | tr '\n' ' ')" = \
+  "$(printf '%s\n' "${names[@]}" | sort | tr '\n' ' ')"
+check "CA subject is CN=HOV pki CA,O=HOV" test "$(subject "$dir/ca/ca.cert.pem")" = "CN=HOV pki CA,O=HOV"
+check "CA key is ECDSA P-256" grep -q 'ASN1 OID: prime256v1' <<<"$(openssl pkey -in "$dir/ca/ca.key.pem" -noout -text)"
+check "CA certificate is a CA" grep -q 'CA:TRUE' <<<"$(openssl x509 -in "$dir/ca/ca.cert.pem" -noout -text)"
+check "vehicle key is ECDSA P-256" grep -q 'ASN1 OID: prime256v1' <<<"$(openssl pkey -in "$dir/identities/vehicle/key.pem" -noout -text)"
+check "vehicle certificate signed with ecdsa-with-SHA256" \
+  grep -q 'Signature Algorithm: ecdsa-with-SHA256' <<<"$(openssl x509 -in "$dir/identities/vehicle/cert.pem" -noout -text)"
+check "key.pem is private (mode 600)" test "$(stat -c %a "$dir/identities/vehicle/key.pem")" = 600
+
+# Certificates and their permissions.
+bad_subjects=""
+for n in "${names[@]}"; do
+  d="$dir/identities/$n"
+  s="$(subject "$d/cert.pem")"
+  [ "$s" = "CN=$n,OU=pki,O=HOV" ] && [ "$(subject_name "$d/permissions.xml")" = "$s" ] &&
+    [ "$(signed_content "$d/permissions.p7s" "$d/permissions_ca.pem" | subject_name /dev/stdin)" = "$s" ] ||
+    bad_subjects="$bad_subjects $n(cert '$s', permissions '$(subject_name "$d/permissions.xml")')"
+done
+check "every certificate's subject is CN=NAME,OU=pki,O=HOV and its permissions' subject_name${bad_subjects:+:$bad_subjects}" \
+  test -z "$bad_subjects"
+bad_chain=""
+for n in "${names[@]}"; do
+  openssl verify -CAfile "$dir/identities/$n/identity_ca.pem" "$dir/identities/$n/cert.pem" >/dev/null 2>&1 || bad_chain="$bad_chain $n"
+done
+check "every certificate chains to its identity_ca.pem (openssl verify)${bad_chain:+:$bad_chain}" test -z "$bad_chain"
+
+# Governance: the values of the contract, signed.
+g="$dir/governance.xml"
+missing=""
+for v in '<min>0</min>' '<max>232</max>' '<allow_unauthenticated_participants>false</allow_unauthenticated_participants>' \
+         '<enable_join_access_control>true</enable_join_access_control>' \
+         '<discovery_protection_kind>ENCRYPT</discovery_protection_kind>' \
+         '<liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>' '<rtps_protection_kind>ENCRYPT</rtps_protection_kind>' \
+         '<topic_expression>*</topic_expression>' '<enable_discovery_protection>true</enable_discovery_protection>' \
+         '<enable_liveliness_protection>true</enable_liveliness_protection>' \
+         '<enable_read_access_control>true</enable_read_access_control>' \
+         '<enable_write_access_control>true</enable_write_access_control>' \
+         '<metadata_protection_kind>ENCRYPT</metadata_protection_kind>' '<data_protection_kind>ENCRYPT</data_protection_kind>'; do
+  grep -qF -- "$v" "$g" || missing="$missing $v"
+done
+check "governance.xml has the contract's values (domains 0-232, no unauthenticated, ENCRYPT, topic \"*\")${missing:+; lacks:$missing}" \
+  test -z "$missing"
+check "governance has one domain_rule and one topic_rule" test "$(grep -c '<domain_rule>' "$g")$(grep -c '<topic_rule>' "$g")" = 11
+check "governance.p7s holds governance.xml (verified against the CA)" \
+  cmp -s <(signed_content "$dir/governance.p7s" "$dir/ca/ca.cert.pem") "$g"
+check "each identity's governance.p7s is the CA-signed governance" cmp -s "$dir/identities/player/governance.p7s" "$dir/governance.p7s"
+if command -v xmllint >/dev/null; then
+  check "governance.xml and permissions.xml are well-formed XML" xmllint --noout "$g" "$dir"/identities/*/permissions.xml
+fi
+
+# Permissions: what the policy says.
+p="$dir/identities/allocator/permissions.xml"
+check "allocator may publish hov/thruster_command, hov/allocation_status, hov/component_status" \
+  test "$(published "$p" | sort | tr '\n' ' ')" = "hov/allocation_status hov/component_status hov/thruster_command "
+p="$dir/identities/kinematics/permissions.xml"
+check "kinematics may not publish hov/thruster_command" test -z "$(published "$p" | grep -x 'hov/thruster_command')"
+check "kinematics publishes exactly hov/speed_command and hov/component_status" \
+  test "$(published "$p" | sort | tr '\n' ' ')" = "hov/component_status hov/speed_command "
+check "monitor publishes only hov/component_status" test "$(published "$dir/identities/monitor/permissions.xml")" = "hov/component_status"
+check "vehicle publishes hov/state and hov/thruster_health" \
+  test "$(published "$dir/identities/vehicle/permissions.xml" | sort | tr '\n' ' ')" = "hov/component_status hov/state hov/thruster_health "
+check "every identity subscribes to hov/* and only that" \
+  test "$(for n in "${names[@]}"; do subscribed "$dir/identities/$n/permissions.xml"; done | sort -u)" = "hov/*"
+check "permissions default DENY" grep -q '<default>DENY</default>' "$p"
+check "permissions domains 0-232" grep -q '<max>232</max>' "$p"
+nb="$(sed -n 's/^ *<not_before>\(.*\)<\/not_before>$/\1/p' "$p")"; na="$(sed -n 's/^ *<not_after>\(.*\)<\/not_after>$/\1/p' "$p")"
+now="$(date -u +%s)"
+check "permissions validity covers now, until about now + 3650 days ($nb .. $na)" \
+  test "$(date -u -d "${nb/T/ } UTC" +%s)" -le "$now" -a "$(( ($(date -u -d "${na/T/ } UTC" +%s) - now) / 86400 ))" -ge 3648
+
+# verify, list.
+out="$("$pki" verify "$dir" 2>&1)"; st=$?
+if [ "$st" = 0 ]; then ok "verify passes: $out"; else bad "verify exit $st: $out"; fi
+out="$("$pki" list "$dir")"
+check "list: allocator's line" grep -qx 'allocator: \[hov/thruster_command, hov/allocation_status, hov/component_status\]' <<<"$out"
+check "list: 12 identities" test "$(grep -vc '^#' <<<"$out")" = 12
+
+# --- a second init keeps the CA and the keys, and everything else ---
+fp1="$(fingerprint "$dir/ca/ca.cert.pem")"; keys1="$(key_sums)"
+sums1="$(cd "$dir" && sha256sum governance.p7s identities/*/cert.pem identities/*/permissions.p7s)"
+out="$("$pki" init "$dir" 2>&1)"; st=$?
+check "second init exit 0" test "$st" = 0
+check "second init keeps the CA (same fingerprint)" test "$(fingerprint "$dir/ca/ca.cert.pem")" = "$fp1"
+check "second init keeps every key" test "$(key_sums)" = "$keys1"
+check "second init keeps certificates and signatures" \
+  test "$(cd "$dir" && sha256sum governance.p7s identities/*/cert.pem identities/*/permissions.p7s)" = "$sums1"
+check "second init says what it kept" grep -q '^kept    ca/ca.key.pem, kept ca/ca.cert.pem' <<<"$out"
+check "second init created nothing" test -z "$(grep 'created' <<<"$out")"
+
+# --- a changed policy regenerates only the permissions that changed ---
+sed 's/^monitor: \[\]/monitor: [hov\/wrench]/' "$policy" >"$tmp/policy_changed.yaml"
+sum_alloc="$(sha256sum <"$dir/identities/allocator/permissions.p7s")"
+out="$("$pki" init "$dir" --policy "$tmp/policy_changed.yaml" 2>&1)"; st=$?
+check "init with a changed policy: exit 0" test "$st" = 0
+check "changed policy: monitor may publish hov/wrench" grep -qx 'hov/wrench' <<<"$(published "$dir/identities/monitor/permissions.xml")"
+check "changed policy: monitor's permissions.p7s signs it" grep -q '<topic>hov/wrench</topic>' \
+  <<<"$(signed_content "$dir/identities/monitor/permissions.p7s" "$dir/ca/ca.cert.pem")"
+check "changed policy: allocator's permissions kept" test "$(sha256sum <"$dir/identities/allocator/permissions.p7s")" = "$sum_alloc"
+check "changed policy: CA and keys kept" test "$(fingerprint "$dir/ca/ca.cert.pem")$(key_sums)" = "$fp1$keys1"
+"$pki" init "$dir" >/dev/null 2>&1
+check "back to the default policy: monitor publishes only hov/component_status" \
+  test "$(published "$dir/identities/monitor/permissions.xml")" = "hov/component_status"
+
+# --- a changed governance template regenerates the governance, and only it ---
+sed 's|<!-- DDS Security governance|<!-- (changed) DDS Security governance|' "$root/deploy/security/governance.xml.in" >"$tmp/template.xml.in"
+gov1="$(sha256sum <"$dir/governance.p7s")"
+out="$("$pki" init "$dir" --template "$tmp/template.xml.in" 2>&1)"; st=$?
+check "changed template: exit 0, says so" test "$st" = 0 -a -n "$(grep '^regenerated governance' <<<"$out")"
+check "changed template: governance.p7s re-signed and copied to the identities" \
+  test "$(sha256sum <"$dir/governance.p7s")" != "$gov1" -a -n "$(cmp "$dir/governance.p7s" "$dir/identities/observer/governance.p7s" && echo same)"
+check "changed template: permissions kept" test "$(sha256sum <"$dir/identities/allocator/permissions.p7s")" = "$sum_alloc"
+out="$("$pki" init "$dir" 2>&1)"
+check "back to the repository's template" test -n "$(grep '^regenerated governance' <<<"$out")" -a -z "$(grep -F '(changed)' "$dir/governance.xml")"
+printf '<dds/>\n' >"$tmp/template_bad.xml.in"
+out="$("$pki" init "$dir" --template "$tmp/template_bad.xml.in" 2>&1)"; st=$?
+check "a template without the placeholders is refused, naming it" test "$st" = 1 -a -n "$(grep -F "$tmp/template_bad.xml.in" <<<"$out")"
+
+# --- domains: regenerate governance and permissions; kept by a re-run without --domains ---
+out="$("$pki" init "$dir" --domains 150-152 2>&1)"; st=$?
+check "init --domains 150-152: exit 0" test "$st" = 0
+check "--domains: governance range 150-152" test "$(grep -c -e '<min>150</min>' -e '<max>152</max>' "$dir/governance.xml")" = 2
+check "--domains: permissions range 150-152" test "$(grep -c -e '<min>150</min>' -e '<max>152</max>' "$dir/identities/vehicle/permissions.xml")" = 2
+check "--domains: identities carry the new governance.p7s" cmp -s "$dir/governance.p7s" "$dir/identities/vehicle/governance.p7s"
+"$pki" init "$dir" >/dev/null 2>&1
+check "a re-run without --domains keeps 150-152" grep -q '<min>150</min>' "$dir/governance.xml"
+"$pki" init "$dir" --domains 0-232 >/dev/null 2>&1
+check "--domains 0-232 again" grep -q '<max>232</max>' "$dir/identities/vehicle/permissions.xml"
+"$pki" init "$dir" --domains 7-300 >/dev/null 2>&1; st=$?
+check "--domains 7-300 refused (exit 2)" test "$st" = 2
+
+# --- identity: an authenticated identity with restricted rights ---
+out="$("$pki" identity "$dir" intruder --publish hov/wrench 2>&1)"; st=$?
+if [ "$st" = 0 ]; then ok "identity intruder --publish hov/wrench: exit 0"; else bad "identity exit $st: $out"; fi
+d="$dir/identities/intruder"
+missing=""; for f in "${files[@]}"; do [ -f "$d/$f" ] || missing="$missing $f"; done
+check "intruder has all files${missing:+; missing:$missing}" test -z "$missing"
+check "intruder publishes exactly hov/wrench and hov/component_status" \
+  test "$(published "$d/permissions.xml" | tr '\n' ' ')" = "hov/wrench hov/component_status "
+check "intruder subject CN=intruder,OU=pki,O=HOV = its subject_name" \
+  test "$(subject "$d/cert.pem")|$(subject_name "$d/permissions.xml")" = "CN=intruder,OU=pki,O=HOV|CN=intruder,OU=pki,O=HOV"
+check "intruder chains to the CA" chains "$d/cert.pem" "$dir/ca/ca.cert.pem"
+check "list marks intruder" grep -qx 'intruder: \[hov/wrench, hov/component_status\]   # added with hov_pki identity' <<<"$("$pki" list "$dir")"
+ikey="$(sha256sum <"$d/key.pem")"
+"$pki" identity "$dir" intruder --publish hov/wrench,hov/state >/dev/null 2>&1
+check "identity again updates the rights, keeps the key" \
+  test "$(published "$d/permissions.xml" | tr '\n' ' ')|$(sha256sum <"$d/key.pem")" = "hov/wrench hov/state hov/component_status |$ikey"
+"$pki" init "$dir" >/dev/null 2>&1
+check "init keeps the added identity (key and rights)" \
+  test "$(published "$d/permissions.xml" | tr '\n' ' ')|$(sha256sum <"$d/key.pem")" = "hov/wrench hov/state hov/component_status |$ikey"
+out="$("$pki" identity "$dir" allocator --publish hov/wrench 2>&1)"; st=$?
+check "identity refuses a name of the policy, naming it (exit $st: $out)" \
+  test "$st" = 1 -a -n "$(grep -F "$dir/policy.yaml:" <<<"$out" | grep allocator)"
+out="$("$pki" identity "$tmp/nowhere" x --publish hov/wrench 2>&1)"; st=$?
+check "identity in an uninitialised DIR names the missing file" test "$st" = 1 -a -n "$(grep -F "$tmp/nowhere/ca/ca.key.pem" <<<"$out")"
+out="$("$pki" identity "$dir" x --publish 'hov/wrench,,hov/state' 2>&1)"; st=$?
+check "identity with an empty topic is refused" test "$st" = 1
+
+# --- verify names a tampered file ---
+out="$("$pki" verify "$dir" 2>&1)"; st=$?
+check "verify passes with 13 identities" test "$st" = 0 -a -n "$(grep -F '13 identities' <<<"$out")"
+t="$dir/identities/allocator/permissions.p7s"
+cp "$t" "$tmp/saved.p7s"
+sed -i 's|<topic>hov/thruster_command</topic>|<topic>hov/thruster_commanx</topic>|' "$t"
+check "tampering changed the file" test -n "$(cmp "$t" "$tmp/saved.p7s" 2>&1)"
+out="$("$pki" verify "$dir" 2>&1)"; st=$?
+check "verify of a tampered permissions.p7s: exit 1 ($st)" test "$st" = 1
+check "verify names the tampered file" grep -qF "FAIL $t:" <<<"$out"
+check "verify names only that file" test "$(grep -c '^FAIL' <<<"$out")" = 1
+cp "$tmp/saved.p7s" "$t"
+cp "$dir/ca/ca.cert.pem" "$tmp/ca.saved"
+rm "$dir/identities/recorder/key.pem"
+out="$("$pki" verify "$dir" 2>&1)"; st=$?
+check "verify names a missing key.pem" test "$st" = 1 -a -n "$(grep -F "FAIL $dir/identities/recorder/key.pem: missing" <<<"$out")"
+"$pki" init "$dir" >/dev/null 2>&1
+out="$("$pki" verify "$dir" 2>&1)"; st=$?
+check "init repairs it (new key, reissued certificate): verify passes" test "$st" = 0
+# A certificate of another CA (self-signed, same subject, same key) in place of one of ours.
+openssl req -x509 -new -key "$dir/identities/dynamics/key.pem" -subj "/O=HOV/OU=pki/CN=dynamics" -days 10 \
+  -out "$dir/identities/dynamics/cert.pem" >/dev/null 2>&1
+out="$("$pki" verify "$dir" 2>&1)"; st=$?
+check "verify names a certificate of another CA" test "$st" = 1 -a -n "$(grep -F "FAIL $dir/identities/dynamics/cert.pem: does not chain" <<<"$out")"
+"$pki" init "$dir" >/dev/null 2>&1
+check "init reissues it" chains "$dir/identities/dynamics/cert.pem" "$dir/ca/ca.cert.pem"
+
+# --- --force replaces the CA and every key ---
+fp1="$(fingerprint "$dir/ca/ca.cert.pem")"; keys1="$(key_sums)"
+out="$("$pki" init "$dir" --force 2>&1)"; st=$?
+check "init --force: exit 0" test "$st" = 0
+check "--force: a new CA (fingerprint changed)" test "$(fingerprint "$dir/ca/ca.cert.pem")" != "$fp1"
+check "--force: every key changed" test -z "$(comm -12 <(sort <<<"$keys1" | cut -c1-64) <(key_sums | sort | cut -c1-64))"
+check "--force: the added identity is regenerated too" chains "$dir/identities/intruder/cert.pem" "$dir/ca/ca.cert.pem"
+out="$("$pki" verify "$dir" 2>&1)"; st=$?
+check "verify after --force passes" test "$st" = 0
+
+# --- a bad policy is an error naming file:line, and changes nothing ---
+expect_policy_error() {  # NAME LINE PATTERN CONTENT
+  local f="$tmp/bad_$1.yaml" out st
+  printf '%s' "$4" >"$f"
+  out="$("$pki" init "$tmp/fresh" --policy "$f" 2>&1)"; st=$?
+  if [ "$st" = 1 ] && grep -qF -- "$f:$2:" <<<"$out" && grep -qF -- "$3" <<<"$out" && [ ! -e "$tmp/fresh" ]; then
+    ok "bad policy ($1): $out"
+  else
+    bad "bad policy ($1): exit $st, expected 1 with '$f:$2:' and '$3', nothing created: $out"
+  fi
+}
+expect_policy_error indented 3 "expected 'name: [topic, ...]'" $'# c\nvehicle: [hov/state]\n  reference: [hov/reference]\n'
+expect_policy_error no_list 2 "expected 'name: [topic, ...]'" $'\nvehicle: hov/state\n'
+expect_policy_error nested 1 "expected 'name: [topic, ...]'" $'vehicle:\n  - hov/state\n'
+expect_policy_error quoted 1 "topic '\"hov/state\"'" $'vehicle: ["hov/state"]\n'
+expect_policy_error empty_item 1 "empty topic" $'vehicle: [hov/state, , hov/wrench]\n'
+expect_policy_error duplicate 3 "already defined at line 1" $'vehicle: [hov/state]\nreference: []\nvehicle: [hov/wrench]\n'
+expect_policy_error bad_name 1 "identity name '1st'" $'1st: [hov/state]\n'
+expect_policy_error unclosed 2 "expected 'name: [topic, ...]'" $'vehicle: []\nreference: [hov/reference\n'
+out="$("$pki" init "$tmp/fresh" --policy "$tmp/absent.yaml" 2>&1)"; st=$?
+check "a missing policy file is named" test "$st" = 1 -a -n "$(grep -F "$tmp/absent.yaml" <<<"$out")"
+mkdir -p "$tmp/with space"
+out="$("$pki" init "$tmp/with space/a b" 2>&1)"; st=$?
+check "a directory name unfit for a certificate is refused" test "$st" = 1 -a -n "$(grep -F "a b" <<<"$out")"
+
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
