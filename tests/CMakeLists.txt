@@ -70,7 +70,8 @@ set_tests_properties(node_cli PROPERTIES LABELS cli ENVIRONMENT "${HOV_NODE_CLI_
 # hov_launch with fake components (tests/cli/launch_fixtures/fake_node.sh): one case per behaviour,
 # each in its own temporary directory (safe under ctest -j).
 foreach(launch_case argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal
-                    escaped_helper bad_stack missing_program start_failure dry_run)
+                    escaped_helper bad_stack missing_program start_failure dry_run hosts_dry_run ssh_dry_run
+                    discovery_dry_run discovery_run security_dry_run multihost_errors netns_run emit_systemd)
   add_test(NAME launch_${launch_case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/launch_test.sh $<TARGET_FILE:hov_launch> ${PROJECT_SOURCE_DIR}
                    ${launch_case})

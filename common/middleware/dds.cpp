@@ -6,6 +6,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -39,6 +40,8 @@ namespace fs = std::filesystem;
 using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
 using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
 
+constexpr const char* kLoopback = "127.0.0.1";
+
 void load_profiles(const std::string& profiles_file) {
   if (!fs::is_regular_file(profiles_file)) throw MiddlewareError(profiles_file + ": QoS profiles file not found");
   if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(profiles_file) != ReturnCode_t::RETCODE_OK) {
@@ -65,6 +68,12 @@ void apply_interfaces(DomainParticipantQos& qos, const ParticipantOptions& o) {
     if (!udp) continue;
     auto narrowed = std::make_shared<UDPv4TransportDescriptor>(*udp);
     narrowed->interfaceWhiteList.insert(narrowed->interfaceWhiteList.end(), o.interfaces.begin(), o.interfaces.end());
+    // Loopback stays allowed: Fast DDS reaches participants of the same host (a discovery server
+    // next to its clients, a tool) through it; without it they never discover each other.
+    if (std::find(narrowed->interfaceWhiteList.begin(), narrowed->interfaceWhiteList.end(), kLoopback) ==
+        narrowed->interfaceWhiteList.end()) {
+      narrowed->interfaceWhiteList.push_back(kLoopback);
+    }
     transport = narrowed;
     any_udp = true;
   }

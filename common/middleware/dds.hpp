@@ -56,7 +56,8 @@ struct ParticipantOptions {
   int domain = 0;
   std::string profiles_file = default_profiles_file();
   std::string profile = "hov_participant";
-  /// IPv4 addresses the UDPv4 transports may use (Fast DDS interfaceWhiteList); empty = all.
+  /// IPv4 addresses the UDPv4 transports may use (Fast DDS interfaceWhiteList), plus loopback for
+  /// participants of the same host; empty = all.
   std::vector<std::string> interfaces;
   /// Discovery servers "IP:PORT", in server-id order (id 0 first, as `fast-discovery-server -i 0`).
   /// Empty: simple (multicast) discovery, unless ROS_DISCOVERY_SERVER is set (Fast DDS's own rule).

@@ -53,7 +53,8 @@ TEST(ParticipantOptions, InterfacesNarrowACopyOfTheUdpTransport) {
   const auto qos = participant_qos(o);
   const auto udp = std::dynamic_pointer_cast<UDPv4TransportDescriptor>(qos.transport().user_transports.at(0));
   ASSERT_TRUE(udp);
-  EXPECT_EQ(udp->interfaceWhiteList, (std::vector<std::string>{"10.77.0.2", "10.77.5.2"}));
+  // Loopback stays allowed (a discovery server or a tool on the same host is reached through it).
+  EXPECT_EQ(udp->interfaceWhiteList, (std::vector<std::string>{"10.77.0.2", "10.77.5.2", "127.0.0.1"}));
   // The profile's own descriptor is shared by later participants: it must stay unrestricted.
   const auto again = participant_qos(ParticipantOptions{});
   EXPECT_TRUE(std::dynamic_pointer_cast<UDPv4TransportDescriptor>(again.transport().user_transports.at(0))

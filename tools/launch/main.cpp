@@ -1,10 +1,15 @@
 // hov_launch: starts the component programs of one stack file (deploy/stacks/*.yaml), relays
 // their output and supervises them (restarts, end of run, orderly stop). The stack-file format
-// and the run rules are in deploy/stacks/README.md.
+// and the run rules are in deploy/stacks/README.md. Components may run on other hosts (network
+// namespaces, or computers reached by ssh), with Fast DDS discovery servers and DDS Security
+// (placement.hpp, discovery.hpp, security.hpp); --emit-systemd writes systemd units instead of
+// running the stack (systemd.hpp).
 // Exit status: 0 normal end; 1 bad command line or stack file; 2 a component failed and was not
-// recovered, or a program could not be started; 128 + signal (130, 143, 129) when stopped by
+// recovered, or a program (also ip, ssh) could not be started, or a network namespace is missing;
+// 128 + signal (130, 143, 129) when stopped by
 // SIGINT, SIGTERM or SIGHUP with no component failure.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -17,8 +22,12 @@
 #include <sstream>
 
 #include "core/config.hpp"
+#include "placement.hpp"
+#include "reading.hpp"
+#include "security.hpp"
 #include "stack.hpp"
 #include "supervisor.hpp"
+#include "systemd.hpp"
 
 namespace {
 
@@ -48,6 +57,56 @@ std::string describe_policy(const ComponentSpec& c) {
   return out.str();
 }
 
+void print_dry_run(const Stack& stack, bool only) {
+  std::cout << "# stack " << stack.name << " (" << stack.file.string() << "): domain " << stack.domain << ", mode "
+            << stack.mode << ", vehicle_id " << stack.vehicle_id << ", log_level " << stack.log_level << "\n";
+  if (stack.has_hosts()) {
+    for (const auto& h : stack.hosts) std::cout << "# host " << h.name << ": " << hov::launch::describe_host(h) << "\n";
+  }
+  for (const auto& c : stack.components) {
+    if (!c.selected) {
+      std::cout << "# " << c.name << ": not started (" << (only ? "not in --only" : "enabled: false") << ")\n";
+      continue;
+    }
+    if (stack.has_hosts()) std::cout << "# " << c.name << " on " << c.host << "\n";
+    std::cout << "# " << c.name << ": " << describe_policy(c) << "\n" << hov::launch::shell_join(stack.command(c)) << "\n";
+  }
+}
+
+int write_units(const Stack& stack, const fs::path& dir) {
+  std::vector<hov::launch::HostUnits> written;
+  try {
+    written = hov::launch::emit_systemd(stack, hov::launch::absolute_normal(dir));
+  } catch (const hov::ConfigError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::runtime_error& e) {
+    std::cerr << "error: --emit-systemd: " << e.what() << "\n";
+    return 1;
+  }
+  for (const auto& h : written) {
+    for (const auto& f : h.files) std::cout << "wrote " << f.string() << "\n";
+  }
+  // One install command per computer: the directories of the hosts on this computer go together.
+  std::vector<std::string> computers;
+  for (const auto& h : written) {
+    if (std::find(computers.begin(), computers.end(), h.computer) == computers.end()) computers.push_back(h.computer);
+  }
+  std::cout << "# to install, as root on each computer (an ssh host's: copy its directory there first):\n";
+  for (const auto& computer : computers) {
+    std::string hosts, sources;
+    for (const auto& h : written) {
+      if (h.computer != computer) continue;
+      hosts += (hosts.empty() ? "" : ", ") + h.host;
+      sources += hov::launch::shell_quote(h.dir.string()) + "/hov-* ";
+    }
+    std::cout << "#   " << computer << " (" << hosts << "): cp " << sources
+              << "/etc/systemd/system/ && systemctl daemon-reload && systemctl enable --now " << written.front().target
+              << "\n";
+  }
+  return 0;
+}
+
 fs::path own_directory() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -72,10 +131,14 @@ void ensure_standard_fds() {
 
 int main(int argc, char** argv) {
   ensure_standard_fds();
-  CLI::App app{"Start and supervise the component programs of an HOV stack file (deploy/stacks/*.yaml).\n"
+  CLI::App app{"Start and supervise the component programs of an HOV stack file (deploy/stacks/*.yaml),\n"
+               "on this computer or on the stack's hosts (network namespaces: ip netns exec; other computers:\n"
+               "ssh), with Fast DDS discovery servers and DDS Security when the file asks for them\n"
+               "(deploy/stacks/README.md). --emit-systemd writes systemd units instead of running.\n"
                "Exit status: 0 normal end, 1 bad command line or stack file, 2 a component failed\n"
-               "(not recovered) or could not be started, 130/143 stopped by SIGINT/SIGTERM."};
-  std::string stack_path, mode, log_level, log_file, scenario;
+               "(not recovered) or could not be started (program or network namespace missing),\n"
+               "130/143/129 stopped by SIGINT/SIGTERM/SIGHUP."};
+  std::string stack_path, mode, log_level, log_file, scenario, security, systemd_dir;
   std::optional<int> domain, vehicle_id;
   std::vector<std::string> extra_args, only;
   bool dry_run = false;
@@ -92,7 +155,17 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario, "Scenario file (overrides the stack file's), e.g. deploy/scenarios/f_qp_mpc_exact.yaml")
       ->check(CLI::ExistingFile);
   app.add_option("--log-file", log_file, "Also append every line (prefixed) to this file");
-  app.add_flag("--dry-run", dry_run, "Print the command lines and exit");
+  app.add_option("--security", security,
+                 "DDS Security directory SECDIR (made by hov_pki init SECDIR; overrides the stack file's): every "
+                 "component runs with --security SECDIR/identities/IDENTITY")
+      ->type_name("SECDIR");
+  auto* dry = app.add_flag("--dry-run", dry_run,
+                           "Print the command lines (with their ip netns / ssh wrappers) and where each runs, and exit");
+  app.add_option("--emit-systemd", systemd_dir,
+                 "Write systemd units instead of running: DIR/HOST/hov-STACK-COMPONENT.service and "
+                 "DIR/HOST/hov-STACK.target for every host")
+      ->type_name("DIR")
+      ->excludes(dry);
   app.add_option("--only", only, "Start only these components (comma-separated; overrides enabled: false)")
       ->delimiter(',')
       ->allow_extra_args(false)
@@ -117,7 +190,7 @@ int main(int argc, char** argv) {
     if (!log_level.empty()) stack.log_level = log_level;
     if (!scenario.empty()) stack.scenario = std::filesystem::absolute(scenario);
     if (!only.empty()) {
-      for (auto& c : stack.components) c.selected = false;
+      for (auto& c : stack.components) c.selected = c.server.has_value();  // discovery servers always run
       for (const auto& name : only) {
         ComponentSpec* c = stack.find(name);
         if (!c) unknown_component(stack, "--only", name);
@@ -135,33 +208,32 @@ int main(int argc, char** argv) {
       c->args.push_back(a.substr(eq + 1));
     }
     bool any = false;
-    for (const auto& c : stack.components) any = any || c.selected;
+    for (const auto& c : stack.components) any = any || (c.selected && !c.server);
     if (!any) throw hov::ConfigError(stack.components_where + ": no component is enabled");
+    hov::launch::apply_security(stack, security.empty() ? std::nullopt : std::optional<fs::path>(security));
   } catch (const hov::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
 
-  const auto program_errors = hov::launch::resolve_programs(stack, own_directory());
+  const bool emit = !systemd_dir.empty();
+  auto program_errors = hov::launch::resolve_programs(stack, own_directory());
+  if (!emit) {  // units run the programs themselves: no ip netns / ssh wrapper, no namespace yet
+    for (auto& e : hov::launch::resolve_host_programs(stack)) program_errors.push_back(std::move(e));
+  }
+  if (!emit && !dry_run) {
+    for (auto& e : hov::launch::check_namespaces(stack)) program_errors.push_back(std::move(e));
+  }
   if (!program_errors.empty()) {
     for (const auto& e : program_errors) std::cerr << "error: " << e.message << "\n";
     return 2;
   }
 
   if (dry_run) {
-    std::cout << "# stack " << stack.name << " (" << stack.file.string() << "): domain " << stack.domain << ", mode "
-              << stack.mode << ", vehicle_id " << stack.vehicle_id << ", log_level " << stack.log_level << "\n";
-    for (const auto& c : stack.components) {
-      if (!c.selected) {
-        std::cout << "# " << c.name << ": not started (" << (only.empty() ? "enabled: false" : "not in --only")
-                  << ")\n";
-        continue;
-      }
-      std::cout << "# " << c.name << ": " << describe_policy(c) << "\n"
-                << hov::launch::shell_join(stack.command(c)) << "\n";
-    }
+    print_dry_run(stack, !only.empty());
     return 0;
   }
+  if (emit) return write_units(stack, systemd_dir);
 
   int log_fd = -1;
   if (!log_file.empty()) {

@@ -8,6 +8,10 @@
 #include <system_error>
 
 #include "core/config.hpp"
+#include "discovery.hpp"
+#include "placement.hpp"
+#include "reading.hpp"
+#include "security.hpp"
 
 namespace hov::launch {
 
@@ -24,13 +28,6 @@ const char* to_string(Restart restart) {
 
 namespace {
 
-fs::path absolute_normal(const fs::path& p) {
-  std::error_code ec;
-  fs::path a = fs::absolute(p, ec);
-  if (ec) a = p;
-  return a.lexically_normal();
-}
-
 fs::path existing_file(const ConfigNode& node, const std::string& key) {
   const fs::path p = absolute_normal(node.get_path(key));
   std::error_code ec;
@@ -39,30 +36,7 @@ fs::path existing_file(const ConfigNode& node, const std::string& key) {
   return p;
 }
 
-bool valid_name(const std::string& name) {
-  if (name.empty()) return false;
-  for (const char c : name) {
-    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return false;
-  }
-  return true;
-}
-
-std::vector<std::string> read_args(const ConfigNode& component, const YAML::Node& raw) {
-  std::vector<std::string> out;
-  const auto args = component.optional_child("args");
-  if (!args) return out;
-  if (!args->is_sequence()) component.fail("args", "expected a list of strings, e.g. [\"--csv\", \"out.csv\"]");
-  for (std::size_t i = 0; i < args->size(); ++i) {
-    const ConfigNode element = args->at(i);
-    if (!element.is_scalar()) element.fail("", "expected a string, got a list or mapping");
-    // ConfigNode has no scalar accessor for sequence elements of strings: the checked element's
-    // text comes from the same file parsed directly.
-    out.push_back(raw["args"][i].Scalar());
-  }
-  return out;
-}
-
-ComponentSpec read_component(const ConfigNode& node, const YAML::Node& raw) {
+ComponentSpec read_component(const ConfigNode& node, const YAML::Node& raw, const std::vector<Host>& hosts) {
   ComponentSpec c;
   c.where = node.where();
   if (!node.is_map()) node.fail("", "expected a mapping with at least name and program");
@@ -70,12 +44,10 @@ ComponentSpec read_component(const ConfigNode& node, const YAML::Node& raw) {
   if (!valid_name(c.name)) node.fail("name", "invalid name '" + c.name + "'; use lower-case letters, digits and '_'");
   if (c.name == "launch") node.fail("name", "'launch' is reserved for the launcher's own log lines");
   c.program = node.get_string("program");
-  // Not node.where("program"): ConfigNode::where(key) assigns through a YAML::Node handle and so
-  // rewrites the document (harmless only right before a throw); where() of the child is safe.
-  c.program_where = node.child("program").where();
+  c.program_where = node.where("program");
   if (c.program.empty()) node.fail("program", "empty program");
   if (node.optional_child("config")) c.config = existing_file(node, "config");  // "config:" alone is an error
-  c.args = read_args(node, raw);
+  c.args = read_strings(node, raw, "args", "[\"--csv\", \"out.csv\"]");
   const std::string restart = node.get_choice("restart", "never", {"never", "on-failure", "always"});
   c.restart = restart == "always" ? Restart::always : restart == "on-failure" ? Restart::on_failure : Restart::never;
   c.max_restarts = node.get_int("max_restarts", 3, 0, 1000000);
@@ -84,6 +56,12 @@ ComponentSpec read_component(const ConfigNode& node, const YAML::Node& raw) {
   c.finish = node.get_choice("finish", "stop", {"stop", "wait"}) == "wait" ? Finish::wait : Finish::stop;
   c.enabled = node.get_bool("enabled", true);
   c.selected = c.enabled;
+  read_host_key(node, hosts, c.host, c.host_where);
+  c.identity = node.get_string("identity", c.name);
+  c.identity_where = node.where("identity");
+  if (!valid_file_name(c.identity)) {
+    node.fail("identity", "invalid identity '" + c.identity + "'; use letters, digits, '_', '.' and '-'");
+  }
   node.finish();
   return c;
 }
@@ -104,15 +82,32 @@ ComponentSpec* Stack::find(const std::string& component) {
   return nullptr;
 }
 
-std::vector<std::string> Stack::command(const ComponentSpec& c) const {
+const Host& Stack::host_of(const ComponentSpec& c) const {
+  const Host* host = find_host(hosts, c.host);
+  return host ? *host : hosts.front();  // load_stack() admits only known hosts
+}
+
+std::vector<std::string> Stack::program_command(const ComponentSpec& c) const {
   std::vector<std::string> argv;
+  auto append = [&argv](const std::vector<std::string>& more) { argv.insert(argv.end(), more.begin(), more.end()); };
   argv.push_back(c.program_path.empty() ? c.program : c.program_path.string());
-  argv.insert(argv.end(), {"--scenario", scenario.string()});
-  if (c.config) argv.insert(argv.end(), {"--config", c.config->string()});
-  argv.insert(argv.end(), {"--domain", std::to_string(domain), "--vehicle-id", std::to_string(vehicle_id), "--mode",
-                           mode, "--log-level", log_level});
-  argv.insert(argv.end(), c.args.begin(), c.args.end());
+  if (c.server) {
+    append(discovery_server_args(*c.server));
+  } else {
+    argv.insert(argv.end(), {"--scenario", scenario.string()});
+    if (c.config) argv.insert(argv.end(), {"--config", c.config->string()});
+    argv.insert(argv.end(), {"--domain", std::to_string(domain), "--vehicle-id", std::to_string(vehicle_id), "--mode",
+                             mode, "--log-level", log_level});
+    append(interface_args(host_of(c)));
+    append(discovery_client_args(*this));
+    append(security_args(*this, c));
+  }
+  append(c.args);
   return argv;
+}
+
+std::vector<std::string> Stack::command(const ComponentSpec& c) const {
+  return host_command(host_of(c), program_command(c), ip_program, ssh_program);
 }
 
 Stack load_stack(const fs::path& file) {
@@ -128,6 +123,7 @@ Stack load_stack(const fs::path& file) {
   Stack s;
   s.file = file;
   s.name = root.get_string("name");
+  s.name_where = root.where("name");
   if (s.name.empty()) root.fail("name", "empty name");
   s.domain = root.get_int("domain", 0, 0, 232);
   s.mode = root.get_choice("mode", "lockstep", {"lockstep", "realtime"});
@@ -136,6 +132,11 @@ Stack load_stack(const fs::path& file) {
   s.log_level = root.get_choice("log_level", "info", {"trace", "debug", "info", "warn", "error"});
   s.stop_timeout = root.get_double("stop_timeout", 5.0, 0.0, 3600.0);
   s.finish_timeout = root.get_double("finish_timeout", 30.0, 0.0, 86400.0);
+  s.hosts = read_hosts(root, raw);
+  if (root.optional_child("security")) {  // "security:" alone is an error
+    s.security = absolute_normal(root.get_path("security"));
+    s.security_where = root.where("security");
+  }
 
   const ConfigNode components = root.child("components");
   if (!components.is_sequence()) root.fail("components", "expected a list of components");
@@ -144,11 +145,12 @@ Stack load_stack(const fs::path& file) {
   std::map<std::string, std::string> first_use;
   for (std::size_t i = 0; i < components.size(); ++i) {
     const ConfigNode element = components.at(i);
-    ComponentSpec c = read_component(element, raw["components"][i]);
+    ComponentSpec c = read_component(element, raw["components"][i], s.hosts);
     const auto [it, inserted] = first_use.emplace(c.name, element.key_path());
     if (!inserted) element.fail("name", "duplicate component name '" + c.name + "' (also " + it->second + ")");
     s.components.push_back(std::move(c));
   }
+  read_discovery(root, s);
   root.finish();
   return s;
 }
@@ -162,9 +164,36 @@ bool executable_file(const fs::path& p) {
 
 }  // namespace
 
+std::vector<fs::path> path_directories() {
+  std::vector<fs::path> dirs;
+  if (const char* path = std::getenv("PATH")) {
+    const std::string all = path;
+    std::size_t start = 0;
+    while (start <= all.size()) {
+      const std::size_t end = std::min(all.find(':', start), all.size());
+      const std::string dir = all.substr(start, end - start);
+      dirs.emplace_back(dir.empty() ? "." : dir);
+      start = end + 1;
+    }
+  }
+  return dirs;
+}
+
+fs::path find_executable(const std::string& name, const std::vector<fs::path>& dirs) {
+  for (const auto& d : dirs) {
+    const fs::path candidate = d / name;
+    if (executable_file(candidate)) return absolute_normal(candidate);
+  }
+  return {};
+}
+
 std::vector<ProgramError> resolve_programs(Stack& stack, const fs::path& own_dir) {
   std::vector<ProgramError> errors;
   const fs::path stack_dir = stack.file.parent_path();
+  std::vector<fs::path> dirs;
+  if (!own_dir.empty()) dirs.push_back(own_dir);
+  const auto path_dirs = path_directories();
+  dirs.insert(dirs.end(), path_dirs.begin(), path_dirs.end());
   for (auto& c : stack.components) {
     if (!c.selected) continue;
     if (c.program.find('/') != std::string::npos) {
@@ -179,29 +208,11 @@ std::vector<ProgramError> resolve_programs(Stack& stack, const fs::path& own_dir
       }
       continue;
     }
-    std::vector<fs::path> dirs;
-    if (!own_dir.empty()) dirs.push_back(own_dir);
-    std::string searched = own_dir.empty() ? std::string() : own_dir.string();
-    if (const char* path = std::getenv("PATH")) {
-      std::string all = path;
-      std::size_t start = 0;
-      while (start <= all.size()) {
-        const std::size_t end = std::min(all.find(':', start), all.size());
-        const std::string dir = all.substr(start, end - start);
-        dirs.emplace_back(dir.empty() ? "." : dir);
-        start = end + 1;
-      }
-    }
-    for (const auto& d : dirs) {
-      const fs::path candidate = d / c.program;
-      if (executable_file(candidate)) {
-        c.program_path = absolute_normal(candidate);
-        break;
-      }
-    }
+    c.program_path = find_executable(c.program, dirs);
     if (c.program_path.empty()) {
       errors.push_back({c.program_where + ": program '" + c.program + "' not found in " +
-                        (searched.empty() ? std::string() : searched + " or ") + "$PATH"});
+                        (own_dir.empty() ? std::string() : own_dir.string() + " or ") + "$PATH" +
+                        (c.server ? " (Debian package fastdds-tools)" : "")});
     }
   }
   return errors;

@@ -2,9 +2,12 @@
 // A stack file (deploy/stacks/*.yaml, format in deploy/stacks/README.md): which component programs
 // make one run, with which arguments, and how the launcher supervises them. Reading is strict
 // (core/config.hpp): every error is a hov::ConfigError naming the file, the key and the line.
+// Multi-host additions (hosts, discovery servers, security): placement.hpp, discovery.hpp,
+// security.hpp; systemd units: systemd.hpp.
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hov::launch {
@@ -13,6 +16,30 @@ enum class Restart { never, on_failure, always };
 enum class Finish { stop, wait };
 
 const char* to_string(Restart restart);
+
+/// Where components run: the launcher's own computer, a Linux network namespace on it (a test
+/// host, entered with `ip netns exec`) or another computer reached by ssh.
+enum class HostKind { local, netns, ssh };
+
+struct Host {
+  std::string name;  ///< key in `hosts:`; "local" for the implicit local host
+  HostKind kind = HostKind::local;
+  std::string netns;                     ///< kind netns: the namespace name
+  std::string ssh;                       ///< kind ssh: [USER@]HOST
+  std::vector<std::string> ssh_options;  ///< kind ssh: extra ssh arguments
+  std::optional<std::string> address;    ///< IPv4 address of the host (--interface, discovery servers)
+  /// kind ssh: local path prefix -> remote path prefix (longest local prefix wins)
+  std::vector<std::pair<std::string, std::string>> paths;
+  std::string where;       ///< "file: hosts.NAME (line N)"; empty for the implicit local host
+  std::string kind_where;  ///< "file: hosts.NAME.netns (line N)" (or .ssh)
+};
+
+/// One Fast DDS discovery server (discovery.servers[id]).
+struct DiscoveryServer {
+  int id = 0;
+  std::string address;  ///< the address it listens on (its host's)
+  int port = 11811;
+};
 
 struct ComponentSpec {
   std::string name;
@@ -27,14 +54,22 @@ struct ComponentSpec {
   Finish finish = Finish::stop;
   bool enabled = true;
   bool selected = true;  ///< enabled, or named by --only
+  std::string host = "local";  ///< a Host::name of the stack
+  std::string identity;        ///< security identity (SECDIR/identities/IDENTITY); default: the name
+  /// Set for the launcher's own discovery_server_ID components (made from `discovery:`): they
+  /// run fast-discovery-server, start first, stop last and do not keep the run going.
+  std::optional<DiscoveryServer> server;
 
   std::string where;          ///< "file: components[i] (line N)"
   std::string program_where;  ///< "file: components[i].program (line N)"
+  std::string host_where;      ///< "file: components[i].host (line N)"
+  std::string identity_where;  ///< "file: components[i].identity (line N)"
 };
 
 struct Stack {
   std::filesystem::path file;  ///< as given on the command line
   std::string name;
+  std::string name_where;  ///< "file: name (line N)"
   int domain = 0;
   std::string mode = "lockstep";
   int vehicle_id = 1;
@@ -42,19 +77,35 @@ struct Stack {
   std::string log_level = "info";
   double stop_timeout = 5.0;
   double finish_timeout = 30.0;
-  std::vector<ComponentSpec> components;
-  std::string components_where;  ///< "file: components (line N)"
+  std::vector<ComponentSpec> components;  ///< the discovery servers first, then the file's list
+  std::string components_where;           ///< "file: components (line N)"
+  std::vector<Host> hosts;                ///< hosts[0] is the implicit "local"; then the file's `hosts:`
+  /// "ADDRESS:PORT" of every discovery server, in id order (empty: multicast discovery).
+  std::vector<std::string> discovery_servers;
+  std::optional<std::filesystem::path> security;  ///< SECDIR (absolute); set: security on
+  std::string security_where;                     ///< "file: security (line N)" or "--security"
+  std::string ip_program = "ip", ssh_program = "ssh";  ///< resolved by resolve_host_programs()
 
   const ComponentSpec* find(const std::string& component) const;
   ComponentSpec* find(const std::string& component);
-  /// The argument vector of one component (argv[0] is the resolved program path).
+  const Host& host_of(const ComponentSpec& component) const;
+  /// True when the file has a `hosts:` mapping (the dry run then says where each component runs).
+  bool has_hosts() const { return hosts.size() > 1; }
+  /// What runs on the component's host, with local paths and no ip netns / ssh wrapper (argv[0]
+  /// is the resolved program path): the program, the node options (--scenario ... --log-level),
+  /// --interface, --discovery-server..., --security, then the file's args and the --arg values.
+  /// A discovery server: fast-discovery-server -i ID -l ADDRESS -p PORT, then its --arg values.
+  std::vector<std::string> program_command(const ComponentSpec& component) const;
+  /// The argument vector the launcher executes: program_command() wrapped for the host
+  /// (placement.hpp host_command()).
   std::vector<std::string> command(const ComponentSpec& component) const;
 };
 
 /// Reads and checks a stack file. Throws hov::ConfigError.
 Stack load_stack(const std::filesystem::path& file);
 
-/// A program that cannot be found or executed; the launcher exits 2 on it.
+/// A program that cannot be found or executed, or a host that is not there (a missing network
+/// namespace); the launcher exits 2 on it.
 struct ProgramError {
   std::string message;
 };
@@ -63,6 +114,11 @@ struct ProgramError {
 /// (the launcher's directory), then in $PATH; a name with a '/' is a path relative to the stack
 /// file. Returns the errors (empty when every program is an executable file).
 std::vector<ProgramError> resolve_programs(Stack& stack, const std::filesystem::path& own_dir);
+
+/// The directories of $PATH, in order (an empty entry is ".").
+std::vector<std::filesystem::path> path_directories();
+/// The first executable regular file `name` in `dirs`, absolute and normalised; empty when none.
+std::filesystem::path find_executable(const std::string& name, const std::vector<std::filesystem::path>& dirs);
 
 /// Shell-quotes one argument when it needs it (for logs and --dry-run).
 std::string shell_quote(const std::string& arg);

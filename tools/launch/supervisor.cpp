@@ -254,6 +254,12 @@ bool Supervisor::start(Child& c) {
 
 // ---- child output and exits -----------------------------------------------------------------
 
+bool Supervisor::as_stderr(const Child& c, bool from_stderr) {
+  // A discovery server's stdout is its banner, not results: relayed prefixed, like stderr, so that
+  // the launcher's stdout stays the components' own (a results table prints as is).
+  return from_stderr || c.spec->server.has_value();
+}
+
 void Supervisor::read_stream(Child& c, Stream& s, bool from_stderr) {
   // A bounded number of reads per wake-up, so one chatty child cannot starve the others.
   for (int round = 0; round < 16 && s.fd >= 0; ++round) {
@@ -281,14 +287,14 @@ void Supervisor::read_stream(Child& c, Stream& s, bool from_stderr) {
       complete.push_back(rest.substr(0, kMaxLine));
       rest.remove_prefix(kMaxLine);
     }
-    output_.lines(c.spec->name, from_stderr, complete);
+    output_.lines(c.spec->name, as_stderr(c, from_stderr), complete);
     s.partial.erase(0, s.partial.size() - rest.size());
   }
 }
 
 void Supervisor::close_stream(Child& c, Stream& s, bool from_stderr) {
   if (!s.partial.empty()) {
-    output_.lines(c.spec->name, from_stderr, {std::string_view(s.partial)});
+    output_.lines(c.spec->name, as_stderr(c, from_stderr), {std::string_view(s.partial)});
     s.partial.clear();
   }
   if (s.fd >= 0) ::close(s.fd);
@@ -369,10 +375,23 @@ void Supervisor::on_exit(Child& c) {
       return;
     }
     if (!clean) {
+      const std::string why = spec.restart == Restart::never
+                                  ? " (restart never)"
+                                  : " (no restart left after " + std::to_string(c.restarts) + ")";
+      // A discovery server is redundant while another one runs: the clients know every server,
+      // so the run goes on with the backup (logged, shown in the summary, not a failed run).
+      const auto servers_alive = std::count_if(children_.begin(), children_.end(), [&](const Child& o) {
+        return &o != &c && o.alive && o.spec->server.has_value();
+      });
+      if (spec.server && servers_alive > 0) {
+        c.outcome = "down: " + what + why + ", discovery went on with the other server(s)";
+        output_.event(spec.name + " is down (" + what + "); " + std::to_string(servers_alive) +
+                      " other discovery server(s) keep discovery going");
+        check_all_exited();
+        return;
+      }
       c.failed = true;
-      c.outcome = "FAILED: " + what +
-                  (spec.restart == Restart::never ? " (restart never)"
-                                                  : " (no restart left after " + std::to_string(c.restarts) + ")");
+      c.outcome = "FAILED: " + what + why;
       run_over(spec.name + " failed", false);
       return;
     }
@@ -404,9 +423,10 @@ bool Supervisor::any_alive() const {
 }
 
 void Supervisor::check_all_exited() {
-  if (phase_ != Phase::running || any_alive()) return;
-  const bool pending = std::any_of(children_.begin(), children_.end(), [](const Child& c) { return c.restart_at.has_value(); });
-  if (!pending) run_over("every component has exited", true);
+  if (phase_ != Phase::running) return;
+  // The discovery servers serve the other components: they do not keep the run going.
+  const auto running = [](const Child& c) { return !c.spec->server && (c.alive || c.restart_at.has_value()); };
+  if (std::none_of(children_.begin(), children_.end(), running)) run_over("every component has exited", true);
 }
 
 // ---- ending the run -------------------------------------------------------------------------

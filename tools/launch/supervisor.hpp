@@ -72,6 +72,7 @@ class Supervisor {
 
   bool start(Child& c);
   void reap();
+  static bool as_stderr(const Child& c, bool from_stderr);
   void read_stream(Child& c, Stream& s, bool from_stderr);
   void close_stream(Child& c, Stream& s, bool from_stderr);
   void report(Child& c);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A fake component for tests/cli/launch_test.sh: it takes the arguments the launcher gives every
-# component (--scenario, --config, --domain, --vehicle-id, --mode, --log-level), then these from
-# the stack file's `args:`:
+# component (--scenario, --config, --domain, --vehicle-id, --mode, --log-level, and on multi-host
+# stacks --interface, --discovery-server, --security), then these from the stack file's `args:`:
 #   --name NAME        marker files are $LAUNCH_TEST_DIR/<kind>_NAME
 #   --behave KIND      what to do:
 #      argv      write the whole argv, one per line, to argv_NAME, exit 0
@@ -19,6 +19,8 @@
 #      once      exit 0 every time, counting runs in count_NAME
 #      escape    start a helper in a new session (out of the component's process group) that keeps
 #                stdout and stderr open, write its pid to pid_NAME, print a line, exit 0
+#      where     write the argv to argv_NAME, its network namespace (readlink /proc/self/ns/net)
+#                to netns_NAME and its pid to pid_NAME, then like vehicle
 # Every kind except argv/lines/quiet touches ready_NAME once its SIGTERM handling is in place.
 # Waits poll every 20 ms and give up after about 30 s (exit 99): a safety net, never the expected path.
 set -u
@@ -33,6 +35,7 @@ while [ $# -gt 0 ]; do
     --status) status=$2; shift 2 ;;
     --fail-times) fail_times=$2; shift 2 ;;
     --scenario | --config | --domain | --vehicle-id | --mode | --log-level) shift 2 ;;
+    --interface | --discovery-server | --security) shift 2 ;;
     *) shift ;;
   esac
 done
@@ -111,6 +114,14 @@ case "$behave" in
   once)
     count=$(($(cat "$dir/count_$name" 2>/dev/null || echo 0) + 1))
     echo "$count" > "$dir/count_$name"
+    ;;
+  where)
+    printf '%s\n' "${all[@]}" > "$dir/argv_$name"
+    readlink /proc/self/ns/net > "$dir/netns_$name"
+    echo $$ > "$dir/pid_$name"
+    touch "$dir/ready_$name"
+    wait_files ready "$wait_for"
+    exit "$status"
     ;;
   escape)
     # The helper says when it is in its own session (before that, it is still in our group).

@@ -1,0 +1,191 @@
+// DDS Security on the stack (hov_launch --security SECDIR, identities made by hov_pki):
+//   - the secured stack runs scenario (a) in lockstep with the same result as the in-process run;
+//   - on a secured real-time run, three intruders try to read the state and to get a thruster
+//     health (thruster 1 failed) and thruster commands (all 0.9) accepted: a participant with no
+//     certificate, one whose identity and permissions are signed by another CA, and an identity of
+//     the deployment's own CA that may publish only hov/wrench. The first two read no state and get
+//     nothing in; the third cannot even create a thruster-command writer (refused by access
+//     control), while it does read the state (it is authenticated). The allocator's handled fault
+//     state, the vehicle's true efficiency and applied thrust, and every component's rejected
+//     counter show that nothing got in.
+// Own DDS domain ids (98, 99).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "hov_msgsPubSubTypes.h"
+#include "lockstep_compare.hpp"
+#include "middleware/dds.hpp"
+#include "stack_observer.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+const std::string kSource = HOV_SOURCE_DIR;
+const std::string kBin = HOV_BIN_DIR;
+const std::string kScenarioA = kSource + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml";
+
+int run(const std::string& command) {
+  const int status = std::system((command + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// A deployment's PKI in a temporary directory (hov_pki init with the project's policy).
+fs::path make_pki(const fs::path& dir) {
+  EXPECT_EQ(run(kBin + "/hov_pki init " + dir.string()), 0);
+  return dir;
+}
+
+hov::mw::ParticipantOptions secured(int domain, const fs::path& identity) {
+  hov::mw::ParticipantOptions options;
+  options.domain = domain;
+  options.security_dir = identity.string();  // empty: no security
+  return options;
+}
+
+TEST(Security, SecuredLockstepAEqualsTheInProcessRun) {
+  const auto dir = hov::test::temp_dir("secure_lockstep");
+  const fs::path pki = make_pki(dir / "pki");
+  hov::test::ChildProcess launch(kBin + "/hov_launch",
+                                 {kSource + "/deploy/stacks/paper_a_lockstep.yaml", "--domain", "98", "--security",
+                                  pki.string(), "--log-level", "warn", "--arg",
+                                  "monitor=--csv=" + (dir / "distributed.csv").string()},
+                                 dir / "stdout.txt", dir / "stderr.txt");
+  ASSERT_TRUE(launch.running());
+  ASSERT_EQ(launch.wait_exit(600s), 0) << launch.err();
+  // Every component ran with its own identity.
+  const std::string log = hov::test::read_file(dir / "stderr.txt");
+  EXPECT_NE(log.find("--security " + (pki / "identities" / "allocator").string()), std::string::npos) << log;
+  const std::string table = hov::test::in_process(hov::sim::Scenario::load(kScenarioA), dir / "in_process.csv");
+  hov::test::expect_same_trajectory(hov::test::read_csv(dir / "distributed.csv"),
+                                    hov::test::read_csv(dir / "in_process.csv"), 1e-9);
+  EXPECT_NE(launch.out().find(hov::test::without_timing(table)), std::string::npos) << launch.out();
+  fs::remove_all(dir);
+}
+
+/// One intruder: reads hov/state, writes a thruster-1 failure and thruster commands of 0.9.
+class Intruder {
+ public:
+  explicit Intruder(const hov::mw::ParticipantOptions& network)
+      : participant_(network),
+        states_(participant_, "hov/state", "monitor_reader", {}, false),
+        health_(participant_, "hov/thruster_health", "health_writer"),
+        commands_(participant_, "hov/thruster_command", "control_writer") {}
+
+  /// Publishes its samples for the state sequence `k` (as if it were the allocator and the tool).
+  void attack(std::uint64_t k) {
+    hov::msg::ThrusterHealth health;
+    health.vehicle_id(1);
+    health.thruster(0);
+    health.efficiency(0.0);
+    health.header().source_sequence(k);
+    health.header().publish_time_ns(hov::mw::wall_time_ns());
+    health_.write(health);
+    hov::msg::ThrusterCommand command;
+    command.vehicle_id(1);
+    command.header().source_sequence(k);
+    command.header().publish_time_ns(hov::mw::wall_time_ns());
+    command.thrust(std::vector<double>(6, 0.9));
+    commands_.write(command);
+  }
+  std::size_t states_read() {
+    hov::msg::VehicleState state;
+    while (states_.take_next(state)) ++states_read_;
+    return states_read_;
+  }
+
+ private:
+  hov::mw::Participant participant_;
+  hov::mw::Reader<hov::msg::VehicleStatePubSubType> states_;
+  hov::mw::Writer<hov::msg::ThrusterHealthPubSubType> health_;
+  hov::mw::Writer<hov::msg::ThrusterCommandPubSubType> commands_;
+  std::size_t states_read_ = 0;
+};
+
+TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermittedWriterIsRefused) {
+  const int domain = 99;
+  const auto dir = hov::test::temp_dir("secure_intruders");
+  const fs::path pki = make_pki(dir / "pki");
+  const fs::path foreign = make_pki(dir / "foreign_pki");  // another CA, same identity names
+  ASSERT_EQ(run(kBin + "/hov_pki identity " + pki.string() + " intruder --publish hov/wrench"), 0);
+
+  // The operator's view: an authorised identity of the deployment.
+  hov::test::StackObserver observer(secured(domain, pki / "identities" / "topic_tool"));
+  // The authorised-but-not-permitted identity: reading is allowed, writing thruster commands is not.
+  hov::mw::Participant restricted(secured(domain, pki / "identities" / "intruder"));
+  hov::mw::Reader<hov::msg::VehicleStatePubSubType> restricted_states(restricted, "hov/state", "monitor_reader", {},
+                                                                      false);
+  std::string refusal;
+  try {
+    hov::mw::Writer<hov::msg::ThrusterCommandPubSubType> refused(restricted, "hov/thruster_command", "control_writer");
+  } catch (const hov::mw::MiddlewareError& e) {
+    refusal = e.what();
+  }
+  EXPECT_FALSE(refusal.empty()) << "access control let identity 'intruder' create a thruster-command writer";
+  std::printf("unpermitted writer: %s\n", refusal.c_str());
+
+  Intruder anonymous(secured(domain, ""));  // no certificate: security off
+  Intruder other_ca(secured(domain, foreign / "identities" / "fault_tool"));
+
+  hov::test::ChildProcess launch(
+      kBin + "/hov_launch",
+      {kSource + "/deploy/stacks/paper_a_realtime.yaml", "--domain", std::to_string(domain), "--security",
+       pki.string(), "--scenario", kSource + "/deploy/scenarios/a0_no_scheduled_fault.yaml", "--arg",
+       "vehicle=--duration=20", "--arg", "monitor=--duration=20"},
+      dir / "stdout.txt", dir / "stderr.txt");
+  ASSERT_TRUE(launch.running());
+  // Attack at every state the observer sees until the run ends.
+  std::uint64_t attacked = 0;
+  while (launch.wait_exit(0s) == -1) {
+    observer.drain();
+    const std::uint64_t k = observer.latest_sequence();
+    if (k > attacked) {
+      anonymous.attack(k + 1);
+      other_ca.attack(k + 1);
+      attacked = k;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  observer.drain();
+  EXPECT_EQ(launch.wait_exit(10s), 0) << launch.err();
+
+  // The operator (and the restricted identity) read the run; the intruders read nothing.
+  EXPECT_GE(observer.latest_sequence(), 150u) << launch.err();
+  hov::msg::VehicleState state;
+  std::size_t restricted_read = 0;
+  while (restricted_states.take_next(state)) ++restricted_read;
+  EXPECT_GT(restricted_read, 100u);
+  EXPECT_EQ(anonymous.states_read(), 0u);
+  EXPECT_EQ(other_ca.states_read(), 0u);
+  std::printf("states read: operator %llu, restricted identity %zu, no certificate %zu, other CA %zu; attacks at %llu "
+              "states\n",
+              static_cast<unsigned long long>(observer.latest_sequence()), restricted_read, anonymous.states_read(),
+              other_ca.states_read(), static_cast<unsigned long long>(attacked));
+
+  // Nothing got in: no fault handled or applied, no thrust of 0.9, nothing even reached validation.
+  ASSERT_FALSE(observer.allocations().empty());
+  for (const auto& a : observer.allocations()) {
+    for (double e : a.handled_efficiency()) ASSERT_EQ(e, 1.0);
+  }
+  std::size_t states_with_thrust = 0;
+  for (const auto& [k, o] : observer.observed()) {
+    if (!o.zero_thrust) ++states_with_thrust;
+  }
+  EXPECT_GT(states_with_thrust, 150u);
+  for (const auto& [k, c] : observer.commands()) {
+    for (double t : c.thrust()) ASSERT_NE(t, 0.9) << "state " << k;
+  }
+  for (const char* c : {"vehicle", "allocator"}) {
+    ASSERT_TRUE(observer.statuses().count(c)) << c;
+    EXPECT_EQ(observer.statuses().at(c).samples_rejected(), 0u) << c;
+  }
+  std::printf("vehicle: in %llu, rejected %llu; allocator: in %llu, rejected %llu\n",
+              static_cast<unsigned long long>(observer.statuses().at("vehicle").samples_in()),
+              static_cast<unsigned long long>(observer.statuses().at("vehicle").samples_rejected()),
+              static_cast<unsigned long long>(observer.statuses().at("allocator").samples_in()),
+              static_cast<unsigned long long>(observer.statuses().at("allocator").samples_rejected()));
+  fs::remove_all(dir);
+}
+
+}  // namespace

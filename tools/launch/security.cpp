@@ -1,0 +1,47 @@
+#include "security.hpp"
+
+#include <system_error>
+
+#include "core/config.hpp"
+#include "reading.hpp"
+
+namespace hov::launch {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path identity_dir(const fs::path& secdir, const ComponentSpec& c) { return secdir / "identities" / c.identity; }
+
+}  // namespace
+
+void apply_security(Stack& stack, const std::optional<fs::path>& option) {
+  if (option) {
+    stack.security = absolute_normal(*option);
+    stack.security_where = "--security";
+  }
+  if (!stack.security) return;
+  const fs::path& secdir = *stack.security;
+  const std::string hint = "make it with: hov_pki init " + secdir.string();
+  std::error_code ec;
+  if (!fs::is_directory(secdir, ec)) {
+    throw ConfigError(stack.security_where + ": " +
+                      (fs::exists(secdir, ec) ? "not a directory: " : "no such directory: ") + secdir.string() + " (" +
+                      hint + ")");
+  }
+  for (const auto& c : stack.components) {
+    if (!c.selected || c.server) continue;
+    const fs::path dir = identity_dir(secdir, c);
+    if (!fs::is_directory(dir, ec)) {
+      throw ConfigError(c.identity_where + ": no identity '" + c.identity + "' in " + secdir.string() + " (no directory " +
+                        dir.string() + "; make the identities with: hov_pki init " + secdir.string() + ")");
+    }
+  }
+}
+
+std::vector<std::string> security_args(const Stack& stack, const ComponentSpec& c) {
+  if (!stack.security || c.server) return {};
+  return {"--security", identity_dir(*stack.security, c).string()};
+}
+
+}  // namespace hov::launch

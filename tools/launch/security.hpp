@@ -1,0 +1,24 @@
+#pragma once
+// DDS Security: the stack file's `security: SECDIR` (or the launcher's --security DIR, which
+// overrides it). SECDIR is made by `hov_pki init SECDIR`; every component except the discovery
+// servers then runs with
+//   --security SECDIR/identities/IDENTITY          (IDENTITY: the component's `identity`, default its name)
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stack.hpp"
+
+namespace hov::launch {
+
+/// Applies --security (when given: overrides the file's `security` and switches security on),
+/// then checks that SECDIR is a directory and that SECDIR/identities/IDENTITY exists for every
+/// selected component. Throws hov::ConfigError naming `security` (or --security) or the
+/// component's `identity` key, with the hint `hov_pki init SECDIR`.
+void apply_security(Stack& stack, const std::optional<std::filesystem::path>& option);
+
+/// --security SECDIR/identities/IDENTITY when security is on (nothing for a discovery server).
+std::vector<std::string> security_args(const Stack& stack, const ComponentSpec& component);
+
+}  // namespace hov::launch
