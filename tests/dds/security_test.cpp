@@ -37,6 +37,12 @@ fs::path make_pki(const fs::path& dir) {
   return dir;
 }
 
+std::string describe_statuses(const hov::test::StackObserver& observer) {
+  std::string out;
+  for (const auto& [name, st] : observer.statuses()) out += name + " ";
+  return out;
+}
+
 hov::mw::ParticipantOptions secured(int domain, const fs::path& identity) {
   hov::mw::ParticipantOptions options;
   options.domain = domain;
@@ -109,9 +115,32 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   const fs::path pki = make_pki(dir / "pki");
   const fs::path foreign = make_pki(dir / "foreign_pki");  // another CA, same identity names
   ASSERT_EQ(run(kBin + "/hov_pki identity " + pki.string() + " intruder --publish hov/wrench"), 0);
+  // The foreign CA grants its identity everything it needs for the attack.
+  ASSERT_EQ(run(kBin + "/hov_pki identity " + foreign.string() +
+                " rogue --publish hov/thruster_command,hov/thruster_health"),
+            0);
 
-  // The operator's view: an authorised identity of the deployment.
+  // The operator's view: an authorised identity of the deployment (the test's observer stands in
+  // for the monitor, one secured participant fewer to authenticate).
   hov::test::StackObserver observer(secured(domain, pki / "identities" / "topic_tool"));
+  hov::test::ChildProcess launch(
+      kBin + "/hov_launch",
+      {kSource + "/deploy/stacks/paper_a_realtime.yaml", "--domain", std::to_string(domain), "--security",
+       pki.string(), "--scenario", kSource + "/deploy/scenarios/a0_no_scheduled_fault.yaml", "--arg",
+       "vehicle=--duration=30", "--only", "vehicle,observer,reference,kinematics,dynamics,allocator"},
+      dir / "stdout.txt", dir / "stderr.txt");
+  ASSERT_TRUE(launch.running());
+  // The intruders join once the stack runs. (Fast DDS 2.9 resends an authentication handshake a
+  // fixed number of times: a dozen secured participants all starting at once on 2 loaded cores
+  // occasionally leaves one pair unauthenticated. docs/DEPLOYMENT.md, "Known limits".)
+  ASSERT_TRUE(hov::test::eventually(
+      [&] {
+        observer.drain();
+        return observer.latest_sequence() >= 20;
+      },
+      120s))
+      << launch.err();
+
   // The authorised-but-not-permitted identity: reading is allowed, writing thruster commands is not.
   hov::mw::Participant restricted(secured(domain, pki / "identities" / "intruder"));
   hov::mw::Reader<hov::msg::VehicleStatePubSubType> restricted_states(restricted, "hov/state", "monitor_reader", {},
@@ -126,23 +155,17 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   std::printf("unpermitted writer: %s\n", refusal.c_str());
 
   Intruder anonymous(secured(domain, ""));  // no certificate: security off
-  Intruder other_ca(secured(domain, foreign / "identities" / "fault_tool"));
+  Intruder other_ca(secured(domain, foreign / "identities" / "rogue"));
 
-  hov::test::ChildProcess launch(
-      kBin + "/hov_launch",
-      {kSource + "/deploy/stacks/paper_a_realtime.yaml", "--domain", std::to_string(domain), "--security",
-       pki.string(), "--scenario", kSource + "/deploy/scenarios/a0_no_scheduled_fault.yaml", "--arg",
-       "vehicle=--duration=20", "--arg", "monitor=--duration=20"},
-      dir / "stdout.txt", dir / "stderr.txt");
-  ASSERT_TRUE(launch.running());
   // Attack at every state the observer sees until the run ends.
-  std::uint64_t attacked = 0;
+  std::uint64_t attacked = 0, first_attack = 0;
   while (launch.wait_exit(0s) == -1) {
     observer.drain();
     const std::uint64_t k = observer.latest_sequence();
     if (k > attacked) {
       anonymous.attack(k + 1);
       other_ca.attack(k + 1);
+      if (first_attack == 0) first_attack = k;
       attacked = k;
     }
     std::this_thread::sleep_for(20ms);
@@ -151,40 +174,44 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   EXPECT_EQ(launch.wait_exit(10s), 0) << launch.err();
 
   // The operator (and the restricted identity) read the run; the intruders read nothing.
-  EXPECT_GE(observer.latest_sequence(), 150u) << launch.err();
+  EXPECT_GE(observer.latest_sequence(), 250u) << launch.err();
   hov::msg::VehicleState state;
   std::size_t restricted_read = 0;
   while (restricted_states.take_next(state)) ++restricted_read;
   EXPECT_GT(restricted_read, 100u);
   EXPECT_EQ(anonymous.states_read(), 0u);
   EXPECT_EQ(other_ca.states_read(), 0u);
-  std::printf("states read: operator %llu, restricted identity %zu, no certificate %zu, other CA %zu; attacks at %llu "
-              "states\n",
+  std::printf("states read: operator %llu, restricted identity %zu, no certificate %zu, other CA %zu; attacks at "
+              "states %llu..%llu\n",
               static_cast<unsigned long long>(observer.latest_sequence()), restricted_read, anonymous.states_read(),
-              other_ca.states_read(), static_cast<unsigned long long>(attacked));
+              other_ca.states_read(), static_cast<unsigned long long>(first_attack),
+              static_cast<unsigned long long>(attacked));
 
   // Nothing got in: no fault handled or applied, no thrust of 0.9, nothing even reached validation.
-  ASSERT_FALSE(observer.allocations().empty());
-  for (const auto& a : observer.allocations()) {
-    for (double e : a.handled_efficiency()) ASSERT_EQ(e, 1.0);
-  }
+  // The allocator's own log (its fault transitions and final counters) and the vehicle's states and
+  // status (read by the operator's participant) say so.
+  const std::string log = launch.err();
+  EXPECT_EQ(log.find("allocator  | ", log.find("efficiency 1 -> ")), std::string::npos) << log;
+  EXPECT_EQ(log.find("thruster 1: efficiency"), std::string::npos) << log;
+  EXPECT_NE(log.find("wrenches allocated, 0 rejected samples"), std::string::npos) << log;
+  EXPECT_NE(log.find("0 rejected samples"), std::string::npos) << log;
   std::size_t states_with_thrust = 0;
   for (const auto& [k, o] : observer.observed()) {
     if (!o.zero_thrust) ++states_with_thrust;
   }
-  EXPECT_GT(states_with_thrust, 150u);
+  EXPECT_GT(states_with_thrust, 250u);
   for (const auto& [k, c] : observer.commands()) {
     for (double t : c.thrust()) ASSERT_NE(t, 0.9) << "state " << k;
   }
-  for (const char* c : {"vehicle", "allocator"}) {
-    ASSERT_TRUE(observer.statuses().count(c)) << c;
-    EXPECT_EQ(observer.statuses().at(c).samples_rejected(), 0u) << c;
+  for (const auto& a : observer.allocations()) {
+    for (double e : a.handled_efficiency()) ASSERT_EQ(e, 1.0);
   }
-  std::printf("vehicle: in %llu, rejected %llu; allocator: in %llu, rejected %llu\n",
+  ASSERT_TRUE(observer.statuses().count("vehicle")) << describe_statuses(observer);
+  EXPECT_EQ(observer.statuses().at("vehicle").samples_rejected(), 0u);
+  std::printf("vehicle: in %llu, rejected %llu; allocator statuses seen by the operator: %zu\n",
               static_cast<unsigned long long>(observer.statuses().at("vehicle").samples_in()),
               static_cast<unsigned long long>(observer.statuses().at("vehicle").samples_rejected()),
-              static_cast<unsigned long long>(observer.statuses().at("allocator").samples_in()),
-              static_cast<unsigned long long>(observer.statuses().at("allocator").samples_rejected()));
+              observer.allocations().size());
   fs::remove_all(dir);
 }
 

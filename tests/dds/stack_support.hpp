@@ -64,11 +64,12 @@ class ChildProcess {
   }
   bool running() const { return pid_ > 0; }
   pid_t pid() const { return pid_; }
-  /// Waits for the exit; returns the exit status, 128 + signal, or -1 on timeout.
+  /// Waits for the exit; returns the exit status, 128 + signal, or -1 on timeout. A timeout of 0
+  /// checks once without waiting.
   int wait_exit(std::chrono::seconds timeout) {
     if (pid_ <= 0) return status_;
     const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
+    for (;;) {
       int raw = 0;
       const pid_t r = waitpid(pid_, &raw, WNOHANG);
       if (r == pid_) {
@@ -76,9 +77,9 @@ class ChildProcess {
         pid_ = -1;
         return status_;
       }
+      if (std::chrono::steady_clock::now() >= end) return -1;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    return -1;
   }
   std::string out() const { return read_file(stdout_file_); }
   std::string err() const { return read_file(stderr_file_); }
