@@ -15,6 +15,9 @@ void on_signal(int) { g_stop = true; }
 void install_stop_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // A program on a remote host runs under `ssh -tt`: when the launcher stops it, the remote side
+  // gets SIGHUP, which must be the same orderly stop (final status, recorder closing its file).
+  std::signal(SIGHUP, on_signal);
 }
 
 bool stop_requested() { return g_stop; }

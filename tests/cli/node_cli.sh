@@ -45,6 +45,20 @@ else
   echo "ok   missing scenario: $out"
 fi
 
+# SIGHUP (what a program on an ssh host gets when the launcher stops it) is an orderly stop too:
+# exit 0 (the default action would end it with 129).
+"$bin/hov_reference" --scenario "$scenario" --domain "$domain" >"$tmp/hup.txt" 2>&1 &
+pid=$!
+sleep 1.5
+kill -HUP $pid
+wait $pid
+status=$?
+if [ $status -ne 0 ]; then
+  fail "SIGHUP stops cleanly (status $status)" "$(cat "$tmp/hup.txt")"
+else
+  echo "ok   SIGHUP stops the node cleanly"
+fi
+
 # Real-time options without the privileges (no CAP_SYS_NICE / CAP_IPC_LOCK, zero rlimits) and a
 # CPU that does not exist: three warnings, and the node runs and stops cleanly on SIGTERM.
 run_briefly() {  # prefix... -- args
