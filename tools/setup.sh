@@ -9,6 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglpk-dev libzstd-dev zlib1g-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  iproute2 openssl procps util-linux libxml2-utils
 )
 
 missing=()

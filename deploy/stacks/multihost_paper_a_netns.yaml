@@ -5,9 +5,8 @@
 #   build/bin/hov_launch deploy/stacks/multihost_paper_a_netns.yaml
 #   deploy/netns/test_hosts.sh down
 # (Not with `security`: the discovery servers run without it, see deploy/stacks/README.md.)
-# Known issue (middleware, to be fixed there): a node with --interface ADDR in the same namespace as
-# the discovery server it uses finds no one unless 127.0.0.1 is allowed too; until the nodes allow
-# loopback themselves, give the components args: [--interface, 127.0.0.1].
+# (Every node's --interface allow-list keeps loopback, so a node reaches the discovery server of
+# its own host.)
 name: multihost_paper_a_netns
 domain: 0
 mode: lockstep
