@@ -234,12 +234,7 @@ TEST(Multihost, KilledPrimaryDiscoveryServerTheStackRunsOnTheBackupAndAFaultFrom
   hov::test::ChildProcess launch(kBin + "/hov_launch", {stack.string(), "--domain", std::to_string(domain)},
                                  dir / "stdout.txt", dir / "stderr.txt");
   ASSERT_TRUE(launch.running());
-  ASSERT_TRUE(hov::test::eventually(
-      [&] {
-        observer.drain();
-        return observer.latest_sequence() >= 50;
-      },
-      120s))
+  ASSERT_TRUE(observer.wait_for_state(50, 120s))
       << launch.err();
   const auto primary = hov::test::started_pids(launch.err(), "discovery_server_0");
   ASSERT_EQ(primary.size(), 1u) << launch.err();
@@ -302,12 +297,7 @@ TEST(Multihost, CutLinkOfTheAllocatorsHostGivesZeroThrustAndTrackingResumesWitho
   hov::test::ChildProcess launch(kBin + "/hov_launch", {stack.string(), "--domain", std::to_string(domain)},
                                  dir / "stdout.txt", dir / "stderr.txt");
   ASSERT_TRUE(launch.running());
-  ASSERT_TRUE(hov::test::eventually(
-      [&] {
-        observer.drain();
-        return observer.latest_sequence() >= 80;
-      },
-      120s))
+  ASSERT_TRUE(observer.wait_for_state(80, 120s))
       << launch.err();
   observer.drain();
   const std::uint64_t cut_sequence = observer.latest_sequence();

@@ -133,12 +133,7 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   // The intruders join once the stack runs. (Fast DDS 2.9 resends an authentication handshake a
   // fixed number of times: a dozen secured participants all starting at once on 2 loaded cores
   // occasionally leaves one pair unauthenticated. docs/DEPLOYMENT.md, "Known limits".)
-  ASSERT_TRUE(hov::test::eventually(
-      [&] {
-        observer.drain();
-        return observer.latest_sequence() >= 20;
-      },
-      120s))
+  ASSERT_TRUE(observer.wait_for_state(20, 120s))
       << launch.err();
 
   // The authorised-but-not-permitted identity: reading is allowed, writing thruster commands is not.

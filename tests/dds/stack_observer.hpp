@@ -74,6 +74,15 @@ class StackObserver {
   /// The last thruster command per sequence (a zero-thrust one after a missed deadline repeats the last sequence).
   const std::map<std::uint64_t, msg::ThrusterCommand>& commands() const { return commands_by_sequence_; }
   std::uint64_t latest_sequence() const { return observed_.empty() ? 0 : observed_.rbegin()->first; }
+  /// Drains until a state with sequence >= k arrived (true) or `timeout` passed (false).
+  bool wait_for_state(std::uint64_t k, std::chrono::seconds timeout) {
+    return eventually(
+        [&] {
+          drain();
+          return latest_sequence() >= k;
+        },
+        timeout);
+  }
   const std::map<std::uint64_t, Observed>& observed() const { return observed_; }
   const std::map<std::string, msg::ComponentStatus>& statuses() const { return last_status_; }
 

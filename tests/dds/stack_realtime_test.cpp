@@ -44,12 +44,7 @@ void kill_and_recover(int domain, const std::string& victim, const std::string& 
                                  dir / "stdout.txt", dir / "stderr.txt");
   ASSERT_TRUE(launch.running());
   // Tracking: 10 s of the scenario with thrust applied.
-  ASSERT_TRUE(hov::test::eventually(
-      [&] {
-        observer.drain();
-        return observer.latest_sequence() >= 100;
-      },
-      120s))
+  ASSERT_TRUE(observer.wait_for_state(100, 120s))
       << launch.err();
   const auto pids = hov::test::started_pids(launch.err(), victim);
   ASSERT_EQ(pids.size(), 1u) << launch.err();
