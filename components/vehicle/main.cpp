@@ -210,12 +210,15 @@ int main(int argc, char** argv) {
       mw::to_array(current.velocity(), state.true_current());
       mw::to_vector(simulator.efficiency(), state.true_efficiency());
       state.thrust_timed_out(timed_out);
+      // Thruster command k may arrive (on the listener thread) before write() returns: the ceiling
+      // is raised first, or command k is rejected as "from the future" (seen in a secured lockstep
+      // run, where writes are slower).
+      command_in.set_sequence_ceiling(k);
       state_out.write(state);
       status.sample_out();
       status.set_source(state.header());
 
       // Thruster command k.
-      command_in.set_sequence_ceiling(k);
       bool have_command = false;
       if (lockstep) {
         const auto give_up = std::chrono::steady_clock::now() + app.lockstep_timeout();
