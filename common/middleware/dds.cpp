@@ -41,6 +41,7 @@ using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
 using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
 
 constexpr const char* kLoopback = "127.0.0.1";
+constexpr std::uint32_t kPeersPerHost = 32;
 
 void load_profiles(const std::string& profiles_file) {
   if (!fs::is_regular_file(profiles_file)) throw MiddlewareError(profiles_file + ": QoS profiles file not found");
@@ -146,6 +147,39 @@ void apply_security(DomainParticipantQos& qos, const ParticipantOptions& o) {
   for (const auto& [name, value] : settings) properties.emplace_back(name, value);
 }
 
+/// Unicast-only discovery for secured participants (see participant_qos() in dds.hpp).
+void apply_unicast_discovery(DomainParticipantQos& qos, const ParticipantOptions& o) {
+  for (const auto& peer : o.peers) {
+    if (!valid_ipv4(peer)) throw MiddlewareError("--peer " + peer + ": not an IPv4 address (e.g. 10.77.0.2)");
+  }
+  std::vector<std::string> own = o.interfaces;
+  if (own.empty()) own.push_back(kLoopback);
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  auto locator = [](const std::string& address) {
+    eprosima::fastrtps::rtps::Locator_t l;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(l, address);
+    return l;
+  };
+  for (const auto& address : own) builtin.metatrafficUnicastLocatorList.push_back(locator(address));
+  std::vector<std::string> peers = own;
+  for (const auto& peer : o.peers) {
+    if (std::find(peers.begin(), peers.end(), peer) == peers.end()) peers.push_back(peer);
+  }
+  for (const auto& peer : peers) builtin.initialPeersList.push_back(locator(peer));
+  // A peer address is tried at the ports of participant ids 0..maxInitialPeersRange-1: room for
+  // every process of a stack and its tools on one host.
+  for (auto& transport : qos.transport().user_transports) {
+    const auto udp = std::dynamic_pointer_cast<UDPv4TransportDescriptor>(transport);
+    if (!udp) continue;
+    auto widened = std::make_shared<UDPv4TransportDescriptor>(*udp);
+    widened->maxInitialPeersRange = std::max<std::uint32_t>(widened->maxInitialPeersRange, kPeersPerHost);
+    transport = widened;
+  }
+}
+
 }  // namespace
 
 DomainParticipantQos participant_qos(const ParticipantOptions& o) {
@@ -158,12 +192,13 @@ DomainParticipantQos participant_qos(const ParticipantOptions& o) {
   if (!o.interfaces.empty()) apply_interfaces(qos, o);
   if (!o.discovery_servers.empty()) apply_discovery_servers(qos, o);
   if (!o.security_dir.empty()) apply_security(qos, o);
+  if (o.discovery_servers.empty() && (!o.security_dir.empty() || !o.peers.empty())) apply_unicast_discovery(qos, o);
   return qos;
 }
 
 Participant::Participant(int domain, const std::string& profiles_file, const std::string& participant_profile,
                          DomainParticipantListener* listener)
-    : Participant(ParticipantOptions{domain, profiles_file, participant_profile, {}, {}, {}, {}}, listener) {}
+    : Participant(ParticipantOptions{domain, profiles_file, participant_profile, {}, {}, {}, {}, {}}, listener) {}
 
 Participant::Participant(const ParticipantOptions& o, DomainParticipantListener* listener) : domain_(o.domain) {
   const DomainParticipantQos qos = participant_qos(o);

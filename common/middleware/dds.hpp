@@ -68,11 +68,23 @@ struct ParticipantOptions {
   /// DDS Security identity directory (made by hov_pki: identity_ca.pem, cert.pem, key.pem,
   /// permissions_ca.pem, governance.p7s, permissions.p7s); empty = security off.
   std::string security_dir;
+  /// The IPv4 addresses of the other hosts of the deployment for unicast discovery (see
+  /// participant_qos()), which is also on without peers when security is; this host's own
+  /// addresses are always peers.
+  std::vector<std::string> peers;
 };
 
 /// The DomainParticipantQos that `options` describes: the profile's QoS with the allow-list, the
 /// discovery servers and the security properties applied. Throws MiddlewareError naming the
 /// option, file or value at fault. Loads the profiles file.
+///
+/// With security or peers (and no discovery servers) discovery is unicast: the participant listens for
+/// metatraffic on one unicast locator per address (its --interface addresses, else 127.0.0.1) and
+/// announces itself to the initial peers (those addresses and --peer). Fast DDS 2.9.1 matches the
+/// secure builtin endpoints of a remote participant through temporary proxies shared by its
+/// receive threads (fixed in 2.9.2, eProsima/Fast-DDS#3373); with multicast and unicast
+/// metatraffic on two threads, about one secured start in three left a pair of participants whose
+/// endpoints never matched (2 of 4 runs here), with unicast only none did (8 of 8).
 eprosima::fastdds::dds::DomainParticipantQos participant_qos(const ParticipantOptions& options);
 
 class Participant {

@@ -17,6 +17,11 @@ void add_participant_options(CLI::App& app, ParticipantOptions& o) {
   app.add_option("--security", o.security_dir,
                  "DDS Security identity directory (authentication, encryption, access control), made by hov_pki")
       ->type_name("DIR");
+  app.add_option("--peer", o.peers,
+                 "Another host's IPv4 address: discovery by unicast to these peers instead of multicast (repeatable; "
+                 "always unicast with --security, and hov_launch then passes every host of the stack)")
+      ->type_name("ADDR")
+      ->allow_extra_args(false);
 }
 
 }  // namespace hov::mw

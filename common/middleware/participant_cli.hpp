@@ -6,6 +6,7 @@
 //   --interface ADDR            restrict UDPv4 to this local IPv4 address (repeatable): the allow-list
 //   --discovery-server IP:PORT  use these Discovery Servers instead of multicast (repeatable, id order)
 //   --security DIR              DDS Security identity directory (hov_pki init SECDIR → SECDIR/identities/NAME)
+//   --peer ADDR                 discovery by unicast to this host's address (always unicast with --security)
 // The domain stays each program's own --domain option.
 #include <CLI/CLI.hpp>
 

@@ -115,6 +115,42 @@ TEST(ParticipantOptions, SecurityDirectoryGivesTheBuiltinPluginsWithItsFiles) {
   EXPECT_NE(error_of(o).find("no such identity directory"), std::string::npos) << error_of(o);
 }
 
+TEST(ParticipantOptions, SecurityMakesDiscoveryUnicastToTheOwnAddressesAndThePeers) {
+  const fs::path dir = fs::temp_directory_path() / ("hov_identity_peers_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const char* f : {"identity_ca.pem", "cert.pem", "key.pem", "permissions_ca.pem", "governance.p7s", "permissions.p7s"}) {
+    std::ofstream(dir / f) << "x";
+  }
+  auto addresses = [](const eprosima::fastrtps::rtps::LocatorList_t& list) {
+    std::string out;
+    for (const auto& l : list) out += eprosima::fastrtps::rtps::IPLocator::toIPv4string(l) + " ";
+    return out;
+  };
+  ParticipantOptions o;
+  o.security_dir = dir.string();
+  auto qos = participant_qos(o);
+  const auto& builtin = qos.wire_protocol().builtin;
+  EXPECT_EQ(addresses(builtin.metatrafficUnicastLocatorList), "127.0.0.1 ");
+  EXPECT_TRUE(builtin.metatrafficMulticastLocatorList.empty());
+  EXPECT_EQ(addresses(builtin.initialPeersList), "127.0.0.1 ");
+  EXPECT_GE(std::dynamic_pointer_cast<UDPv4TransportDescriptor>(qos.transport().user_transports.at(0))
+                ->maxInitialPeersRange,
+            32u);
+
+  o.interfaces = {"10.77.0.2"};
+  o.peers = {"10.77.0.1", "10.77.0.2", "10.77.0.3"};
+  qos = participant_qos(o);
+  EXPECT_EQ(addresses(qos.wire_protocol().builtin.metatrafficUnicastLocatorList), "10.77.0.2 ");
+  EXPECT_EQ(addresses(qos.wire_protocol().builtin.initialPeersList), "10.77.0.2 10.77.0.1 10.77.0.3 ");
+
+  // Peers alone (no security) also make discovery unicast; without either it stays multicast.
+  ParticipantOptions plain;
+  plain.peers = {"127.0.0.1"};
+  EXPECT_EQ(addresses(participant_qos(plain).wire_protocol().builtin.initialPeersList), "127.0.0.1 ");
+  EXPECT_TRUE(participant_qos(ParticipantOptions{}).wire_protocol().builtin.initialPeersList.empty());
+  fs::remove_all(dir);
+}
+
 TEST(ParticipantOptions, BadValuesAreErrorsNamingTheOption) {
   ParticipantOptions o;
   o.interfaces = {"eth0"};
@@ -129,6 +165,9 @@ TEST(ParticipantOptions, BadValuesAreErrorsNamingTheOption) {
   o.profile = "hov_participant_shm";
   o.interfaces = {"10.77.0.1"};
   EXPECT_NE(error_of(o).find("has no UDPv4 user transport"), std::string::npos) << error_of(o);
+  o = {};
+  o.peers = {"vehicle-pc"};
+  EXPECT_NE(error_of(o).find("--peer vehicle-pc: not an IPv4 address"), std::string::npos) << error_of(o);
   o = {};
   o.profile = "no_such_profile";
   EXPECT_NE(error_of(o).find("no participant profile 'no_such_profile'"), std::string::npos) << error_of(o);

@@ -44,14 +44,12 @@ std::string describe_statuses(const hov::test::StackObserver& observer) {
   return out;
 }
 
-// Fast DDS 2.9.1 (Debian 12's) now and then leaves a pair of secured participants without matched
-// endpoints when several authenticate at the same time: about one secured start in three on this
-// 2-core machine, with or without staggered starts (a candidate: the SecurityManager data race on
-// shared temporary proxies fixed in 2.9.2, eProsima/Fast-DDS#3373; not in Debian 12). Such a run
-// is not a test of access control: it is detected from its symptoms and skipped with the
-// diagnosis (docs/DEPLOYMENT.md, "Known limits"), never counted as a pass.
-constexpr const char* kFormationRace =
-    "the secured stack did not form (Fast DDS 2.9.1 secure matching race, see docs/DEPLOYMENT.md): ";
+// Fast DDS 2.9.1 left a pair of secured participants without matched endpoints in about one
+// secured start in three while discovery used multicast (a race in its SecurityManager, fixed in
+// 2.9.2: eProsima/Fast-DDS#3373); secured participants now discover each other by unicast
+// (mw::participant_qos). The tests still recognise that symptom, to fail at once with it rather
+// than hang.
+constexpr const char* kFormationRace = "the secured stack did not form: ";
 
 /// Lockstep: the vehicle's start-up gate gave up, or a step timed out, before the run ended.
 bool lockstep_did_not_form(hov::test::ChildProcess& launch, std::string* symptom) {
@@ -90,7 +88,7 @@ TEST(Security, SecuredLockstepAEqualsTheInProcessRun) {
   if (lockstep_did_not_form(launch, &symptom)) {
     ::kill(launch.pid(), SIGTERM);
     launch.wait_exit(30s);
-    GTEST_SKIP() << kFormationRace << symptom;
+    FAIL() << kFormationRace << symptom;
   }
   ASSERT_EQ(launch.wait_exit(600s), 0) << launch.err();
   // Every component ran with its own identity.
@@ -177,7 +175,7 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   if (!observer.wait_for_state(40, 60s) || !thrust_seen()) {
     ::kill(launch.pid(), SIGTERM);
     launch.wait_exit(30s);
-    GTEST_SKIP() << kFormationRace << "no thrust in the first 40 states";
+    FAIL() << kFormationRace << "no thrust in the first 40 states\n" << launch.err();
   }
 
   // The authorised-but-not-permitted identity: reading is allowed, writing thruster commands is not.
@@ -194,7 +192,7 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
           20s)) {
     ::kill(launch.pid(), SIGTERM);
     launch.wait_exit(30s);
-    GTEST_SKIP() << kFormationRace << "the restricted identity's state reader never matched";
+    FAIL() << kFormationRace << "the restricted identity's state reader never matched";
   }
   std::string refusal;
   try {
@@ -205,7 +203,11 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   EXPECT_FALSE(refusal.empty()) << "access control let identity 'intruder' create a thruster-command writer";
   std::printf("unpermitted writer: %s\n", refusal.c_str());
 
-  Intruder anonymous(secured(domain, ""));  // no certificate: security off
+  // No certificate (security off), announcing itself by unicast to this host's participants as
+  // the secured ones do (a multicast announcement would not even reach them).
+  hov::mw::ParticipantOptions no_certificate = secured(domain, "");
+  no_certificate.peers = {"127.0.0.1"};
+  Intruder anonymous(no_certificate);
   Intruder other_ca(secured(domain, foreign / "identities" / "rogue"));
 
   // Attack at every state the observer sees until the run ends.

@@ -1,5 +1,6 @@
 #include "security.hpp"
 
+#include <algorithm>
 #include <system_error>
 
 #include "core/config.hpp"
@@ -41,7 +42,15 @@ void apply_security(Stack& stack, const std::optional<fs::path>& option) {
 
 std::vector<std::string> security_args(const Stack& stack, const ComponentSpec& c) {
   if (!stack.security || c.server) return {};
-  return {"--security", identity_dir(*stack.security, c).string()};
+  std::vector<std::string> args{"--security", identity_dir(*stack.security, c).string()};
+  // Secured participants discover each other by unicast (mw::participant_qos): every host's
+  // address is a peer (the component's own host is one already).
+  std::vector<std::string> peers;
+  for (const Host& h : stack.hosts) {
+    if (h.address && std::find(peers.begin(), peers.end(), *h.address) == peers.end()) peers.push_back(*h.address);
+  }
+  for (const auto& peer : peers) args.insert(args.end(), {"--peer", peer});
+  return args;
 }
 
 }  // namespace hov::launch

@@ -3,6 +3,7 @@
 // overrides it). SECDIR is made by `hov_pki init SECDIR`; every component except the discovery
 // servers then runs with
 //   --security SECDIR/identities/IDENTITY          (IDENTITY: the component's `identity`, default its name)
+//   --peer ADDRESS ...                             (every host's address: secured discovery is unicast)
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -18,7 +19,8 @@ namespace hov::launch {
 /// component's `identity` key, with the hint `hov_pki init SECDIR`.
 void apply_security(Stack& stack, const std::optional<std::filesystem::path>& option);
 
-/// --security SECDIR/identities/IDENTITY when security is on (nothing for a discovery server).
+/// --security SECDIR/identities/IDENTITY, then --peer ADDRESS for every host with an address, when
+/// security is on (nothing for a discovery server).
 std::vector<std::string> security_args(const Stack& stack, const ComponentSpec& component);
 
 }  // namespace hov::launch
