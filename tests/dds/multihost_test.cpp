@@ -11,8 +11,9 @@
 //   - Real time, multicast: the allocator's host is cut off for 2 s (ip link set down): zero thrust
 //     within two deadline periods, the misses counted, tracking again within 5 s of the link coming
 //     back, no process restarted.
+//   - The same lockstep run with DDS Security (unicast discovery between the hosts' addresses).
 // Needs root (network namespaces); skipped otherwise. Each test has its own DDS domain, host
-// prefix and subnet (94..97), so they run in parallel with each other and the rest of the suite.
+// prefix and subnet (93..97), so they run in parallel with each other and the rest of the suite.
 // Periods are counted on the vehicle's clock (state sequence numbers), not in wall-clock time.
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -132,7 +133,8 @@ fs::path write_stack(const fs::path& dir, const TestHosts& hosts, const StackOpt
 #define REQUIRE_ROOT() \
   if (::geteuid() != 0) GTEST_SKIP() << "needs root (network namespaces)"
 
-void lockstep_over_three_hosts(const std::string& prefix, const std::string& subnet, int domain, bool discovery) {
+void lockstep_over_three_hosts(const std::string& prefix, const std::string& subnet, int domain, bool discovery,
+                               bool secured = false) {
   TestHosts hosts(prefix, subnet, 3);
   ASSERT_TRUE(hosts.ok());
   if (discovery) {
@@ -153,11 +155,20 @@ void lockstep_over_three_hosts(const std::string& prefix, const std::string& sub
   options.discovery_server = discovery;
   options.monitor_csv = (dir / "distributed.csv").string();
   const fs::path stack = write_stack(dir, hosts, options);
-  hov::test::ChildProcess launch(kBin + "/hov_launch", {stack.string(), "--domain", std::to_string(domain)},
-                                 dir / "stdout.txt", dir / "stderr.txt");
+  std::vector<std::string> args{stack.string(), "--domain", std::to_string(domain)};
+  if (secured) {
+    ASSERT_EQ(run(kBin + "/hov_pki init " + (dir / "pki").string()), 0);
+    args.insert(args.end(), {"--security", (dir / "pki").string()});
+  }
+  hov::test::ChildProcess launch(kBin + "/hov_launch", args, dir / "stdout.txt", dir / "stderr.txt");
   ASSERT_TRUE(launch.running());
   ASSERT_EQ(launch.wait_exit(600s), 0) << launch.err();
   const std::string log = launch.err();
+  if (secured) {  // unicast discovery between the hosts: every host's address is a peer
+    EXPECT_NE(log.find("--peer " + hosts.address(1) + " --peer " + hosts.address(2) + " --peer " + hosts.address(3)),
+              std::string::npos)
+        << log;
+  }
   // Placement: each component ran in its host's namespace, restricted to the host's address.
   EXPECT_NE(log.find("ip netns exec " + hosts.name(3) + " " + kBin + "/hov_allocator"), std::string::npos) << log;
   EXPECT_NE(log.find("--interface " + hosts.address(3)), std::string::npos) << log;
@@ -183,6 +194,11 @@ TEST(Multihost, LockstepAOnThreeHostsWithMulticastDiscoveryEqualsTheInProcessRun
 TEST(Multihost, LockstepAOnThreeHostsWithDiscoveryServersAndNoMulticastEqualsTheInProcessRun) {
   REQUIRE_ROOT();
   lockstep_over_three_hosts("hmb", "10.77.95", 95, true);
+}
+
+TEST(Multihost, SecuredLockstepAOnThreeHostsEqualsTheInProcessRun) {
+  REQUIRE_ROOT();
+  lockstep_over_three_hosts("hme", "10.77.93", 93, false, true);
 }
 
 /// Every component's last status in one line each (for failure messages).
