@@ -40,10 +40,7 @@ const std::string kScenarioA = kSource + "/deploy/scenarios/a_qpso_mpc_hybrid.ya
 const std::string kScenarioNoFault = kSource + "/deploy/scenarios/a0_no_scheduled_fault.yaml";
 constexpr double kDeadlinePeriods = 2.5;  // deploy/config/*.yaml
 
-int run(const std::string& command) {
-  const int status = std::system((command + " >/dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using hov::test::run_quietly;
 
 /// N test hosts PREFIX1..PREFIXN on SUBNET.0/24, removed again when the test ends (and before it
 /// starts, in case an earlier run was killed).
@@ -81,7 +78,7 @@ class TestHosts {
   /// Runs `command` in the network namespace this process started in (where the bridge is), also
   /// after enter(): through the namespace descriptor opened at construction (inherited by nsenter).
   int in_root(const std::string& command) const {
-    return run("nsenter --net=/proc/self/fd/" + std::to_string(root_net_) + " " + command);
+    return run_quietly("nsenter --net=/proc/self/fd/" + std::to_string(root_net_) + " " + command);
   }
 
   std::string prefix_, subnet_;
@@ -145,7 +142,7 @@ void lockstep_over_three_hosts(const std::string& prefix, const std::string& sub
                          std::to_string(domain), "--interface", hosts.address(2)},
         "/dev/null", "/dev/null");
     const fs::path listing = hov::test::temp_dir("multihost_list") / "list.txt";
-    run("ip netns exec " + hosts.name(1) + " " + kBin + "/hov_topic --domain " + std::to_string(domain) +
+    run_quietly("ip netns exec " + hosts.name(1) + " " + kBin + "/hov_topic --domain " + std::to_string(domain) +
         " --interface " + hosts.address(1) + " list --wait 3 > " + listing.string());
     EXPECT_EQ(hov::test::read_file(listing).find("hov/reference"), std::string::npos) << hov::test::read_file(listing);
     fs::remove_all(listing.parent_path());
@@ -157,7 +154,7 @@ void lockstep_over_three_hosts(const std::string& prefix, const std::string& sub
   const fs::path stack = write_stack(dir, hosts, options);
   std::vector<std::string> args{stack.string(), "--domain", std::to_string(domain)};
   if (secured) {
-    ASSERT_EQ(run(kBin + "/hov_pki init " + (dir / "pki").string()), 0);
+    ASSERT_EQ(run_quietly(kBin + "/hov_pki init " + (dir / "pki").string()), 0);
     args.insert(args.end(), {"--security", (dir / "pki").string()});
   }
   hov::test::ChildProcess launch(kBin + "/hov_launch", args, dir / "stdout.txt", dir / "stderr.txt");
@@ -261,7 +258,7 @@ TEST(Multihost, KilledPrimaryDiscoveryServerTheStackRunsOnTheBackupAndAFaultFrom
   // A new participant on host 4 can only discover the stack through the backup now.
   const fs::path fault_out = dir / "fault.txt";
   const int fault_status =
-      run("ip netns exec " + hosts.name(4) + " " + kBin + "/hov_fault --domain " + std::to_string(domain) +
+      run_quietly("ip netns exec " + hosts.name(4) + " " + kBin + "/hov_fault --domain " + std::to_string(domain) +
           " --interface " + hosts.address(4) + " --discovery-server " + servers + " --discovery-server " + backup +
           " --timeout 20 set 1,2 0.6 > " + fault_out.string() + " 2>&1");
   EXPECT_EQ(fault_status, 0) << hov::test::read_file(fault_out);

@@ -27,14 +27,11 @@ const std::string kSource = HOV_SOURCE_DIR;
 const std::string kBin = HOV_BIN_DIR;
 const std::string kScenarioA = kSource + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml";
 
-int run(const std::string& command) {
-  const int status = std::system((command + " >/dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using hov::test::run_quietly;
 
 /// A deployment's PKI in a temporary directory (hov_pki init with the project's policy).
 fs::path make_pki(const fs::path& dir) {
-  EXPECT_EQ(run(kBin + "/hov_pki init " + dir.string()), 0);
+  EXPECT_EQ(run_quietly(kBin + "/hov_pki init " + dir.string()), 0);
   return dir;
 }
 
@@ -145,9 +142,9 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   const auto dir = hov::test::temp_dir("secure_intruders");
   const fs::path pki = make_pki(dir / "pki");
   const fs::path foreign = make_pki(dir / "foreign_pki");  // another CA, same identity names
-  ASSERT_EQ(run(kBin + "/hov_pki identity " + pki.string() + " intruder --publish hov/wrench"), 0);
+  ASSERT_EQ(run_quietly(kBin + "/hov_pki identity " + pki.string() + " intruder --publish hov/wrench"), 0);
   // The foreign CA grants its identity everything it needs for the attack.
-  ASSERT_EQ(run(kBin + "/hov_pki identity " + foreign.string() +
+  ASSERT_EQ(run_quietly(kBin + "/hov_pki identity " + foreign.string() +
                 " rogue --publish hov/thruster_command,hov/thruster_health"),
             0);
 

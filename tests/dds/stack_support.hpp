@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -29,6 +30,12 @@ inline std::string read_file(const std::filesystem::path& path) {
 }
 
 /// A fresh directory under the build tree's temporary area, removed by the caller if wanted.
+/// Runs a shell command with its output discarded; its exit status (-1 if it did not exit).
+inline int run_quietly(const std::string& command) {
+  const int status = std::system((command + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 inline std::filesystem::path temp_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("hov_" + name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
