@@ -17,6 +17,10 @@
 // new-delete-type-mismatch. That one check is off in every program that links the middleware;
 // all other ASan and UBSan checks stay on.
 extern "C" const char* __asan_default_options() { return "new_delete_type_mismatch=0"; }
+// Its security plugins also leak OpenSSL objects after a failed authentication (a participant of
+// another CA, or without a certificate: the intruders of tests/dds/security_test.cpp), which
+// LeakSanitizer reports at exit inside libcrypto. The project calls OpenSSL only through Fast DDS.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libcrypto.so\n"; }
 #endif
 
 namespace hov::mw {
