@@ -239,10 +239,9 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   // The allocator's own log (its fault transitions and final counters) and the vehicle's states and
   // status (read by the operator's participant) say so.
   const std::string log = launch.err();
-  EXPECT_EQ(log.find("allocator  | ", log.find("efficiency 1 -> ")), std::string::npos) << log;
-  EXPECT_EQ(log.find("thruster 1: efficiency"), std::string::npos) << log;
+  // Every fault the allocator handles or the vehicle applies is logged as "thruster N: efficiency ...".
+  EXPECT_EQ(log.find(": efficiency "), std::string::npos) << log;
   EXPECT_NE(log.find("wrenches allocated, 0 rejected samples"), std::string::npos) << log;
-  EXPECT_NE(log.find("0 rejected samples"), std::string::npos) << log;
   std::size_t states_with_thrust = 0;
   for (const auto& [k, o] : observer.observed()) {
     if (!o.zero_thrust) ++states_with_thrust;
