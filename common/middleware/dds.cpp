@@ -59,29 +59,36 @@ bool valid_ipv4(const std::string& text) {
   return ::inet_pton(AF_INET, text.c_str(), &address) == 1;
 }
 
-/// Every UDPv4 transport of the profile may use only `interfaces` (copies: the descriptors of a
-/// loaded profile are shared with every participant made from it).
+/// Applies `change` to a copy of every UDPv4 user transport (the descriptors of a loaded profile
+/// are shared with every participant made from it). Returns whether there was one.
+template <class Change>
+bool modify_udp_transports(DomainParticipantQos& qos, Change change) {
+  bool any = false;
+  for (auto& transport : qos.transport().user_transports) {
+    const auto udp = std::dynamic_pointer_cast<UDPv4TransportDescriptor>(transport);
+    if (!udp) continue;
+    auto copy = std::make_shared<UDPv4TransportDescriptor>(*udp);
+    change(*copy);
+    transport = copy;
+    any = true;
+  }
+  return any;
+}
+
+/// Every UDPv4 transport of the profile may use only `interfaces`.
 void apply_interfaces(DomainParticipantQos& qos, const ParticipantOptions& o) {
   for (const auto& address : o.interfaces) {
     if (!valid_ipv4(address)) {
       throw MiddlewareError("--interface " + address + ": not an IPv4 address (e.g. 10.77.0.1)");
     }
   }
-  bool any_udp = false;
-  for (auto& transport : qos.transport().user_transports) {
-    const auto udp = std::dynamic_pointer_cast<UDPv4TransportDescriptor>(transport);
-    if (!udp) continue;
-    auto narrowed = std::make_shared<UDPv4TransportDescriptor>(*udp);
-    narrowed->interfaceWhiteList.insert(narrowed->interfaceWhiteList.end(), o.interfaces.begin(), o.interfaces.end());
+  const bool any_udp = modify_udp_transports(qos, [&](UDPv4TransportDescriptor& udp) {
+    auto& allowed = udp.interfaceWhiteList;
+    allowed.insert(allowed.end(), o.interfaces.begin(), o.interfaces.end());
     // Loopback stays allowed: Fast DDS reaches participants of the same host (a discovery server
     // next to its clients, a tool) through it; without it they never discover each other.
-    if (std::find(narrowed->interfaceWhiteList.begin(), narrowed->interfaceWhiteList.end(), kLoopback) ==
-        narrowed->interfaceWhiteList.end()) {
-      narrowed->interfaceWhiteList.push_back(kLoopback);
-    }
-    transport = narrowed;
-    any_udp = true;
-  }
+    if (std::find(allowed.begin(), allowed.end(), kLoopback) == allowed.end()) allowed.push_back(kLoopback);
+  });
   if (!any_udp) {
     throw MiddlewareError(o.profiles_file + ": participant profile '" + o.profile +
                           "' has no UDPv4 user transport, so --interface cannot restrict it (use hov_participant)");
@@ -175,13 +182,9 @@ void apply_unicast_discovery(DomainParticipantQos& qos, const ParticipantOptions
   for (const auto& peer : peers) builtin.initialPeersList.push_back(locator(peer));
   // A peer address is tried at the ports of participant ids 0..maxInitialPeersRange-1: room for
   // every process of a stack and its tools on one host.
-  for (auto& transport : qos.transport().user_transports) {
-    const auto udp = std::dynamic_pointer_cast<UDPv4TransportDescriptor>(transport);
-    if (!udp) continue;
-    auto widened = std::make_shared<UDPv4TransportDescriptor>(*udp);
-    widened->maxInitialPeersRange = std::max<std::uint32_t>(widened->maxInitialPeersRange, kPeersPerHost);
-    transport = widened;
-  }
+  modify_udp_transports(qos, [](UDPv4TransportDescriptor& udp) {
+    udp.maxInitialPeersRange = std::max<std::uint32_t>(udp.maxInitialPeersRange, kPeersPerHost);
+  });
 }
 
 }  // namespace
