@@ -266,24 +266,24 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
-  /// Copies the newest sample not yet taken into `out`; false if none arrived since the last take.
-  bool try_take_latest(Sample& out) {
+  /// Moves the newest sample not yet taken into `out` (a swap: no copy, and no allocation once the
+  /// samples' sequences have their capacity); false if none arrived since the last take.
+  /// `received_ns` (optional): when the listener received it (wall clock, ns; the latency trace).
+  bool try_take_latest(Sample& out, std::int64_t* received_ns = nullptr) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!fresh_) return false;
-    out = latest_;
-    fresh_ = false;
+    hand_over(out, received_ns);
     return true;
   }
   /// Waits up to `timeout` for a fresh sample (for lockstep mode and tests).
   bool wait_take(Sample& out, std::chrono::nanoseconds timeout) {
     return wait_take_until(out, std::chrono::steady_clock::now() + timeout);
   }
-  /// Waits until the absolute monotonic time `deadline` for a fresh sample.
-  bool wait_take_until(Sample& out, std::chrono::steady_clock::time_point deadline) {
+  /// Waits until the absolute monotonic time `deadline` for a fresh sample (woken by the listener).
+  bool wait_take_until(Sample& out, std::chrono::steady_clock::time_point deadline, std::int64_t* received_ns = nullptr) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (!arrived_.wait_until(lock, deadline, [this] { return fresh_; })) return false;
-    out = latest_;
-    fresh_ = false;
+    hand_over(out, received_ns);
     return true;
   }
   /// Only samples of this vehicle enter the mailbox or are returned by take_next(); the others
@@ -335,6 +335,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     }
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&incoming_, &info) == ReturnCode_t::RETCODE_OK) {
+      const std::int64_t received_ns = wall_time_ns();
       if (!info.valid_data) continue;
       if (filter_vehicle_ && incoming_.vehicle_id() != vehicle_id_) {
         ++other_vehicle_;
@@ -344,7 +345,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (fresh_) ++superseded_;
-        latest_ = incoming_;
+        std::swap(latest_, incoming_);  // incoming_'s buffers are reused by the next take
+        latest_received_ns_ = received_ns;
         fresh_ = true;
       }
       ++received_;
@@ -366,6 +368,11 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   }
 
  private:
+  void hand_over(Sample& out, std::int64_t* received_ns) {  // mutex_ held
+    std::swap(out, latest_);
+    if (received_ns != nullptr) *received_ns = latest_received_ns_;
+    fresh_ = false;
+  }
   bool admit(const Sample& sample) {
     if (!admission_) return true;
     const char* reason = admission_(sample);
@@ -395,6 +402,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   std::condition_variable arrived_;
   Sample incoming_{};  // only touched by the listener thread
   Sample latest_{};
+  std::int64_t latest_received_ns_ = 0;
   bool fresh_ = false;
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> deadline_misses_{0};

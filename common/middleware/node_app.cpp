@@ -79,6 +79,10 @@ NodeApp::NodeApp(std::string component, const std::string& description)
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app_.add_option("--duration", duration_override_, "Run for this many seconds instead of the scenario's duration")
       ->check(CLI::Range(1e-3, 1e7));
+  app_.add_option("--rate", rate_,
+                  "Real time: run the loop at this rate (Hz) instead of 1/T; each period still advances the "
+                  "simulation by the scenario's T, and deadlines are multiples of 1/rate")
+      ->check(CLI::Range(0.01, 100000.0));
   add_participant_options(app_, participant_);
   app_.add_option("--log-level", log_level_, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
@@ -99,6 +103,10 @@ int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNo
   spdlog::set_level(spdlog::level::from_str(log_level_));
   spdlog::set_pattern("[%H:%M:%S.%e] [" + component_ + "] [%l] %v");
   mode_ = mode_name_ == "realtime" ? RunMode::realtime : RunMode::lockstep;
+  if (rate_ > 0.0 && mode_ != RunMode::realtime) {
+    spdlog::error("--rate needs --mode realtime (lockstep runs as fast as the chain)");
+    return 1;
+  }
   try {
     scenario_ = sim::Scenario::load(scenario_path_).with_derived_seeds();
     if (duration_override_ > 0.0) scenario_.duration = std::max(duration_override_, scenario_.control_period);
@@ -137,7 +145,7 @@ std::chrono::nanoseconds NodeApp::lockstep_timeout() const {
 
 std::chrono::nanoseconds NodeApp::join_wait() const {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(params_.join_periods * scenario_.control_period));
+      std::chrono::duration<double>(params_.join_periods * loop_period()));
 }
 
 int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
@@ -147,9 +155,10 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
   try {
     participant_.domain = domain_;
     Participant participant(participant_);
-    NodeStatus status(participant, component_, params_.vehicle_id, params_.status_period, scenario_.control_period);
-    spdlog::info("vehicle {}, domain {}, {} mode, scenario {}, control period {} s, deadline {} s", params_.vehicle_id,
-                 domain_, to_string(mode_), scenario_.name, scenario_.control_period, deadline());
+    NodeStatus status(participant, component_, params_.vehicle_id, params_.status_period, loop_period());
+    spdlog::info("vehicle {}, domain {}, {} mode, scenario {}, control period {} s, loop period {} s, deadline {} s",
+                 params_.vehicle_id, domain_, to_string(mode_), scenario_.name, scenario_.control_period, loop_period(),
+                 deadline());
     body(participant, status);
     status.publish_final();
   } catch (const std::exception& e) {
@@ -157,6 +166,22 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
     return 2;
   }
   return 0;
+}
+
+std::uint32_t trace_topic_code(const char* topic) {
+  static constexpr std::pair<const char*, std::uint32_t> kCodes[] = {
+      {"hov/state", msg::TRACE_STATE},
+      {"hov/reference", msg::TRACE_REFERENCE},
+      {"hov/current_estimate", msg::TRACE_CURRENT_ESTIMATE},
+      {"hov/speed_command", msg::TRACE_SPEED_COMMAND},
+      {"hov/wrench", msg::TRACE_WRENCH},
+      {"hov/thruster_command", msg::TRACE_THRUSTER_COMMAND},
+      {"hov/allocation_status", msg::TRACE_ALLOCATION_STATUS},
+  };
+  for (const auto& [name, code] : kCodes) {
+    if (std::strcmp(name, topic) == 0) return code;
+  }
+  return msg::TRACE_NONE;
 }
 
 }  // namespace hov::mw

@@ -2,7 +2,7 @@
 // The shell every node of the stack shares (components/<name>/main.cpp):
 //
 //   hov_<name> --scenario FILE [--config FILE] [--domain N] [--vehicle-id N] [--mode lockstep|realtime]
-//              [--duration S] [--log-level L] [--cpu N] [--fifo PRIORITY] [--mlockall]
+//              [--duration S] [--rate HZ] [--log-level L] [--cpu N] [--fifo PRIORITY] [--mlockall]
 //              [--profiles XML] [--participant-profile NAME] [--interface ADDR]... [--discovery-server IP:PORT]...
 //              [--security DIR]        (the network options of middleware/participant_cli.hpp)
 //
@@ -21,7 +21,9 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <array>
 #include <optional>
+#include <tuple>
 #include <string>
 
 #include "core/config.hpp"
@@ -92,8 +94,11 @@ class NodeApp {
   unsigned vehicle_id() const { return params_.vehicle_id; }
   RunMode mode() const { return mode_; }
   double control_period() const { return scenario_.control_period; }
-  /// Deadline of the control topics (s) = deadline_periods x control period.
-  double deadline() const { return params_.deadline_periods * scenario_.control_period; }
+  /// Wall-clock period of the loop (s): 1 / --rate in real time when given, else the control period
+  /// T. With --rate each period still advances the simulation by T (faster or slower than real time).
+  double loop_period() const { return mode_ == RunMode::realtime && rate_ > 0.0 ? 1.0 / rate_ : scenario_.control_period; }
+  /// Deadline of the control topics (s) = deadline_periods x loop period.
+  double deadline() const { return params_.deadline_periods * loop_period(); }
   std::chrono::nanoseconds lockstep_timeout() const;
   /// How long a node waits for the input that drives it before it counts a missed deadline: the
   /// deadline in real time; lockstep_timeout in lockstep, where the vehicle sets the pace and a
@@ -120,11 +125,40 @@ class NodeApp {
   int domain_ = 0;
   int vehicle_id_override_ = -1;
   double duration_override_ = 0.0;
+  double rate_ = 0.0;  ///< --rate (Hz); 0: 1 / control period
   RealtimeOptions realtime_;
   sim::Scenario scenario_;
   NodeParams params_;
   RunMode mode_ = RunMode::lockstep;
 };
+
+/// The start of a step: the wall clock for the latency trace (MessageHeader.step_start_ns) and the
+/// monotonic clock for its duration (NodeStatus::step_time).
+struct StepStart {
+  std::int64_t wall_ns = wall_time_ns();
+  std::chrono::steady_clock::time_point steady = std::chrono::steady_clock::now();
+  /// Seconds since the start.
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - steady).count(); }
+};
+
+/// The TRACE_* code (idl/hov_msgs.idl) of a control topic name ("hov/state" -> TRACE_STATE);
+/// TRACE_NONE for the others.
+std::uint32_t trace_topic_code(const char* topic);
+
+/// Fills an output's header for the latency trace: the source fields (sequence, simulation time) of
+/// `source`, step_start_ns (the wall clock taken when the step began, before the computation), and
+/// one InputStamp per input used, trigger first (unused slots cleared). Never allocates.
+template <class... Inputs>
+void trace_header(msg::MessageHeader& out, const msg::MessageHeader& source, std::int64_t step_start_ns,
+                  const Inputs&... inputs) {
+  static_assert(sizeof...(Inputs) <= std::tuple_size<std::array<msg::InputStamp, 3>>::value, "three traced inputs at most");
+  out.source_sequence(source.source_sequence());
+  out.source_time(source.source_time());
+  out.step_start_ns(step_start_ns);
+  std::size_t slot = 0;
+  ((out.inputs()[slot++] = inputs.stamp()), ...);
+  for (; slot < out.inputs().size(); ++slot) out.inputs()[slot] = msg::InputStamp{};
+}
 
 /// A validated input topic of a node: a mailbox reader whose listener admits only valid samples,
 /// plus the latest one the node took.
@@ -156,7 +190,7 @@ class Input {
   /// Takes what arrived (never blocks); true if a new valid sample is now latest().
   bool poll() {
     bool fresh = false;
-    while (reader_.try_take_latest(candidate_)) fresh = take();
+    while (reader_.try_take_latest(candidate_, &candidate_received_ns_)) fresh = take();
     report_rejected();
     return fresh;
   }
@@ -184,6 +218,16 @@ class Input {
 
   bool have() const { return have_; }
   const Sample& latest() const { return latest_; }
+  /// The latency-trace stamp of latest() (idl/hov_msgs.idl InputStamp): its topic, sequence and
+  /// publish time, and when this node's listener received it.
+  msg::InputStamp stamp() const {
+    msg::InputStamp s;
+    s.topic(trace_code_);
+    s.source_sequence(latest_.header().source_sequence());
+    s.publish_time_ns(latest_.header().publish_time_ns());
+    s.received_ns(latest_received_ns_);
+    return s;
+  }
   /// Monotonic time at which latest() was taken.
   std::chrono::steady_clock::time_point latest_time() const { return latest_time_; }
   std::uint64_t superseded() const { return reader_.superseded(); }
@@ -196,7 +240,7 @@ class Input {
   bool wait_slice(std::chrono::steady_clock::time_point deadline) {
     while (!stop_requested()) {
       const auto slice = std::min(deadline, std::chrono::steady_clock::now() + kStopCheck);
-      if (reader_.wait_take_until(candidate_, slice)) return true;
+      if (reader_.wait_take_until(candidate_, slice, &candidate_received_ns_)) return true;
       if (slice >= deadline) return false;
     }
     return false;
@@ -205,6 +249,7 @@ class Input {
   bool take() {
     status_.sample_in();
     std::swap(latest_, candidate_);
+    latest_received_ns_ = candidate_received_ns_;
     latest_time_ = std::chrono::steady_clock::now();
     have_ = true;
     return true;
@@ -226,8 +271,10 @@ class Input {
   SequenceGuard guard_;  // listener thread only
   std::atomic<std::uint64_t> ceiling_{~std::uint64_t{0}};
   std::uint64_t reported_rejected_ = 0;
+  const std::uint32_t trace_code_ = trace_topic_code(topic_);
   Sample candidate_{};
   Sample latest_{};
+  std::int64_t candidate_received_ns_ = 0, latest_received_ns_ = 0;
   bool have_ = false;
   std::chrono::steady_clock::time_point latest_time_{};
 };

@@ -96,14 +96,14 @@ int main(int argc, char** argv) {
           status.sample_out(2);
           continue;
         }
-        const auto start = std::chrono::steady_clock::now();
+        const mw::StepStart start;
         const alloc::AllocationResult& result =
             allocator.allocate(thrusters.normalise(mw::to_eigen(wrench.wrench())));
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double seconds = start.elapsed();
         status.step_time(seconds);
         status.set_source(wrench.header());
         ++allocations;
-        allocation.header(wrench.header());
+        mw::trace_header(allocation.header(), wrench.header(), start.wall_ns, wrench_in);
         mw::to_array(result.achieved, allocation.achieved());
         mw::to_array(result.unallocated, allocation.unallocated());
         allocation.thrust_inf_norm(result.thrust_inf_norm);
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
         allocation.solver_fallbacks(allocator.solver_fallbacks());
         status_out.write(allocation);
         mw::to_vector(result.thrust, command.thrust());
-        command.header(wrench.header());
+        command.header(allocation.header());
         command_out.write(command);
         status.sample_out(2);
         last_allocated = wrench.header().source_sequence();

@@ -66,11 +66,15 @@ int main(int argc, char** argv) {
       if (k > 0 && allocation_in.have()) {
         for (double u : allocation_in.latest().unallocated()) saturated = saturated || std::abs(u) > alloc::kSaturationTolerance;
       }
-      const auto start = std::chrono::steady_clock::now();
+      const mw::StepStart start;
       const dyn::DynamicsOutput& output = controller.step(
           mw::to_eigen(command.speed()), mw::to_eigen(state_in.latest().speed_through_water()), saturated);
-      status.step_time(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-      wrench.header(command.header());
+      status.step_time(start.elapsed());
+      if (allocation_in.have()) {
+        mw::trace_header(wrench.header(), command.header(), start.wall_ns, command_in, state_in, allocation_in);
+      } else {
+        mw::trace_header(wrench.header(), command.header(), start.wall_ns, command_in, state_in);
+      }
       mw::to_array(output.wrench, wrench.wrench());
       mw::to_array(output.sliding, wrench.sliding());
       wrench_out.write(wrench);

@@ -64,16 +64,16 @@ int main(int argc, char** argv) {
                                              : "no hov/current_estimate for the state: speed command held");
         continue;
       }
-      mw::from_message(reference_in.latest(), preview);  // at least Np + 1 points: checked at the boundary
       kin::KinematicsInput input;
       input.pose = mw::to_eigen(state.pose());
       input.current_estimate = mw::to_eigen(estimate_in.latest().current());
       input.preview = &preview;
-      const auto start = std::chrono::steady_clock::now();
+      const mw::StepStart start;
+      mw::from_message(reference_in.latest(), preview);  // at least Np + 1 points: checked at the boundary
       const kin::KinematicsOutput& output = controller.step(input);
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double seconds = start.elapsed();
       status.step_time(seconds);
-      command.header(state.header());
+      mw::trace_header(command.header(), state.header(), start.wall_ns, state_in, reference_in, estimate_in);
       mw::to_array(output.speed_command, command.speed());
       mw::to_array(output.reference_speed, command.reference_speed());
       command.cost(output.cost);

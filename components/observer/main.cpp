@@ -38,12 +38,12 @@ int main(int argc, char** argv) {
           status.sample_out();
           continue;
         }
-        const auto start = std::chrono::steady_clock::now();
+        const mw::StepStart start;
         const Vec3 current = scenario.use_true_current
                                  ? mw::to_eigen(state.true_current())
                                  : observer.step(mw::to_eigen(state.pose()), mw::to_eigen(state.speed_through_water()));
-        status.step_time(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-        estimate.header(state.header());
+        status.step_time(start.elapsed());
+        mw::trace_header(estimate.header(), state.header(), start.wall_ns, state_in);
         mw::to_array(current, estimate.current());
         estimate.kp(observer.kp_now());
         estimate.ki(observer.ki_now());

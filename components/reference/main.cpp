@@ -34,11 +34,11 @@ int main(int argc, char** argv) {
     while (!mw::stop_requested()) {
       if (state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
         const msg::VehicleState& state = state_in.latest();
-        const auto start = std::chrono::steady_clock::now();
+        const mw::StepStart start;
         generator.preview(state.header().source_time(), scenario.control_period, points, preview);
         mw::to_message(preview, reference);
-        status.step_time(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-        reference.header(state.header());
+        status.step_time(start.elapsed());
+        mw::trace_header(reference.header(), state.header(), start.wall_ns, state_in);
         reference_out.write(reference);
         status.sample_out();
         status.set_source(state.header());

@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
     ThrusterVector told = faults.reported_efficiency();    // what the allocator should handle
     bool timed_out = false;
     const int total_steps = scenario.total_steps();
-    mw::PeriodicClock clock(dt);
+    mw::PeriodicClock clock(app.loop_period());  // real time: 1 / --rate, else T
 
     for (int step = 0; step < total_steps && !mw::stop_requested(); ++step) {
       const std::uint64_t k = static_cast<std::uint64_t>(step);
@@ -235,14 +235,17 @@ int main(int argc, char** argv) {
         allocation_in.poll();  // only lockstep waits on it; taking it keeps the superseded count meaningful
         have_command = command_in.have() && std::chrono::steady_clock::now() - command_in.latest_time() <= deadline;
       }
-      const auto start = std::chrono::steady_clock::now();
+      const mw::StepStart start;
       if (have_command) {
+        // Latency trace: state k + 1 carries the command it was integrated with.
+        mw::trace_header(state.header(), state.header(), start.wall_ns, command_in);
         thrust = mw::to_thrusters(command_in.latest().thrust());
         timed_out = false;
         status.input_back();
       } else {
         thrust.setZero();
         timed_out = true;
+        mw::trace_header(state.header(), state.header(), start.wall_ns);
         status.input_missing(lockstep ? "no thruster command for the state within lockstep_timeout: zero thrust"
                                       : "no thruster command within the deadline: zero thrust");
       }
@@ -252,7 +255,7 @@ int main(int argc, char** argv) {
       mw::to_vector(thrust, state.thrust_applied());
       simulator.step(thrust, current.velocity(), dt);
       current.step(dt);
-      status.step_time(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      status.step_time(start.elapsed());
     }
     spdlog::info("scenario done: {} steps, t = {} s, {} deadline misses, {} rejected samples", total_steps,
                  simulator.state().time, status.deadline_misses(), status.rejected_count());
