@@ -6,6 +6,7 @@ foreach(tool_dir ${HOV_TOOL_DIRS})
     file(GLOB tool_sources CONFIGURE_DEPENDS ${tool_dir}/*.cpp)
     add_executable(hov_${tool_name} ${tool_sources})
     target_link_libraries(hov_${tool_name} PRIVATE hov_core hov_middleware CLI11::CLI11)
+    target_compile_definitions(hov_${tool_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()
 

@@ -1,0 +1,526 @@
+// hov_latency: the latency harness of the stack (issue 6, docs/BENCHMARKS.md). One command runs, on
+// this computer or on two test hosts:
+//   1. the baseline: hov_pingpong ping / pong, two processes exchanging the stack's state message
+//      with the control topics' QoS, transport and reader path, at the same rate and placement;
+//   2. the stack in real time at --rate, with hov_latency_probe in the monitor's place, through
+//      hov_launch (a stack file written to the output directory);
+// then, from the latency trace in the message headers (common/trace/latency_trace.hpp), prints
+// p50 / p90 / p99 / p99.9 / max of the end-to-end latency (state published -> thruster command
+// received by the vehicle), of every hop (with its ratio to the baseline's one-way p50), of every
+// stage's wait and compute time and of every stage's period jitter; the deadline misses and the
+// CPU share of every process. Writes to --out: samples.csv (every sample), summary.json,
+// histogram.png (gnuplot), the trace, the stack file and every process's log.
+//
+//   hov_latency [--rate HZ] [--duration S] [--warmup S] [--transport shm|udp|hosts]
+//               [--placement free|split|one-core|NAME=CPU,...] [--fifo PRIO] [--mlockall] [--load]
+//               [--scenario FILE] [--baseline on|off|only] [--out DIR] [--domain N]
+#include <CLI/CLI.hpp>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "core/latency_stats.hpp"
+#include "run.hpp"
+#include "sim/scenario.hpp"
+#include "trace/latency_trace.hpp"
+
+namespace fs = std::filesystem;
+using namespace hov;
+using namespace hov::latency;
+
+namespace {
+
+const char* const kStages[] = {"latency_probe", "observer", "reference", "kinematics", "dynamics", "allocator", "vehicle"};
+
+struct Options {
+  double rate = 100.0, duration = 20.0, warmup = 2.0, baseline_duration = 0.0, deadline_periods = 2.5;
+  std::string transport = "shm", placement = "free", baseline = "on", out, scenario, netns_prefix = "hlat";
+  int fifo = 0, domain = 150, subnet = 150;
+  bool mlockall = false, load = false, keep_hosts = false;
+};
+
+struct Setup {
+  fs::path bin, source, out;
+  std::map<std::string, int> cpu;  // component (and ping / pong) -> CPU
+  std::string profile;
+  bool hosts = false;
+};
+
+[[noreturn]] void fail(const std::string& message, int code = 1) {
+  std::cerr << "hov_latency: " << message << '\n';
+  std::exit(code);
+}
+
+std::map<std::string, int> parse_placement(const std::string& spec) {
+  std::map<std::string, int> cpu;
+  if (spec == "free") return cpu;
+  if (spec == "split") {  // the vehicle side on CPU 0, the controller chain on CPU 1
+    cpu = {{"vehicle", 0}, {"observer", 0}, {"reference", 0}, {"kinematics", 1}, {"dynamics", 1}, {"allocator", 1}};
+  } else if (spec == "one-core") {
+    for (const char* s : kStages) cpu[s] = 0;
+    cpu.erase("latency_probe");
+  } else {
+    std::stringstream items(spec);
+    for (std::string item; std::getline(items, item, ',');) {
+      const auto eq = item.find('=');
+      const std::string name = item.substr(0, eq);
+      if (eq == std::string::npos || std::find(std::begin(kStages), std::end(kStages), name) == std::end(kStages)) {
+        fail("--placement: '" + item + "' is not NAME=CPU with NAME one of latency_probe, observer, reference, "
+             "kinematics, dynamics, allocator, vehicle (or use free, split, one-core)");
+      }
+      try {
+        cpu[name] = std::stoi(item.substr(eq + 1));
+      } catch (const std::exception&) {
+        fail("--placement: bad CPU in '" + item + "'");
+      }
+      if (cpu[name] < 0 || cpu[name] >= static_cast<int>(std::thread::hardware_concurrency())) {
+        fail("--placement: CPU " + std::to_string(cpu[name]) + " in '" + item + "' does not exist here (" +
+             std::to_string(std::thread::hardware_concurrency()) + " CPUs)");
+      }
+    }
+  }
+  if (cpu.count("vehicle")) cpu["ping"] = cpu["vehicle"];
+  if (cpu.count("kinematics")) cpu["pong"] = cpu["kinematics"];
+  return cpu;
+}
+
+/// The host of each component with --transport hosts: the vehicle computer (1) and the control computer (2).
+int host_of(const std::string& component) {
+  return component == "kinematics" || component == "dynamics" || component == "allocator" || component == "pong" ? 2 : 1;
+}
+
+std::vector<std::string> realtime_args(const Options& o, const Setup& s, const std::string& component, bool fifo) {
+  std::vector<std::string> args;
+  if (auto it = s.cpu.find(component); it != s.cpu.end()) args.insert(args.end(), {"--cpu", std::to_string(it->second)});
+  if (fifo && o.fifo > 0) args.insert(args.end(), {"--fifo", std::to_string(o.fifo)});
+  if (o.mlockall) args.push_back("--mlockall");
+  return args;
+}
+
+std::string yaml_list(const std::vector<std::string>& items) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) s += (i ? ", \"" : "\"") + items[i] + "\"";
+  return s + "]";
+}
+
+fs::path write_stack(const Options& o, const Setup& s, const sim::Scenario& scenario, double sim_duration) {
+  const fs::path vehicle_config = s.out / "vehicle.yaml";
+  std::ofstream v(vehicle_config);
+  v << "# Written by hov_latency: the vehicle waits for the probe instead of the monitor.\n"
+       "vehicle_id: 1\nstartup_timeout: 30.0\nstartup_readers: 5\nstartup_components: [latency_probe]\n";
+  const fs::path file = s.out / "stack.yaml";
+  std::ofstream f(file);
+  f << "# Written by hov_latency (" << o.rate << " Hz, transport " << o.transport << ", placement " << o.placement
+    << ").\nname: latency\ndomain: " << o.domain << "\nmode: realtime\nvehicle_id: 1\nscenario: " << fs::absolute(o.scenario).string()
+    << "\nlog_level: info\nstop_timeout: 5.0\nfinish_timeout: 30.0\n";
+  if (s.hosts) {
+    f << "hosts:\n";
+    for (int k = 1; k <= 2; ++k) {
+      f << "  host" << k << ": {netns: " << o.netns_prefix << k << ", address: 10.77." << o.subnet << "." << k << "}\n";
+    }
+  }
+  f << "components:\n";
+  for (const char* stage : kStages) {
+    const std::string name = stage;
+    std::vector<std::string> args = {"--participant-profile", s.profile, "--rate", std::to_string(o.rate)};
+    // The probe runs with normal scheduling: it must not preempt the stack it measures.
+    const auto rt = realtime_args(o, s, name, name != "latency_probe");
+    args.insert(args.end(), rt.begin(), rt.end());
+    f << "  - name: " << name << "\n";
+    if (s.hosts) f << "    host: host" << host_of(name) << "\n";
+    if (name == "latency_probe") {
+      f << "    program: hov_latency_probe\n    finish: wait\n";
+      args.insert(args.end(), {"--output", (s.out / "trace.csv").string(), "--components", (s.out / "components.csv").string()});
+    } else {
+      f << "    program: hov_" << name << "\n";
+      if (name == "vehicle") {
+        f << "    config: " << vehicle_config.string() << "\n    ends_stack: true\n";
+        std::ostringstream d;
+        d.precision(12);
+        d << sim_duration;
+        args.insert(args.end(), {"--duration", d.str()});
+      } else {
+        f << "    config: " << (s.source / "deploy/config" / (name + ".yaml")).string() << "\n";
+      }
+    }
+    f << "    args: " << yaml_list(args) << "\n";
+  }
+  (void)scenario;
+  if (!f) fail("cannot write " + file.string());
+  return file;
+}
+
+std::vector<std::string> on_host(const Options& o, const Setup& s, const std::string& component, std::vector<std::string> argv) {
+  if (!s.hosts) return argv;
+  const int k = host_of(component);
+  std::vector<std::string> wrapped = {"ip", "netns", "exec", o.netns_prefix + std::to_string(k)};
+  wrapped.insert(wrapped.end(), argv.begin(), argv.end());
+  wrapped.insert(wrapped.end(), {"--interface", "10.77." + std::to_string(o.subnet) + "." + std::to_string(k)});
+  return wrapped;
+}
+
+/// The baseline: pong, then ping for `count` pings after `warmup` ones. Returns the forward (one-way)
+/// and back samples in us.
+std::pair<std::vector<double>, std::vector<double>> run_baseline(const Options& o, const Setup& s) {
+  const double seconds = o.baseline_duration > 0.0 ? o.baseline_duration : std::min(o.duration, 30.0);
+  const int count = std::max(1, static_cast<int>(std::lround(seconds * o.rate)));
+  const int warmup = static_cast<int>(std::lround(o.warmup * o.rate));
+  const std::string domain = std::to_string(o.domain + 1);  // its own domain: no crosstalk with the stack
+  auto command = [&](const std::string& role) {
+    std::vector<std::string> argv = {(s.bin / "hov_pingpong").string(), role, "--domain", domain, "--participant-profile", s.profile};
+    const auto rt = realtime_args(o, s, role, true);
+    argv.insert(argv.end(), rt.begin(), rt.end());
+    return on_host(o, s, role, argv);
+  };
+  const fs::path csv = s.out / "pingpong.csv";
+  std::cout << "baseline: ping-pong of the state message, " << count << " pings at " << o.rate << " Hz after " << warmup
+            << " warm-up pings..." << std::endl;
+  const pid_t pong = spawn(command("pong"), (s.out / "pong.log").string());
+  auto ping_argv = command("ping");
+  ping_argv.insert(ping_argv.end(), {"--rate", std::to_string(o.rate), "--count", std::to_string(count), "--warmup",
+                                     std::to_string(warmup), "--output", csv.string()});
+  const int rc = run(ping_argv, (s.out / "ping.log").string());
+  stop(pong);
+  if (rc != 0) fail("the baseline ping failed (exit " + std::to_string(rc) + "): see " + (s.out / "ping.log").string(), 2);
+  std::vector<double> forward, back;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream fields(line);
+    std::string seq, fwd, bck;
+    std::getline(fields, seq, ',');
+    std::getline(fields, fwd, ',');
+    std::getline(fields, bck, ',');
+    forward.push_back(1e-3 * std::stod(fwd));
+    back.push_back(1e-3 * std::stod(bck));
+  }
+  return {forward, back};
+}
+
+trace::Figure figure_of(trace::FigureKind kind, std::string name, std::vector<double> samples) {
+  trace::Figure f;
+  f.kind = kind;
+  f.name = std::move(name);
+  f.samples_us = std::move(samples);
+  LatencyRecorder r;
+  r.configure(std::max<std::size_t>(1, f.samples_us.size()));
+  for (double v : f.samples_us) r.add(v);
+  f.summary = r.summary();
+  return f;
+}
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+struct ComponentRow {
+  std::string name, state;
+  std::uint64_t deadline_misses = 0, overruns = 0, superseded = 0, rejected = 0;
+  double step_time_max = 0.0;
+};
+
+std::vector<ComponentRow> read_components(const fs::path& file) {
+  std::vector<ComponentRow> rows;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream split(line);
+    for (std::string x; std::getline(split, x, ',');) f.push_back(x);
+    if (f.size() < 10) continue;
+    ComponentRow r;
+    r.name = f[0];
+    r.state = f[1];
+    r.rejected = std::stoull(f[4]);
+    r.superseded = std::stoull(f[5]);
+    r.deadline_misses = std::stoull(f[6]);
+    r.overruns = std::stoull(f[7]);
+    r.step_time_max = std::stod(f[9]);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+void write_histogram(const Setup& s, const std::vector<trace::Figure>& figures, const trace::Figure* baseline) {
+  // Log-spaced bins, 20 per decade, from 1 us to 1 s: the e2e, the baseline and the hops.
+  std::vector<const trace::Figure*> shown;
+  for (const auto& f : figures) {
+    if (f.kind == trace::FigureKind::end_to_end || f.kind == trace::FigureKind::hop) shown.push_back(&f);
+  }
+  if (baseline) shown.push_back(baseline);
+  const fs::path data = s.out / "histogram.dat";
+  std::ofstream d(data);
+  d << "# bin_us";
+  for (const auto* f : shown) d << " \"" << f->name << "\"";
+  d << "\n";
+  const int bins = 120;
+  std::vector<std::vector<double>> counts(shown.size(), std::vector<double>(bins, 0.0));
+  for (std::size_t i = 0; i < shown.size(); ++i) {
+    for (double v : shown[i]->samples_us) {
+      const int b = static_cast<int>(std::floor(20.0 * std::log10(std::max(v, 1.0))));
+      counts[i][static_cast<std::size_t>(std::clamp(b, 0, bins - 1))] += 1.0 / static_cast<double>(shown[i]->samples_us.size());
+    }
+  }
+  for (int b = 0; b < bins; ++b) {
+    d << std::pow(10.0, (b + 0.5) / 20.0);
+    for (std::size_t i = 0; i < shown.size(); ++i) d << ' ' << counts[i][static_cast<std::size_t>(b)];
+    d << "\n";
+  }
+  d.close();
+  const fs::path script = s.out / "histogram.gp";
+  std::ofstream g(script);
+  g << "set terminal pngcairo size 1200,700 noenhanced\nset output '" << (s.out / "histogram.png").string() << "'\n"
+    << "set title 'Latency histograms (" << s.out.filename().string() << ")'\nset logscale x\nset xrange [5:*]\n"
+    << "set xlabel 'latency (us), 20 bins per decade'\nset ylabel 'share of samples'\nset key outside right\n"
+    << "set grid\nplot ";
+  for (std::size_t i = 0; i < shown.size(); ++i) {
+    g << (i ? ", " : "") << "'" << data.string() << "' using 1:" << i + 2 << " with steps lw "
+      << (shown[i]->kind == trace::FigureKind::end_to_end || shown[i] == baseline ? 3 : 1) << " title '" << shown[i]->name << "'";
+  }
+  g << "\n";
+  g.close();
+  const int rc = run({"gnuplot", script.string()}, (s.out / "gnuplot.log").string());
+  if (rc != 0) {
+    std::cerr << "hov_latency: gnuplot failed (exit " << rc << ", see " << (s.out / "gnuplot.log").string()
+              << "; tools/setup.sh installs gnuplot-nox): no histogram.png\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app("Latency harness: runs the stack in real time with a ping-pong baseline and reports, from the "
+               "message headers' trace, end-to-end, per-hop, compute, wait and jitter percentiles.",
+               "hov_latency");
+  app.add_option("--rate", o.rate, "Loop rate of the stack (Hz); the simulation steps the scenario's T per period")
+      ->check(CLI::Range(0.1, 10000.0));
+  app.add_option("--duration", o.duration, "Measured time (s, wall clock), after the warm-up")->check(CLI::Range(0.1, 86400.0));
+  app.add_option("--warmup", o.warmup, "Time discarded at the start (s)")->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--transport", o.transport, "shm (shared memory, one host), udp (UDPv4 on loopback), hosts (UDPv4 "
+                                             "between two test hosts; root)")
+      ->check(CLI::IsMember({"shm", "udp", "hosts"}));
+  app.add_option("--placement", o.placement,
+                 "free (no pinning), split (vehicle, observer, reference on CPU 0; kinematics, dynamics, allocator on "
+                 "CPU 1), one-core (all on CPU 0), or NAME=CPU,...");
+  app.add_option("--fifo", o.fifo, "SCHED_FIFO priority of the stack and the baseline (the probe stays normal)")
+      ->check(CLI::Range(1, 98));
+  app.add_flag("--mlockall", o.mlockall, "Lock every process's memory");
+  app.add_flag("--load", o.load, "Load both CPUs with stress-ng --cpu 2 during the run");
+  app.add_option("--scenario", o.scenario, "Scenario (default deploy/scenarios/f_qp_mpc_exact.yaml: exact QP-MPC, "
+                                           "exact allocation)");
+  app.add_option("--baseline", o.baseline, "on: ping-pong first; off; only: no stack")->check(CLI::IsMember({"on", "off", "only"}));
+  app.add_option("--baseline-duration", o.baseline_duration, "Baseline pings (s at --rate; default min(duration, 30))")
+      ->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--deadline-periods", o.deadline_periods, "Deadline of the nodes, in periods (deploy/config: 2.5)")
+      ->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--out", o.out, "Output directory (default latency-<transport>-<rate>hz-<time>)");
+  app.add_option("--domain", o.domain, "DDS domain of the stack (the baseline uses the next one)")->check(CLI::Range(0, 231));
+  app.add_option("--subnet", o.subnet, "--transport hosts: test hosts on 10.77.SUBNET.0/24")->check(CLI::Range(0, 255));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  Setup s;
+  s.bin = fs::canonical("/proc/self/exe").parent_path();
+  s.source = HOV_SOURCE_DIR;
+  if (o.scenario.empty()) o.scenario = (s.source / "deploy/scenarios/f_qp_mpc_exact.yaml").string();
+  if (o.out.empty()) {
+    char stamp[32];
+    const std::time_t now = std::time(nullptr);
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+    std::ostringstream name;
+    name << "latency-" << o.transport << "-" << o.rate << "hz-" << stamp;
+    o.out = name.str();
+  }
+  s.out = fs::absolute(o.out);
+  fs::create_directories(s.out);
+  s.cpu = parse_placement(o.placement);
+  s.hosts = o.transport == "hosts";
+  s.profile = o.transport == "shm" ? "hov_participant_shm" : "hov_participant";
+  sim::Scenario scenario;
+  try {
+    scenario = sim::Scenario::load(o.scenario);
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
+  if (s.hosts && geteuid() != 0) fail("--transport hosts makes network namespaces: run as root");
+  const std::string netns_script = (s.source / "deploy/netns/test_hosts.sh").string();
+  const std::string subnet = "10.77." + std::to_string(o.subnet);
+  if (s.hosts && run({"bash", netns_script, "up", "2", o.netns_prefix, subnet}, (s.out / "hosts.log").string()) != 0) {
+    fail("cannot make the test hosts: see " + (s.out / "hosts.log").string(), 2);
+  }
+  pid_t load = -1;
+  if (o.load) {
+    load = spawn({"stress-ng", "--cpu", "2", "--timeout", "0", "--quiet"}, (s.out / "stress-ng.log").string());
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    if (wait_for(load, std::chrono::milliseconds(0)) >= 0) fail("stress-ng did not start (tools/setup.sh installs it)", 2);
+  }
+  auto cleanup = [&] {
+    if (load > 0) stop(load);
+    if (s.hosts) run({"bash", netns_script, "down", o.netns_prefix}, (s.out / "hosts.log").string());
+  };
+
+  std::vector<trace::Figure> baseline_figures;
+  if (o.baseline != "off") {
+    auto [forward, back] = run_baseline(o, s);
+    baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong one-way", std::move(forward)));
+    baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong reply", std::move(back)));
+  }
+  std::vector<trace::Figure> figures;
+  std::map<std::string, double> cpu_share;
+  std::vector<ComponentRow> components;
+  std::uint64_t states = 0, commands_back = 0;
+  std::size_t gaps = 0;
+  if (o.baseline != "only") {
+    const double steps = std::ceil((o.warmup + o.duration) * o.rate);
+    const double sim_duration = steps * scenario.control_period;
+    const fs::path stack = write_stack(o, s, scenario, sim_duration);
+    std::cout << "stack: " << o.rate << " Hz, " << o.transport << ", placement " << o.placement
+              << (o.fifo ? ", SCHED_FIFO " + std::to_string(o.fifo) : "") << (o.load ? ", both CPUs loaded" : "") << ", "
+              << steps << " steps (" << o.warmup << " s warm-up)..." << std::endl;
+    const pid_t launch = spawn({(s.bin / "hov_launch").string(), stack.string()}, (s.out / "launch.log").string());
+    CpuUsage cpu(o.domain);
+    const auto start = std::chrono::steady_clock::now();
+    const auto limit = start + std::chrono::duration<double>(o.warmup + o.duration + 120.0);
+    int rc = -1, last_report = -1;
+    while ((rc = wait_for(launch, std::chrono::milliseconds(500))) < 0) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (elapsed > o.warmup + 2.0) cpu.sample();  // after the start-up and the warm-up
+      if (static_cast<int>(elapsed / 10.0) != last_report) {
+        last_report = static_cast<int>(elapsed / 10.0);
+        std::cout << "  " << static_cast<int>(elapsed) << " s of about " << static_cast<int>(o.warmup + o.duration + 5.0)
+                  << " s" << std::endl;
+      }
+      if (std::chrono::steady_clock::now() > limit) {
+        stop(launch, std::chrono::milliseconds(15000));
+        cleanup();
+        fail("the stack did not finish in time: see " + (s.out / "launch.log").string(), 2);
+      }
+    }
+    cpu_share = cpu.shares();
+    if (rc != 0) {
+      cleanup();
+      fail("the stack failed (hov_launch exit " + std::to_string(rc) + "): see " + (s.out / "launch.log").string(), 2);
+    }
+    std::vector<trace::TraceRecord> records;
+    try {
+      records = trace::read_trace_csv((s.out / "trace.csv").string());
+    } catch (const std::exception& e) {
+      cleanup();
+      fail(e.what(), 2);
+    }
+    trace::AnalysisOptions analysis;
+    analysis.warmup_steps = static_cast<std::uint64_t>(std::llround(o.warmup * o.rate));
+    analysis.loop_period = 1.0 / o.rate;
+    figures = trace::analyse(records, analysis);
+    std::set<std::uint64_t> state_seqs;
+    for (const auto& r : records) {
+      if (r.topic == trace::Topic::state && r.sequence >= analysis.warmup_steps) state_seqs.insert(r.sequence);
+    }
+    states = state_seqs.size();
+    for (const auto& f : figures) {
+      if (f.kind == trace::FigureKind::end_to_end) commands_back = f.samples_us.size();
+      if (f.kind == trace::FigureKind::jitter) {
+        for (double j : f.samples_us) gaps += j > (o.deadline_periods - 1.0) * 1e6 / o.rate ? 1 : 0;
+      }
+    }
+    components = read_components(s.out / "components.csv");
+  }
+  cleanup();
+
+  // Report.
+  const trace::Figure* one_way = baseline_figures.empty() ? nullptr : &baseline_figures.front();
+  std::printf("\n%-34s %8s %9s %9s %9s %9s %9s  %s\n", "figure (us)", "n", "p50", "p90", "p99", "p99.9", "max",
+              one_way ? "p50 / ping-pong one-way p50" : "");
+  auto row = [&](const trace::Figure& f) {
+    std::string label = std::string(trace::to_string(f.kind)) + " " + f.name;
+    if (f.kind == trace::FigureKind::end_to_end) label = "end-to-end";
+    std::printf("%-34s %8zu %9.1f %9.1f %9.1f %9.1f %9.1f", label.c_str(), f.summary.count, f.summary.p50, f.summary.p90,
+                f.summary.p99, f.summary.p999, f.summary.max);
+    if (one_way && f.kind == trace::FigureKind::hop && one_way->summary.p50 > 0.0) {
+      std::printf("  %.2f", f.summary.p50 / one_way->summary.p50);
+    }
+    std::printf("\n");
+  };
+  for (const auto& f : baseline_figures) row(f);
+  for (const auto& f : figures) row(f);
+  if (o.baseline != "only") {
+    std::printf("\nsteps measured: %llu states, %llu thruster commands back at the vehicle; gaps over the deadline "
+                "(%.1f periods) in the stages' outputs: %zu\n",
+                static_cast<unsigned long long>(states), static_cast<unsigned long long>(commands_back), o.deadline_periods, gaps);
+    std::printf("%-14s %10s %10s %10s %14s %10s\n", "component", "deadline", "overruns", "superseded", "step max (us)", "CPU %");
+    for (const auto& c : components) {
+      const auto share = cpu_share.find(c.name);
+      std::printf("%-14s %10llu %10llu %10llu %14.1f %10.1f\n", c.name.c_str(), static_cast<unsigned long long>(c.deadline_misses),
+                  static_cast<unsigned long long>(c.overruns), static_cast<unsigned long long>(c.superseded),
+                  1e6 * c.step_time_max, share == cpu_share.end() ? 0.0 : 100.0 * share->second);
+    }
+    std::printf("(deadline misses: each component's count in its last status before the vehicle's final one)\n");
+  }
+
+  // Files.
+  {
+    std::ofstream csv(s.out / "samples.csv");
+    csv << "kind,figure,value_us\n";
+    for (const auto* list : {&baseline_figures, &figures}) {
+      for (const auto& f : *list) {
+        for (double v : f.samples_us) csv << trace::to_string(f.kind) << ",\"" << f.name << "\"," << v << "\n";
+      }
+    }
+  }
+  {
+    std::ofstream j(s.out / "summary.json");
+    j << "{\n  \"rate_hz\": " << o.rate << ",\n  \"duration_s\": " << o.duration << ",\n  \"warmup_s\": " << o.warmup
+      << ",\n  \"transport\": \"" << o.transport << "\",\n  \"placement\": \"" << json_escape(o.placement)
+      << "\",\n  \"fifo\": " << o.fifo << ",\n  \"mlockall\": " << (o.mlockall ? "true" : "false")
+      << ",\n  \"load\": " << (o.load ? "true" : "false") << ",\n  \"scenario\": \"" << json_escape(o.scenario)
+      << "\",\n  \"states\": " << states << ",\n  \"commands_back\": " << commands_back << ",\n  \"deadline_gaps\": " << gaps
+      << ",\n  \"figures\": [";
+    bool first = true;
+    for (const auto* list : {&baseline_figures, &figures}) {
+      for (const auto& f : *list) {
+        j << (first ? "\n" : ",\n") << "    {\"kind\": \"" << trace::to_string(f.kind) << "\", \"name\": \"" << json_escape(f.name)
+          << "\", \"count\": " << f.summary.count << ", \"p50_us\": " << f.summary.p50 << ", \"p90_us\": " << f.summary.p90
+          << ", \"p99_us\": " << f.summary.p99 << ", \"p999_us\": " << f.summary.p999 << ", \"max_us\": " << f.summary.max
+          << ", \"mean_us\": " << f.summary.mean;
+        if (one_way && f.kind == trace::FigureKind::hop && &f != one_way && one_way->summary.p50 > 0.0) {
+          j << ", \"p50_over_baseline\": " << f.summary.p50 / one_way->summary.p50;
+        }
+        j << "}";
+        first = false;
+      }
+    }
+    j << "\n  ],\n  \"components\": [";
+    for (std::size_t i = 0; i < components.size(); ++i) {
+      const auto& c = components[i];
+      const auto share = cpu_share.find(c.name);
+      j << (i ? ",\n" : "\n") << "    {\"name\": \"" << c.name << "\", \"deadline_misses\": " << c.deadline_misses
+        << ", \"overruns\": " << c.overruns << ", \"superseded\": " << c.superseded << ", \"step_time_max_s\": " << c.step_time_max
+        << ", \"cpu_share\": " << (share == cpu_share.end() ? 0.0 : share->second) << "}";
+    }
+    j << "\n  ]\n}\n";
+  }
+  write_histogram(s, figures, one_way);
+  std::printf("\nwritten: %s/{summary.json,samples.csv,histogram.png,trace.csv,stack.yaml,*.log}\n", s.out.c_str());
+  return 0;
+}

@@ -1,0 +1,151 @@
+// hov_latency_probe: the latency tool's recorder of the trace (tools/latency, common/trace). It is a
+// component of the measured stack (like the monitor, whose place it takes) and writes, when the
+// vehicle's final status has come or on SIGINT/SIGTERM, every traced header it received.
+//
+// Topics (QoS profiles of deploy/qos/hov_profiles.xml):
+//   reads  hov/state, hov/reference, hov/current_estimate,   monitor_reader (reliable, depth 1000)  every sample
+//          hov/speed_command, hov/wrench, hov/thruster_command
+//   reads  hov/component_status                              status_reader                         the last one of each component
+//   writes hov/component_status                              status_writer                         "ready" once every reader matched
+// Output: --output FILE, one TraceRecord per message (common/trace/latency_trace.hpp csv_header());
+// --components FILE, the last ComponentStatus of every component received up to the vehicle's
+// final one (counters, deadline misses, overruns, step times; the inputs of the others stop then).
+// Hot path: the listener only notifies; the loop takes each sample into a reused sample and appends a
+// TraceRecord to a vector sized at start for the whole run (no allocation while it lasts; records
+// past that size are counted and reported as dropped).
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <type_traits>
+
+#include "middleware/node_app.hpp"
+#include "trace/latency_trace.hpp"
+
+namespace {
+
+using namespace hov;
+
+trace::Stamp to_stamp(const msg::InputStamp& s) {
+  return {static_cast<trace::Topic>(s.topic()), s.source_sequence(), s.publish_time_ns(), s.received_ns()};
+}
+
+/// One traced topic: a queue reader and the sample it takes into.
+template <class PubSubType>
+class TracedTopic {
+ public:
+  TracedTopic(mw::NodeApp& app, mw::Participant& participant, mw::Wakeup& wakeup, const char* topic)
+      : reader_(participant, topic, "monitor_reader", {}, false), topic_(static_cast<trace::Topic>(mw::trace_topic_code(topic))) {
+    reader_.accept_only_vehicle(app.vehicle_id());
+    reader_.set_wakeup(&wakeup);
+  }
+  /// Appends every sample received since the last call; counts those that do not fit.
+  void drain(std::vector<trace::TraceRecord>& records, std::uint64_t& dropped) {
+    while (reader_.take_next(sample_)) {
+      if (records.size() == records.capacity()) {
+        ++dropped;
+        continue;
+      }
+      const msg::MessageHeader& h = sample_.header();
+      trace::TraceRecord& r = records.emplace_back();
+      r.topic = topic_;
+      r.sequence = h.source_sequence();
+      r.publish_ns = h.publish_time_ns();
+      r.step_start_ns = h.step_start_ns();
+      for (std::size_t i = 0; i < r.inputs.size(); ++i) r.inputs[i] = to_stamp(h.inputs()[i]);
+    }
+  }
+  bool matched() const { return reader_.matched() > 0; }
+  std::uint64_t received() const { return reader_.received(); }
+
+ private:
+  mw::Reader<PubSubType> reader_;
+  trace::Topic topic_;
+  typename PubSubType::type sample_{};
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mw::NodeApp app("latency_probe",
+                  "Latency probe: records the latency trace of every control message of a run (for hov_latency).");
+  std::string output_path, components_path;
+  double drain_seconds = 1.0;
+  app.cli().add_option("--output", output_path, "Trace file to write (CSV, one record per message)")->required();
+  app.cli().add_option("--components", components_path, "Write the last ComponentStatus of every component here (CSV)");
+  app.cli()
+      .add_option("--drain", drain_seconds, "After the vehicle's final status, keep recording this long (s)")
+      ->check(CLI::Range(0.0, 60.0));
+  if (const int rc = app.init(argc, argv); rc >= 0) return rc;
+  int exit_code = 0;
+  const int rc = app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
+    std::ofstream out(output_path);
+    if (!out) throw std::runtime_error("cannot write " + output_path);
+    mw::Wakeup wakeup;
+    TracedTopic<msg::VehicleStatePubSubType> states(app, participant, wakeup, "hov/state");
+    TracedTopic<msg::ReferencePubSubType> references(app, participant, wakeup, "hov/reference");
+    TracedTopic<msg::CurrentEstimatePubSubType> estimates(app, participant, wakeup, "hov/current_estimate");
+    TracedTopic<msg::SpeedCommandPubSubType> speeds(app, participant, wakeup, "hov/speed_command");
+    TracedTopic<msg::WrenchPubSubType> wrenches(app, participant, wakeup, "hov/wrench");
+    TracedTopic<msg::ThrusterCommandPubSubType> commands(app, participant, wakeup, "hov/thruster_command");
+    mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", "status_reader", {},
+                                                                false);
+    component_status.accept_only_vehicle(app.vehicle_id());
+    component_status.set_wakeup(&wakeup);
+
+    // Every step's six messages, plus the repetitions and zero commands of a disturbed run.
+    std::vector<trace::TraceRecord> records;
+    records.reserve(static_cast<std::size_t>(app.scenario().total_steps() + 100) * 8);
+    std::map<std::string, msg::ComponentStatus> last_status;
+    msg::ComponentStatus component;
+    std::optional<std::chrono::steady_clock::time_point> vehicle_done;
+    std::uint64_t dropped = 0, seen = wakeup.generation();
+    bool announced_ready = false;
+    while (!mw::stop_requested() && !(vehicle_done && std::chrono::steady_clock::now() >
+                                                          *vehicle_done + std::chrono::duration<double>(drain_seconds))) {
+      states.drain(records, dropped);
+      references.drain(records, dropped);
+      estimates.drain(records, dropped);
+      speeds.drain(records, dropped);
+      wrenches.drain(records, dropped);
+      commands.drain(records, dropped);
+      while (component_status.take_next(component)) {
+        // Frozen at the vehicle's final status: the others then miss their deadlines, as they should.
+        if (!vehicle_done) last_status[component.component_name().to_string()] = component;
+        if (component.component_name() == "vehicle" && component.lifecycle_state() == "finalized" && !vehicle_done) {
+          vehicle_done = std::chrono::steady_clock::now();
+        }
+      }
+      if (!announced_ready && states.matched() && references.matched() && estimates.matched() && speeds.matched() &&
+          wrenches.matched() && commands.matched()) {
+        announced_ready = true;  // the vehicle waits for this before its first state
+        status.set_state("ready");
+        status.publish_now();
+      }
+      status.publish_if_due();
+      wakeup.wait_until(seen, std::chrono::steady_clock::now() + mw::kStopCheck);
+    }
+    out << trace::csv_header() << '\n';
+    for (const trace::TraceRecord& r : records) out << trace::to_csv(r) << '\n';
+    out.close();
+    if (!out) throw std::runtime_error("cannot write " + output_path);
+    spdlog::info("{} trace records written to {}{}", records.size(), output_path,
+                 dropped ? " (" + std::to_string(dropped) + " did not fit and were dropped)" : "");
+    if (!components_path.empty()) {
+      std::ofstream c(components_path);
+      c << "component,state,samples_in,samples_out,rejected,superseded,deadline_misses,overruns,step_time_mean_s,"
+           "step_time_max_s\n";
+      for (const auto& [name, s] : last_status) {
+        c << name << ',' << s.lifecycle_state().to_string() << ',' << s.samples_in() << ',' << s.samples_out() << ','
+          << s.samples_rejected() << ',' << s.samples_superseded() << ',' << s.deadline_misses() << ',' << s.overruns()
+          << ',' << s.step_time_mean() << ',' << s.step_time_max() << '\n';
+      }
+      if (!c) throw std::runtime_error("cannot write " + components_path);
+    }
+    if (!vehicle_done) {
+      spdlog::warn("stopped before the vehicle's final status");
+      exit_code = mw::stop_requested() ? 0 : 3;
+    }
+  });
+  return rc != 0 ? rc : exit_code;
+}
