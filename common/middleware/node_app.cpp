@@ -45,6 +45,15 @@ void apply_realtime(const RealtimeOptions& options) {
   }
 }
 
+void raise_control_thread(const RealtimeOptions& options) {
+  if (options.fifo_priority <= 0 || options.fifo_priority >= 99) return;
+  sched_param param{};
+  param.sched_priority = options.fifo_priority + 1;
+  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+    spdlog::warn("cannot raise the control thread to SCHED_FIFO {} ({})", param.sched_priority, std::strerror(errno));
+  }
+}
+
 PeriodicClock::PeriodicClock(double period_seconds)
     : period_(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(period_seconds))),
       next_(std::chrono::steady_clock::now() + period_) {}
@@ -155,6 +164,7 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
   try {
     participant_.domain = domain_;
     Participant participant(participant_);
+    raise_control_thread(realtime_);
     NodeStatus status(participant, component_, params_.vehicle_id, params_.status_period, loop_period());
     spdlog::info("vehicle {}, domain {}, {} mode, scenario {}, control period {} s, loop period {} s, deadline {} s",
                  params_.vehicle_id, domain_, to_string(mode_), scenario_.name, scenario_.control_period, loop_period(),

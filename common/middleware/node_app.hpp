@@ -57,8 +57,13 @@ struct RealtimeOptions {
   int fifo_priority = 0;    ///< SCHED_FIFO priority 1..99 (0: normal scheduling)
   bool lock_memory = false; ///< mlockall(MCL_CURRENT | MCL_FUTURE)
 };
-/// Applies what it can; each refused request is a warning, never an error.
+/// Applies what it can; each refused request is a warning, never an error. Called before the
+/// participant exists, so Fast DDS's threads inherit the CPU and the SCHED_FIFO priority.
 void apply_realtime(const RealtimeOptions& options);
+/// With SCHED_FIFO: raises the calling (control) thread one priority above the middleware's threads,
+/// so that a listener that hands it a sample is preempted at once instead of finishing its own
+/// work first (on a pinned process both share one CPU). Called once the participant exists.
+void raise_control_thread(const RealtimeOptions& options);
 
 /// Sleeps on the absolute monotonic clock: period k ends at start + k * period (no drift).
 class PeriodicClock {

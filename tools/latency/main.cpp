@@ -171,7 +171,10 @@ std::vector<std::string> on_host(const Options& o, const Setup& s, const std::st
 
 /// The baseline: pong, then ping for `count` pings after `warmup` ones. Returns the forward (one-way)
 /// and back samples in us.
-std::pair<std::vector<double>, std::vector<double>> run_baseline(const Options& o, const Setup& s) {
+struct Baseline {
+  std::vector<double> forward, back, wake;  // us
+};
+Baseline run_baseline(const Options& o, const Setup& s) {
   const double seconds = o.baseline_duration > 0.0 ? o.baseline_duration : std::min(o.duration, 30.0);
   const int count = std::max(1, static_cast<int>(std::lround(seconds * o.rate)));
   const int warmup = static_cast<int>(std::lround(o.warmup * o.rate));
@@ -192,20 +195,23 @@ std::pair<std::vector<double>, std::vector<double>> run_baseline(const Options& 
   const int rc = run(ping_argv, (s.out / "ping.log").string());
   stop(pong);
   if (rc != 0) fail("the baseline ping failed (exit " + std::to_string(rc) + "): see " + (s.out / "ping.log").string(), 2);
-  std::vector<double> forward, back;
+  Baseline b;
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
   while (std::getline(in, line)) {
     std::stringstream fields(line);
-    std::string seq, fwd, bck;
+    std::string seq, fwd, bck, rtt, wake;
     std::getline(fields, seq, ',');
     std::getline(fields, fwd, ',');
     std::getline(fields, bck, ',');
-    forward.push_back(1e-3 * std::stod(fwd));
-    back.push_back(1e-3 * std::stod(bck));
+    std::getline(fields, rtt, ',');
+    std::getline(fields, wake, ',');
+    b.forward.push_back(1e-3 * std::stod(fwd));
+    b.back.push_back(1e-3 * std::stod(bck));
+    b.wake.push_back(1e-3 * std::stod(wake));
   }
-  return {forward, back};
+  return b;
 }
 
 trace::Figure figure_of(trace::FigureKind kind, std::string name, std::vector<double> samples) {
@@ -382,9 +388,10 @@ int main(int argc, char** argv) {
 
   std::vector<trace::Figure> baseline_figures;
   if (o.baseline != "off") {
-    auto [forward, back] = run_baseline(o, s);
-    baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong one-way", std::move(forward)));
-    baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong reply", std::move(back)));
+    Baseline b = run_baseline(o, s);
+    baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong one-way", std::move(b.forward)));
+    baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong reply", std::move(b.back)));
+    baseline_figures.push_back(figure_of(trace::FigureKind::wait, "ping-pong pong", std::move(b.wake)));
   }
   std::vector<trace::Figure> figures;
   std::map<std::string, double> cpu_share;

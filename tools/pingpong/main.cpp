@@ -11,9 +11,10 @@
 //   pong reads bench/ping, and writes bench/pong at once: the reply's header.inputs[0] is the ping's
 //        trace stamp (publish time, and when pong's listener received it)
 // Output of ping (--output, CSV, one line per ping answered after the warm-up), all in ns:
-//   sequence,forward_ns,back_ns,round_trip_ns
+//   sequence,forward_ns,back_ns,round_trip_ns,pong_wake_ns
 // forward = ping written -> pong's listener has it (the one-way latency of a hop, same clock),
-// back = pong written -> ping's listener has it, round trip = ping written -> ping has the reply.
+// back = pong written -> ping's listener has it, round trip = ping written -> ping has the reply,
+// pong wake = pong's listener has it -> pong's thread runs (the nodes' "wait" without a join).
 // The pong exits when the ping says so (sequence ~0) or on SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
 
@@ -57,6 +58,7 @@ bool wait_matched(const std::function<bool()>& matched, double timeout_s) {
 
 int run_pong(const Options& o) {
   mw::Participant participant(o.participant);
+  mw::raise_control_thread(o.realtime);
   const double deadline = 2.5 / o.rate;
   mw::Reader<msg::VehicleStatePubSubType> ping_in(participant, "bench/ping", "control_reader", {}, true, deadline);
   mw::Writer<msg::VehicleStatePubSubType> pong_out(participant, "bench/pong", "control_writer", deadline);
@@ -88,6 +90,7 @@ int run_ping(const Options& o) {
     return 1;
   }
   mw::Participant participant(o.participant);
+  mw::raise_control_thread(o.realtime);
   const double period = 1.0 / o.rate;
   const double deadline = 2.5 * period;
   mw::Writer<msg::VehicleStatePubSubType> ping_out(participant, "bench/ping", "control_writer", deadline);
@@ -100,7 +103,7 @@ int run_ping(const Options& o) {
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the remaining endpoint handshakes
   msg::VehicleState ping, pong;
   fill(ping, o.thrusters);
-  out << "sequence,forward_ns,back_ns,round_trip_ns\n";
+  out << "sequence,forward_ns,back_ns,round_trip_ns,pong_wake_ns\n";
   mw::PeriodicClock clock(period);
   int lost = 0, written = 0;
   const int total = o.warmup + o.count;
@@ -121,7 +124,8 @@ int run_ping(const Options& o) {
     } else if (k >= o.warmup) {
       const msg::InputStamp& stamp = pong.header().inputs()[0];
       out << k << ',' << stamp.received_ns() - stamp.publish_time_ns() << ','
-          << received_ns - pong.header().publish_time_ns() << ',' << received_ns - stamp.publish_time_ns() << '\n';
+          << received_ns - pong.header().publish_time_ns() << ',' << received_ns - stamp.publish_time_ns() << ','
+          << pong.header().step_start_ns() - stamp.received_ns() << '\n';
       ++written;
     }
     clock.wait_next();
