@@ -116,8 +116,8 @@ class Participant {
     auto* data_type = new PubSubType();
     // Fast DDS 2.9.1 crashes (TypeObjectFactory::build_dynamic_type -> DynamicType::get_all_members,
     // on a discovery thread) when it builds dynamic types from the TypeObject of keyed types that
-    // remote endpoints announce, about once in ten starts of two nodes. The type objects stay
-    // generated and registered in every process (-typeobject), but are not announced in discovery.
+    // remote endpoints announce, about once in ten starts of two nodes. Type objects are neither
+    // generated (idl/CMakeLists.txt) nor announced in discovery.
     data_type->auto_fill_type_object(false);
     data_type->auto_fill_type_information(false);
     eprosima::fastdds::dds::TypeSupport type(data_type);

@@ -180,7 +180,8 @@ Baseline run_baseline(const Options& o, const Setup& s) {
   const int warmup = static_cast<int>(std::lround(o.warmup * o.rate));
   const std::string domain = std::to_string(o.domain + 1);  // its own domain: no crosstalk with the stack
   auto command = [&](const std::string& role) {
-    std::vector<std::string> argv = {(s.bin / "hov_pingpong").string(), role, "--domain", domain, "--participant-profile", s.profile};
+    std::vector<std::string> argv = {(s.bin / "hov_pingpong").string(), role, "--domain", domain, "--participant-profile", s.profile,
+                                     "--rate", std::to_string(o.rate)};
     const auto rt = realtime_args(o, s, role, true);
     argv.insert(argv.end(), rt.begin(), rt.end());
     return on_host(o, s, role, argv);
@@ -190,7 +191,7 @@ Baseline run_baseline(const Options& o, const Setup& s) {
             << " warm-up pings..." << std::endl;
   const pid_t pong = spawn(command("pong"), (s.out / "pong.log").string());
   auto ping_argv = command("ping");
-  ping_argv.insert(ping_argv.end(), {"--rate", std::to_string(o.rate), "--count", std::to_string(count), "--warmup",
+  ping_argv.insert(ping_argv.end(), {"--count", std::to_string(count), "--warmup",
                                      std::to_string(warmup), "--output", csv.string()});
   const int rc = run(ping_argv, (s.out / "ping.log").string());
   stop(pong);

@@ -3,7 +3,7 @@
 // VehicleState with the scenario's thrusters, with the control topics' QoS and through the very
 // path the nodes use (mw::Writer; mw::Reader's listener, mailbox and wake-up of the waiting thread):
 //
-//   hov_pingpong pong [network options] [--cpu N] [--fifo P] [--mlockall]
+//   hov_pingpong pong --rate HZ [network options] [--cpu N] [--fifo P] [--mlockall]
 //   hov_pingpong ping --rate HZ --count N [--warmup N] --output FILE [network options] [--cpu N] ...
 //
 // Topics (QoS profiles control_writer / control_reader, deadline 2.5 periods):
@@ -96,7 +96,7 @@ int run_ping(const Options& o) {
   mw::Writer<msg::VehicleStatePubSubType> ping_out(participant, "bench/ping", "control_writer", deadline);
   mw::Reader<msg::VehicleStatePubSubType> pong_in(participant, "bench/pong", "control_reader", {}, true, deadline);
   if (!wait_matched([&] { return ping_out.matched() > 0 && pong_in.matched() > 0; }, o.match_timeout)) {
-    spdlog::error("no pong matched within {} s (is hov_pingpong pong running on the same domain and transport?)",
+    spdlog::error("no pong matched within {} s (is hov_pingpong pong running with the same --domain, --rate and transport?)",
                   o.match_timeout);
     return 3;
   }
@@ -152,6 +152,9 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   auto common = [&](CLI::App* sub) {
     sub->add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+    // Both sides derive the deadline QoS from it: an offered deadline longer than the requested one
+    // would not match.
+    sub->add_option("--rate", o.rate, "Pings per second (the same for ping and pong)")->check(CLI::Range(0.1, 100000.0));
     mw::add_participant_options(*sub, o.participant);
     sub->add_option("--thrusters", o.thrusters, "Thrusters in the message (its size)")->check(CLI::Range(1, 16));
     sub->add_option("--cpu", o.realtime.cpu, "Pin the process to this CPU")->check(CLI::Range(0, 1023));
@@ -164,7 +167,6 @@ int main(int argc, char** argv) {
   common(pong);
   CLI::App* ping = app.add_subcommand("ping", "Send pings on a periodic clock and write the latencies");
   common(ping);
-  ping->add_option("--rate", o.rate, "Pings per second")->check(CLI::Range(0.1, 100000.0));
   ping->add_option("--count", o.count, "Pings measured (after the warm-up)")->check(CLI::Range(1, 100000000));
   ping->add_option("--warmup", o.warmup, "Pings sent first and not measured")->check(CLI::Range(0, 100000000));
   ping->add_option("--match-timeout", o.match_timeout, "Seconds to wait for the pong")->check(CLI::Range(0.1, 3600.0));
