@@ -64,8 +64,9 @@ struct Setup {
 std::map<std::string, int> parse_placement(const std::string& spec) {
   std::map<std::string, int> cpu;
   if (spec == "free") return cpu;
-  if (spec == "split") {  // the vehicle side on CPU 0, the controller chain on CPU 1
-    cpu = {{"vehicle", 0}, {"observer", 0}, {"reference", 0}, {"kinematics", 1}, {"dynamics", 1}, {"allocator", 1}};
+  if (spec == "split") {  // the vehicle side (and the probe, a monitor) on CPU 0, the controller chain on CPU 1
+    cpu = {{"vehicle", 0}, {"observer", 0}, {"reference", 0}, {"latency_probe", 0},
+           {"kinematics", 1}, {"dynamics", 1}, {"allocator", 1}};
   } else if (spec == "one-core") {
     for (const char* s : kStages) cpu[s] = 0;
     cpu.erase("latency_probe");
@@ -325,8 +326,8 @@ int main(int argc, char** argv) {
                                              "between two test hosts; root)")
       ->check(CLI::IsMember({"shm", "udp", "hosts"}));
   app.add_option("--placement", o.placement,
-                 "free (no pinning), split (vehicle, observer, reference on CPU 0; kinematics, dynamics, allocator on "
-                 "CPU 1), one-core (all on CPU 0), or NAME=CPU,...");
+                 "free (no pinning), split (vehicle, observer, reference and the probe on CPU 0; kinematics, dynamics, "
+                 "allocator on CPU 1), one-core (the stack on CPU 0), or NAME=CPU,...");
   app.add_option("--fifo", o.fifo, "SCHED_FIFO priority of the stack and the baseline (the probe stays normal)")
       ->check(CLI::Range(1, 98));
   app.add_flag("--mlockall", o.mlockall, "Lock every process's memory");
