@@ -114,6 +114,13 @@ std::string yaml_list(const std::vector<std::string>& items) {
   return s + "]";
 }
 
+std::string duration_text(double seconds) {
+  std::ostringstream d;
+  d.precision(12);
+  d << seconds;
+  return d.str();
+}
+
 fs::path write_stack(const Options& o, const Setup& s, const sim::Scenario& scenario, double sim_duration) {
   const fs::path vehicle_config = s.out / "vehicle.yaml";
   std::ofstream v(vehicle_config);
@@ -141,15 +148,13 @@ fs::path write_stack(const Options& o, const Setup& s, const sim::Scenario& scen
     if (s.hosts) f << "    host: host" << host_of(name) << "\n";
     if (name == "latency_probe") {
       f << "    program: hov_latency_probe\n    finish: wait\n";
-      args.insert(args.end(), {"--output", (s.out / "trace.csv").string(), "--components", (s.out / "components.csv").string()});
+      args.insert(args.end(), {"--output", (s.out / "trace.csv").string(), "--components", (s.out / "components.csv").string(),
+                               "--duration", duration_text(sim_duration)});
     } else {
       f << "    program: hov_" << name << "\n";
       if (name == "vehicle") {
         f << "    config: " << vehicle_config.string() << "\n    ends_stack: true\n";
-        std::ostringstream d;
-        d.precision(12);
-        d << sim_duration;
-        args.insert(args.end(), {"--duration", d.str()});
+        args.insert(args.end(), {"--duration", duration_text(sim_duration)});
       } else {
         f << "    config: " << (s.source / "deploy/config" / (name + ".yaml")).string() << "\n";
       }
@@ -474,9 +479,15 @@ int main(int argc, char** argv) {
   for (const auto& f : baseline_figures) row(f);
   for (const auto& f : figures) row(f);
   if (o.baseline != "only") {
-    std::printf("\nsteps measured: %llu states, %llu thruster commands back at the vehicle; gaps over the deadline "
-                "(%.1f periods) in the stages' outputs: %zu\n",
-                static_cast<unsigned long long>(states), static_cast<unsigned long long>(commands_back), o.deadline_periods, gaps);
+    const auto expected = static_cast<unsigned long long>(std::llround(o.duration * o.rate));
+    std::printf("\nsteps measured: %llu states of %llu, %llu thruster commands back at the vehicle; gaps over the "
+                "deadline (%.1f periods) in the stages' outputs: %zu\n",
+                static_cast<unsigned long long>(states), expected, static_cast<unsigned long long>(commands_back),
+                o.deadline_periods, gaps);
+    if (states + states / 20 < expected) {
+      std::printf("warning: fewer states than the run had: see %s (the probe reports dropped records)\n",
+                  (s.out / "launch.log").c_str());
+    }
     std::printf("%-14s %10s %10s %10s %14s %10s\n", "component", "deadline", "overruns", "superseded", "step max (us)", "CPU %");
     for (const auto& c : components) {
       const auto share = cpu_share.find(c.name);

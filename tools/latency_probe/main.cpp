@@ -8,8 +8,10 @@
 //   reads  hov/component_status                              status_reader                         the last one of each component
 //   writes hov/component_status                              status_writer                         "ready" once every reader matched
 // Output: --output FILE, one TraceRecord per message (common/trace/latency_trace.hpp csv_header());
-// --components FILE, the last ComponentStatus of every component received up to the vehicle's
-// final one (counters, deadline misses, overruns, step times; the inputs of the others stop then).
+// --components FILE, the last ComponentStatus of every component published before the last state,
+// and the vehicle's final one (counters, deadline misses, overruns, step times: once the vehicle
+// stops, the others miss their deadlines, which is not part of the run).
+// --duration must be the vehicle's: the record buffer is sized from it.
 // Hot path: the listener only notifies; the loop takes each sample into a reused sample and appends a
 // TraceRecord to a vector sized at start for the whole run (no allocation while it lasts; records
 // past that size are counted and reported as dropped).
@@ -39,8 +41,9 @@ class TracedTopic {
     reader_.accept_only_vehicle(app.vehicle_id());
     reader_.set_wakeup(&wakeup);
   }
-  /// Appends every sample received since the last call; counts those that do not fit.
-  void drain(std::vector<trace::TraceRecord>& records, std::uint64_t& dropped) {
+  /// Appends every sample received since the last call; counts those that do not fit. Returns the
+  /// latest publish time seen (ns).
+  std::int64_t drain(std::vector<trace::TraceRecord>& records, std::uint64_t& dropped) {
     while (reader_.take_next(sample_)) {
       if (records.size() == records.capacity()) {
         ++dropped;
@@ -53,7 +56,9 @@ class TracedTopic {
       r.publish_ns = h.publish_time_ns();
       r.step_start_ns = h.step_start_ns();
       for (std::size_t i = 0; i < r.inputs.size(); ++i) r.inputs[i] = to_stamp(h.inputs()[i]);
+      latest_publish_ = std::max(latest_publish_, r.publish_ns);
     }
+    return latest_publish_;
   }
   bool matched() const { return reader_.matched() > 0; }
   std::uint64_t received() const { return reader_.received(); }
@@ -62,6 +67,7 @@ class TracedTopic {
   mw::Reader<PubSubType> reader_;
   trace::Topic topic_;
   typename PubSubType::type sample_{};
+  std::int64_t latest_publish_ = 0;
 };
 
 }  // namespace
@@ -103,15 +109,20 @@ int main(int argc, char** argv) {
     bool announced_ready = false;
     while (!mw::stop_requested() && !(vehicle_done && std::chrono::steady_clock::now() >
                                                           *vehicle_done + std::chrono::duration<double>(drain_seconds))) {
-      states.drain(records, dropped);
+      const std::int64_t last_state_ns = states.drain(records, dropped);
       references.drain(records, dropped);
       estimates.drain(records, dropped);
       speeds.drain(records, dropped);
       wrenches.drain(records, dropped);
       commands.drain(records, dropped);
       while (component_status.take_next(component)) {
-        // Frozen at the vehicle's final status: the others then miss their deadlines, as they should.
-        if (!vehicle_done) last_status[component.component_name().to_string()] = component;
+        // Only statuses published before the last state: once the vehicle has stopped, the others
+        // miss their deadlines, as they should, and that is not part of the run.
+        if (component.header().publish_time_ns() <= last_state_ns || component.lifecycle_state() == "finalized") {
+          if (!(component.component_name() != "vehicle" && vehicle_done)) {
+            last_status[component.component_name().to_string()] = component;
+          }
+        }
         if (component.component_name() == "vehicle" && component.lifecycle_state() == "finalized" && !vehicle_done) {
           vehicle_done = std::chrono::steady_clock::now();
         }
