@@ -2,6 +2,7 @@
 // DDS domains 120 and 121 (the harness's stack and its ping-pong baseline) and 122.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 #include <thread>
 
@@ -115,8 +116,22 @@ const trace::Stamp* input(const trace::TraceRecord& r, trace::Topic topic) {
 // are written, and the counts in the summary are those of the run.
 TEST(LatencyTool, ShortRunGivesACausalTraceAndTheReport) {
   const auto out = hov::test::temp_dir("latency_tool");
+  // A scenario of 2 s (20 steps) run for 200 steps: the probe must size its buffer from the run
+  // (it once used the scenario's duration and dropped what did not fit).
+  std::string scenario = hov::test::read_file(std::string(HOV_SOURCE_DIR) + "/deploy/scenarios/f_qp_mpc_exact.yaml");
+  const auto at = scenario.find("\nduration:");
+  ASSERT_NE(at, std::string::npos);
+  scenario.replace(at, scenario.find('\n', at + 1) - at, "\nduration: 2.0");
+  for (auto p = scenario.find("../vehicles/"); p != std::string::npos; p = scenario.find("../vehicles/", p)) {
+    scenario.replace(p, 3, std::string(HOV_SOURCE_DIR) + "/deploy/");
+  }
+  {
+    std::ofstream file(out / "short.yaml");
+    file << scenario;
+  }
   const std::string command = std::string(HOV_BIN_DIR) + "/hov_latency --rate 50 --duration 3 --warmup 1 --transport udp"
-                              " --baseline-duration 2 --domain 120 --out " + out.string() + " > " + (out / "report.txt").string() + " 2>&1";
+                              " --baseline-duration 2 --domain 120 --scenario " + (out / "short.yaml").string() +
+                              " --out " + out.string() + " > " + (out / "report.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << hov::test::read_file(out / "report.txt") << hov::test::read_file(out / "launch.log");
 
   const auto records = trace::read_trace_csv((out / "trace.csv").string());

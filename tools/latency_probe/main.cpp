@@ -102,27 +102,23 @@ int main(int argc, char** argv) {
     // Every step's six messages, plus the repetitions and zero commands of a disturbed run.
     std::vector<trace::TraceRecord> records;
     records.reserve(static_cast<std::size_t>(app.scenario().total_steps() + 100) * 8);
-    std::map<std::string, msg::ComponentStatus> last_status;
+    std::vector<msg::ComponentStatus> statuses;
+    statuses.reserve(16384);
+    std::int64_t last_state_ns = 0;
     msg::ComponentStatus component;
     std::optional<std::chrono::steady_clock::time_point> vehicle_done;
     std::uint64_t dropped = 0, seen = wakeup.generation();
     bool announced_ready = false;
     while (!mw::stop_requested() && !(vehicle_done && std::chrono::steady_clock::now() >
                                                           *vehicle_done + std::chrono::duration<double>(drain_seconds))) {
-      const std::int64_t last_state_ns = states.drain(records, dropped);
+      last_state_ns = states.drain(records, dropped);
       references.drain(records, dropped);
       estimates.drain(records, dropped);
       speeds.drain(records, dropped);
       wrenches.drain(records, dropped);
       commands.drain(records, dropped);
       while (component_status.take_next(component)) {
-        // Only statuses published before the last state: once the vehicle has stopped, the others
-        // miss their deadlines, as they should, and that is not part of the run.
-        if (component.header().publish_time_ns() <= last_state_ns || component.lifecycle_state() == "finalized") {
-          if (!(component.component_name() != "vehicle" && vehicle_done)) {
-            last_status[component.component_name().to_string()] = component;
-          }
-        }
+        statuses.push_back(component);  // about one a second per component
         if (component.component_name() == "vehicle" && component.lifecycle_state() == "finalized" && !vehicle_done) {
           vehicle_done = std::chrono::steady_clock::now();
         }
@@ -142,6 +138,14 @@ int main(int argc, char** argv) {
     if (!out) throw std::runtime_error("cannot write " + output_path);
     spdlog::info("{} trace records written to {}{}", records.size(), output_path,
                  dropped ? " (" + std::to_string(dropped) + " did not fit and were dropped)" : "");
+    // Each component's last status published before the last state (the vehicle's final one too):
+    // once the vehicle has stopped, the others miss their deadlines, as they should, and that is not
+    // part of the run.
+    std::map<std::string, msg::ComponentStatus> last_status;
+    for (const auto& c : statuses) {
+      const bool vehicle_final = c.component_name() == "vehicle" && c.lifecycle_state() == "finalized";
+      if (c.header().publish_time_ns() <= last_state_ns || vehicle_final) last_status[c.component_name().to_string()] = c;
+    }
     if (!components_path.empty()) {
       std::ofstream c(components_path);
       c << "component,state,samples_in,samples_out,rejected,superseded,deadline_misses,overruns,step_time_mean_s,"
