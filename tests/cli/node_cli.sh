@@ -37,6 +37,18 @@ if [ $status -ne 1 ] || ! grep -qF "deadline_periods" <<<"$out"; then
 else
   echo "ok   config out of range: $out"
 fi
+# --rate is a real-time option: refused in lockstep, with the reason.
+out="$("$bin/hov_observer" --scenario "$scenario" --rate 100 --domain "$domain" 2>&1)"; status=$?
+if [ $status -ne 1 ] || ! grep -qF -- "--rate needs --mode realtime" <<<"$out"; then
+  fail "--rate in lockstep (status $status)" "$out"
+else
+  echo "ok   --rate in lockstep: $out"
+fi
+# Every latency program has --help.
+for program in hov_latency hov_latency_probe hov_pingpong; do
+  out="$("$bin/$program" --help 2>&1)"; status=$?
+  if [ $status -ne 0 ] || ! grep -q -- "--" <<<"$out"; then fail "$program --help (status $status)" "$out"; else echo "ok   $program --help"; fi
+done
 # Missing scenario file.
 out="$("$bin/hov_allocator" --scenario "$tmp/nope.yaml" --domain "$domain" 2>&1)"; status=$?
 if [ $status -ne 1 ] || ! grep -qF "nope.yaml" <<<"$out"; then
