@@ -297,11 +297,15 @@ void write_histogram(const Setup& s, const std::vector<trace::Figure>& figures, 
     d << "\n";
   }
   d.close();
+  double largest = 10.0;
+  for (const auto* f : shown) largest = std::max(largest, f->summary.max);
   const fs::path script = s.out / "histogram.gp";
   std::ofstream g(script);
   g << "set terminal pngcairo size 1200,700 noenhanced\nset output '" << (s.out / "histogram.png").string() << "'\n"
-    << "set title 'Latency histograms (" << s.out.filename().string() << ")'\nset logscale x\nset xrange [5:*]\n"
-    << "set xlabel 'latency (us), 20 bins per decade'\nset ylabel 'share of samples'\nset key outside right\n"
+    << "set title 'Latency histograms (" << s.out.filename().string() << ")'\nset logscale xy\nset xrange [5:"
+    << 1.5 * largest << "]\nset yrange [1e-5:1]\nset format y '%.0e'\n"
+    << "set xlabel 'latency (us), 20 bins per decade'\nset ylabel 'share of samples (log: the tails show)'\n"
+    << "set key outside right\n"
     << "set grid\nplot ";
   for (std::size_t i = 0; i < shown.size(); ++i) {
     g << (i ? ", " : "") << "'" << data.string() << "' using 1:" << i + 2 << " with steps lw "
@@ -541,6 +545,10 @@ int main(int argc, char** argv) {
     j << "\n  ]\n}\n";
   }
   write_histogram(s, figures, one_way);
-  std::printf("\nwritten: %s/{summary.json,samples.csv,histogram.png,trace.csv,stack.yaml,*.log}\n", s.out.c_str());
+  std::string written;
+  for (const char* name : {"summary.json", "samples.csv", "histogram.png", "pingpong.csv", "trace.csv", "components.csv", "stack.yaml"}) {
+    if (fs::exists(s.out / name)) written += std::string(written.empty() ? "" : ",") + name;
+  }
+  std::printf("\nwritten: %s/{%s,*.log}\n", s.out.c_str(), written.c_str());
   return 0;
 }
