@@ -46,7 +46,7 @@ struct Options {
   double rate = 100.0, duration = 20.0, warmup = 2.0, baseline_duration = 0.0, deadline_periods = 2.5;
   std::string transport = "shm", placement = "free", baseline = "on", out, scenario, netns_prefix = "hlat";
   int fifo = 0, domain = 150, subnet = 150;
-  bool mlockall = false, load = false, keep_hosts = false;
+  bool mlockall = false, load = false, keep_hosts = false, state_only = false;
 };
 
 struct Setup {
@@ -150,6 +150,7 @@ fs::path write_stack(const Options& o, const Setup& s, const sim::Scenario& scen
       f << "    program: hov_latency_probe\n    finish: wait\n";
       args.insert(args.end(), {"--output", (s.out / "trace.csv").string(), "--components", (s.out / "components.csv").string(),
                                "--duration", duration_text(sim_duration)});
+      if (o.state_only) args.push_back("--state-only");
     } else {
       f << "    program: hov_" << name << "\n";
       if (name == "vehicle") {
@@ -340,6 +341,9 @@ int main(int argc, char** argv) {
   app.add_option("--fifo", o.fifo, "SCHED_FIFO priority of the stack and the baseline (the probe stays normal)")
       ->check(CLI::Range(1, 98));
   app.add_flag("--mlockall", o.mlockall, "Lock every process's memory");
+  app.add_flag("--state-only", o.state_only,
+               "The probe reads hov/state only: end-to-end and the vehicle's figures, without the probe's load on "
+               "the other topics (no hops)");
   app.add_flag("--load", o.load, "Load both CPUs with stress-ng --cpu 2 during the run");
   app.add_option("--scenario", o.scenario, "Scenario (default deploy/scenarios/f_qp_mpc_exact.yaml: exact QP-MPC, "
                                            "exact allocation)");

@@ -77,11 +77,14 @@ int main(int argc, char** argv) {
                   "Latency probe: records the latency trace of every control message of a run (for hov_latency).");
   std::string output_path, components_path;
   double drain_seconds = 1.0;
+  bool state_only = false;
   app.cli().add_option("--output", output_path, "Trace file to write (CSV, one record per message)")->required();
   app.cli().add_option("--components", components_path, "Write the last ComponentStatus of every component here (CSV)");
   app.cli()
       .add_option("--drain", drain_seconds, "After the vehicle's final status, keep recording this long (s)")
       ->check(CLI::Range(0.0, 60.0));
+  app.cli().add_flag("--state-only", state_only,
+                     "Read hov/state only: the end-to-end latency and the vehicle's figures, with one reader's load");
   if (const int rc = app.init(argc, argv); rc >= 0) return rc;
   int exit_code = 0;
   const int rc = app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
@@ -89,17 +92,21 @@ int main(int argc, char** argv) {
     if (!out) throw std::runtime_error("cannot write " + output_path);
     mw::Wakeup wakeup;
     TracedTopic<msg::VehicleStatePubSubType> states(app, participant, wakeup, "hov/state");
-    TracedTopic<msg::ReferencePubSubType> references(app, participant, wakeup, "hov/reference");
-    TracedTopic<msg::CurrentEstimatePubSubType> estimates(app, participant, wakeup, "hov/current_estimate");
-    TracedTopic<msg::SpeedCommandPubSubType> speeds(app, participant, wakeup, "hov/speed_command");
-    TracedTopic<msg::WrenchPubSubType> wrenches(app, participant, wakeup, "hov/wrench");
-    TracedTopic<msg::ThrusterCommandPubSubType> commands(app, participant, wakeup, "hov/thruster_command");
+    // --state-only: the end-to-end latency (state k + 1 carries command k) at the cost of one reader.
+    auto traced = [&](auto tag, const char* topic) {
+      using PubSub = typename decltype(tag)::type;
+      return state_only ? nullptr : std::make_unique<TracedTopic<PubSub>>(app, participant, wakeup, topic);
+    };
+    auto references = traced(std::type_identity<msg::ReferencePubSubType>{}, "hov/reference");
+    auto estimates = traced(std::type_identity<msg::CurrentEstimatePubSubType>{}, "hov/current_estimate");
+    auto speeds = traced(std::type_identity<msg::SpeedCommandPubSubType>{}, "hov/speed_command");
+    auto wrenches = traced(std::type_identity<msg::WrenchPubSubType>{}, "hov/wrench");
+    auto commands = traced(std::type_identity<msg::ThrusterCommandPubSubType>{}, "hov/thruster_command");
     mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", "status_reader", {},
                                                                 false);
     component_status.accept_only_vehicle(app.vehicle_id());
     component_status.set_wakeup(&wakeup);
 
-    // Every step's six messages, plus the repetitions and zero commands of a disturbed run.
     std::vector<trace::TraceRecord> records;
     records.reserve(static_cast<std::size_t>(app.scenario().total_steps() + 100) * 8);
     std::vector<msg::ComponentStatus> statuses;
@@ -108,23 +115,28 @@ int main(int argc, char** argv) {
     msg::ComponentStatus component;
     std::optional<std::chrono::steady_clock::time_point> vehicle_done;
     std::uint64_t dropped = 0, seen = wakeup.generation();
+    // Every step's six messages, plus the repetitions and zero commands of a disturbed run.
     bool announced_ready = false;
+    auto drain = [&](auto& topic) {
+      if (topic) topic->drain(records, dropped);
+    };
+    auto matched = [](const auto& topic) { return !topic || topic->matched(); };
     while (!mw::stop_requested() && !(vehicle_done && std::chrono::steady_clock::now() >
                                                           *vehicle_done + std::chrono::duration<double>(drain_seconds))) {
       last_state_ns = states.drain(records, dropped);
-      references.drain(records, dropped);
-      estimates.drain(records, dropped);
-      speeds.drain(records, dropped);
-      wrenches.drain(records, dropped);
-      commands.drain(records, dropped);
+      drain(references);
+      drain(estimates);
+      drain(speeds);
+      drain(wrenches);
+      drain(commands);
       while (component_status.take_next(component)) {
         statuses.push_back(component);  // about one a second per component
         if (component.component_name() == "vehicle" && component.lifecycle_state() == "finalized" && !vehicle_done) {
           vehicle_done = std::chrono::steady_clock::now();
         }
       }
-      if (!announced_ready && states.matched() && references.matched() && estimates.matched() && speeds.matched() &&
-          wrenches.matched() && commands.matched()) {
+      if (!announced_ready && states.matched() && matched(references) && matched(estimates) && matched(speeds) &&
+          matched(wrenches) && matched(commands)) {
         announced_ready = true;  // the vehicle waits for this before its first state
         status.set_state("ready");
         status.publish_now();
