@@ -4,8 +4,8 @@
 // FASTRTPS_DEFAULT_PROFILES_FILE), typed writers and readers created from named QoS profiles.
 //
 // Readers never block the control step: Fast DDS's listener thread takes every sample into a
-// small mutex-protected mailbox (the latest sample plus counters), and the node's loop copies the
-// latest one out with try_take_latest(). Missed deadlines reach the node as a counter it polls
+// small mutex-protected mailbox (the latest sample plus counters, and when it was received), and the
+// node's loop swaps the latest one out with try_take_latest() or wait_take_until() (no copy). Missed deadlines reach the node as a counter it polls
 // (deadline_misses()) and, optionally, a callback run on the listener thread.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>

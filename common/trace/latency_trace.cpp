@@ -145,6 +145,23 @@ std::vector<Figure> analyse(const std::vector<TraceRecord>& records, const Analy
   return figures;
 }
 
+std::size_t deadline_gaps(const std::vector<TraceRecord>& records, const AnalysisOptions& options, double deadline) {
+  std::map<Topic, std::map<std::uint64_t, std::int64_t>> publish;
+  for (const TraceRecord& r : records) {
+    if (r.topic == Topic::none || r.sequence < options.warmup_steps) continue;
+    publish[r.topic].emplace(r.sequence, r.publish_ns);
+  }
+  std::size_t gaps = 0;
+  const auto limit = static_cast<std::int64_t>(deadline * 1e9);
+  for (Topic output : kStageOutputs) {
+    const auto& times = publish[output];
+    for (auto it = times.begin(); it != times.end() && std::next(it) != times.end(); ++it) {
+      if (std::next(it)->second - it->second > limit) ++gaps;
+    }
+  }
+  return gaps;
+}
+
 std::string csv_header() {
   std::string h = "topic,sequence,publish_ns,step_start_ns";
   for (int i = 0; i < 3; ++i) {

@@ -11,8 +11,10 @@
 //                       in real time is one delivery).
 //   wait "S"          = M.step_start_ns - the latest received_ns of M's inputs: S's wake-up and the
 //                       join of its inputs (not for the vehicle, whose steps start on its clock).
-//   compute "S"       = M.publish_time_ns - M.step_start_ns: the step and the serialisation up to
-//                       write().
+//   compute "S"       = M.publish_time_ns - M.step_start_ns: the step and the filling of the message
+//                       (publish_time_ns is stamped just before write(), so the serialisation
+//                       is part of the hop); the vehicle's also holds the fault and status work
+//                       of its loop before the next state.
 //   end-to-end        = for state k + 1, whose stamp is thruster command k: the command's
 //                       received_ns at the vehicle - state k's publish_time_ns.
 //   period jitter "S" = |publish(k + 1) - publish(k) - loop period| over consecutive sequences of
@@ -84,6 +86,11 @@ struct Figure {
 /// fixed order: end-to-end, the hops in pipeline order, then wait, compute and jitter per stage.
 /// Figures without samples are left out.
 std::vector<Figure> analyse(const std::vector<TraceRecord>& records, const AnalysisOptions& options);
+
+/// Intervals longer than `deadline` (s) between consecutive outputs of a stage (by sequence,
+/// missing sequences included: a stall that drops outputs is a gap too), summed over the stages.
+/// What a reader's deadline QoS would count as missed once per gap.
+std::size_t deadline_gaps(const std::vector<TraceRecord>& records, const AnalysisOptions& options, double deadline);
 
 /// The CSV the probe writes (one record per line, header line first):
 ///   topic,sequence,publish_ns,step_start_ns,in0_topic,in0_sequence,in0_publish_ns,in0_received_ns,in1_...,in2_...

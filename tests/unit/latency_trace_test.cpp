@@ -100,20 +100,39 @@ TEST(LatencyTrace, WarmupStepsAndRepeatedDeliveriesAreLeftOut) {
   // A duplicate of speed command 5 (a repeated sample) and a kinematics step that reused
   // reference 5 for step 6 (real time: reference 6 came late) count once each.
   for (const auto& r : std::vector<TraceRecord>(records)) {
-    if (r.topic == Topic::speed_command && r.sequence == 5) records.push_back(r);
+    if (r.topic == Topic::speed_command && r.sequence == 15) records.push_back(r);
   }
   for (auto& r : records) {
-    if (r.topic == Topic::speed_command && r.sequence == 6) r.inputs[1].sequence = 5;
+    if (r.topic == Topic::speed_command && r.sequence == 16) r.inputs[1].sequence = 15;
   }
   AnalysisOptions options;
   options.loop_period = 0.01;
   options.warmup_steps = 10;
   const auto figures = analyse(records, options);
   EXPECT_EQ(find(figures, FigureKind::hop, "state -> kinematics")->summary.count, 10u);
-  EXPECT_EQ(find(figures, FigureKind::hop, "reference -> kinematics")->summary.count, 10u);  // 10..19, 5 is warm-up
+  EXPECT_EQ(find(figures, FigureKind::hop, "reference -> kinematics")->summary.count, 9u);  // 10..19 without 16 (reused 15)
   EXPECT_EQ(find(figures, FigureKind::compute, "kinematics")->summary.count, 10u);
   EXPECT_EQ(find(figures, FigureKind::end_to_end, "end-to-end")->summary.count, 9u);  // commands 10..18
   EXPECT_EQ(find(figures, FigureKind::jitter, "vehicle")->summary.count, 9u);
+}
+
+TEST(LatencyTrace, DeadlineGapsCountStallsAcrossMissingOutputs) {
+  auto records = synthetic_run(20);
+  // The allocator's commands 8 and 9 are lost: one interval of 3 periods (30 ms); the kinematics
+  // controller's command 12 comes 20 ms late: one interval of 30 ms, then one of 0 ms.
+  std::vector<TraceRecord> kept;
+  for (auto r : records) {
+    if (r.topic == Topic::thruster_command && (r.sequence == 8 || r.sequence == 9)) continue;
+    if (r.topic == Topic::speed_command && r.sequence == 12) r.publish_ns += 20'000'000;
+    kept.push_back(r);
+  }
+  AnalysisOptions options;
+  options.loop_period = 0.01;
+  EXPECT_EQ(deadline_gaps(kept, options, 0.025), 2u);
+  EXPECT_EQ(deadline_gaps(kept, options, 0.035), 0u);
+  EXPECT_EQ(deadline_gaps(records, options, 0.025), 0u);
+  options.warmup_steps = 10;  // the lost commands are in the warm-up
+  EXPECT_EQ(deadline_gaps(kept, options, 0.025), 1u);
 }
 
 TEST(LatencyTrace, JitterIsTheDeviationFromTheLoopPeriod) {

@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -56,9 +57,34 @@ struct Setup {
   bool hosts = false;
 };
 
+/// What must be undone however the run ends: children to stop, test hosts to remove (last first).
+std::vector<std::function<void()>> g_cleanups;
+void clean_up() {
+  while (!g_cleanups.empty()) {
+    auto undo = std::move(g_cleanups.back());
+    g_cleanups.pop_back();
+    undo();
+  }
+}
+
 [[noreturn]] void fail(const std::string& message, int code = 1) {
   std::cerr << "hov_latency: " << message << '\n';
+  clean_up();
   std::exit(code);
+}
+
+/// A child that fail() stops: the pong, the load, the launcher.
+pid_t spawn_guarded(const std::vector<std::string>& argv, const std::string& log) {
+  pid_t pid = -1;
+  try {
+    pid = spawn(argv, log);
+  } catch (const std::exception& e) {
+    fail(e.what(), 2);
+  }
+  g_cleanups.push_back([pid] {
+    if (wait_for(pid, std::chrono::milliseconds(0)) < 0) stop(pid);
+  });
+  return pid;
 }
 
 std::map<std::string, int> parse_placement(const std::string& spec) {
@@ -180,6 +206,7 @@ std::vector<std::string> on_host(const Options& o, const Setup& s, const std::st
 /// and back samples in us.
 struct Baseline {
   std::vector<double> forward, back, wake;  // us
+  std::size_t lost = 0;                     // pings not answered within their period
 };
 Baseline run_baseline(const Options& o, const Setup& s) {
   const double seconds = o.baseline_duration > 0.0 ? o.baseline_duration : std::min(o.duration, 30.0);
@@ -196,12 +223,13 @@ Baseline run_baseline(const Options& o, const Setup& s) {
   const fs::path csv = s.out / "pingpong.csv";
   std::cout << "baseline: ping-pong of the state message, " << count << " pings at " << o.rate << " Hz after " << warmup
             << " warm-up pings..." << std::endl;
-  const pid_t pong = spawn(command("pong"), (s.out / "pong.log").string());
+  const pid_t pong = spawn_guarded(command("pong"), (s.out / "pong.log").string());
   auto ping_argv = command("ping");
   ping_argv.insert(ping_argv.end(), {"--count", std::to_string(count), "--warmup",
                                      std::to_string(warmup), "--output", csv.string()});
   const int rc = run(ping_argv, (s.out / "ping.log").string());
   stop(pong);
+  if (interrupted()) fail("interrupted", 130);
   if (rc != 0) fail("the baseline ping failed (exit " + std::to_string(rc) + "): see " + (s.out / "ping.log").string(), 2);
   Baseline b;
   std::ifstream in(csv);
@@ -219,6 +247,7 @@ Baseline run_baseline(const Options& o, const Setup& s) {
     b.back.push_back(1e-3 * std::stod(bck));
     b.wake.push_back(1e-3 * std::stod(wake));
   }
+  b.lost = static_cast<std::size_t>(count) > b.forward.size() ? static_cast<std::size_t>(count) - b.forward.size() : 0;
   return b;
 }
 
@@ -323,7 +352,7 @@ void write_histogram(const Setup& s, const std::vector<trace::Figure>& figures, 
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run_main(int argc, char** argv) {
   Options o;
   CLI::App app("Latency harness: runs the stack in real time with a ping-pong baseline and reports, from the "
                "message headers' trace, end-to-end, per-hop, compute, wait and jitter percentiles.",
@@ -350,7 +379,8 @@ int main(int argc, char** argv) {
   app.add_option("--baseline", o.baseline, "on: ping-pong first; off; only: no stack")->check(CLI::IsMember({"on", "off", "only"}));
   app.add_option("--baseline-duration", o.baseline_duration, "Baseline pings (s at --rate; default min(duration, 30))")
       ->check(CLI::Range(0.0, 86400.0));
-  app.add_option("--deadline-periods", o.deadline_periods, "Deadline of the nodes, in periods (deploy/config: 2.5)")
+  app.add_option("--deadline-periods", o.deadline_periods,
+                 "The nodes' deadline in periods, as deploy/config/*.yaml set it (2.5): the threshold of the gaps counted")
       ->check(CLI::Range(1.0, 1000.0));
   app.add_option("--out", o.out, "Output directory (default latency-<transport>-<rate>hz-<time>)");
   app.add_option("--domain", o.domain, "DDS domain of the stack (the baseline uses the next one)")->check(CLI::Range(0, 231));
@@ -387,23 +417,24 @@ int main(int argc, char** argv) {
   if (s.hosts && geteuid() != 0) fail("--transport hosts makes network namespaces: run as root");
   const std::string netns_script = (s.source / "deploy/netns/test_hosts.sh").string();
   const std::string subnet = "10.77." + std::to_string(o.subnet);
-  if (s.hosts && run({"bash", netns_script, "up", "2", o.netns_prefix, subnet}, (s.out / "hosts.log").string()) != 0) {
-    fail("cannot make the test hosts: see " + (s.out / "hosts.log").string(), 2);
+  install_interrupt_handler();
+  if (s.hosts) {
+    g_cleanups.push_back([&] { run({"bash", netns_script, "down", o.netns_prefix}, (s.out / "hosts.log").string()); });
+    if (run({"bash", netns_script, "up", "2", o.netns_prefix, subnet}, (s.out / "hosts.log").string()) != 0) {
+      fail("cannot make the test hosts: see " + (s.out / "hosts.log").string(), 2);
+    }
   }
-  pid_t load = -1;
   if (o.load) {
-    load = spawn({"stress-ng", "--cpu", "2", "--timeout", "0", "--quiet"}, (s.out / "stress-ng.log").string());
+    const pid_t load = spawn_guarded({"stress-ng", "--cpu", "2", "--timeout", "0", "--quiet"}, (s.out / "stress-ng.log").string());
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     if (wait_for(load, std::chrono::milliseconds(0)) >= 0) fail("stress-ng did not start (tools/setup.sh installs it)", 2);
   }
-  auto cleanup = [&] {
-    if (load > 0) stop(load);
-    if (s.hosts) run({"bash", netns_script, "down", o.netns_prefix}, (s.out / "hosts.log").string());
-  };
 
   std::vector<trace::Figure> baseline_figures;
+  std::size_t baseline_lost = 0;
   if (o.baseline != "off") {
     Baseline b = run_baseline(o, s);
+    baseline_lost = b.lost;
     baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong one-way", std::move(b.forward)));
     baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong reply", std::move(b.back)));
     baseline_figures.push_back(figure_of(trace::FigureKind::wait, "ping-pong pong", std::move(b.wake)));
@@ -420,7 +451,7 @@ int main(int argc, char** argv) {
     std::cout << "stack: " << o.rate << " Hz, " << o.transport << ", placement " << o.placement
               << (o.fifo ? ", SCHED_FIFO " + std::to_string(o.fifo) : "") << (o.load ? ", both CPUs loaded" : "") << ", "
               << steps << " steps (" << o.warmup << " s warm-up)..." << std::endl;
-    const pid_t launch = spawn({(s.bin / "hov_launch").string(), stack.string()}, (s.out / "launch.log").string());
+    const pid_t launch = spawn_guarded({(s.bin / "hov_launch").string(), stack.string()}, (s.out / "launch.log").string());
     CpuUsage cpu(o.domain);
     const auto start = std::chrono::steady_clock::now();
     const auto limit = start + std::chrono::duration<double>(o.warmup + o.duration + 120.0);
@@ -433,22 +464,23 @@ int main(int argc, char** argv) {
         std::cout << "  " << static_cast<int>(elapsed) << " s of about " << static_cast<int>(o.warmup + o.duration + 5.0)
                   << " s" << std::endl;
       }
+      if (interrupted()) {
+        stop(launch, std::chrono::milliseconds(15000));
+        fail("interrupted", 130);
+      }
       if (std::chrono::steady_clock::now() > limit) {
         stop(launch, std::chrono::milliseconds(15000));
-        cleanup();
         fail("the stack did not finish in time: see " + (s.out / "launch.log").string(), 2);
       }
     }
     cpu_share = cpu.shares();
     if (rc != 0) {
-      cleanup();
       fail("the stack failed (hov_launch exit " + std::to_string(rc) + "): see " + (s.out / "launch.log").string(), 2);
     }
     std::vector<trace::TraceRecord> records;
     try {
       records = trace::read_trace_csv((s.out / "trace.csv").string());
     } catch (const std::exception& e) {
-      cleanup();
       fail(e.what(), 2);
     }
     trace::AnalysisOptions analysis;
@@ -462,13 +494,11 @@ int main(int argc, char** argv) {
     states = state_seqs.size();
     for (const auto& f : figures) {
       if (f.kind == trace::FigureKind::end_to_end) commands_back = f.samples_us.size();
-      if (f.kind == trace::FigureKind::jitter) {
-        for (double j : f.samples_us) gaps += j > (o.deadline_periods - 1.0) * 1e6 / o.rate ? 1 : 0;
-      }
     }
+    gaps = trace::deadline_gaps(records, analysis, o.deadline_periods / o.rate);
     components = read_components(s.out / "components.csv");
   }
-  cleanup();
+  clean_up();
 
   // Report.
   const trace::Figure* one_way = baseline_figures.empty() ? nullptr : &baseline_figures.front();
@@ -485,6 +515,7 @@ int main(int argc, char** argv) {
     std::printf("\n");
   };
   for (const auto& f : baseline_figures) row(f);
+  if (!baseline_figures.empty()) std::printf("(baseline: %zu pings not answered within their period, left out)\n", baseline_lost);
   for (const auto& f : figures) row(f);
   if (o.baseline != "only") {
     const auto expected = static_cast<unsigned long long>(std::llround(o.duration * o.rate));
@@ -523,6 +554,7 @@ int main(int argc, char** argv) {
       << "\",\n  \"fifo\": " << o.fifo << ",\n  \"mlockall\": " << (o.mlockall ? "true" : "false")
       << ",\n  \"load\": " << (o.load ? "true" : "false") << ",\n  \"scenario\": \"" << json_escape(o.scenario)
       << "\",\n  \"states\": " << states << ",\n  \"commands_back\": " << commands_back << ",\n  \"deadline_gaps\": " << gaps
+      << ",\n  \"baseline_lost\": " << baseline_lost
       << ",\n  \"figures\": [";
     bool first = true;
     for (const auto* list : {&baseline_figures, &figures}) {
@@ -555,4 +587,12 @@ int main(int argc, char** argv) {
   }
   std::printf("\nwritten: %s/{%s,*.log}\n", s.out.c_str(), written.c_str());
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run_main(argc, argv);
+  } catch (const std::exception& e) {
+    fail(e.what(), 2);  // stops what was started
+  }
 }

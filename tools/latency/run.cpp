@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,21 @@
 extern char** environ;
 
 namespace hov::latency {
+
+namespace {
+volatile std::sig_atomic_t g_interrupted = 0;
+void on_interrupt(int) { g_interrupted = 1; }
+}  // namespace
+
+void install_interrupt_handler() {
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+bool interrupted() { return g_interrupted != 0; }
 
 pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
   std::vector<char*> args;
@@ -44,7 +60,7 @@ int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
     const pid_t r = waitpid(pid, &status, WNOHANG);
     if (r == pid) return decode(status);
     if (r < 0) return -1;
-    if (std::chrono::steady_clock::now() >= until) return -1;
+    if (std::chrono::steady_clock::now() >= until || interrupted()) return -1;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
@@ -58,7 +74,10 @@ int stop(pid_t pid, std::chrono::milliseconds grace) {
 }
 
 int run(const std::vector<std::string>& argv, const std::string& log) {
-  return wait_for(spawn(argv, log), std::chrono::hours(24));
+  const pid_t pid = spawn(argv, log);
+  const int rc = wait_for(pid, std::chrono::hours(24));
+  if (rc < 0) stop(pid);
+  return rc;
 }
 
 std::map<std::string, double> stack_cpu_seconds(int domain) {

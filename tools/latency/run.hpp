@@ -10,14 +10,20 @@
 
 namespace hov::latency {
 
+/// SIGINT / SIGTERM set a flag instead of killing hov_latency, so that it can stop its children
+/// and remove its test hosts; waits return early once it is set.
+void install_interrupt_handler();
+bool interrupted();
+
 /// Starts argv[0] (a path or a name looked up in $PATH) with stdout and stderr appended to `log`.
 /// Throws std::runtime_error if it cannot be started.
 pid_t spawn(const std::vector<std::string>& argv, const std::string& log);
-/// Waits up to `timeout` for the child; its exit status (128 + signal if killed), or -1 on timeout.
+/// Waits up to `timeout` for the child; its exit status (128 + signal if killed), or -1 on timeout
+/// or when interrupted().
 int wait_for(pid_t pid, std::chrono::milliseconds timeout);
 /// SIGTERM, then SIGKILL after `grace`; returns the exit status.
 int stop(pid_t pid, std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
-/// Runs a command to its end (output to `log`); its exit status.
+/// Runs a command to its end (output to `log`); its exit status (stopped, and -1, when interrupted()).
 int run(const std::vector<std::string>& argv, const std::string& log);
 
 /// CPU time (user + system, s) of the processes of one DDS domain whose program is hov_* (not the

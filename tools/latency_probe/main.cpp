@@ -173,6 +173,10 @@ int main(int argc, char** argv) {
       spdlog::warn("stopped before the vehicle's final status");
       exit_code = mw::stop_requested() ? 0 : 3;
     }
+    if (dropped > 0) {
+      spdlog::error("the trace is incomplete: {} records did not fit (was --duration the vehicle's?)", dropped);
+      exit_code = 3;
+    }
   });
   return rc != 0 ? rc : exit_code;
 }
