@@ -16,8 +16,9 @@
 // answer a repeated state with their cached output), then integrate one period. When a reported
 // fault falls due, the vehicle publishes it and waits for the allocator's acknowledgement before
 // publishing the state, so the allocation of state k uses the fault state of state k.
-// Real time: state k at each boundary of an absolute monotonic clock; the latest valid command is
-// applied over the next period.
+// Real time: state k at each boundary of an absolute monotonic clock (period 1 / --rate, default
+// the scenario's T; each period integrates T); the latest valid command is applied over the next
+// period. Latency trace: state k + 1's header carries the stamp of the command it integrated.
 // Safety: a command that is non-finite, outside [-1, 1], of the wrong size, for another vehicle,
 // from the past or from the future is dropped and counted. No valid command for a deadline (real
 // time) or for lockstep_timeout (lockstep): a missed deadline, and zero thrust is applied until
