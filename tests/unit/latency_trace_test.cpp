@@ -147,7 +147,8 @@ TEST(LatencyTrace, JitterIsTheDeviationFromTheLoopPeriod) {
   }
   AnalysisOptions options;
   options.loop_period = 0.01;
-  const Figure* jitter = find(analyse(records, options), FigureKind::jitter, "vehicle");
+  const auto figures = analyse(records, options);
+  const Figure* jitter = find(figures, FigureKind::jitter, "vehicle");
   ASSERT_NE(jitter, nullptr);
   ASSERT_EQ(jitter->summary.count, 3u);
   EXPECT_NEAR(jitter->summary.max, 400.0, 1e-9);  // 10.3 ms then 9.6 ms: 300 and 400 us
