@@ -7,8 +7,9 @@
 //                                                  unallocated, handled fault state     whenever the handled fault state changes
 //   writes  hov/thruster_command  ThrusterCommand  normalised thrust in [-1, 1]       control_writer, one per wrench
 //   writes  hov/component_status  ComponentStatus  counters, step times               status_writer, every status_period
-// Rate: driven by hov/wrench (one command per wrench, same source_sequence). The status is written
-// before the command, so a reader of both sees status k no later than command k.
+// Rate: driven by hov/wrench (one command per wrench, same source_sequence). The command is written
+// before the status: it is on the critical path to the vehicle, while the dynamics controller needs
+// status k only at step k + 1 (a change of the handled fault state has its own status, at once).
 // Thruster health: every change is applied at once (re-allocation with the new weights) and
 // acknowledged by an AllocationStatus whose handled_efficiency is the new fault state; the vehicle
 // waits for that acknowledgement in lockstep mode. A stuck thruster is not allocated (weight 0).
@@ -103,7 +104,12 @@ int main(int argc, char** argv) {
         status.step_time(seconds);
         status.set_source(wrench.header());
         ++allocations;
-        mw::trace_header(allocation.header(), wrench.header(), start.wall_ns, wrench_in);
+        // The command first: it is on the critical path (the vehicle); the status k is needed by the
+        // dynamics controller only at step k + 1.
+        mw::trace_header(command.header(), wrench.header(), start.wall_ns, wrench_in);
+        mw::to_vector(result.thrust, command.thrust());
+        command_out.write(command);
+        allocation.header(command.header());
         mw::to_array(result.achieved, allocation.achieved());
         mw::to_array(result.unallocated, allocation.unallocated());
         allocation.thrust_inf_norm(result.thrust_inf_norm);
@@ -114,9 +120,6 @@ int main(int argc, char** argv) {
         allocation.solve_time(seconds);
         allocation.solver_fallbacks(allocator.solver_fallbacks());
         status_out.write(allocation);
-        mw::to_vector(result.thrust, command.thrust());
-        command.header(allocation.header());
-        command_out.write(command);
         status.sample_out(2);
         last_allocated = wrench.header().source_sequence();
         continue;
