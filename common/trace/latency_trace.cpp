@@ -34,6 +34,8 @@ constexpr Topic kStageOutputs[] = {Topic::reference, Topic::current_estimate, To
 
 double us(std::int64_t ns) { return 1e-3 * static_cast<double>(ns); }
 
+}  // namespace
+
 Figure make_figure(FigureKind kind, std::string name, std::vector<double> samples) {
   Figure f;
   f.kind = kind;
@@ -45,8 +47,6 @@ Figure make_figure(FigureKind kind, std::string name, std::vector<double> sample
   f.summary = recorder.summary();
   return f;
 }
-
-}  // namespace
 
 const char* topic_name(Topic topic) {
   for (const auto& t : kTopics) {

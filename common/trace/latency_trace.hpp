@@ -82,6 +82,9 @@ struct Figure {
   LatencySummary summary;
 };
 
+/// A figure of `samples` (us) with its summary.
+Figure make_figure(FigureKind kind, std::string name, std::vector<double> samples);
+
 /// The figures of `records` (any order; duplicates of a sequence are kept once per figure), in a
 /// fixed order: end-to-end, the hops in pipeline order, then wait, compute and jitter per stage.
 /// Figures without samples are left out.

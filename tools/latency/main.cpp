@@ -47,7 +47,7 @@ struct Options {
   double rate = 100.0, duration = 20.0, warmup = 2.0, baseline_duration = 0.0, deadline_periods = 2.5;
   std::string transport = "shm", placement = "free", baseline = "on", out, scenario, netns_prefix = "hlat";
   int fifo = 0, domain = 150, subnet = 150;
-  bool mlockall = false, load = false, keep_hosts = false, state_only = false;
+  bool mlockall = false, load = false, state_only = false;
 };
 
 struct Setup {
@@ -147,7 +147,7 @@ std::string duration_text(double seconds) {
   return d.str();
 }
 
-fs::path write_stack(const Options& o, const Setup& s, const sim::Scenario& scenario, double sim_duration) {
+fs::path write_stack(const Options& o, const Setup& s, double sim_duration) {
   const fs::path vehicle_config = s.out / "vehicle.yaml";
   std::ofstream v(vehicle_config);
   v << "# Written by hov_latency: the vehicle waits for the probe instead of the monitor.\n"
@@ -188,7 +188,6 @@ fs::path write_stack(const Options& o, const Setup& s, const sim::Scenario& scen
     }
     f << "    args: " << yaml_list(args) << "\n";
   }
-  (void)scenario;
   if (!f) fail("cannot write " + file.string());
   return file;
 }
@@ -249,18 +248,6 @@ Baseline run_baseline(const Options& o, const Setup& s) {
   }
   b.lost = static_cast<std::size_t>(count) > b.forward.size() ? static_cast<std::size_t>(count) - b.forward.size() : 0;
   return b;
-}
-
-trace::Figure figure_of(trace::FigureKind kind, std::string name, std::vector<double> samples) {
-  trace::Figure f;
-  f.kind = kind;
-  f.name = std::move(name);
-  f.samples_us = std::move(samples);
-  LatencyRecorder r;
-  r.configure(std::max<std::size_t>(1, f.samples_us.size()));
-  for (double v : f.samples_us) r.add(v);
-  f.summary = r.summary();
-  return f;
 }
 
 std::string json_escape(const std::string& s) {
@@ -435,9 +422,9 @@ int run_main(int argc, char** argv) {
   if (o.baseline != "off") {
     Baseline b = run_baseline(o, s);
     baseline_lost = b.lost;
-    baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong one-way", std::move(b.forward)));
-    baseline_figures.push_back(figure_of(trace::FigureKind::hop, "ping-pong reply", std::move(b.back)));
-    baseline_figures.push_back(figure_of(trace::FigureKind::wait, "ping-pong pong", std::move(b.wake)));
+    baseline_figures.push_back(trace::make_figure(trace::FigureKind::hop, "ping-pong one-way", std::move(b.forward)));
+    baseline_figures.push_back(trace::make_figure(trace::FigureKind::hop, "ping-pong reply", std::move(b.back)));
+    baseline_figures.push_back(trace::make_figure(trace::FigureKind::wait, "ping-pong pong", std::move(b.wake)));
   }
   std::vector<trace::Figure> figures;
   std::map<std::string, double> cpu_share;
@@ -447,7 +434,7 @@ int run_main(int argc, char** argv) {
   if (o.baseline != "only") {
     const double steps = std::ceil((o.warmup + o.duration) * o.rate);
     const double sim_duration = steps * scenario.control_period;
-    const fs::path stack = write_stack(o, s, scenario, sim_duration);
+    const fs::path stack = write_stack(o, s, sim_duration);
     std::cout << "stack: " << o.rate << " Hz, " << o.transport << ", placement " << o.placement
               << (o.fifo ? ", SCHED_FIFO " + std::to_string(o.fifo) : "") << (o.load ? ", both CPUs loaded" : "") << ", "
               << steps << " steps (" << o.warmup << " s warm-up)..." << std::endl;
