@@ -36,6 +36,12 @@ void AdaptiveDynamicsController::configure(const AdaptiveParams& params, const v
   reset();
 }
 
+void AdaptiveDynamicsController::resume() {
+  integral_.setZero();
+  previous_command_.setZero();
+  has_previous_ = false;
+}
+
 void AdaptiveDynamicsController::reset() {
   if (model_ != nullptr) theta_ = model_->parameters();
   integral_.setZero();

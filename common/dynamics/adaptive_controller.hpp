@@ -43,6 +43,11 @@ class AdaptiveDynamicsController {
   /// `nominal` supplies the initial parameter estimate; dt is the control period (s).
   void configure(const AdaptiveParams& params, const vehicle::HydrodynamicModel& nominal, double dt);
   void reset();
+  /// After a pause of the loop (a safety stop, a restart upstream): the integral of the speed error
+  /// and the command memory (for v_c') restart, so neither winds up over the pause nor turns the
+  /// jump between the last command before it and the first after it into an acceleration; the
+  /// adaptive estimate theta_hat is kept (it is what the controller has learnt of the vehicle).
+  void resume();
   /// speed_command: v_c (body, through the water); speed_through_water: measured nu_r;
   /// actuator_saturated: the allocator could not deliver the last demand (freezes integral and adaptation).
   const DynamicsOutput& step(const BodySpeed& speed_command, const BodySpeed& speed_through_water,

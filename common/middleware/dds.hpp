@@ -21,6 +21,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -31,6 +32,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "safety/source_guard.hpp"
 
 namespace hov::mw {
 
@@ -218,6 +221,14 @@ class Writer {
     return ok;
   }
   std::uint64_t written() const { return written_; }
+  /// This writer's identity, as readers see it in SampleOrigin::writer.
+  safety::WriterId id() const {
+    safety::WriterId id{};
+    const auto& guid = writer_->guid();
+    std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), id.begin());
+    std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), id.begin() + 12);
+    return id;
+  }
   std::uint64_t deadline_misses() const { return status_.deadline_misses(); }
   int matched() const { return status_.matched(); }
   eprosima::fastdds::dds::DataWriter* get() const { return writer_; }
@@ -230,33 +241,75 @@ class Writer {
   std::uint64_t written_ = 0;
 };
 
+/// Where a sample came from, handed to a reader's admission check with the sample.
+struct SampleOrigin {
+  safety::WriterId writer{};     ///< the DDS GUID of the writer that sent it
+  std::int64_t received_ns = 0;  ///< steady clock (ns since its epoch) when the listener took it
+};
+
+/// Monotonic time for SampleOrigin.received_ns and the SourceGuard (steady clock, ns).
+inline std::int64_t steady_time_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// How a Reader is built: everything the listener uses is fixed before the DDS reader exists, so no
+/// sample can arrive before its admission check and vehicle filter are in place.
+template <class Sample>
+struct ReaderOptions {
+  std::string profile = "control_reader";  ///< data_reader profile of the QoS XML
+  /// true: the listener keeps the latest sample (control inputs); false: samples stay in the DDS
+  /// history and the node takes each with take_next() (keyed topics such as thruster health, where
+  /// every instance's sample matters).
+  bool mailbox = true;
+  double deadline_seconds = 0.0;  ///< > 0 replaces the profile's requested deadline
+  /// >= 0: only samples of this vehicle enter the mailbox or are returned by take_next(); the
+  /// others (another vehicle's stack on the same domain) are counted in other_vehicle().
+  long vehicle_id = -1;
+  /// Run on every sample of this vehicle before it enters the mailbox (listener thread) or is
+  /// returned by take_next(): nullptr admits, else the reason it is rejected. So an invalid sample
+  /// never pushes a valid one out of the mailbox.
+  std::function<const char*(const Sample&, const SampleOrigin&)> admission;
+  std::function<void(std::uint64_t total_misses)> on_deadline_missed;
+  /// Notified whenever a sample enters the mailbox (nodes waiting on several inputs).
+  Wakeup* wakeup = nullptr;
+};
+
 /// A reader whose listener keeps the latest sample; the node takes it without blocking.
 template <class PubSubType>
 class Reader : public eprosima::fastdds::dds::DataReaderListener {
  public:
   using Sample = typename PubSubType::type;
   using DeadlineCallback = std::function<void(std::uint64_t total_misses)>;
+  using Options = ReaderOptions<Sample>;
 
-  /// mailbox = true: the listener keeps the latest sample (control inputs); false: samples stay in
-  /// the DDS history and the node takes each with take_next() (keyed topics such as thruster health,
-  /// where every instance's sample matters).
-  /// deadline_seconds > 0 replaces the profile's requested deadline.
-  Reader(Participant& participant, const std::string& topic, const std::string& profile,
-         DeadlineCallback on_deadline_missed = {}, bool mailbox = true, double deadline_seconds = 0.0)
-      : on_deadline_missed_(std::move(on_deadline_missed)), mailbox_(mailbox) {
+  Reader(Participant& participant, const std::string& topic, Options options)
+      : admission_(std::move(options.admission)),
+        on_deadline_missed_(std::move(options.on_deadline_missed)),
+        wakeup_(options.wakeup),
+        mailbox_(options.mailbox) {
+    if (options.vehicle_id >= 0) {
+      filter_vehicle_ = true;
+      vehicle_id_ = static_cast<unsigned>(options.vehicle_id);
+    }
     auto* t = participant.topic<PubSubType>(topic);
     eprosima::fastdds::dds::DataReaderQos qos;
-    if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
-      throw MiddlewareError("no data_reader profile '" + profile + "' in the QoS profiles (topic " + topic + ")");
+    if (participant.subscriber()->get_datareader_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw MiddlewareError("no data_reader profile '" + options.profile + "' in the QoS profiles (topic " + topic + ")");
     }
-    if (deadline_seconds > 0.0) qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(deadline_seconds));
+    if (options.deadline_seconds > 0.0) {
+      qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(options.deadline_seconds));
+    }
     reader_ = participant.subscriber()->create_datareader(t, qos, this, eprosima::fastdds::dds::StatusMask::all());
     if (reader_ == nullptr) {
-      throw MiddlewareError("cannot create reader on " + topic + " with profile " + profile +
+      throw MiddlewareError("cannot create reader on " + topic + " with profile " + options.profile +
                             " (with DDS Security: this identity's permissions may not allow subscribing to it)");
     }
     subscriber_ = participant.subscriber();
   }
+  /// The same with the profile, deadline callback, mailbox flag and deadline given in order.
+  Reader(Participant& participant, const std::string& topic, const std::string& profile,
+         DeadlineCallback on_deadline_missed = {}, bool mailbox = true, double deadline_seconds = 0.0)
+      : Reader(participant, topic, make_options(profile, std::move(on_deadline_missed), mailbox, deadline_seconds)) {}
   ~Reader() override {
     if (reader_ != nullptr) {
       reader_->set_listener(nullptr);
@@ -269,10 +322,11 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   /// Moves the newest sample not yet taken into `out` (a swap: no copy, and no allocation once the
   /// samples' sequences have their capacity); false if none arrived since the last take.
   /// `received_ns` (optional): when the listener received it (wall clock, ns; the latency trace).
-  bool try_take_latest(Sample& out, std::int64_t* received_ns = nullptr) {
+  /// `received_steady_ns` (optional): the same on the steady clock (steady_time_ns(); ages).
+  bool try_take_latest(Sample& out, std::int64_t* received_ns = nullptr, std::int64_t* received_steady_ns = nullptr) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!fresh_) return false;
-    hand_over(out, received_ns);
+    hand_over(out, received_ns, received_steady_ns);
     return true;
   }
   /// Waits up to `timeout` for a fresh sample (for lockstep mode and tests).
@@ -280,10 +334,11 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     return wait_take_until(out, std::chrono::steady_clock::now() + timeout);
   }
   /// Waits until the absolute monotonic time `deadline` for a fresh sample (woken by the listener).
-  bool wait_take_until(Sample& out, std::chrono::steady_clock::time_point deadline, std::int64_t* received_ns = nullptr) {
+  bool wait_take_until(Sample& out, std::chrono::steady_clock::time_point deadline, std::int64_t* received_ns = nullptr,
+                       std::int64_t* received_steady_ns = nullptr) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (!arrived_.wait_until(lock, deadline, [this] { return fresh_; })) return false;
-    hand_over(out, received_ns);
+    hand_over(out, received_ns, received_steady_ns);
     return true;
   }
   /// Only samples of this vehicle enter the mailbox or are returned by take_next(); the others
@@ -302,7 +357,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
         ++other_vehicle_;
         continue;
       }
-      if (!admit(out)) continue;
+      if (!admit(out, origin_of(info))) continue;
       ++received_;
       return true;
     }
@@ -321,7 +376,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   /// Admission check run on every sample of this vehicle before it enters the mailbox (listener
   /// thread) or is returned by take_next(): nullptr admits, else the reason it is rejected. So an
   /// invalid sample never pushes a valid one out of the mailbox. Set before data flows.
-  using Admission = std::function<const char*(const Sample&)>;
+  /// (Prefer ReaderOptions::admission: a sample that arrives before this call is not checked.)
+  using Admission = std::function<const char*(const Sample&, const SampleOrigin&)>;
   void set_admission(Admission admission) { admission_ = std::move(admission); }
   /// Samples the admission check rejected, and the reason and sequence of the last one.
   std::uint64_t rejected() const { return rejected_; }
@@ -341,12 +397,14 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
         ++other_vehicle_;
         continue;
       }
-      if (!admit(incoming_)) continue;
+      const SampleOrigin origin = origin_of(info);
+      if (!admit(incoming_, origin)) continue;
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (fresh_) ++superseded_;
         std::swap(latest_, incoming_);  // incoming_'s buffers are reused by the next take
         latest_received_ns_ = received_ns;
+        latest_received_steady_ns_ = origin.received_ns;
         fresh_ = true;
       }
       ++received_;
@@ -368,14 +426,32 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   }
 
  private:
-  void hand_over(Sample& out, std::int64_t* received_ns) {  // mutex_ held
+  void hand_over(Sample& out, std::int64_t* received_ns, std::int64_t* received_steady_ns) {  // mutex_ held
     std::swap(out, latest_);
     if (received_ns != nullptr) *received_ns = latest_received_ns_;
+    if (received_steady_ns != nullptr) *received_steady_ns = latest_received_steady_ns_;
     fresh_ = false;
   }
-  bool admit(const Sample& sample) {
+  static Options make_options(const std::string& profile, DeadlineCallback on_deadline_missed, bool mailbox,
+                              double deadline_seconds) {
+    Options options;
+    options.profile = profile;
+    options.on_deadline_missed = std::move(on_deadline_missed);
+    options.mailbox = mailbox;
+    options.deadline_seconds = deadline_seconds;
+    return options;
+  }
+  static SampleOrigin origin_of(const eprosima::fastdds::dds::SampleInfo& info) {
+    SampleOrigin origin;
+    const auto& guid = info.sample_identity.writer_guid();
+    std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), origin.writer.begin());
+    std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), origin.writer.begin() + 12);
+    origin.received_ns = steady_time_ns();
+    return origin;
+  }
+  bool admit(const Sample& sample, const SampleOrigin& origin) {
     if (!admission_) return true;
-    const char* reason = admission_(sample);
+    const char* reason = admission_(sample, origin);
     if (reason == nullptr) return true;
     last_reject_reason_ = reason;
     last_reject_sequence_ = sample.header().source_sequence();
@@ -402,7 +478,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   std::condition_variable arrived_;
   Sample incoming_{};  // only touched by the listener thread
   Sample latest_{};
-  std::int64_t latest_received_ns_ = 0;
+  std::int64_t latest_received_ns_ = 0, latest_received_steady_ns_ = 0;
   bool fresh_ = false;
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> deadline_misses_{0};

@@ -44,7 +44,8 @@ NodeStatus::NodeStatus(Participant& participant, std::string component, unsigned
           std::chrono::duration<double>(status_period))),
       control_period_(control_period),
       last_status_(std::chrono::steady_clock::now()),
-      last_reject_log_(std::chrono::steady_clock::now() - std::chrono::hours(1)) {
+      last_reject_log_(std::chrono::steady_clock::now() - std::chrono::hours(1)),
+      last_stale_log_(last_reject_log_) {
   status_.vehicle_id(vehicle_id);
   status_.component_name(component_);
 }
@@ -58,6 +59,35 @@ void NodeStatus::rejected(const char* topic, const char* reason, std::uint64_t s
   }
 }
 
+void NodeStatus::set_duplicate_source(const char* topic) {
+  const bool duplicate = topic != nullptr;
+  if (duplicate && !duplicate_) {
+    spdlog::error("a second writer keeps publishing {} for vehicle {}: two vehicles (or stacks) with one id on this "
+                  "domain? Its samples are rejected; the first writer is followed",
+                  topic, status_.vehicle_id());
+  } else if (!duplicate && duplicate_) {
+    spdlog::warn("the second writer for vehicle {} is quiet again", status_.vehicle_id());
+  }
+  duplicate_ = duplicate;
+}
+
+void NodeStatus::stale(const char* topic, const char* reason) {
+  ++stale_;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_stale_log_ > std::chrono::seconds(1)) {
+    spdlog::warn("{} not used: {} ({} stale so far)", topic, reason, stale_);
+    last_stale_log_ = now;
+  }
+}
+
+void NodeStatus::safety_stop(const char* why) {
+  if (stop_requested()) return;
+  ++safety_stops_;
+  state_ = "inactive";
+  if (!stopping_) spdlog::warn("safety stop: {}", why);
+  stopping_ = true;
+}
+
 void NodeStatus::input_missing(const char* what) {
   if (stop_requested()) return;  // a wait cut short by SIGTERM is no missed deadline
   ++deadline_misses_;
@@ -67,9 +97,16 @@ void NodeStatus::input_missing(const char* what) {
 }
 
 void NodeStatus::input_back() {
-  state_ = "active";
-  if (missing_) spdlog::info("inputs back after {} deadline misses: active", deadline_misses_);
+  if (missing_) spdlog::info("inputs back after {} deadline misses", deadline_misses_);
   missing_ = false;
+  if (!stopping_) state_ = "active";
+}
+
+void NodeStatus::active() {
+  input_back();
+  if (stopping_) spdlog::info("safety stop over after {} stop outputs: active", safety_stops_);
+  stopping_ = false;
+  state_ = "active";
 }
 
 void NodeStatus::step_time(double seconds) {
@@ -92,6 +129,10 @@ void NodeStatus::publish_now() {
   status_.step_time_mean(steps_ ? step_time_sum_ / static_cast<double>(steps_) : 0.0);
   status_.step_time_max(step_time_max_);
   status_.overruns(overruns_);
+  status_.samples_stale(stale_);
+  status_.source_conflicts(source_conflicts_);
+  status_.duplicate_source(duplicate_);
+  status_.safety_stops(safety_stops_);
   writer_.write(status_);
 }
 

@@ -30,8 +30,10 @@ class NodeStatus {
   /// An input the node needs did not arrive within its deadline: counts a miss, marks the node
   /// inactive and logs `what` on the first miss of an episode.
   void input_missing(const char* what);
-  /// Inputs are back: active again, logged if an episode of misses ends.
+  /// Inputs are back: logged if an episode of misses ends (active again unless in a safety stop).
   void input_back();
+  /// A normal output was published: ends an episode of misses or of safety stops (logged), active.
+  void active();
   bool inputs_missing() const { return missing_; }
   /// Counts `count` rejected samples of `topic` and logs why (the last one's reason) at most once a second.
   void rejected(const char* topic, const char* reason, std::uint64_t sequence, std::uint64_t count = 1);
@@ -44,6 +46,19 @@ class NodeStatus {
     superseded_ = superseded;
     other_vehicle_ = other_vehicle;
   }
+  /// Samples rejected because a second writer spoke for this vehicle id (SourceGuard R1).
+  void set_source_conflicts(std::uint64_t conflicts) { source_conflicts_ = conflicts; }
+  /// The topic on which a second writer keeps publishing this vehicle id, or nullptr: logged as an
+  /// error when an episode starts and reported in ComponentStatus.duplicate_source.
+  void set_duplicate_source(const char* topic);
+  bool duplicate_source() const { return duplicate_; }
+  /// An input was taken but not used (`reason`: too old, another incarnation): counted, logged at
+  /// most once a second.
+  void stale(const char* topic, const char* reason);
+  /// The node published a safety stop instead of a command (`why`, logged once an episode).
+  void safety_stop(const char* why);
+  std::uint64_t safety_stops() const { return safety_stops_; }
+  std::uint64_t stale_count() const { return stale_; }
 
   /// Publishes ComponentStatus if the status period has passed since the last one.
   void publish_if_due();
@@ -66,6 +81,9 @@ class NodeStatus {
   std::chrono::steady_clock::time_point last_status_, last_reject_log_;
   std::uint64_t superseded_ = 0, other_vehicle_ = 0;
   std::uint64_t samples_in_ = 0, samples_out_ = 0, rejected_ = 0, deadline_misses_ = 0, steps_ = 0, overruns_ = 0;
+  std::uint64_t stale_ = 0, source_conflicts_ = 0, safety_stops_ = 0;
+  bool duplicate_ = false, stopping_ = false;
+  std::chrono::steady_clock::time_point last_stale_log_;
   double step_time_sum_ = 0.0, step_time_max_ = 0.0;
 };
 

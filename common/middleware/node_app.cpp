@@ -9,6 +9,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 namespace hov::mw {
@@ -127,12 +128,17 @@ int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNo
       params_.deadline_periods = node.get_double("deadline_periods", params_.deadline_periods, 1.0, 1000.0);
       params_.lockstep_timeout = node.get_double("lockstep_timeout", params_.lockstep_timeout, 1e-3, 3600.0);
       params_.join_periods = node.get_double("join_periods", params_.join_periods, 0.0, 10.0);
+      params_.freshness_periods = node.get_double("freshness_periods", params_.freshness_periods, 1.0, 1000.0);
+      params_.source_timeout_periods =
+          node.get_double("source_timeout_periods", params_.source_timeout_periods, 1.0, 1000.0);
+      params_.sequence_slack = static_cast<std::uint64_t>(
+          node.get_int("sequence_slack", static_cast<int>(params_.sequence_slack), 0, 1000000));
+      params_.lockstep_max_rate = node.get_double("lockstep_max_rate", params_.lockstep_max_rate, 1.0, 1e9);
       if (auto limits = node.optional_child("limits")) {
         NodeLimits& l = params_.limits;
         l.max_position = limits->get_double("max_position", l.max_position, 1.0, 1e9);
         l.max_speed = limits->get_double("max_speed", l.max_speed, 1e-3, 1e6);
         l.max_wrench = limits->get_double("max_wrench", l.max_wrench, 1.0, 1e12);
-        l.max_sequence_jump = limits->get_uint64("max_sequence_jump", l.max_sequence_jump);
         limits->finish();
       }
       if (load_specific) load_specific(node);
@@ -150,6 +156,21 @@ int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNo
 
 std::chrono::nanoseconds NodeApp::lockstep_timeout() const {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(params_.lockstep_timeout));
+}
+
+safety::SourceGuardParams NodeApp::source_guard() const {
+  safety::SourceGuardParams p;
+  p.source_timeout_ns = static_cast<std::int64_t>(1e9 * params_.source_timeout_periods * loop_period());
+  p.max_rate = mode_ == RunMode::realtime ? 2.0 / loop_period() : params_.lockstep_max_rate;
+  p.sequence_slack = params_.sequence_slack;
+  return p;
+}
+
+safety::Freshness NodeApp::freshness() const {
+  safety::Freshness f;
+  f.window = static_cast<std::uint64_t>(std::floor(params_.freshness_periods));
+  f.max_age_ns = input_deadline().count();
+  return f;
 }
 
 std::chrono::nanoseconds NodeApp::join_wait() const {

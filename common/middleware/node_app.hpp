@@ -30,6 +30,7 @@
 #include "middleware/dds.hpp"
 #include "middleware/node.hpp"
 #include "middleware/validation.hpp"
+#include "safety/source_guard.hpp"
 #include "sim/scenario.hpp"
 
 namespace hov::mw {
@@ -49,6 +50,17 @@ struct NodeParams {
   /// [0.5] real time: after the triggering input, wait up to this many periods for the other inputs
   /// of the same sequence before using the latest ones.
   double join_periods = 0.5;
+  /// [2] an input is fresh when it derives from a state at most this many periods older than the
+  /// newest state the node has seen (safety::check_freshness)
+  double freshness_periods = 2.0;
+  /// [2.5] a followed writer silent this many loop periods is gone: another may take over
+  /// (safety::SourceGuard R2; a restarted stage or vehicle)
+  double source_timeout_periods = 2.5;
+  /// [10] sequences an input may run ahead of what its source's rate allows (SourceGuard R5)
+  std::uint64_t sequence_slack = 10;
+  /// [10000 Hz] lockstep: the fastest rate at which states can be numbered (SourceGuard R5; real
+  /// time uses 2 / loop period)
+  double lockstep_max_rate = 1e4;
   NodeLimits limits;
 };
 
@@ -117,6 +129,11 @@ class NodeApp {
   /// How long to wait for a step's remaining inputs in this mode.
   std::chrono::nanoseconds step_wait() const { return mode_ == RunMode::lockstep ? lockstep_timeout() : join_wait(); }
   int domain() const { return domain_; }
+  /// The SourceGuard rules of this node's inputs (NodeParams: source_timeout_periods, sequence_slack,
+  /// the fastest source rate of this mode).
+  safety::SourceGuardParams source_guard() const;
+  /// The freshness rule of this node's inputs: freshness_periods, and the input deadline as age.
+  safety::Freshness freshness() const;
   /// A reference with fewer points is rejected at the boundary (the kinematics node: Np + 1).
   void require_reference_points(int points) { params_.limits.min_reference_points = points; }
   /// With discovery servers, learn every endpoint of the domain (the monitor), not only matches.
@@ -158,44 +175,48 @@ void trace_header(msg::MessageHeader& out, const msg::MessageHeader& source, std
                   const Inputs&... inputs) {
   static_assert(sizeof...(Inputs) <= std::tuple_size<std::array<msg::InputStamp, 3>>::value, "three traced inputs at most");
   out.source_sequence(source.source_sequence());
+  out.source_incarnation(source.source_incarnation());
   out.source_time(source.source_time());
+  out.stop(source.stop());
   out.step_start_ns(step_start_ns);
   std::size_t slot = 0;
   ((out.inputs()[slot++] = inputs.stamp()), ...);
   for (; slot < out.inputs().size(); ++slot) out.inputs()[slot] = msg::InputStamp{};
 }
 
+/// How an Input is built (all fixed before its reader exists: no sample escapes the checks).
+struct InputOptions {
+  Wakeup* wakeup = nullptr;                  ///< notified whenever a sample enters the mailbox
+  std::string profile = "control_reader";    ///< data_reader profile of the QoS XML
+  /// Samples whose sequence is above this are rejected as "from the future" (the vehicle, which
+  /// numbers the states, sets 0 before its first state and then the state it waits for).
+  std::uint64_t ceiling = ~std::uint64_t{0};
+};
+
 /// A validated input topic of a node: a mailbox reader whose listener admits only valid samples,
-/// plus the latest one the node took.
+/// plus the latest one the node took. Admission, in order (listener thread, before the mailbox):
+/// check_sample() (finite, in range, right size), the ceiling, the required incarnation (the
+/// vehicle: its own), then the SourceGuard rules R1-R5 (safety/source_guard.hpp: one followed
+/// writer, takeover when it falls silent, new incarnations followed, nothing from the past or
+/// ahead of time). What the node takes it checks for freshness with stale().
 template <class PubSubType>
 class Input {
  public:
   using Sample = typename PubSubType::type;
 
-  /// `wakeup` (optional) is notified whenever a sample arrives, for nodes waiting on several inputs.
-  Input(NodeApp& app, Participant& participant, NodeStatus& status, const char* topic, Wakeup* wakeup = nullptr,
-        const std::string& profile = "control_reader")
-      : reader_(participant, topic, profile, {}, true, app.deadline()),
-        status_(status),
+  Input(NodeApp& app, Participant& participant, NodeStatus& status, const char* topic, InputOptions options = {})
+      : status_(status),
         limits_(app.params().limits),
-        topic_(topic) {
-    reader_.accept_only_vehicle(app.vehicle_id());
-    // Runs on the listener thread, before the mailbox: the guard and the ceiling live there.
-    reader_.set_admission([this](const Sample& sample) -> const char* {
-      const std::uint64_t sequence = sample.header().source_sequence();
-      if (const char* reason = check_sample(sample, limits_)) return reason;
-      if (const char* reason = guard_.check(sequence, limits_)) return reason;
-      if (sequence > ceiling_.load()) return "sequence from the future";
-      guard_.accept(sequence);
-      return nullptr;
-    });
-    if (wakeup != nullptr) reader_.set_wakeup(wakeup);
-  }
+        topic_(topic),
+        guard_(app.source_guard()),
+        source_timeout_ns_(app.source_guard().source_timeout_ns),
+        ceiling_(options.ceiling),
+        reader_(participant, topic, reader_options(app, options)) {}
 
   /// Takes what arrived (never blocks); true if a new valid sample is now latest().
   bool poll() {
     bool fresh = false;
-    while (reader_.try_take_latest(candidate_, &candidate_received_ns_)) fresh = take();
+    while (reader_.try_take_latest(candidate_, &candidate_received_ns_, &candidate_received_steady_ns_)) fresh = take();
     report_rejected();
     return fresh;
   }
@@ -217,12 +238,21 @@ class Input {
     return found;
   }
 
-  /// Samples whose sequence is above `ceiling` are rejected as "from the future" (the vehicle, which
-  /// numbers the states, sets it to the state it waits for).
+  /// See InputOptions::ceiling.
   void set_sequence_ceiling(std::uint64_t ceiling) { ceiling_ = ceiling; }
+  /// Non-zero: only samples deriving from this incarnation are admitted (the vehicle: its own).
+  void require_incarnation(std::uint64_t incarnation) { required_incarnation_ = incarnation; }
 
   bool have() const { return have_; }
   const Sample& latest() const { return latest_; }
+  /// nullptr if latest() is fresh against the newest state the node has seen (same incarnation,
+  /// within the window, received within the rule's age: safety::check_freshness), else why not.
+  const char* stale(const msg::MessageHeader& newest, const safety::Freshness& rule) const {
+    if (!have_) return "nothing received yet";
+    return safety::check_freshness(latest_.header().source_incarnation(), latest_.header().source_sequence(),
+                                   steady_time_ns() - latest_received_steady_ns_, newest.source_incarnation(),
+                                   newest.source_sequence(), rule);
+  }
   /// The latency-trace stamp of latest() (idl/hov_msgs.idl InputStamp): its topic, sequence and
   /// publish time, and when this node's listener received it.
   msg::InputStamp stamp() const {
@@ -235,17 +265,54 @@ class Input {
   }
   /// Monotonic time at which latest() was taken.
   std::chrono::steady_clock::time_point latest_time() const { return latest_time_; }
+  /// Steady-clock nanoseconds since the listener received latest().
+  std::int64_t age_ns() const { return steady_time_ns() - latest_received_steady_ns_; }
   std::uint64_t superseded() const { return reader_.superseded(); }
   std::uint64_t other_vehicle() const { return reader_.other_vehicle(); }
+  /// R1 of the SourceGuard: samples from a second writer while the followed one was alive, and
+  /// whether that writer persists now (two publishers of one vehicle id).
+  std::uint64_t source_conflicts() const { return conflicts_; }
+  bool duplicate_source() const { return duplicate_ && steady_time_ns() - last_conflict_ns_ <= 4 * source_timeout_ns_; }
+  /// Times a new writer (R1/R2) or a new incarnation (R3) was followed.
+  std::uint64_t source_changes() const { return source_changes_; }
+  std::uint32_t trace_code() const { return trace_code_; }
+  const char* topic() const { return topic_; }
   Reader<PubSubType>& reader() { return reader_; }
 
  private:
+  typename Reader<PubSubType>::Options reader_options(NodeApp& app, const InputOptions& options) {
+    typename Reader<PubSubType>::Options o;
+    o.profile = options.profile;
+    o.deadline_seconds = app.deadline();
+    o.vehicle_id = app.vehicle_id();
+    o.wakeup = options.wakeup;
+    // Runs on the listener thread, before the mailbox: the checks, the ceiling and the guard live there.
+    o.admission = [this](const Sample& sample, const SampleOrigin& origin) -> const char* {
+      const msg::MessageHeader& header = sample.header();
+      if (const char* reason = check_sample(sample, limits_)) return reason;
+      if (header.source_sequence() > ceiling_.load()) return "sequence from the future";
+      const std::uint64_t required = required_incarnation_.load();
+      if (required != 0 && header.source_incarnation() != required) return "from another incarnation of the vehicle";
+      const safety::SourceVerdict verdict =
+          guard_.admit(origin.writer, header.source_incarnation(), header.source_sequence(), origin.received_ns);
+      if (verdict == safety::SourceVerdict::other_source) {
+        conflicts_ = guard_.conflicts();
+        duplicate_ = guard_.duplicate_source(origin.received_ns);
+        last_conflict_ns_ = origin.received_ns;
+      }
+      if (!safety::admitted(verdict)) return safety::reason(verdict);
+      if (verdict != safety::SourceVerdict::admitted) ++source_changes_;
+      return nullptr;
+    };
+    return o;
+  }
+
   /// A sample into candidate_ before `deadline`; waits in slices so that a stop request (SIGTERM)
   /// ends a long lockstep wait within kStopCheck.
   bool wait_slice(std::chrono::steady_clock::time_point deadline) {
     while (!stop_requested()) {
       const auto slice = std::min(deadline, std::chrono::steady_clock::now() + kStopCheck);
-      if (reader_.wait_take_until(candidate_, slice, &candidate_received_ns_)) return true;
+      if (reader_.wait_take_until(candidate_, slice, &candidate_received_ns_, &candidate_received_steady_ns_)) return true;
       if (slice >= deadline) return false;
     }
     return false;
@@ -255,6 +322,7 @@ class Input {
     status_.sample_in();
     std::swap(latest_, candidate_);
     latest_received_ns_ = candidate_received_ns_;
+    latest_received_steady_ns_ = candidate_received_steady_ns_;
     latest_time_ = std::chrono::steady_clock::now();
     have_ = true;
     return true;
@@ -269,40 +337,77 @@ class Input {
     reported_rejected_ = total;
   }
 
-  Reader<PubSubType> reader_;
   NodeStatus& status_;
   const NodeLimits limits_;
   const char* topic_;
-  SequenceGuard guard_;  // listener thread only
-  std::atomic<std::uint64_t> ceiling_{~std::uint64_t{0}};
+  safety::SourceGuard guard_;  // listener thread only
+  const std::int64_t source_timeout_ns_;
+  std::atomic<std::uint64_t> ceiling_;
+  std::atomic<std::uint64_t> required_incarnation_{0};
+  std::atomic<std::uint64_t> conflicts_{0}, source_changes_{0};
+  std::atomic<bool> duplicate_{false};
+  std::atomic<std::int64_t> last_conflict_ns_{0};
   std::uint64_t reported_rejected_ = 0;
   const std::uint32_t trace_code_ = trace_topic_code(topic_);
   Sample candidate_{};
   Sample latest_{};
   std::int64_t candidate_received_ns_ = 0, latest_received_ns_ = 0;
+  std::int64_t candidate_received_steady_ns_ = 0, latest_received_steady_ns_ = 0;
   bool have_ = false;
   std::chrono::steady_clock::time_point latest_time_{};
+  Reader<PubSubType> reader_;  // last: its listener uses every member above
 };
 
 /// Lockstep re-publication: the vehicle repeats state k when its command has not come back; a node
 /// whose algorithm has state answers a repeated sequence from its cached output instead of stepping.
 class RepeatGuard {
  public:
-  bool repeated(std::uint64_t sequence) const { return done_ && sequence == last_; }
-  void done(std::uint64_t sequence) {
+  bool repeated(const msg::MessageHeader& source) const {
+    return done_ && source.source_sequence() == sequence_ && source.source_incarnation() == incarnation_;
+  }
+  void done(const msg::MessageHeader& source) {
     done_ = true;
-    last_ = sequence;
+    sequence_ = source.source_sequence();
+    incarnation_ = source.source_incarnation();
   }
 
  private:
   bool done_ = false;
-  std::uint64_t last_ = 0;
+  std::uint64_t sequence_ = 0, incarnation_ = 0;
 };
 
-/// Reports the inputs' superseded and other-vehicle totals in the node's ComponentStatus.
+/// Reports the inputs' superseded, other-vehicle and source-conflict totals in the node's
+/// ComponentStatus, and logs (as an error, once an episode) a second writer that keeps publishing
+/// this vehicle id on one of them.
+/// `duplicated` (optional): a topic the node found duplicated by its own means (the vehicle's watch
+/// of hov/state).
+/// Inputs and plain Readers (health, in queue mode) alike; only Inputs have a SourceGuard.
+template <class... Inputs>
+void report_inputs_and(NodeStatus& status, const char* duplicated, const Inputs&... inputs) {
+  auto conflicts = [](const auto& input) -> std::uint64_t {
+    if constexpr (requires { input.source_conflicts(); }) return input.source_conflicts();
+    return 0;
+  };
+  auto duplicate = [](const auto& input) -> const char* {
+    if constexpr (requires { input.duplicate_source(); }) return input.duplicate_source() ? input.topic() : nullptr;
+    return nullptr;
+  };
+  status.set_input_totals((inputs.superseded() + ... + 0), (inputs.other_vehicle() + ... + 0));
+  status.set_source_conflicts((conflicts(inputs) + ... + 0));
+  ((duplicated = duplicated == nullptr ? duplicate(inputs) : duplicated), ...);
+  status.set_duplicate_source(duplicated);
+}
 template <class... Inputs>
 void report_inputs(NodeStatus& status, const Inputs&... inputs) {
-  status.set_input_totals((inputs.superseded() + ... + 0), (inputs.other_vehicle() + ... + 0));
+  report_inputs_and(status, nullptr, inputs...);
 }
+
+/// Makes `header` a safety stop decided by `stage` because of `input` (TRACE_* code; TRACE_NONE
+/// for the stage itself): the header's other fields (source, trace) stay as the caller set them.
+inline void mark_stop(msg::MessageHeader& header, std::uint32_t stage, std::uint32_t input) {
+  header.stop().stage(stage);
+  header.stop().input(input);
+}
+inline bool is_stop(const msg::MessageHeader& header) { return header.stop().stage() != msg::STAGE_NONE; }
 
 }  // namespace hov::mw

@@ -129,7 +129,20 @@ void CurrentObserver::configure(const ObserverParams& params, double dt) {
   reset(Pose::Zero());
 }
 
+void CurrentObserver::warm_start(const Pose& eta) {
+  reset(eta);
+  warm_start_ = true;
+}
+
+void CurrentObserver::resync() {
+  need_latch_ = true;
+  first_after_reset_ = false;
+  x2_.setZero();
+  innovation_filtered_.setZero();
+}
+
 void CurrentObserver::reset(const Pose& eta) {
+  warm_start_ = false;
   set_translational_gains(params_.type == ObserverParams::Type::kPi ? 0.0 : params_.slow_pole_min);
   x1_.setZero();
   x2_.setZero();
@@ -186,6 +199,18 @@ const Vec3& CurrentObserver::step(const Pose& eta, const BodySpeed& nu) {
   Vec4 delta;
   delta << eta(0) - eta_prev_(0), eta(1) - eta_prev_(1), eta(2) - eta_prev_(2), dpsi;
   const Vec4 d = (delta - kin) / dt_;  // apparent current over the period
+  if (warm_start_) {
+    // Warm start: the estimate is the apparent current of this first measured period.
+    x1_ = d;
+    x2_.setZero();
+    warm_start_ = false;
+    estimate_ = x1_.head<3>();
+    eta_prev_ = eta;
+    eta_prev_(3) = psi;
+    nu_prev_ = nu;
+    have_prev_speed_ = true;
+    return estimate_;
+  }
 
   // Exact flow of eq. 32 over the period with d held.
   for (int i = 0; i < 4; ++i) {

@@ -58,6 +58,16 @@
 // reset instant is harmless too. Non-finite measurements are ignored (estimate held; the next
 // finite sample re-latches).
 //
+// Restarts and gaps (docs/ARCHITECTURE.md, "Restart into the running vehicle"). reset(eta) is a
+// cold start: the estimate starts at 0 (the in-process runner, and a stack at state 0). Joining a
+// vehicle that is already moving, warm_start(eta) instead takes the apparent current d of the first
+// whole period after eta as the estimate (x1 = d, x2 = 0): for a constant current and speeds d is
+// the current exactly (eq. 32's steady state), otherwise it is off by the period's unmodelled
+// acceleration, O(dt). warming() is true until that period has been measured. A gap in the
+// measurements (samples lost, the observer paused) is resync(): the next step() only latches the
+// pose and speed, x2 = 0 (eta_hat = eta there), and x1 and the gains are kept, so the estimate goes
+// on from where it was instead of treating the gap's displacement as one period's.
+//
 // Design rules: configure() may allocate and throws std::invalid_argument on bad parameters;
 // reset()/step()/queries never allocate, never throw, and are deterministic.
 #include <cstdint>
@@ -102,6 +112,12 @@ class CurrentObserver {
   void configure(const ObserverParams& params, double dt);
   /// eta_hat = eta, x1 = 0, gains back to nominal.
   void reset(const Pose& eta);
+  /// reset(eta), then the first whole period after eta sets the estimate (see the header comment).
+  void warm_start(const Pose& eta);
+  /// True after warm_start() until the estimate has been set from a measured period.
+  bool warming() const { return warm_start_; }
+  /// A gap before the next measurement: it is latched, not integrated (estimate and gains kept).
+  void resync();
   /// One step of period dt: measured pose eta and measured speed through the water nu_r (body
   /// frame). Returns the inertial current estimate [cx cy cz] (= x1 xyz).
   const Vec3& step(const Pose& eta, const BodySpeed& speed_through_water);
@@ -142,6 +158,7 @@ class CurrentObserver {
   bool have_prev_speed_ = false;
   bool first_after_reset_ = true;
   bool need_latch_ = false;
+  bool warm_start_ = false;
   Vec3 estimate_ = Vec3::Zero();
 };
 

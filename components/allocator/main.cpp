@@ -5,7 +5,8 @@
 //   reads   hov/thruster_health   ThrusterHealth   efficiency 0..1 per thruster       health_reader (reliable, transient local)
 //   writes  hov/allocation_status AllocationStatus normalised wrench achieved /        control_writer, one per wrench, and one
 //                                                  unallocated, handled fault state     whenever the handled fault state changes
-//   writes  hov/thruster_command  ThrusterCommand  normalised thrust in [-1, 1]       control_writer, one per wrench
+//   writes  hov/thruster_command  ThrusterCommand  normalised thrust in [-1, 1], or   control_writer, one per wrench
+//                                                  a safety stop (header.stop, zero thrust)
 //   writes  hov/component_status  ComponentStatus  counters, step times               status_writer, every status_period
 // Rate: driven by hov/wrench (one command per wrench, same source_sequence). The command is written
 // before the status: it is on the critical path to the vehicle, while the dynamics controller needs
@@ -14,10 +15,13 @@
 // acknowledged by an AllocationStatus whose handled_efficiency is the new fault state; the vehicle
 // waits for that acknowledgement in lockstep mode. A stuck thruster is not allocated (weight 0).
 // Silent faults are the vehicle's alone and are ignored here.
-// Safety: a wrench that is non-finite, beyond limits.max_wrench, for another vehicle or from the
-// past is dropped and counted, and never reaches a thruster; health with an unknown thruster or an
-// efficiency outside [0, 1] is rejected. No wrench within the deadline: a missed deadline, and zero
-// thrust is published once per deadline until wrenches return; then allocation resumes.
+// Safety: a wrench that is non-finite, beyond limits.max_wrench, for another vehicle, from a second
+// writer while the followed one is alive, from the past or ahead of time is dropped and counted
+// (mw::Input), and never reaches a thruster; health with an unknown thruster or an efficiency
+// outside [0, 1] is rejected. A wrench that is a safety stop becomes a zero-thrust command carrying
+// the same stop (nothing allocated). No wrench within the deadline: a missed deadline, and a
+// zero-thrust stop (stage allocator, hov/wrench) is published once per deadline until wrenches
+// return; then allocation resumes. The vehicle reports either stop in hov/state.thrust_stop.
 #include "allocation/allocator.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
@@ -35,7 +39,9 @@ int main(int argc, char** argv) {
     allocator.configure(thrusters.normalised, scenario.allocator);
 
     mw::Wakeup wakeup;
-    mw::Input<msg::WrenchPubSubType> wrench_in(app, participant, status, "hov/wrench", &wakeup);
+    mw::InputOptions wrench_options;
+    wrench_options.wakeup = &wakeup;
+    mw::Input<msg::WrenchPubSubType> wrench_in(app, participant, status, "hov/wrench", wrench_options);
     mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", "health_reader", {}, false);
     health_in.accept_only_vehicle(app.vehicle_id());
     health_in.set_wakeup(&wakeup);
@@ -57,7 +63,9 @@ int main(int argc, char** argv) {
     const auto deadline = std::chrono::duration_cast<std::chrono::steady_clock::duration>(app.input_deadline());
     auto wrench_due = std::chrono::steady_clock::now() + deadline;
     msg::ThrusterCommand zero_command = command;
-    std::uint64_t seen = wakeup.generation(), allocations = 0, last_allocated = 0;
+    std::uint64_t seen = wakeup.generation(), allocations = 0;
+    mw::RepeatGuard repeat;
+    msg::MessageHeader last_source{};  // of the last wrench taken: the zero command's source
 
     while (!mw::stop_requested()) {
       mw::report_inputs(status, wrench_in, health_in);
@@ -91,10 +99,18 @@ int main(int argc, char** argv) {
         const msg::Wrench& wrench = wrench_in.latest();
         status.input_back();
         wrench_due = std::chrono::steady_clock::now() + deadline;
-        if (allocations > 0 && wrench.header().source_sequence() == last_allocated && !health_changed) {
+        if (allocations > 0 && repeat.repeated(wrench.header()) && !health_changed) {
           status_out.write(allocation);  // a repeated wrench k (lockstep): answer from cache
           command_out.write(command);
           status.sample_out(2);
+          continue;
+        }
+        if (mw::is_stop(wrench.header())) {  // a stop from upstream: zero thrust, passed on
+          mw::trace_header(zero_command.header(), wrench.header(), mw::wall_time_ns(), wrench_in);
+          command_out.write(zero_command);
+          status.sample_out();
+          status.safety_stop("a stage upstream stopped the chain: zero thrust");
+          last_source = wrench.header();
           continue;
         }
         const mw::StepStart start;
@@ -121,7 +137,9 @@ int main(int argc, char** argv) {
         allocation.solver_fallbacks(allocator.solver_fallbacks());
         status_out.write(allocation);
         status.sample_out(2);
-        last_allocated = wrench.header().source_sequence();
+        repeat.done(wrench.header());
+        last_source = wrench.header();
+        status.active();
         continue;
       }
       if (std::chrono::steady_clock::now() >= wrench_due && !wrench_in.have()) {
@@ -129,7 +147,8 @@ int main(int argc, char** argv) {
       } else if (std::chrono::steady_clock::now() >= wrench_due) {
         // Missed deadline of hov/wrench: zero thrust, repeated every deadline until wrenches return.
         status.input_missing("hov/wrench missed its deadline: zero thrust");
-        zero_command.header().source_sequence(last_allocated);
+        mw::trace_header(zero_command.header(), last_source, mw::wall_time_ns());
+        mw::mark_stop(zero_command.header(), msg::STAGE_ALLOCATOR, wrench_in.trace_code());
         command_out.write(zero_command);
         status.sample_out();
         wrench_due = std::chrono::steady_clock::now() + deadline;

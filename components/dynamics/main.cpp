@@ -4,15 +4,22 @@
 //   reads   hov/speed_command     SpeedCommand     v_c through the water (m/s, rad/s)       control_reader
 //   reads   hov/state             VehicleState     nu_r (m/s, rad/s)                        control_reader
 //   reads   hov/allocation_status AllocationStatus unallocated wrench of step k-1           control_reader
-//   writes  hov/wrench            Wrench           tau = [X Y Z N] (N, N m), sliding s      control_writer, one per command
+//   writes  hov/wrench            Wrench           tau = [X Y Z N] (N, N m), sliding s;     control_writer, one per command
+//                                                  or a safety stop (header.stop)
 //   writes  hov/component_status  ComponentStatus  counters, step times                     status_writer, every status_period
 // Rate: driven by hov/speed_command. For command k the node joins state k and the allocation status
 // of step k-1 (its unallocated wrench freezes the integral and the adaptation: anti-windup);
 // lockstep waits up to lockstep_timeout for them, real time up to join_periods x T, then uses the
 // latest.
-// Safety: bad samples are dropped and counted. No speed command within the deadline: a missed
-// deadline and the output is zeroed, i.e. no wrench is published, so the allocator's wrench
-// deadline passes and it commands zero thrust. The adaptive estimate is kept (not reset).
+// Safety: bad samples are dropped and counted (mw::Input). A speed command that is a safety stop
+// is passed on as a stop wrench (the controller is not stepped). The command must be fresh
+// against the newest state (same incarnation, within freshness_periods, received within the
+// deadline) and the state itself received within the deadline (lockstep: state k itself);
+// otherwise a stop wrench (stage dynamics, the stale input). No speed command within the deadline:
+// a missed deadline and a stop wrench (stage dynamics, hov/speed_command) derived from the newest
+// state, once per deadline until commands return, so the allocator commands zero thrust at once.
+// After any stop, and when the vehicle's incarnation changes, the controller resumes (integral and
+// command memory restart; the adaptive estimate is kept).
 #include "allocation/allocator.hpp"
 #include "dynamics/adaptive_controller.hpp"
 #include "middleware/convert.hpp"
@@ -37,36 +44,78 @@ int main(int argc, char** argv) {
     msg::Wrench wrench;
     wrench.vehicle_id(app.vehicle_id());
     const auto deadline = app.input_deadline();
+    const safety::Freshness freshness = app.freshness();
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
     mw::RepeatGuard repeat;
+    bool running = false;  // false: the next step resumes the controller (after a stop or a restart)
+    std::uint64_t incarnation = 0;
+
+    // A stop wrench deriving from `source` (stage dynamics unless passed on from upstream).
+    auto publish_stop = [&](const msg::MessageHeader& source, std::int64_t step_start_ns, std::uint32_t input,
+                            const char* why) {
+      mw::trace_header(wrench.header(), source, step_start_ns);
+      if (input != msg::TRACE_NONE) mw::mark_stop(wrench.header(), msg::STAGE_DYNAMICS, input);
+      wrench.wrench({0.0, 0.0, 0.0, 0.0});
+      wrench.sliding({0.0, 0.0, 0.0, 0.0});
+      wrench_out.write(wrench);
+      status.sample_out();
+      status.safety_stop(why);
+      running = false;
+    };
+
     while (!mw::stop_requested()) {
       mw::report_inputs(status, command_in, state_in, allocation_in);
       status.publish_if_due();
       if (!command_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
-        if (command_in.have()) status.input_missing("hov/speed_command missed its deadline: no wrench (zero thrust downstream)");  // not before the stack has started
+        if (command_in.have()) {  // not before the stack has started
+          status.input_missing("hov/speed_command missed its deadline: stop wrench (zero thrust downstream)");
+          state_in.poll();
+          if (state_in.have()) {
+            publish_stop(state_in.latest().header(), mw::wall_time_ns(), command_in.trace_code(),
+                         "hov/speed_command missed its deadline");
+          }
+        }
         continue;
       }
       const msg::SpeedCommand& command = command_in.latest();
       const std::uint64_t k = command.header().source_sequence();
-      if (repeat.repeated(k)) {
+      if (repeat.repeated(command.header())) {
         wrench_out.write(wrench);  // a repeated speed command k (lockstep): answer from cache
         status.sample_out();
+        continue;
+      }
+      if (mw::is_stop(command.header())) {  // a stop from upstream: passed on, nothing stepped
+        publish_stop(command.header(), mw::wall_time_ns(), msg::TRACE_NONE, "the kinematics controller stopped the chain");
+        repeat.done(command.header());
         continue;
       }
       const auto join_until = std::chrono::steady_clock::now() + app.step_wait();
       const bool have_state = state_in.wait_for_sequence(k, join_until);
       // Step 0 has no allocation before it; afterwards the status of step k-1 (or later).
       const bool have_allocation = k == 0 || allocation_in.wait_for_sequence(k - 1, join_until);
-      if ((lockstep && !(have_state && have_allocation)) || !state_in.have()) {
-        status.input_missing(!have_state ? "no hov/state for the speed command: no wrench"
-                                         : "no hov/allocation_status of the previous step: no wrench");
+      const mw::StepStart start;
+      const char* state_stale = lockstep && !(have_state && have_allocation)
+                                    ? "no state or allocation status for the command within lockstep_timeout"
+                                    : state_in.stale(state_in.latest().header(), freshness);
+      const char* command_stale = state_stale == nullptr ? command_in.stale(state_in.latest().header(), freshness) : nullptr;
+      if (state_stale != nullptr || command_stale != nullptr) {
+        const bool state_at_fault = state_stale != nullptr;
+        status.stale(state_at_fault ? state_in.topic() : command_in.topic(), state_at_fault ? state_stale : command_stale);
+        publish_stop(state_in.have() ? state_in.latest().header() : command.header(), start.wall_ns,
+                     state_at_fault ? state_in.trace_code() : command_in.trace_code(),
+                     state_at_fault ? "hov/state stale: stop wrench" : "hov/speed_command stale: stop wrench");
+        repeat.done(command.header());
         continue;
+      }
+      if (!running || command.header().source_incarnation() != incarnation) {
+        controller.resume();
+        running = true;
+        incarnation = command.header().source_incarnation();
       }
       bool saturated = false;
       if (k > 0 && allocation_in.have()) {
         for (double u : allocation_in.latest().unallocated()) saturated = saturated || std::abs(u) > alloc::kSaturationTolerance;
       }
-      const mw::StepStart start;
       const dyn::DynamicsOutput& output = controller.step(
           mw::to_eigen(command.speed()), mw::to_eigen(state_in.latest().speed_through_water()), saturated);
       status.step_time(start.elapsed());
@@ -79,9 +128,9 @@ int main(int argc, char** argv) {
       mw::to_array(output.sliding, wrench.sliding());
       wrench_out.write(wrench);
       status.sample_out();
-      repeat.done(k);
+      repeat.done(command.header());
       status.set_source(command.header());
-      status.input_back();
+      status.active();
     }
   });
 }

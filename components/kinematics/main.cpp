@@ -2,19 +2,26 @@
 // traditional law; eq. 4-21) as a process.
 //
 // Topics (QoS profiles of deploy/qos/hov_profiles.xml; deadline = deadline_periods x control period):
-//   reads   hov/state             VehicleState     pose (m, rad)                            control_reader
+//   reads   hov/state             VehicleState     pose (m, rad), nu_r (m/s, rad/s)         control_reader
 //   reads   hov/reference         Reference        Np + 1 preview points                    control_reader
 //   reads   hov/current_estimate  CurrentEstimate  inertial current (m/s)                   control_reader
 //   writes  hov/speed_command     SpeedCommand     v_c through the water (m/s, rad/s),      control_writer, one per state
-//                                                  cost, iterations, solve time (s)
+//                                                  cost, iterations, solve time (s);
+//                                                  or a safety stop (header.stop)
 //   writes  hov/component_status  ComponentStatus  counters, step times                     status_writer, every status_period
 // Rate: driven by hov/state. For state k the node joins the reference and the current estimate of
 // the same sequence k: lockstep waits up to lockstep_timeout for them; real time waits up to
 // join_periods x T and then uses the latest ones (counted as superseded inputs, not errors).
-// Safety: bad samples are dropped and counted. No state within the deadline, or (lockstep) no
-// reference / estimate of the step, or a reference shorter than Np + 1 points: a missed deadline,
-// and the command is held: nothing new is published, and the dynamics controller stops when its
-// speed-command deadline passes. The MPC itself never exceeds the speed limits (eq. 17-21).
+// Freshness: the reference and the estimate used for state k must derive from the state's
+// incarnation and from state k - freshness_periods or later, and have been received within the
+// deadline (lockstep: the very state k). Otherwise (a reference or observer lost, frozen or still
+// following an old vehicle) the node publishes a safety stop for state k (stage kinematics, the
+// stale input): the dynamics controller and the allocator pass it on, and the vehicle applies zero
+// thrust. Bad samples are dropped and counted (mw::Input). No state within the deadline: a missed
+// deadline and nothing is published (the dynamics controller's deadline stops the chain).
+// Start, restart, recovery: the MPC starts from the live speed through the water of the first
+// state it steps (state 0: the scenario's initial speed, as in-process), and again after a stop or
+// when the vehicle's incarnation changes, so a restarted controller does not ramp up from rest.
 #include "kinematics/kinematics_controller.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
@@ -29,7 +36,6 @@ int main(int argc, char** argv) {
     const sim::Scenario& scenario = app.scenario();
     kin::KinematicsController controller;
     controller.configure(scenario.kinematics, scenario.control_period);
-    controller.reset(scenario.initial_speed_through_water);
     ref::ReferencePreview preview;
 
     mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
@@ -40,18 +46,21 @@ int main(int argc, char** argv) {
     msg::SpeedCommand command;
     command.vehicle_id(app.vehicle_id());
     const auto deadline = app.input_deadline();
+    const safety::Freshness freshness = app.freshness();
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
     mw::RepeatGuard repeat;
+    bool running = false;  // false: the next step starts the MPC from the live speed
+    std::uint64_t incarnation = 0;
     while (!mw::stop_requested()) {
       mw::report_inputs(status, state_in, reference_in, estimate_in);
       status.publish_if_due();
       if (!state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
-        if (state_in.have()) status.input_missing("hov/state missed its deadline: speed command held");  // not before the stack has started
+        if (state_in.have()) status.input_missing("hov/state missed its deadline: nothing published");  // not before the stack has started
         continue;
       }
       const msg::VehicleState& state = state_in.latest();
       const std::uint64_t k = state.header().source_sequence();
-      if (repeat.repeated(k)) {
+      if (repeat.repeated(state.header())) {
         command_out.write(command);  // the vehicle repeated state k (lockstep): answer from cache
         status.sample_out();
         continue;
@@ -59,16 +68,38 @@ int main(int argc, char** argv) {
       const auto join_until = std::chrono::steady_clock::now() + app.step_wait();
       const bool have_reference = reference_in.wait_for_sequence(k, join_until);
       const bool have_estimate = estimate_in.wait_for_sequence(k, join_until);
-      if ((lockstep && !(have_reference && have_estimate)) || !reference_in.have() || !estimate_in.have()) {
-        status.input_missing(!have_reference ? "no hov/reference for the state: speed command held"
-                                             : "no hov/current_estimate for the state: speed command held");
+      const mw::StepStart start;
+      // The first stale input, if any: lockstep needs the inputs of state k itself.
+      const char* reference_stale = lockstep && !have_reference ? "none for the state within lockstep_timeout"
+                                                                : reference_in.stale(state.header(), freshness);
+      const char* estimate_stale = lockstep && !have_estimate ? "none for the state within lockstep_timeout"
+                                                              : estimate_in.stale(state.header(), freshness);
+      if (reference_stale != nullptr || estimate_stale != nullptr) {
+        const bool reference_at_fault = reference_stale != nullptr;
+        status.stale(reference_at_fault ? reference_in.topic() : estimate_in.topic(),
+                     reference_at_fault ? reference_stale : estimate_stale);
+        mw::trace_header(command.header(), state.header(), start.wall_ns, state_in);
+        mw::mark_stop(command.header(), msg::STAGE_KINEMATICS,
+                      reference_at_fault ? reference_in.trace_code() : estimate_in.trace_code());
+        command.speed({0.0, 0.0, 0.0, 0.0});
+        command.solver_ok(false);
+        command_out.write(command);
+        status.sample_out();
+        status.safety_stop(reference_at_fault ? "hov/reference stale: safety stop published"
+                                              : "hov/current_estimate stale: safety stop published");
+        repeat.done(state.header());
+        running = false;
         continue;
+      }
+      if (!running || state.header().source_incarnation() != incarnation) {
+        controller.reset(mw::to_eigen(state.speed_through_water()));  // from the live speed
+        running = true;
+        incarnation = state.header().source_incarnation();
       }
       kin::KinematicsInput input;
       input.pose = mw::to_eigen(state.pose());
       input.current_estimate = mw::to_eigen(estimate_in.latest().current());
       input.preview = &preview;
-      const mw::StepStart start;
       mw::from_message(reference_in.latest(), preview);  // at least Np + 1 points: checked at the boundary
       const kin::KinematicsOutput& output = controller.step(input);
       const double seconds = start.elapsed();
@@ -82,9 +113,9 @@ int main(int argc, char** argv) {
       command.solve_time(seconds);
       command_out.write(command);
       status.sample_out();
-      repeat.done(k);
+      repeat.done(state.header());
       status.set_source(state.header());
-      status.input_back();
+      status.active();
     }
   });
 }

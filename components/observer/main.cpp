@@ -4,11 +4,17 @@
 //   reads   hov/state             VehicleState     pose (m, rad), nu_r (m/s, rad/s)   control_reader
 //   writes  hov/current_estimate  CurrentEstimate  inertial current (m/s), gains      control_writer, one per state
 //   writes  hov/component_status  ComponentStatus  counters, step times               status_writer, every status_period
-// Rate: driven by hov/state (one estimate per state, same source_sequence).
+// Rate: driven by hov/state (one estimate per state, same source_sequence and incarnation).
 // With the scenario's observer.use_true_current the estimate is the vehicle's true current (as the
-// in-process runner does). A state that is non-finite, out of range, for another vehicle or from the
-// past is dropped and counted. No state within the deadline: a missed deadline; nothing is published
-// (the kinematics controller holds its command; nothing downstream reads a stale estimate as new).
+// in-process runner does). A state that is non-finite, out of range, for another vehicle, from the
+// past or from a second writer is dropped and counted (mw::Input). No state within the deadline: a
+// missed deadline; nothing is published (the kinematics controller finds its estimate stale and
+// stops the chain).
+// Start, restart, gaps (obs::CurrentObserver): a vehicle at state 0 is a cold start, as in-process
+// (reset at the state's pose); a vehicle already running (this observer restarted, or the state's
+// incarnation changed mid-run) is a warm start: the first measured period sets the estimate, and
+// nothing is published before it. A gap in the states (sequence jump: samples lost, this process
+// paused) is a gap: resync, not one long period.
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
 #include "observer/current_observer.hpp"
@@ -21,7 +27,6 @@ int main(int argc, char** argv) {
     const sim::Scenario& scenario = app.scenario();
     obs::CurrentObserver observer;
     observer.configure(scenario.observer, scenario.control_period);
-    observer.reset(scenario.initial_pose);
 
     mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
     mw::Writer<msg::CurrentEstimatePubSubType> estimate_out(participant, "hov/current_estimate", "control_writer",
@@ -30,28 +35,46 @@ int main(int argc, char** argv) {
     estimate.vehicle_id(app.vehicle_id());
     const auto deadline = app.input_deadline();
     mw::RepeatGuard repeat;
+    bool started = false;
+    std::uint64_t incarnation = 0, last_sequence = 0;
     while (!mw::stop_requested()) {
       if (state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
         const msg::VehicleState& state = state_in.latest();
-        if (repeat.repeated(state.header().source_sequence())) {
+        const std::uint64_t k = state.header().source_sequence();
+        if (repeat.repeated(state.header())) {
           estimate_out.write(estimate);  // the vehicle repeated state k (lockstep): answer from cache
           status.sample_out();
           continue;
         }
         const mw::StepStart start;
-        const Vec3 current = scenario.use_true_current
-                                 ? mw::to_eigen(state.true_current())
-                                 : observer.step(mw::to_eigen(state.pose()), mw::to_eigen(state.speed_through_water()));
+        const Pose pose = mw::to_eigen(state.pose());
+        if (!started || state.header().source_incarnation() != incarnation) {
+          if (k == 0) {
+            observer.reset(pose);  // cold: the vehicle starts now (the in-process runner's order)
+          } else {
+            observer.warm_start(pose);  // the vehicle is already moving
+            spdlog::info("joining vehicle incarnation {:016x} at state {}: warm start", state.header().source_incarnation(), k);
+          }
+          started = true;
+          incarnation = state.header().source_incarnation();
+        } else if (k > last_sequence + 1) {
+          observer.resync();
+          spdlog::info("gap of {} states before state {}: estimate kept, pose re-latched", k - last_sequence - 1, k);
+        }
+        last_sequence = k;
+        const Vec3 current = scenario.use_true_current ? mw::to_eigen(state.true_current())
+                                                       : observer.step(pose, mw::to_eigen(state.speed_through_water()));
         status.step_time(start.elapsed());
+        if (!scenario.use_true_current && observer.warming()) continue;  // no estimate before a measured period
         mw::trace_header(estimate.header(), state.header(), start.wall_ns, state_in);
         mw::to_array(current, estimate.current());
         estimate.kp(observer.kp_now());
         estimate.ki(observer.ki_now());
         estimate_out.write(estimate);
         status.sample_out();
-        repeat.done(state.header().source_sequence());
+        repeat.done(state.header());
         status.set_source(state.header());
-        status.input_back();
+        status.active();
       } else {
         if (state_in.have()) status.input_missing("hov/state missed its deadline: no estimate");  // not before the stack has started
       }

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
         reference_out.write(reference);
         status.sample_out();
         status.set_source(state.header());
-        status.input_back();
+        status.active();
       } else {
         if (state_in.have()) status.input_missing("hov/state missed its deadline: no reference");  // not before the stack has started
       }

@@ -19,15 +19,26 @@
 // Real time: state k at each boundary of an absolute monotonic clock (period 1 / --rate, default
 // the scenario's T; each period integrates T); the latest valid command is applied over the next
 // period. Latency trace: state k + 1's header carries the stamp of the command it integrated.
+// Incarnation: a random non-zero id, new at every start, in every state's header
+// (source_incarnation); every stage copies it, so a restarted vehicle (states numbered from 0
+// again) is followed by the stack instead of rejected, and a command of another incarnation is
+// never applied.
 // Safety: a command that is non-finite, outside [-1, 1], of the wrong size, for another vehicle,
-// from the past or from the future is dropped and counted. No valid command for a deadline (real
-// time) or for lockstep_timeout (lockstep): a missed deadline, and zero thrust is applied until
-// commands return. When the scenario's duration is reached the node exits 0.
+// of another incarnation, from another allocator while the followed one is alive, from the past,
+// from the future (above the state it waits for; 0 before the first state) or ahead of what time
+// allows is dropped and counted. Real time: the command applied over period k derives from state
+// k - freshness_periods or later and was received within the deadline; otherwise, or with no
+// command at all (lockstep: none for state k within lockstep_timeout), a missed deadline and zero
+// thrust (thrust_timed_out, thrust_stop = vehicle / hov/thruster_command). A command that carries
+// a safety stop from upstream gives zero thrust with that stop in thrust_stop. Another writer of
+// hov/state with this vehicle id (a second vehicle) is logged as an error and reported in
+// ComponentStatus.duplicate_source. When the scenario's duration is reached the node exits 0.
 #include <set>
 
 #include "environment/ocean_current.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
+#include "safety/source_guard.hpp"
 #include "vehicle/vehicle_simulator.hpp"
 
 namespace {
@@ -76,16 +87,41 @@ int main(int argc, char** argv) {
     simulator.set_efficiency(faults.true_efficiency());
     simulator.reset(scenario.initial_pose, scenario.initial_speed_through_water, current.velocity());
 
+    const std::uint64_t incarnation = safety::new_incarnation();
+    spdlog::info("incarnation {:016x}", incarnation);
     mw::Writer<msg::VehicleStatePubSubType> state_out(participant, "hov/state", "control_writer", app.deadline());
     mw::Writer<msg::ThrusterHealthPubSubType> health_out(participant, "hov/thruster_health", "health_writer");
-    mw::Input<msg::ThrusterCommandPubSubType> command_in(app, participant, status, "hov/thruster_command");
+    // No command is admitted before state 0 (ceiling 0, and the incarnation nobody knows yet).
+    mw::InputOptions command_options;
+    command_options.ceiling = 0;
+    mw::Input<msg::ThrusterCommandPubSubType> command_in(app, participant, status, "hov/thruster_command",
+                                                         command_options);
+    command_in.require_incarnation(incarnation);
+    // Another vehicle with this id: any hov/state of this vehicle id from a writer that is not ours.
+    const safety::WriterId own_state_writer = state_out.id();
+    // Three of them, each within 4 source timeouts of the one before, make a duplicate (not a stray).
+    const std::int64_t foreign_window_ns = 4 * app.source_guard().source_timeout_ns;
+    std::atomic<std::uint64_t> foreign_run{0};
+    std::atomic<std::int64_t> last_foreign_ns{0};
+    mw::Reader<msg::VehicleStatePubSubType>::Options state_watch;
+    state_watch.vehicle_id = app.vehicle_id();
+    state_watch.deadline_seconds = app.deadline();
+    state_watch.admission = [&](const msg::VehicleState&, const mw::SampleOrigin& origin) -> const char* {
+      if (origin.writer == own_state_writer) return "own";
+      foreign_run = origin.received_ns - last_foreign_ns.load() <= foreign_window_ns ? foreign_run + 1 : 1;
+      last_foreign_ns = origin.received_ns;
+      return "another vehicle's state";
+    };
+    mw::Reader<msg::VehicleStatePubSubType> state_watch_in(participant, "hov/state", state_watch);
+    auto foreign_vehicle = [&]() -> const char* {
+      const bool duplicate = foreign_run.load() >= 3 && mw::steady_time_ns() - last_foreign_ns.load() <= foreign_window_ns;
+      return duplicate ? "hov/state" : nullptr;
+    };
     mw::Input<msg::AllocationStatusPubSubType> allocation_in(app, participant, status, "hov/allocation_status");
     mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", "health_reader", {}, false);
     health_in.accept_only_vehicle(app.vehicle_id());
 
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
-    const auto deadline = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(app.deadline()));
     const auto retry = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(node_params.lockstep_retry));
     {
@@ -134,13 +170,16 @@ int main(int argc, char** argv) {
     ThrusterVector efficiency = faults.true_efficiency();  // the physical fault state
     ThrusterVector told = faults.reported_efficiency();    // what the allocator should handle
     bool timed_out = false;
+    msg::SafetyStop thrust_stop;  // why the thrust of the last period was a safety zero (none)
     const int total_steps = scenario.total_steps();
     mw::PeriodicClock clock(app.loop_period());  // real time: 1 / --rate, else T
 
+    state.header().source_incarnation(incarnation);
+    const safety::Freshness freshness = app.freshness();
     for (int step = 0; step < total_steps && !mw::stop_requested(); ++step) {
       const std::uint64_t k = static_cast<std::uint64_t>(step);
       const double t = simulator.state().time;
-      mw::report_inputs(status, command_in, allocation_in, health_in);
+      mw::report_inputs_and(status, foreign_vehicle(), command_in, allocation_in, health_in);
       status.publish_if_due();
 
       // Faults: the scenario's, as they fall due (published for the allocator and the tools), and
@@ -211,6 +250,7 @@ int main(int argc, char** argv) {
       mw::to_array(current.velocity(), state.true_current());
       mw::to_vector(simulator.efficiency(), state.true_efficiency());
       state.thrust_timed_out(timed_out);
+      state.thrust_stop(thrust_stop);
       // Thruster command k may arrive (on the listener thread) before write() returns: the ceiling
       // is raised first, or command k is rejected as "from the future" (seen in a secured lockstep
       // run, where writes are slower).
@@ -234,22 +274,37 @@ int main(int argc, char** argv) {
         clock.wait_next();
         command_in.poll();
         allocation_in.poll();  // only lockstep waits on it; taking it keeps the superseded count meaningful
-        have_command = command_in.have() && std::chrono::steady_clock::now() - command_in.latest_time() <= deadline;
+        // Fresh: derives from state k - freshness_periods or later, received within the deadline.
+        const char* stale = command_in.have() ? command_in.stale(state.header(), freshness) : nullptr;
+        if (stale != nullptr) status.stale("hov/thruster_command", stale);
+        have_command = command_in.have() && stale == nullptr;
       }
       const mw::StepStart start;
-      if (have_command) {
+      if (have_command && mw::is_stop(command_in.latest().header())) {
+        // A stop decided upstream (a stage lost an input): zero thrust, and the operator is told whose.
+        thrust.setZero();
+        timed_out = false;
+        thrust_stop = command_in.latest().header().stop();
+        mw::trace_header(state.header(), state.header(), start.wall_ns, command_in);
+        status.input_back();
+        status.safety_stop("the allocator passed a safety stop: zero thrust");
+      } else if (have_command) {
         // Latency trace: state k + 1 carries the command it was integrated with.
         mw::trace_header(state.header(), state.header(), start.wall_ns, command_in);
         thrust = mw::to_thrusters(command_in.latest().thrust());
         timed_out = false;
-        status.input_back();
+        thrust_stop = msg::SafetyStop{};
+        status.active();
       } else {
         thrust.setZero();
         timed_out = true;
+        thrust_stop.stage(msg::STAGE_VEHICLE);
+        thrust_stop.input(msg::TRACE_THRUSTER_COMMAND);
         mw::trace_header(state.header(), state.header(), start.wall_ns);
         status.input_missing(lockstep ? "no thruster command for the state within lockstep_timeout: zero thrust"
-                                      : "no thruster command within the deadline: zero thrust");
+                                      : "no fresh thruster command within the deadline: zero thrust");
       }
+      state.header().stop(msg::SafetyStop{});
       for (int i = 0; i < n; ++i) {
         if (stuck[static_cast<std::size_t>(i)]) thrust(i) = stuck_value(i);
       }

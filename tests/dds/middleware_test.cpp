@@ -91,14 +91,15 @@ TEST(Middleware, AnInvalidSampleNeverPushesAValidOneOutOfTheMailbox) {
   // vehicle then timed out and applied zero thrust).
   Participant participant(184);
   Writer<msg::ThrusterCommandPubSubType> writer(participant, "hov/thruster_command", "control_writer");
-  Reader<msg::ThrusterCommandPubSubType> reader(participant, "hov/thruster_command", "control_reader");
-  reader.accept_only_vehicle(1);
-  reader.set_admission([](const msg::ThrusterCommand& c) -> const char* {
+  Reader<msg::ThrusterCommandPubSubType>::Options options;
+  options.vehicle_id = 1;
+  options.admission = [](const msg::ThrusterCommand& c, const SampleOrigin&) -> const char* {
     for (double t : c.thrust()) {
       if (!std::isfinite(t)) return "not finite";
     }
     return nullptr;
-  });
+  };
+  Reader<msg::ThrusterCommandPubSubType> reader(participant, "hov/thruster_command", options);
   msg::ThrusterCommand valid;
   valid.vehicle_id(1);
   valid.header().source_sequence(7);

@@ -94,15 +94,5 @@ TEST(Validation, WrenchReferenceAndStatusChecks) {
   EXPECT_STREQ(mw::check_sample(a, limits()), "wrong number of thrusters");
 }
 
-TEST(Validation, SequenceGuard) {
-  mw::SequenceGuard guard;
-  const auto l = limits();
-  EXPECT_EQ(guard.check(1000, l), nullptr);  // the first sample sets the origin
-  guard.accept(1000);
-  EXPECT_EQ(guard.check(1000, l), nullptr);  // the same step again (a repeat, an acknowledgement)
-  EXPECT_EQ(guard.check(1001, l), nullptr);
-  EXPECT_STREQ(guard.check(999, l), "sequence from the past");
-  EXPECT_STREQ(guard.check(1000 + l.max_sequence_jump + 1, l), "sequence jumps too far ahead");
-}
 
 }  // namespace

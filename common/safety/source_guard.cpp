@@ -1,0 +1,85 @@
+#include "safety/source_guard.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace hov::safety {
+
+void validate(const SourceGuardParams& params) {
+  if (params.source_timeout_ns <= 0) throw std::invalid_argument("source_timeout must be > 0");
+  if (!std::isfinite(params.max_rate) || params.max_rate <= 0.0) throw std::invalid_argument("max_rate must be finite and > 0");
+  if (params.duplicate_after == 0) throw std::invalid_argument("duplicate_after must be >= 1");
+}
+
+const char* reason(SourceVerdict verdict) {
+  switch (verdict) {
+    case SourceVerdict::other_source: return "another writer for this vehicle id";
+    case SourceVerdict::from_the_past: return "sequence from the past";
+    case SourceVerdict::ahead_of_time: return "sequence ahead of what time allows";
+    default: return nullptr;
+  }
+}
+
+SourceVerdict SourceGuard::admit(const WriterId& writer, std::uint64_t incarnation, std::uint64_t sequence,
+                                 std::int64_t now_ns) {
+  const std::int64_t silent_ns = now_ns - last_ns_;
+  SourceVerdict verdict = SourceVerdict::admitted;
+  if (!have_) {
+    verdict = SourceVerdict::admitted_new_source;  // R1: the first one
+  } else if (writer != writer_) {
+    if (silent_ns <= params_.source_timeout_ns) {  // R1: the followed source is alive
+      ++conflicts_;
+      if (writer == conflict_writer_ && now_ns - last_conflict_ns_ <= params_.source_timeout_ns) {
+        ++conflict_run_;
+      } else {
+        conflict_writer_ = writer;
+        conflict_run_ = 1;
+      }
+      last_conflict_ns_ = now_ns;
+      return SourceVerdict::other_source;
+    }
+    verdict = SourceVerdict::admitted_new_source;  // R2: takeover from a silent source
+  } else if (incarnation != incarnation_) {
+    verdict = SourceVerdict::admitted_incarnation;  // R3
+  } else if (sequence < sequence_) {
+    return SourceVerdict::from_the_past;  // R4
+  } else {
+    // R5: at most sequence_slack + ceil(elapsed * max_rate) ahead. The elapsed time is clamped at
+    // 0 (a clock read on another thread may be a little older) and at 10^6 s (no overflow).
+    const double elapsed_s = std::min(1e6, std::max(0.0, 1e-9 * static_cast<double>(silent_ns)));
+    const auto allowed = params_.sequence_slack + static_cast<std::uint64_t>(std::ceil(elapsed_s * params_.max_rate));
+    if (sequence - sequence_ > allowed) return SourceVerdict::ahead_of_time;
+  }
+  if (verdict == SourceVerdict::admitted_new_source && have_ && writer == conflict_writer_) conflict_run_ = 0;
+  have_ = true;
+  writer_ = writer;
+  incarnation_ = incarnation;
+  sequence_ = sequence;
+  last_ns_ = now_ns;
+  return verdict;
+}
+
+const char* check_freshness(std::uint64_t input_incarnation, std::uint64_t input_sequence, std::int64_t input_age_ns,
+                            std::uint64_t newest_incarnation, std::uint64_t newest_sequence, const Freshness& rule) {
+  if (input_incarnation != newest_incarnation) return "from another incarnation of the vehicle";
+  if (input_sequence + rule.window < newest_sequence) return "derives from a state older than the freshness window";
+  if (input_sequence > newest_sequence + rule.window) return "derives from a state ahead of the newest one";
+  if (input_age_ns > rule.max_age_ns) return "received longer ago than the deadline";
+  return nullptr;
+}
+
+std::uint64_t new_incarnation() {
+  std::random_device device;
+  std::uint64_t value = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+  value ^= static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) * 0x9E3779B97F4A7C15ull;
+  value ^= static_cast<std::uint64_t>(getpid()) << 17;
+  return value == 0 ? 1 : value;
+}
+
+}  // namespace hov::safety
