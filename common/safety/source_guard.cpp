@@ -13,8 +13,16 @@ namespace hov::safety {
 
 void validate(const SourceGuardParams& params) {
   if (params.source_timeout_ns <= 0) throw std::invalid_argument("source_timeout must be > 0");
-  if (!std::isfinite(params.max_rate) || params.max_rate <= 0.0) throw std::invalid_argument("max_rate must be finite and > 0");
+  if (!std::isfinite(params.max_rate) || params.max_rate <= 0.0 || params.max_rate > 1e9) {
+    throw std::invalid_argument("max_rate must be in (0, 1e9] states per second");
+  }
   if (params.duplicate_after == 0) throw std::invalid_argument("duplicate_after must be >= 1");
+}
+
+std::int64_t saturated_difference(std::int64_t a, std::int64_t b) {
+  std::int64_t d = 0;
+  if (__builtin_sub_overflow(a, b, &d)) return a < b ? INT64_MIN : INT64_MAX;
+  return d;
 }
 
 const char* reason(SourceVerdict verdict) {
@@ -28,14 +36,14 @@ const char* reason(SourceVerdict verdict) {
 
 SourceVerdict SourceGuard::admit(const WriterId& writer, std::uint64_t incarnation, std::uint64_t sequence,
                                  std::int64_t now_ns) {
-  const std::int64_t silent_ns = now_ns - last_ns_;
+  const std::int64_t silent_ns = saturated_difference(now_ns, last_ns_);
   SourceVerdict verdict = SourceVerdict::admitted;
   if (!have_) {
     verdict = SourceVerdict::admitted_new_source;  // R1: the first one
   } else if (writer != writer_) {
     if (silent_ns <= params_.source_timeout_ns) {  // R1: the followed source is alive
       ++conflicts_;
-      if (writer == conflict_writer_ && now_ns - last_conflict_ns_ <= params_.source_timeout_ns) {
+      if (writer == conflict_writer_ && saturated_difference(now_ns, last_conflict_ns_) <= params_.source_timeout_ns) {
         ++conflict_run_;
       } else {
         conflict_writer_ = writer;
@@ -53,7 +61,8 @@ SourceVerdict SourceGuard::admit(const WriterId& writer, std::uint64_t incarnati
     // R5: at most sequence_slack + ceil(elapsed * max_rate) ahead. The elapsed time is clamped at
     // 0 (a clock read on another thread may be a little older) and at 10^6 s (no overflow).
     const double elapsed_s = std::min(1e6, std::max(0.0, 1e-9 * static_cast<double>(silent_ns)));
-    const auto allowed = params_.sequence_slack + static_cast<std::uint64_t>(std::ceil(elapsed_s * params_.max_rate));
+    // (At most 1e6 s x 1e9 /s = 1e15: no overflow in the cast or the sum.)
+    const auto allowed = params_.sequence_slack + static_cast<std::uint64_t>(std::ceil(elapsed_s * std::min(params_.max_rate, 1e9)));
     if (sequence - sequence_ > allowed) return SourceVerdict::ahead_of_time;
   }
   if (verdict == SourceVerdict::admitted_new_source && have_ && writer == conflict_writer_) conflict_run_ = 0;

@@ -43,10 +43,13 @@ using WriterId = std::array<std::uint8_t, 16>;
 
 struct SourceGuardParams {
   std::int64_t source_timeout_ns = 250'000'000;  ///< R1/R2: a followed source silent this long is gone
-  double max_rate = 20.0;                        ///< R5: states a second the source can produce, > 0
+  double max_rate = 20.0;                        ///< R5: states a second the source can produce, (0, 1e9]
   std::uint64_t sequence_slack = 10;             ///< R5: sequences allowed beyond max_rate x elapsed
   std::uint64_t duplicate_after = 3;             ///< R1: rejections of one other writer before it is a duplicate
 };
+
+/// a - b, saturated at the int64 range (times from any clock, however far apart).
+std::int64_t saturated_difference(std::int64_t a, std::int64_t b);
 
 /// Throws std::invalid_argument naming the first bad parameter.
 void validate(const SourceGuardParams& params);
@@ -83,7 +86,7 @@ class SourceGuard {
   /// Samples rejected by R1, and whether one other writer persists (see R1).
   std::uint64_t conflicts() const { return conflicts_; }
   bool duplicate_source(std::int64_t now_ns) const {
-    return conflict_run_ >= params_.duplicate_after && now_ns - last_conflict_ns_ <= params_.source_timeout_ns;
+    return conflict_run_ >= params_.duplicate_after && saturated_difference(now_ns, last_conflict_ns_) <= params_.source_timeout_ns;
   }
   const WriterId& conflicting_writer() const { return conflict_writer_; }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -442,6 +443,164 @@ TEST(CurrentObserverYaml, ReadsAndRejects) {
   EXPECT_NE(e.find("observer.innovation_filter"), std::string::npos) << e;
   e = error_of("observer: {type: adaptive_pi, leakage: 0}");
   EXPECT_NE(e.find("observer.leakage"), std::string::npos) << e;
+}
+
+
+// Restarts and gaps (header: "Restarts and gaps"): warm_start(), warming(), resync().
+
+/// One period of the drifting vehicle, exactly: constant body speed nu through the water (with a
+/// constant yaw rate the heading is linear and the rotation integrates in closed form) plus the
+/// constant inertial current c. (An Euler step eta + dt (R(psi) nu + c) is exact only for r = 0:
+/// with r = 0.05 rad/s at 0.8 m/s it is off by O(|nu| r dt^2), which shows as 2e-3 m/s in d.)
+Pose exact_next(const Pose& eta, const BodySpeed& nu, const Vec3& c, double dt) {
+  Pose next = eta;
+  const double psi0 = eta(3), r = nu(3), psi1 = psi0 + r * dt;
+  double dx = 0.0, dy = 0.0;
+  if (r == 0.0) {
+    dx = dt * (std::cos(psi0) * nu(0) - std::sin(psi0) * nu(1));
+    dy = dt * (std::sin(psi0) * nu(0) + std::cos(psi0) * nu(1));
+  } else {
+    const double int_cos = (std::sin(psi1) - std::sin(psi0)) / r, int_sin = (std::cos(psi0) - std::cos(psi1)) / r;
+    dx = nu(0) * int_cos - nu(1) * int_sin;
+    dy = nu(0) * int_sin + nu(1) * int_cos;
+  }
+  next(0) += dx + dt * c(0);
+  next(1) += dy + dt * c(1);
+  next(2) += dt * (nu(2) + c(2));
+  next(3) = wrap_angle(psi1);
+  return next;
+}
+
+TEST(CurrentObserverRestart, WarmStartTakesTheFirstPeriodsApparentCurrent) {
+  const Vec3 c(0.2, 0.2, 0.2);
+  struct Case {
+    const char* name;
+    BodySpeed nu;
+    double psi0, tolerance;
+  };
+  for (const Case& cs : {Case{"constant heading", BodySpeed(0.8, -0.2, 0.1, 0.0), 2.5, 1e-9},
+                         Case{"yaw rate 0.05", BodySpeed(0.8, 0.1, 0.0, 0.05), 3.1, 1e-9}}) {
+    for (const auto& [type, params] : {std::pair{"plain PI", plain_pi()}, std::pair{"adaptive PI", adaptive_pi()}}) {
+      SCOPED_TRACE(std::string(cs.name) + ", " + type);
+      // The vehicle has been moving for a while when the observer joins at eta_k.
+      Pose eta_k(5.0, -3.0, 10.0, cs.psi0);
+      for (int k = 0; k < 37; ++k) eta_k = exact_next(eta_k, cs.nu, c, kDt);
+      const Pose eta_k1 = exact_next(eta_k, cs.nu, c, kDt);
+
+      CurrentObserver warm;
+      warm.configure(params, kDt);
+      EXPECT_FALSE(warm.warming());
+      warm.warm_start(eta_k);
+      EXPECT_TRUE(warm.warming());
+      EXPECT_EQ(warm.step(eta_k, cs.nu), Vec3::Zero());  // the reset instant: only latches
+      EXPECT_TRUE(warm.warming());
+      const Vec3 est = warm.step(eta_k1, cs.nu);
+      EXPECT_FALSE(warm.warming());
+      EXPECT_LT((est - c).cwiseAbs().maxCoeff(), cs.tolerance) << est.transpose();
+      EXPECT_LT(warm.innovation().cwiseAbs().maxCoeff(), 1e-15);
+      EXPECT_NEAR(warm.heading_rate_estimate(), 0.0, cs.tolerance);
+
+      // It is the steady state: further periods keep it.
+      Pose eta = eta_k1;
+      double worst = 0.0;
+      for (int k = 0; k < 50; ++k) {
+        eta = exact_next(eta, cs.nu, c, kDt);
+        worst = std::max(worst, (warm.step(eta, cs.nu) - c).cwiseAbs().maxCoeff());
+      }
+      EXPECT_LT(worst, cs.tolerance);
+
+      // Without the call at the reset instant the first step after warm_start is the period.
+      CurrentObserver direct;
+      direct.configure(params, kDt);
+      direct.warm_start(eta_k);
+      EXPECT_EQ(direct.step(eta_k1, cs.nu), est);
+      EXPECT_FALSE(direct.warming());
+
+      // A cold start from the same pose is still far from c after the same two steps.
+      CurrentObserver cold;
+      cold.configure(params, kDt);
+      cold.reset(eta_k);
+      EXPECT_FALSE(cold.warming());
+      EXPECT_EQ(cold.step(eta_k, cs.nu), Vec3::Zero());
+      const Vec3 cold_est = cold.step(eta_k1, cs.nu);
+      EXPECT_GT((cold_est - c).cwiseAbs().minCoeff(), 0.05) << cold_est.transpose();
+    }
+  }
+}
+
+TEST(CurrentObserverRestart, ResyncLatchesAGapInsteadOfIntegratingIt) {
+  const Vec3 c(0.2, 0.2, 0.2);
+  const BodySpeed nu(0.8, -0.2, 0.1, 0.0);
+  for (const auto& [type, params] : {std::pair{"plain PI", plain_pi()}, std::pair{"adaptive PI", adaptive_pi()}}) {
+    SCOPED_TRACE(type);
+    CurrentObserver with, without;
+    with.configure(params, kDt);
+    without.configure(params, kDt);
+    Pose eta(1.0, 2.0, -4.0, 0.7);
+    with.reset(eta);
+    without.reset(eta);
+    for (int k = 1; k <= 300; ++k) {
+      eta = exact_next(eta, nu, c, kDt);
+      with.step(eta, nu);
+      without.step(eta, nu);
+    }
+    ASSERT_EQ(with.estimate(), without.estimate());
+    const Vec3 before = with.estimate();
+    ASSERT_LT((before - c).cwiseAbs().maxCoeff(), 1e-4);
+
+    // 30 samples lost while the vehicle keeps moving; then the sample after the gap.
+    for (int k = 0; k < 30; ++k) eta = exact_next(eta, nu, c, kDt);
+    eta = exact_next(eta, nu, c, kDt);
+
+    with.resync();
+    EXPECT_FALSE(with.warming());
+    const Vec3 after = with.step(eta, nu);
+    EXPECT_LT((after - before).cwiseAbs().maxCoeff(), 1e-12) << after.transpose();
+    EXPECT_LT((with.eta_hat() - eta).cwiseAbs().maxCoeff(), 1e-12);  // x2 = 0 at the latched sample
+
+    const Vec3 jumped = without.step(eta, nu);
+    double moved = (jumped - before).cwiseAbs().maxCoeff();
+
+    Pose next = eta;
+    double worst_with = 0.0;
+    for (int k = 0; k < 100; ++k) {
+      next = exact_next(next, nu, c, kDt);
+      worst_with = std::max(worst_with, (with.step(next, nu) - c).cwiseAbs().maxCoeff());
+      moved = std::max(moved, (without.step(next, nu) - before).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(worst_with, 0.01);
+    EXPECT_GT((jumped - before).cwiseAbs().maxCoeff(), 0.05) << jumped.transpose();  // on the first step already
+    EXPECT_GT(moved, 0.05);
+    std::printf("[ observer ] %-12s 30-sample gap: with resync max error %.2e m/s, without it moves %.3f m/s\n", type,
+                worst_with, moved);
+  }
+}
+
+TEST(CurrentObserverRestart, WarmStartResyncAndStepDoNotAllocate) {
+  const Vec3 c(0.2, 0.2, 0.2);
+  const BodySpeed nu(0.5, 0.1, 0.0, 0.2);
+  for (const ObserverParams& params : {plain_pi(), adaptive_pi()}) {
+    CurrentObserver obs;
+    obs.configure(params, kDt);
+    Pose eta(0.0, 0.0, 0.0, 3.1);
+    std::size_t count = 0;
+    double sum = 0.0;
+    {
+      test::AllocationScope scope;
+      obs.warm_start(eta);
+      sum += obs.step(eta, nu).sum();
+      for (int k = 1; k <= 500; ++k) {
+        eta = exact_next(eta, nu, c, kDt);
+        if (k % 50 == 0) obs.resync();
+        if (k % 170 == 0) obs.warm_start(eta);
+        if (k % 7 == 3) continue;  // a lost sample
+        sum += obs.step(eta, nu).sum() + (obs.warming() ? 1.0 : 0.0);
+      }
+      count = scope.count();
+    }
+    EXPECT_EQ(count, 0u);
+    EXPECT_TRUE(std::isfinite(sum));
+  }
 }
 
 }  // namespace

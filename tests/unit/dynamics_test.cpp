@@ -102,5 +102,78 @@ TEST(Adaptive, StepDoesNotAllocate) {
   EXPECT_EQ(scope.count(), 0u);
 }
 
+
+// resume() after a pause: the integral of the speed error and the command memory restart, theta_hat
+// is kept.
+TEST(Adaptive, ResumeRestartsIntegralAndCommandMemoryKeepsTheta) {
+  vehicle::HydrodynamicModel model;
+  model.configure(vehicle::VehicleParams::load(kVehicleFile));
+  const AdaptiveParams params;  // lambda 1, gamma 1, kd 100, adaptation on
+  const BodySpeed command(0.5, 0.0, 0.0, 0.0);
+  const BodySpeed at_rest = BodySpeed::Zero();
+  // a: resume(); b: the same history and resume() at the same point; c: no resume();
+  // d: resume(), then a command other than the last one before the pause.
+  AdaptiveDynamicsController a, b, c, d;
+  for (AdaptiveDynamicsController* k : {&a, &b, &c, &d}) {
+    k->configure(params, model, 0.1);
+    for (int i = 0; i < 50; ++i) k->step(command, at_rest);  // the vehicle does not move: winds up
+  }
+  const vehicle::ParameterVector theta = a.parameters();
+  ASSERT_GT((theta - model.parameters()).cwiseAbs().maxCoeff(), 0.0);  // theta has adapted
+  ASSERT_EQ(b.parameters(), theta);
+  ASSERT_EQ(c.parameters(), theta);
+
+  std::size_t allocations = 0;
+  {
+    test::AllocationScope scope;
+    a.resume();
+    allocations = scope.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(a.parameters(), theta);  // what was learnt is kept
+  b.resume();
+  d.resume();
+
+  // The vehicle now does what was commanded: e = 0, and after resume() the integral is 0 too.
+  const BodySpeed nu = command;
+  const DynamicsOutput out_a = a.step(command, nu);
+  EXPECT_LT(out_a.sliding.cwiseAbs().maxCoeff(), 1e-12) << out_a.sliding.transpose();
+  EXPECT_LT(out_a.speed_error.cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(a.parameters(), theta);  // s = 0: no adaptation on this step
+
+  // The wrench is that of a fresh controller holding theta: Phi(nu_ref' = 0, nu_r) theta.
+  vehicle::Regressor phi;
+  phi.setZero(4, theta.size());
+  model.regressor(BodySpeed::Zero(), nu, phi);
+  const Wrench expected = phi * theta;
+  EXPECT_LT((out_a.wrench - expected).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + expected.cwiseAbs().maxCoeff()))
+      << out_a.wrench.transpose() << " vs " << expected.transpose();
+
+  const DynamicsOutput out_b = b.step(command, nu);
+  EXPECT_EQ(out_b.wrench, out_a.wrench);
+  EXPECT_EQ(out_b.sliding, out_a.sliding);
+  EXPECT_EQ(out_b.speed_error, out_a.speed_error);
+  EXPECT_EQ(b.parameters(), a.parameters());
+
+  // Without resume() the wound-up integral is still there: s = Lambda * integral = -2.5 in surge.
+  const DynamicsOutput out_c = c.step(command, nu);
+  EXPECT_GT(out_c.sliding.cwiseAbs().maxCoeff(), 1.0) << out_c.sliding.transpose();
+  EXPECT_NEAR(out_c.sliding(0), -params.lambda * 50 * 0.1 * 0.5, 1e-9);
+  EXPECT_NE(out_c.wrench, out_a.wrench);
+
+  // No command-derivative term across the pause: a command of 0.2 after 0.5 before it is not
+  // an acceleration of -3 m/s^2.
+  const BodySpeed other(0.2, 0.0, 0.0, 0.0);
+  const DynamicsOutput out_d = d.step(other, other);
+  EXPECT_LT(out_d.sliding.cwiseAbs().maxCoeff(), 1e-12);
+  model.regressor(BodySpeed::Zero(), other, phi);
+  const Wrench expected_d = phi * theta;
+  EXPECT_LT((out_d.wrench - expected_d).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + expected_d.cwiseAbs().maxCoeff()))
+      << out_d.wrench.transpose() << " vs " << expected_d.transpose();
+  // The memory restarts from that command: the next step with it has no derivative either.
+  const DynamicsOutput out_d2 = d.step(other, other);
+  EXPECT_EQ(out_d2.wrench, out_d.wrench);
+}
+
 }  // namespace
 }  // namespace hov::dyn
