@@ -65,6 +65,10 @@ if(HOV_SANITIZE)
   list(APPEND HOV_NODE_CLI_ENV HOV_SANITIZED=1)
 endif()
 set_tests_properties(node_cli PROPERTIES LABELS cli ENVIRONMENT "${HOV_NODE_CLI_ENV}")
+# hov_record -o FILE started again writes FILE.1.mcap, ..., never overwrites (DDS domain 57).
+add_test(NAME record_no_overwrite
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/record_no_overwrite.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 57)
+set_tests_properties(record_no_overwrite PROPERTIES LABELS cli ENVIRONMENT "${HOV_DDS_TEST_ENV}" TIMEOUT 120)
 
 # --- launcher tests ---
 # hov_launch with fake components (tests/cli/launch_fixtures/fake_node.sh): one case per behaviour,

@@ -1,9 +1,13 @@
 #include "record/mcap_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
 #include <zlib.h>
 #include <zstd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 namespace hov::record {
@@ -49,7 +53,21 @@ std::uint32_t crc32_of(const std::string& bytes) {
 }  // namespace
 
 McapWriter::McapWriter(const std::string& path, McapWriterOptions options) : path_(path), options_(std::move(options)) {
-  file_ = std::fopen(path.c_str(), "wb");
+  if (options_.exclusive) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      if (errno == EEXIST) throw FileExists(path + ": exists (not overwritten)");
+      throw std::runtime_error(path + ": cannot create (" + std::strerror(errno) + ")");
+    }
+    file_ = ::fdopen(fd, "wb");
+    if (file_ == nullptr) {
+      ::close(fd);
+      ::unlink(path.c_str());  // created above, empty
+      throw std::runtime_error(path + ": cannot open for writing");
+    }
+  } else {
+    file_ = std::fopen(path.c_str(), "wb");
+  }
   if (file_ == nullptr) throw std::runtime_error(path + ": cannot open for writing");
   write_raw(std::string(kMagic, 8));
   std::string header;

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -26,11 +27,21 @@ struct McapWriterOptions {
   std::size_t chunk_size = 1 << 20;                         ///< bytes of uncompressed records per chunk
   std::chrono::milliseconds flush_period{1000};             ///< a chunk never stays open longer
   std::string library = "hov_record";
+  /// Create `path` and never open an existing file (O_CREAT|O_EXCL, atomic: of two writers
+  /// started at once only one gets the name); FileExists when it is there. Default: truncate.
+  bool exclusive = false;
+};
+
+/// Thrown by an exclusive McapWriter whose path exists (a file, directory or link).
+class FileExists : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 class McapWriter {
  public:
-  /// Opens (truncates) `path`; throws std::runtime_error naming it.
+  /// Opens (truncates) `path`, or with options.exclusive creates it (FileExists if it exists);
+  /// throws std::runtime_error naming it.
   McapWriter(const std::string& path, McapWriterOptions options = {});
   ~McapWriter();
   McapWriter(const McapWriter&) = delete;

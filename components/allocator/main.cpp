@@ -20,8 +20,8 @@
 // (mw::Input), and never reaches a thruster; health with an unknown thruster or an efficiency
 // outside [0, 1] is rejected. A wrench that is a safety stop becomes a zero-thrust command carrying
 // the same stop (nothing allocated). No wrench within the deadline: a missed deadline, and a
-// zero-thrust stop (stage allocator, hov/wrench) is published once per deadline until wrenches
-// return; then allocation resumes. The vehicle reports either stop in hov/state.thrust_stop.
+// zero-thrust stop (stage allocator, hov/wrench) is published, then once per loop period until
+// wrenches return; then allocation resumes. The vehicle reports either stop in hov/state.thrust_stop.
 #include "allocation/allocator.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
@@ -62,6 +62,10 @@ int main(int argc, char** argv) {
     mw::to_vector(efficiency, allocation.handled_efficiency());
     const auto deadline = std::chrono::duration_cast<std::chrono::steady_clock::duration>(app.input_deadline());
     auto wrench_due = std::chrono::steady_clock::now() + deadline;
+    // A stop is repeated every loop period, so the vehicle always holds a recent one (and reports
+    // this stage, not its own command timeout).
+    const auto stop_repeat = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(app.mode() == mw::RunMode::lockstep ? app.deadline() : app.loop_period()));
     msg::ThrusterCommand zero_command = command;
     std::uint64_t seen = wakeup.generation(), allocations = 0;
     mw::RepeatGuard repeat;
@@ -151,7 +155,7 @@ int main(int argc, char** argv) {
         mw::mark_stop(zero_command.header(), msg::STAGE_ALLOCATOR, wrench_in.trace_code());
         command_out.write(zero_command);
         status.sample_out();
-        wrench_due = std::chrono::steady_clock::now() + deadline;
+        wrench_due = std::chrono::steady_clock::now() + stop_repeat;  // every period while wrenches are missing
         continue;
       }
       wakeup.wait_until(seen, std::min(wrench_due, std::chrono::steady_clock::now() + mw::kStopCheck));

@@ -17,7 +17,7 @@
 // deadline) and the state itself received within the deadline (lockstep: state k itself);
 // otherwise a stop wrench (stage dynamics, the stale input). No speed command within the deadline:
 // a missed deadline and a stop wrench (stage dynamics, hov/speed_command) derived from the newest
-// state, once per deadline until commands return, so the allocator commands zero thrust at once.
+// state, then one per loop period until commands return, so the allocator commands zero thrust at once.
 // After any stop, and when the vehicle's incarnation changes, the controller resumes (integral and
 // command memory restart; the adaptive estimate is kept).
 #include "allocation/allocator.hpp"
@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
     mw::RepeatGuard repeat;
     bool running = false;  // false: the next step resumes the controller (after a stop or a restart)
+    bool stopping_for_command = false;  // stop wrenches published because speed commands are missing
+    const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(app.loop_period()));
     std::uint64_t incarnation = 0;
 
     // A stop wrench deriving from `source` (stage dynamics unless passed on from upstream).
@@ -66,17 +68,21 @@ int main(int argc, char** argv) {
     while (!mw::stop_requested()) {
       mw::report_inputs(status, command_in, state_in, allocation_in);
       status.publish_if_due();
-      if (!command_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
+      // While commands are missing the stop is repeated every loop period (lockstep: every deadline).
+      const auto wait = stopping_for_command && !lockstep ? period : deadline;
+      if (!command_in.wait_new(std::chrono::steady_clock::now() + wait)) {
         if (command_in.have()) {  // not before the stack has started
           status.input_missing("hov/speed_command missed its deadline: stop wrench (zero thrust downstream)");
           state_in.poll();
           if (state_in.have()) {
             publish_stop(state_in.latest().header(), mw::wall_time_ns(), command_in.trace_code(),
                          "hov/speed_command missed its deadline");
+            stopping_for_command = true;
           }
         }
         continue;
       }
+      stopping_for_command = false;
       const msg::SpeedCommand& command = command_in.latest();
       const std::uint64_t k = command.header().source_sequence();
       if (repeat.repeated(command.header())) {

@@ -141,7 +141,8 @@ int main(int argc, char** argv) {
         for (const auto& name : node_params.startup_components) {
           if (!ready_components.count(name)) return false;
         }
-        return command_in.reader().matched() > 0 && state_out.matched() >= node_params.startup_readers;
+        // + 1: this node's own watch of hov/state (another vehicle with this id) is a reader too.
+        return command_in.reader().matched() > 0 && state_out.matched() >= node_params.startup_readers + 1;
       };
       while (!ready() && std::chrono::steady_clock::now() < until && !mw::stop_requested()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -152,7 +153,7 @@ int main(int argc, char** argv) {
           if (!ready_components.count(name)) missing += " " + name;
         }
         spdlog::warn("after {} s: {} thruster-command writer(s), {} of {} hov/state readers, not ready:{}; starting anyway",
-                     node_params.startup_timeout, command_in.reader().matched(), state_out.matched(),
+                     node_params.startup_timeout, command_in.reader().matched(), state_out.matched() - 1,
                      node_params.startup_readers, missing.empty() ? " -" : missing);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the remaining endpoint matches of the stack
@@ -275,9 +276,13 @@ int main(int argc, char** argv) {
         command_in.poll();
         allocation_in.poll();  // only lockstep waits on it; taking it keeps the superseded count meaningful
         // Fresh: derives from state k - freshness_periods or later, received within the deadline.
-        const char* stale = command_in.have() ? command_in.stale(state.header(), freshness) : nullptr;
+        // A stop is honoured whatever state it derives from (it can only zero the thrust), as long
+        // as it is recent: the allocator's own stop repeats the source of the last wrench it had.
+        const bool recent_stop = command_in.have() && mw::is_stop(command_in.latest().header()) &&
+                                 command_in.age_ns() <= freshness.max_age_ns;
+        const char* stale = command_in.have() && !recent_stop ? command_in.stale(state.header(), freshness) : nullptr;
         if (stale != nullptr) status.stale("hov/thruster_command", stale);
-        have_command = command_in.have() && stale == nullptr;
+        have_command = recent_stop || (command_in.have() && stale == nullptr);
       }
       const mw::StepStart start;
       if (have_command && mw::is_stop(command_in.latest().header())) {

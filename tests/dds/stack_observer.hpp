@@ -15,9 +15,13 @@ namespace hov::test {
 
 struct Observed {
   std::uint64_t sequence = 0;
+  std::uint64_t incarnation = 0;
   std::int64_t publish_time_ns = 0;
+  std::int64_t received_ns = 0;  // wall clock when the test drained it
   bool zero_thrust = false;
   bool timed_out = false;
+  std::uint32_t stop_stage = 0, stop_input = 0;  // hov/state.thrust_stop
+  std::vector<double> thrust;
   double position_error = -1.0;  // against the reference of the same sequence, when it arrived
 };
 
@@ -46,18 +50,30 @@ class StackObserver {
     while (states_.take_next(state)) {
       Observed& o = observed_[state.header().source_sequence()];
       o.sequence = state.header().source_sequence();
+      o.incarnation = state.header().source_incarnation();
       o.publish_time_ns = state.header().publish_time_ns();
+      o.received_ns = mw::wall_time_ns();
       o.timed_out = state.thrust_timed_out();
+      o.stop_stage = state.thrust_stop().stage();
+      o.stop_input = state.thrust_stop().input();
+      o.thrust = state.thrust_applied();
       o.zero_thrust = true;
       for (double t : state.thrust_applied()) o.zero_thrust = o.zero_thrust && t == 0.0;
+      o.position_error = -1.0;
       poses_[o.sequence] = state.pose();
+      timeline_.push_back(o);
+      timeline_poses_[{o.incarnation, o.sequence}] = {timeline_.size() - 1, state.pose()};
       join(o.sequence);
+      join_timeline(o.incarnation, o.sequence);
     }
     msg::Reference reference;
     while (references_.take_next(reference)) {
       if (reference.points().empty()) continue;
       reference_poses_[reference.header().source_sequence()] = reference.points()[0].pose();
+      timeline_references_[{reference.header().source_incarnation(), reference.header().source_sequence()}] =
+          reference.points()[0].pose();
       join(reference.header().source_sequence());
+      join_timeline(reference.header().source_incarnation(), reference.header().source_sequence());
     }
     msg::ComponentStatus status;
     while (statuses_.take_next(status)) last_status_[status.component_name().to_string()] = status;
@@ -84,6 +100,9 @@ class StackObserver {
         timeout);
   }
   const std::map<std::uint64_t, Observed>& observed() const { return observed_; }
+  /// Every state in arrival order, across restarts of the vehicle (incarnations), with the position
+  /// error against the reference of the same incarnation and sequence.
+  const std::vector<Observed>& timeline() const { return timeline_; }
   const std::map<std::string, msg::ComponentStatus>& statuses() const { return last_status_; }
 
  private:
@@ -94,6 +113,15 @@ class StackObserver {
     double sq = 0.0;
     for (int i = 0; i < 3; ++i) sq += (p->second[i] - r->second[i]) * (p->second[i] - r->second[i]);
     observed_[k].position_error = std::sqrt(sq);
+  }
+
+  void join_timeline(std::uint64_t incarnation, std::uint64_t k) {
+    auto p = timeline_poses_.find({incarnation, k});
+    auto r = timeline_references_.find({incarnation, k});
+    if (p == timeline_poses_.end() || r == timeline_references_.end()) return;
+    double sq = 0.0;
+    for (int i = 0; i < 3; ++i) sq += (p->second.second[i] - r->second[i]) * (p->second.second[i] - r->second[i]);
+    timeline_[p->second.first].position_error = std::sqrt(sq);
   }
 
   mw::Participant participant_;
@@ -109,6 +137,9 @@ class StackObserver {
   std::map<std::uint64_t, Observed> observed_;
   std::map<std::uint64_t, std::array<double, 4>> poses_, reference_poses_;
   std::map<std::string, msg::ComponentStatus> last_status_;
+  std::vector<Observed> timeline_;
+  std::map<std::pair<std::uint64_t, std::uint64_t>, std::pair<std::size_t, std::array<double, 4>>> timeline_poses_;
+  std::map<std::pair<std::uint64_t, std::uint64_t>, std::array<double, 4>> timeline_references_;
 };
 
 }  // namespace hov::test

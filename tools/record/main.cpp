@@ -1,7 +1,13 @@
 // hov_record: records topics of a running stack into an MCAP file.
 //
-//   hov_record -o run.mcap [--domain N] [--topics hov/state,hov/wrench] [--compression zstd|none]
-//              [--duration S] [--vehicle-id N]
+//   hov_record -o run.mcap [--overwrite] [--domain N] [--topics hov/state,hov/wrench]
+//              [--compression zstd|none] [--duration S] [--vehicle-id N]
+//
+// Never overwrites (issue 12: a recorder restarted by the launcher kept only the last part of the
+// run): when run.mcap or a split of it exists, it writes the next name after the highest one,
+// run.1.mcap, run.2.mcap, ... (a name without .mcap gets .1, .2, ...), and says so on stderr. The
+// file is created with O_CREAT|O_EXCL (McapWriterOptions::exclusive), so two recorders started at
+// once never share a file. --overwrite truncates FILE instead (the old behaviour).
 //
 // One channel per topic (message encoding cdr: the serialized payload with its 4-byte
 // encapsulation header, as the writer sent it), one schema per type (encoding omgidl, the text of
@@ -17,6 +23,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <set>
@@ -94,6 +101,44 @@ std::unique_ptr<Channel> make_channel(const std::string& topic, mw::Participant&
   return nullptr;
 }
 
+/// FILE's numbered names are DIR/PREFIX n SUFFIX: run.mcap -> run.1.mcap (prefix "run.", suffix
+/// ".mcap"), run -> run.1 (prefix "run.", no suffix).
+struct NumberedNames {
+  std::filesystem::path dir;
+  std::string prefix, suffix;
+  explicit NumberedNames(const std::string& file) : dir(std::filesystem::path(file).parent_path()) {
+    const std::string ext = ".mcap", name = std::filesystem::path(file).filename().string();
+    const bool has_ext = name.size() > ext.size() && name.ends_with(ext);
+    prefix = (has_ext ? name.substr(0, name.size() - ext.size()) : name) + ".";
+    suffix = has_ext ? ext : "";
+  }
+  std::string name(unsigned n) const { return (dir / (prefix + std::to_string(n) + suffix)).string(); }
+  /// The highest n whose name exists (0: none), from a listing of the directory, so that a removed
+  /// earlier split does not put a later recording before the others.
+  unsigned highest_existing() const {
+    unsigned highest = 0;
+    std::error_code ec;
+    for (std::filesystem::directory_iterator it(dir.empty() ? "." : dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const auto entry = it->path().filename().string();
+      if (entry.size() <= prefix.size() + suffix.size() || !entry.starts_with(prefix) || !entry.ends_with(suffix)) {
+        continue;
+      }
+      const auto digits = entry.substr(prefix.size(), entry.size() - prefix.size() - suffix.size());
+      if (digits.size() > 9 || digits[0] == '0' ||
+          !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        continue;
+      }
+      highest = std::max(highest, static_cast<unsigned>(std::stoul(digits)));
+    }
+    return highest;
+  }
+};
+
+bool path_exists(const std::string& path) {  // a dangling link too: O_EXCL refuses it as well
+  std::error_code ec;
+  return std::filesystem::exists(std::filesystem::symlink_status(path, ec));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -104,9 +149,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> topics = kAllTopics;
   int domain = 0, vehicle_id = -1;
   double duration = 0.0, stop_grace = 1.5;
-  app.add_option("-o,--output", output, "MCAP file to write (given twice: the last one)")
+  bool overwrite = false;
+  app.add_option("-o,--output", output,
+                 "MCAP file to write (given twice: the last one); if it or a split of it exists, the next free "
+                 "STEM.1.mcap, STEM.2.mcap, ... (FILE.1, ... without .mcap): never overwritten")
       ->required()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app.add_flag("--overwrite", overwrite, "Truncate FILE if it exists instead of writing the next free name");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--topics", topics, "Topics to record (default: all of the project's)")->delimiter(',');
   app.add_option("--vehicle-id", vehicle_id, "Only this vehicle's samples (default: every vehicle)");
@@ -136,13 +185,41 @@ int main(int argc, char** argv) {
   try {
     record::McapWriterOptions options;
     options.compression = compression == "zstd" ? record::Compression::zstd : record::Compression::none;
-    record::McapWriter writer(output, options);
+    // The file: FILE, or (FILE or a split of it exists) the next numbered name after the highest;
+    // created exclusively, so a name another recorder took meanwhile is skipped.
+    std::unique_ptr<record::McapWriter> file;
+    std::string path = output, note;
+    if (overwrite) {
+      if (path_exists(output)) note = " (--overwrite: " + output + " replaced)";
+      file = std::make_unique<record::McapWriter>(output, options);
+    } else {
+      if (std::error_code ec; std::filesystem::is_directory(output, ec)) {
+        throw std::runtime_error(output + ": is a directory");
+      }
+      options.exclusive = true;
+      const NumberedNames names(output);
+      const unsigned highest = names.highest_existing();
+      std::string kept = path_exists(output) ? output : highest > 0 ? names.name(highest) : "";
+      for (unsigned n = kept.empty() ? 0 : highest + 1;; ++n) {
+        path = n == 0 ? output : names.name(n);
+        try {
+          file = std::make_unique<record::McapWriter>(path, options);
+          break;
+        } catch (const record::FileExists&) {
+          if (kept.empty()) kept = path;  // created by another recorder since the listing
+          if (n > highest + 1000) throw;
+        }
+      }
+      if (!kept.empty()) note = " (" + kept + " exists: not overwritten)";
+    }
+    record::McapWriter& writer = *file;
     network.domain = domain;
     mw::Participant participant(network);
     mw::Wakeup wakeup;
     std::vector<std::unique_ptr<Channel>> channels;
     for (const auto& t : topics) channels.push_back(make_channel(t, participant, vehicle_id, wakeup, writer));
-    std::fprintf(stderr, "recording %zu topics of domain %d to %s\n", channels.size(), domain, output.c_str());
+    std::fprintf(stderr, "recording %zu topics of domain %d to %s%s\n", channels.size(), domain, path.c_str(),
+                 note.c_str());
     // ComponentStatus "ready" once every channel has matched a writer: a lockstep vehicle whose
     // config lists the recorder in startup_components waits for it, so no step is missed.
     mw::NodeStatus status(participant, "recorder", vehicle_id >= 0 ? static_cast<unsigned>(vehicle_id) : 1u, 1.0, 0.1);
@@ -174,7 +251,7 @@ int main(int argc, char** argv) {
     for (auto& c : channels) c->drain();
     writer.close();
     std::printf("%llu messages recorded to %s\n", static_cast<unsigned long long>(writer.message_count()),
-                output.c_str());
+                path.c_str());
     std::size_t i = 0;
     for (const auto& [channel, n] : writer.channel_message_counts()) {
       std::printf("  %-24s %10llu\n", topics[i++].c_str(), static_cast<unsigned long long>(n));

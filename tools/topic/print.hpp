@@ -121,10 +121,19 @@ class Emitter {
   std::string out_;
 };
 
+inline void emit(Emitter& e, const char* name, const msg::SafetyStop& stop) {
+  e.object(name, [&] {
+    e.field("stage", stop.stage());
+    e.field("input", stop.input());
+  });
+}
+
 inline void emit(Emitter& e, const msg::MessageHeader& h) {
   e.object("header", [&] {
     e.field("source_sequence", static_cast<unsigned long long>(h.source_sequence()));
+    e.field("source_incarnation", static_cast<unsigned long long>(h.source_incarnation()));
     e.field("source_time", h.source_time());
+    emit(e, "stop", h.stop());
     e.field("publish_time_ns", static_cast<long long>(h.publish_time_ns()));
   });
 }
@@ -137,6 +146,7 @@ inline void emit(Emitter& e, const msg::VehicleState& s) {
   e.field("speed_through_water", s.speed_through_water());
   e.field("thrust_applied", s.thrust_applied());
   e.field("thrust_timed_out", s.thrust_timed_out());
+  emit(e, "thrust_stop", s.thrust_stop());
   e.field("true_current", s.true_current());
   e.field("true_efficiency", s.true_efficiency());
 }
@@ -222,6 +232,10 @@ inline void emit(Emitter& e, const msg::ComponentStatus& s) {
   e.field("step_time_mean", s.step_time_mean());
   e.field("step_time_max", s.step_time_max());
   e.field("overruns", static_cast<unsigned long long>(s.overruns()));
+  e.field("samples_stale", static_cast<unsigned long long>(s.samples_stale()));
+  e.field("source_conflicts", static_cast<unsigned long long>(s.source_conflicts()));
+  e.field("duplicate_source", s.duplicate_source());
+  e.field("safety_stops", static_cast<unsigned long long>(s.safety_stops()));
 }
 
 }  // namespace hov::topic

@@ -1,0 +1,172 @@
+#pragma once
+// Disrupting a running real-time stack and measuring what the vehicle did (tests/dds/stack_safety_test.cpp,
+// tests/dds/stack_chaos_test.cpp): the launcher's children by name (SIGKILL, SIGSTOP/SIGCONT),
+// stray samples from a participant of the test's own, and, from the vehicle's states, the periods
+// to zero thrust and the time to recover.
+//
+// Figures are counted on the vehicle's own clock (state sequence numbers, 10 per second at 10 Hz),
+// never in wall-clock thresholds, so a loaded machine slows a run without failing it.
+#include <signal.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "hov_msgsPubSubTypes.h"
+#include "middleware/dds.hpp"
+#include "stack_observer.hpp"
+#include "stack_support.hpp"
+
+namespace hov::test {
+
+/// The pid of the running instance of `component` (the launcher's last "started NAME (pid N)").
+inline pid_t current_pid(const std::string& launcher_log, const std::string& component) {
+  const auto pids = started_pids(launcher_log, component);
+  return pids.empty() ? -1 : pids.back();
+}
+
+/// What one disruption did to the vehicle, from the states in arrival order (StackObserver::timeline()).
+struct DisruptionOutcome {
+  std::string what;
+  std::size_t injected = 0;           ///< timeline index of the last state before the disruption
+  std::optional<std::size_t> zero;     ///< first state after it with zero thrust applied
+  std::optional<std::size_t> back;     ///< first state after `zero` with thrust again
+  std::optional<std::size_t> recovered;  ///< first state from which tracking holds (see recovered_after)
+  std::uint32_t stop_stage = 0, stop_input = 0;  ///< thrust_stop of the first zero state
+  /// Periods from the disruption to zero thrust (sequence difference on the vehicle's clock; the
+  /// number of states in between when the vehicle itself restarted).
+  double periods_to_zero(const std::vector<Observed>& timeline) const {
+    if (!zero) return -1.0;
+    const Observed& a = timeline[injected];
+    const Observed& b = timeline[*zero];
+    return a.incarnation == b.incarnation ? static_cast<double>(b.sequence - a.sequence) : static_cast<double>(*zero - injected);
+  }
+  /// Seconds of vehicle time from thrust coming back to tracking (10 Hz: 0.1 s per state).
+  double recovery_seconds(const std::vector<Observed>& timeline, double period) const {
+    if (!back || !recovered) return -1.0;
+    const Observed& a = timeline[*back];
+    const Observed& b = timeline[*recovered];
+    return a.incarnation == b.incarnation ? period * static_cast<double>(b.sequence - a.sequence)
+                                          : period * static_cast<double>(*recovered - *back);
+  }
+};
+
+/// Tracking holds from index i: the next `hold` states all have thrust and a position error below `bound`.
+inline bool tracking_from(const std::vector<Observed>& timeline, std::size_t i, std::size_t hold, double bound) {
+  if (i + hold > timeline.size()) return false;
+  for (std::size_t j = i; j < i + hold; ++j) {
+    if (timeline[j].zero_thrust || timeline[j].position_error < 0.0 || timeline[j].position_error > bound) return false;
+  }
+  return true;
+}
+
+/// Fills zero, back and recovered of `outcome` from the timeline as far as it goes.
+inline void analyse(const std::vector<Observed>& timeline, DisruptionOutcome& outcome, std::size_t hold, double bound) {
+  for (std::size_t i = outcome.injected + 1; i < timeline.size() && !outcome.zero; ++i) {
+    if (timeline[i].zero_thrust) {
+      outcome.zero = i;
+      outcome.stop_stage = timeline[i].stop_stage;
+      outcome.stop_input = timeline[i].stop_input;
+    }
+  }
+  if (!outcome.zero) return;
+  for (std::size_t i = *outcome.zero + 1; i < timeline.size() && !outcome.back; ++i) {
+    if (!timeline[i].zero_thrust) outcome.back = i;
+  }
+  if (!outcome.back) return;
+  for (std::size_t i = *outcome.back; i < timeline.size() && !outcome.recovered; ++i) {
+    if (tracking_from(timeline, i, hold, bound)) outcome.recovered = i;
+  }
+}
+
+inline const char* stage_name(std::uint32_t stage) {
+  static const char* names[] = {"none", "vehicle", "reference", "observer", "kinematics", "dynamics", "allocator"};
+  return stage < 7 ? names[stage] : "?";
+}
+inline const char* input_name(std::uint32_t input) {
+  static const char* names[] = {"none", "hov/state", "hov/reference", "hov/current_estimate", "hov/speed_command",
+                                "hov/wrench", "hov/thruster_command", "hov/allocation_status"};
+  return input < 8 ? names[input] : "?";
+}
+
+/// The position error when the disruption came, its peak until tracking, and the seconds (vehicle
+/// time) from thrust coming back until the error is within 0.05 m of where it was before.
+struct ErrorProfile {
+  double before = -1.0, peak = -1.0, settle_seconds = -1.0;
+};
+inline ErrorProfile error_profile(const std::vector<Observed>& timeline, const DisruptionOutcome& o, double period) {
+  ErrorProfile p;
+  p.before = timeline[o.injected].position_error;
+  if (!o.back) return p;
+  for (std::size_t i = o.injected; i < timeline.size(); ++i) p.peak = std::max(p.peak, timeline[i].position_error);
+  for (std::size_t i = *o.back; i < timeline.size(); ++i) {
+    if (timeline[i].position_error >= 0.0 && timeline[i].position_error <= std::max(p.before, 0.0) + 0.05) {
+      p.settle_seconds = period * static_cast<double>(i - *o.back);
+      break;
+    }
+  }
+  return p;
+}
+
+inline void print_outcome(const std::vector<Observed>& timeline, const DisruptionOutcome& o, double period) {
+  const ErrorProfile e = error_profile(timeline, o, period);
+  const double outage = o.zero && o.back ? static_cast<double>(*o.back - *o.zero) : -1.0;
+  std::printf("%-34s zero thrust after %2.0f periods (stop: %s / %s) for %3.0f periods; error %.3f m before, peak %.3f m, "
+              "tracking (< bound) %.1f s and within 0.05 m of before %.1f s after thrust is back\n",
+              o.what.c_str(), o.periods_to_zero(timeline), stage_name(o.stop_stage), input_name(o.stop_input), outage,
+              e.before, e.peak, o.recovery_seconds(timeline, period), e.settle_seconds);
+}
+
+/// A participant of the test's own on the stack's domain, publishing samples a stage would not send.
+class StrayPublisher {
+ public:
+  explicit StrayPublisher(int domain)
+      : participant_(domain),
+        state_(participant_, "hov/state", "control_writer"),
+        wrench_(participant_, "hov/wrench", "control_writer"),
+        command_(participant_, "hov/thruster_command", "control_writer") {}
+
+  /// Waits (up to 5 s) until the stack's readers of these topics have matched our writers.
+  void wait_matched(int readers) {
+    eventually([&] { return state_.matched() >= readers && wrench_.matched() >= 1 && command_.matched() >= 1; },
+               std::chrono::seconds(5));
+  }
+  void state(unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation, double x) {
+    msg::VehicleState s;
+    s.vehicle_id(vehicle);
+    s.header().source_sequence(sequence);
+    s.header().source_incarnation(incarnation);
+    s.header().source_time(0.1 * static_cast<double>(sequence));
+    s.pose({x, x, x, 0.0});
+    s.thrust_applied(std::vector<double>(6, 0.0));
+    s.true_efficiency(std::vector<double>(6, 1.0));
+    state_.write(s);
+  }
+  void wrench(unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation, double value) {
+    msg::Wrench w;
+    w.vehicle_id(vehicle);
+    w.header().source_sequence(sequence);
+    w.header().source_incarnation(incarnation);
+    w.header().source_time(0.1 * static_cast<double>(sequence));
+    w.wrench({value, value, value, value});
+    wrench_.write(w);
+  }
+  void command(unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation, double thrust) {
+    msg::ThrusterCommand c;
+    c.vehicle_id(vehicle);
+    c.header().source_sequence(sequence);
+    c.header().source_incarnation(incarnation);
+    c.header().source_time(0.1 * static_cast<double>(sequence));
+    c.thrust(std::vector<double>(6, thrust));
+    command_.write(c);
+  }
+
+ private:
+  mw::Participant participant_;
+  mw::Writer<msg::VehicleStatePubSubType> state_;
+  mw::Writer<msg::WrenchPubSubType> wrench_;
+  mw::Writer<msg::ThrusterCommandPubSubType> command_;
+};
+
+}  // namespace hov::test
