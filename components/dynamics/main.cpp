@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
       // While commands are missing the stop is repeated every loop period (lockstep: every deadline).
       const auto wait = stopping_for_command && !lockstep ? period : deadline;
       if (!command_in.wait_new(std::chrono::steady_clock::now() + wait)) {
-        if (command_in.have()) {  // not before the stack has started
+        if (command_in.have() && !mw::stop_requested()) {  // not before the stack has started, nor when stopping
           status.input_missing("hov/speed_command missed its deadline: stop wrench (zero thrust downstream)");
           state_in.poll();
           if (state_in.have()) {

@@ -261,3 +261,62 @@ TEST(StackSafety, ControllerAllocatorAndVehicleRestartsStopTheVehicleAndTracking
 }
 
 }  // namespace
+
+namespace {
+
+TEST(StackSafety, TwoVehiclesWithOneIdAreReportedAndNeitherSteersTheOther) {
+  constexpr int kDomain = 69;
+  RealtimeStack first(kDomain, "twin_a", 40.0);
+  ASSERT_TRUE(first.wait_tracking(120s)) << first.log();
+  const std::uint64_t incarnation_a = first.timeline().back().incarnation;
+  // The same stack again, vehicle id 1 on the same domain.
+  RealtimeStack second(kDomain, "twin_b", 40.0);
+  std::uint64_t incarnation_b = 0;
+  ASSERT_TRUE(hov::test::eventually(
+      [&] {
+        first.observer().drain();
+        for (const auto& o : first.timeline()) {
+          if (o.incarnation != incarnation_a) incarnation_b = o.incarnation;
+        }
+        return incarnation_b != 0;
+      },
+      60s))
+      << second.log();
+  // 10 s of both vehicles.
+  const std::size_t both_from = first.timeline().size();
+  ASSERT_TRUE(hov::test::eventually(
+      [&] {
+        first.observer().drain();
+        return first.timeline().size() > both_from + 200;
+      },
+      60s));
+  const auto& t = first.timeline();
+  std::size_t states_a = 0, states_b = 0, thrust_b = 0, b_timed_out = 0;
+  double worst_a = 0.0;
+  for (std::size_t i = both_from; i < t.size(); ++i) {
+    if (t[i].incarnation == incarnation_a) {
+      ++states_a;
+      worst_a = std::max(worst_a, t[i].position_error);
+    } else if (t[i].incarnation == incarnation_b) {
+      ++states_b;
+      if (!t[i].zero_thrust) ++thrust_b;
+      if (t[i].stop_stage == msg::STAGE_VEHICLE) ++b_timed_out;
+    }
+  }
+  std::printf("two vehicles with id 1: first %zu states (max position error %.3f m), second %zu states, %zu of them "
+              "with thrust applied, %zu stopped by the vehicle itself (no command of its own incarnation)\n",
+              states_a, worst_a, states_b, thrust_b, b_timed_out);
+  EXPECT_GE(states_a, 80u);
+  EXPECT_GE(states_b, 80u);
+  // The second vehicle never applies the first stack's commands (all of them derive from the first
+  // vehicle's states: the stages followed the vehicle that spoke first); the first keeps tracking.
+  EXPECT_EQ(thrust_b, 0u);
+  EXPECT_GE(b_timed_out + 2, states_b);
+  EXPECT_LT(worst_a, kTrackingBound);
+  // Both stacks say so, loudly.
+  const std::string needle = "a second writer keeps publishing";
+  EXPECT_NE(first.log().find(needle), std::string::npos) << first.log();
+  EXPECT_NE(second.log().find(needle), std::string::npos) << second.log();
+}
+
+}  // namespace
