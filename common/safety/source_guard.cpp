@@ -17,6 +17,7 @@ void validate(const SourceGuardParams& params) {
     throw std::invalid_argument("max_rate must be in (0, 1e9] states per second");
   }
   if (params.duplicate_after == 0) throw std::invalid_argument("duplicate_after must be >= 1");
+  if (params.confirm_after < 2) throw std::invalid_argument("confirm_after must be >= 2");
 }
 
 std::int64_t saturated_difference(std::int64_t a, std::int64_t b) {
@@ -56,15 +57,19 @@ SourceVerdict SourceGuard::admit(const WriterId& writer, std::uint64_t incarnati
   } else if (incarnation != incarnation_) {
     verdict = SourceVerdict::admitted_incarnation;  // R3
   } else if (sequence < sequence_) {
+    candidate_count_ = 0;
     return SourceVerdict::from_the_past;  // R4
-  } else {
-    // R5: at most sequence_slack + ceil(elapsed * max_rate) ahead. The elapsed time is clamped at
-    // 0 (a clock read on another thread may be a little older) and at 10^6 s (no overflow).
-    const double elapsed_s = std::min(1e6, std::max(0.0, 1e-9 * static_cast<double>(silent_ns)));
-    // (At most 1e6 s x 1e9 /s = 1e15: no overflow in the cast or the sum.)
-    const auto allowed = params_.sequence_slack + static_cast<std::uint64_t>(std::ceil(elapsed_s * std::min(params_.max_rate, 1e9)));
-    if (sequence - sequence_ > allowed) return SourceVerdict::ahead_of_time;
+  } else if (sequence - sequence_ > allowance(silent_ns)) {  // R5
+    // R6: does it continue the candidate jump?
+    const bool continues = candidate_count_ > 0 && sequence >= candidate_sequence_ &&
+                           sequence - candidate_sequence_ <= allowance(saturated_difference(now_ns, candidate_ns_));
+    candidate_count_ = continues ? candidate_count_ + 1 : 1;
+    candidate_sequence_ = sequence;
+    candidate_ns_ = now_ns;
+    if (candidate_count_ < params_.confirm_after) return SourceVerdict::ahead_of_time;
+    verdict = SourceVerdict::admitted_jump;
   }
+  candidate_count_ = 0;
   if (verdict == SourceVerdict::admitted_new_source && have_ && writer == conflict_writer_) conflict_run_ = 0;
   have_ = true;
   writer_ = writer;
@@ -72,6 +77,14 @@ SourceVerdict SourceGuard::admit(const WriterId& writer, std::uint64_t incarnati
   sequence_ = sequence;
   last_ns_ = now_ns;
   return verdict;
+}
+
+std::uint64_t SourceGuard::allowance(std::int64_t elapsed_ns) const {
+  // sequence_slack + ceil(elapsed * max_rate). The elapsed time is clamped at 0 (a clock read on
+  // another thread may be a little older) and at 10^6 s; max_rate <= 1e9 (validate), so the
+  // product is at most 1e15: no overflow in the cast or the sum.
+  const double elapsed_s = std::min(1e6, std::max(0.0, 1e-9 * static_cast<double>(elapsed_ns)));
+  return params_.sequence_slack + static_cast<std::uint64_t>(std::ceil(elapsed_s * std::min(params_.max_rate, 1e9)));
 }
 
 const char* check_freshness(std::uint64_t input_incarnation, std::uint64_t input_sequence, std::int64_t input_age_ns,

@@ -31,6 +31,12 @@
 //     ahead of the last admitted one is rejected ("sequence ahead of what time allows"): the
 //     vehicle numbers at most max_rate states a second (2 / loop period in real time), so a
 //     sample 5000 periods ahead of the clock that produced the previous one is not real.
+//  R6 (a jump confirmed). A source that was behind catches up with one jump (a stage resumed
+//     after SIGSTOP publishes what it had queued, then the present): the rejected jump is held as
+//     a candidate, and once `confirm_after` consecutive samples of the same writer and incarnation
+//     continue it (each within R5 of the one before), the last of them is admitted
+//     (admitted_jump) and the sequence expectations move there. One stray sample, or any sample
+//     that does not continue the candidate, is rejected and restarts the candidate.
 //
 // Complexity O(1), no allocation, no exception (the listener thread calls it for every sample).
 #include <array>
@@ -46,6 +52,7 @@ struct SourceGuardParams {
   double max_rate = 20.0;                        ///< R5: states a second the source can produce, (0, 1e9]
   std::uint64_t sequence_slack = 10;             ///< R5: sequences allowed beyond max_rate x elapsed
   std::uint64_t duplicate_after = 3;             ///< R1: rejections of one other writer before it is a duplicate
+  std::uint64_t confirm_after = 3;               ///< R6: consecutive samples that confirm a jump, >= 2
 };
 
 /// a - b, saturated at the int64 range (times from any clock, however far apart).
@@ -58,6 +65,7 @@ enum class SourceVerdict {
   admitted,              ///< same source, same incarnation, sequence plausible
   admitted_new_source,   ///< R1 (first) or R2 (takeover): a new writer is followed from now on
   admitted_incarnation,  ///< R3: the followed writer moved to another incarnation
+  admitted_jump,         ///< R6: a jump confirmed by confirm_after consecutive samples
   other_source,          ///< R1: another writer while the followed one is alive
   from_the_past,         ///< R4
   ahead_of_time,         ///< R5
@@ -66,7 +74,7 @@ enum class SourceVerdict {
 const char* reason(SourceVerdict verdict);
 inline bool admitted(SourceVerdict v) {
   return v == SourceVerdict::admitted || v == SourceVerdict::admitted_new_source ||
-         v == SourceVerdict::admitted_incarnation;
+         v == SourceVerdict::admitted_incarnation || v == SourceVerdict::admitted_jump;
 }
 
 class SourceGuard {
@@ -91,6 +99,8 @@ class SourceGuard {
   const WriterId& conflicting_writer() const { return conflict_writer_; }
 
  private:
+  /// R5: how far ahead of the last admitted sequence a sample `elapsed_ns` later may be.
+  std::uint64_t allowance(std::int64_t elapsed_ns) const;
   SourceGuardParams params_{};
   bool have_ = false;
   WriterId writer_{};
@@ -99,6 +109,9 @@ class SourceGuard {
   WriterId conflict_writer_{};
   std::uint64_t conflicts_ = 0, conflict_run_ = 0;
   std::int64_t last_conflict_ns_ = 0;
+  // R6: the candidate jump (its last sample) and how many consecutive samples support it.
+  std::uint64_t candidate_sequence_ = 0, candidate_count_ = 0;
+  std::int64_t candidate_ns_ = 0;
 };
 
 /// Freshness of an input against the newest state a stage has seen (DESIGN.md invariant 2): the

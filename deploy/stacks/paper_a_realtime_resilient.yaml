@@ -51,7 +51,7 @@ components:
     restart_delay: 0.5
   - name: vehicle
     program: hov_vehicle
-    config: ../config/vehicle.yaml
+    config: ../config/vehicle_recorded.yaml
     ends_stack: true
     restart: on-failure
     max_restarts: 20

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
@@ -61,9 +62,12 @@ inline bool tracking_from(const std::vector<Observed>& timeline, std::size_t i, 
   return true;
 }
 
-/// Fills zero, back and recovered of `outcome` from the timeline as far as it goes.
-inline void analyse(const std::vector<Observed>& timeline, DisruptionOutcome& outcome, std::size_t hold, double bound) {
-  for (std::size_t i = outcome.injected + 1; i < timeline.size() && !outcome.zero; ++i) {
+/// Fills zero, back and recovered of `outcome` from the timeline as far as it goes, or up to the
+/// state before index `end` (the next disruption).
+inline void analyse(const std::vector<Observed>& timeline, DisruptionOutcome& outcome, std::size_t hold, double bound,
+                    std::size_t end = static_cast<std::size_t>(-1)) {
+  const std::size_t size = std::min(timeline.size(), end);
+  for (std::size_t i = outcome.injected + 1; i < size && !outcome.zero; ++i) {
     if (timeline[i].zero_thrust) {
       outcome.zero = i;
       outcome.stop_stage = timeline[i].stop_stage;
@@ -71,11 +75,11 @@ inline void analyse(const std::vector<Observed>& timeline, DisruptionOutcome& ou
     }
   }
   if (!outcome.zero) return;
-  for (std::size_t i = *outcome.zero + 1; i < timeline.size() && !outcome.back; ++i) {
+  for (std::size_t i = *outcome.zero + 1; i < size && !outcome.back; ++i) {
     if (!timeline[i].zero_thrust) outcome.back = i;
   }
   if (!outcome.back) return;
-  for (std::size_t i = *outcome.back; i < timeline.size() && !outcome.recovered; ++i) {
+  for (std::size_t i = *outcome.back; i < size && !outcome.recovered; ++i) {
     if (tracking_from(timeline, i, hold, bound)) outcome.recovered = i;
   }
 }
@@ -99,7 +103,8 @@ inline ErrorProfile error_profile(const std::vector<Observed>& timeline, const D
   ErrorProfile p;
   p.before = timeline[o.injected].position_error;
   if (!o.back) return p;
-  for (std::size_t i = o.injected; i < timeline.size(); ++i) p.peak = std::max(p.peak, timeline[i].position_error);
+  const std::size_t last = o.recovered ? *o.recovered + 1 : timeline.size();
+  for (std::size_t i = o.injected; i < last; ++i) p.peak = std::max(p.peak, timeline[i].position_error);
   for (std::size_t i = *o.back; i < timeline.size(); ++i) {
     if (timeline[i].position_error >= 0.0 && timeline[i].position_error <= std::max(p.before, 0.0) + 0.05) {
       p.settle_seconds = period * static_cast<double>(i - *o.back);
@@ -167,6 +172,97 @@ class StrayPublisher {
   mw::Writer<msg::VehicleStatePubSubType> state_;
   mw::Writer<msg::WrenchPubSubType> wrench_;
   mw::Writer<msg::ThrusterCommandPubSubType> command_;
+};
+
+constexpr double kPeriod = 0.1;               // scenario (a) at 10 Hz
+constexpr double kDeadlinePeriods = 2.5;      // deploy/config/*.yaml
+/// Zero thrust within two deadlines of a loss (+ 1: the state already out when it happened).
+constexpr double kMaxPeriodsToZero = 2.0 * kDeadlinePeriods + 1.0;
+constexpr double kRecoverySeconds = 3.0;      // the goal, after the stage is back
+constexpr double kTrackingBound = 0.3;        // m: "tracking" = position error below this ...
+constexpr std::size_t kTrackingHold = 10;     // ... for this many consecutive states (1 s)
+
+/// deploy/stacks/paper_a_realtime_resilient.yaml: every stage restarted on failure, recorded.
+inline std::string resilient_stack() { return std::string(HOV_SOURCE_DIR) + "/deploy/stacks/paper_a_realtime_resilient.yaml"; }
+
+/// One real-time stack run under the launcher, with the test's observer on its domain.
+class RealtimeStack {
+  static constexpr std::chrono::seconds kSettleTimeout{60}, kOutcomeTimeout{40};
+
+ public:
+  RealtimeStack(int domain, const std::string& name, double duration, const std::string& stack = resilient_stack())
+      : dir_(hov::test::temp_dir(name)),
+        observer_(domain),
+        launch_(std::string(HOV_BIN_DIR) + "/hov_launch",
+                {stack, "--domain", std::to_string(domain), "--arg", "vehicle=--duration=" + std::to_string(duration),
+                 "--arg", "monitor=--duration=" + std::to_string(duration), "--arg",
+                 "recorder=--output=" + (dir_ / "run.mcap").string()},
+                dir_ / "stdout.txt", dir_ / "stderr.txt") {}
+  ~RealtimeStack() { std::filesystem::remove_all(dir_); }
+
+  hov::test::StackObserver& observer() { return observer_; }
+  const std::vector<hov::test::Observed>& timeline() { return observer_.timeline(); }
+  std::string log() const { return launch_.err(); }
+  hov::test::ChildProcess& launcher() { return launch_; }
+  const std::filesystem::path& dir() const { return dir_; }
+
+  /// Waits until the start's transient is over (scenario (a): 10 s) and the last kTrackingHold
+  /// states track.
+  bool wait_tracking(std::chrono::seconds timeout) {
+    return hov::test::eventually(
+        [&] {
+          observer_.drain();
+          const auto& t = observer_.timeline();
+          return t.size() > 100 && hov::test::tracking_from(t, t.size() - kTrackingHold - 1, kTrackingHold, kTrackingBound);
+        },
+        timeout);
+  }
+  /// Waits until the outcome is complete (tracking again) or the timeout.
+  void wait_outcome(DisruptionOutcome& outcome, std::chrono::seconds timeout) {
+    hov::test::eventually(
+        [&] {
+          observer_.drain();
+          hov::test::analyse(observer_.timeline(), outcome, kTrackingHold, kTrackingBound);
+          return outcome.recovered.has_value();
+        },
+        timeout);
+  }
+  /// Sends `signal` to the running instance of `component`; the outcome starts at the last state seen.
+  DisruptionOutcome signal(const std::string& component, int sig, const std::string& what) {
+    observer_.drain();
+    DisruptionOutcome outcome;
+    outcome.what = what;
+    outcome.injected = observer_.timeline().size() - 1;
+    const pid_t pid = hov::test::current_pid(log(), component);
+    EXPECT_GT(pid, 0) << component;
+    if (pid > 0) kill(pid, sig);
+    return outcome;
+  }
+  /// SIGKILL (the launcher restarts it) and the measured outcome.
+  DisruptionOutcome kill_and_measure(const std::string& component) {
+    EXPECT_TRUE(wait_tracking(kSettleTimeout)) << "not tracking before killing " << component << "\n" << log();
+    DisruptionOutcome outcome = signal(component, SIGKILL, "SIGKILL " + component + ", restarted");
+    wait_outcome(outcome, kOutcomeTimeout);
+    return outcome;
+  }
+  /// SIGSTOP for `seconds`, SIGCONT, and the measured outcome.
+  DisruptionOutcome freeze_and_measure(const std::string& component, double seconds) {
+    EXPECT_TRUE(wait_tracking(kSettleTimeout)) << "not tracking before freezing " << component << "\n" << log();
+    DisruptionOutcome outcome = signal(component, SIGSTOP, "SIGSTOP " + component + " for 3 s");
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < until) {
+      observer_.drain();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    kill(hov::test::current_pid(log(), component), SIGCONT);
+    wait_outcome(outcome, kOutcomeTimeout);
+    return outcome;
+  }
+
+ private:
+  std::filesystem::path dir_;
+  hov::test::StackObserver observer_;
+  hov::test::ChildProcess launch_;
 };
 
 }  // namespace hov::test

@@ -24,93 +24,13 @@ using namespace std::chrono_literals;
 using hov::test::DisruptionOutcome;
 namespace msg = hov::msg;
 
+using hov::test::kDeadlinePeriods;
+using hov::test::kMaxPeriodsToZero;
+using hov::test::kPeriod;
+using hov::test::kRecoverySeconds;
+using hov::test::kTrackingBound;
+using hov::test::RealtimeStack;
 const std::string kSource = HOV_SOURCE_DIR;
-const std::string kLaunch = std::string(HOV_BIN_DIR) + "/hov_launch";
-const std::string kStack = kSource + "/deploy/stacks/paper_a_realtime_resilient.yaml";
-constexpr double kPeriod = 0.1;               // scenario (a) at 10 Hz
-constexpr double kDeadlinePeriods = 2.5;      // deploy/config/*.yaml
-constexpr double kMaxPeriodsToZero = 2.0 * kDeadlinePeriods + 1.0;
-constexpr double kRecoverySeconds = 3.0;      // the goal, after the stage is back
-constexpr double kTrackingBound = 0.3;        // m: "tracking" = position error below this ...
-constexpr std::size_t kTrackingHold = 10;     // ... for this many consecutive states (1 s)
-
-/// One real-time stack run under the launcher, with the test's observer on its domain.
-class RealtimeStack {
- public:
-  RealtimeStack(int domain, const std::string& name, double duration, const std::string& stack = kStack)
-      : dir_(hov::test::temp_dir(name)),
-        observer_(domain),
-        launch_(kLaunch,
-                {stack, "--domain", std::to_string(domain), "--arg", "vehicle=--duration=" + std::to_string(duration),
-                 "--arg", "monitor=--duration=" + std::to_string(duration), "--arg",
-                 "recorder=--output=" + (dir_ / "run.mcap").string()},
-                dir_ / "stdout.txt", dir_ / "stderr.txt") {}
-  ~RealtimeStack() { std::filesystem::remove_all(dir_); }
-
-  hov::test::StackObserver& observer() { return observer_; }
-  const std::vector<hov::test::Observed>& timeline() { return observer_.timeline(); }
-  std::string log() const { return launch_.err(); }
-  hov::test::ChildProcess& launcher() { return launch_; }
-  const std::filesystem::path& dir() const { return dir_; }
-
-  /// Waits until the start's transient is over (scenario (a): 10 s) and the last kTrackingHold
-  /// states track.
-  bool wait_tracking(std::chrono::seconds timeout) {
-    return hov::test::eventually(
-        [&] {
-          observer_.drain();
-          const auto& t = observer_.timeline();
-          return t.size() > 100 && hov::test::tracking_from(t, t.size() - kTrackingHold - 1, kTrackingHold, kTrackingBound);
-        },
-        timeout);
-  }
-  /// Waits until the outcome is complete (tracking again) or the timeout.
-  void wait_outcome(DisruptionOutcome& outcome, std::chrono::seconds timeout) {
-    hov::test::eventually(
-        [&] {
-          observer_.drain();
-          hov::test::analyse(observer_.timeline(), outcome, kTrackingHold, kTrackingBound);
-          return outcome.recovered.has_value();
-        },
-        timeout);
-  }
-  /// Sends `signal` to the running instance of `component`; the outcome starts at the last state seen.
-  DisruptionOutcome signal(const std::string& component, int sig, const std::string& what) {
-    observer_.drain();
-    DisruptionOutcome outcome;
-    outcome.what = what;
-    outcome.injected = observer_.timeline().size() - 1;
-    const pid_t pid = hov::test::current_pid(log(), component);
-    EXPECT_GT(pid, 0) << component;
-    if (pid > 0) kill(pid, sig);
-    return outcome;
-  }
-  /// SIGKILL (the launcher restarts it) and the measured outcome.
-  DisruptionOutcome kill_and_measure(const std::string& component) {
-    EXPECT_TRUE(wait_tracking(60s)) << "not tracking before killing " << component << "\n" << log();
-    DisruptionOutcome outcome = signal(component, SIGKILL, "SIGKILL " + component + ", restarted");
-    wait_outcome(outcome, 40s);
-    return outcome;
-  }
-  /// SIGSTOP for `seconds`, SIGCONT, and the measured outcome.
-  DisruptionOutcome freeze_and_measure(const std::string& component, double seconds) {
-    EXPECT_TRUE(wait_tracking(60s)) << "not tracking before freezing " << component << "\n" << log();
-    DisruptionOutcome outcome = signal(component, SIGSTOP, "SIGSTOP " + component + " for 3 s");
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < until) {
-      observer_.drain();
-      std::this_thread::sleep_for(20ms);
-    }
-    kill(hov::test::current_pid(log(), component), SIGCONT);
-    wait_outcome(outcome, 40s);
-    return outcome;
-  }
-
- private:
-  std::filesystem::path dir_;
-  hov::test::StackObserver observer_;
-  hov::test::ChildProcess launch_;
-};
 
 /// The safety goals of one disruption of a stage: zero thrust within two deadlines, told by whom,
 /// and tracking within kRecoverySeconds of thrust coming back.

@@ -251,7 +251,47 @@ TEST(SourceGuard, R5LongSilenceIsClampedAndHugeJumpsDoNotWrap) {
   EXPECT_EQ(g.last_sequence(), 20'000'010u);
 }
 
+TEST(SourceGuard, R6AJumpConfirmedByConsecutiveSamplesIsAdmitted) {
+  // Bug found by the chaos test: a dynamics controller resumed after SIGSTOP published one wrench
+  // of the state it had been working on, then the present one, 24 periods ahead, 0.1 s later; the
+  // allocator rejected every wrench as "ahead of what time allows" until its allowance caught up
+  // (1.2 s), and the vehicle, in turn, its commands: 5.8 s of zero thrust after a 2.4 s freeze.
+  SourceGuard guard;
+  const std::uint64_t inc = 7;
+  EXPECT_EQ(guard.admit(kA, inc, 100, 0), SourceVerdict::admitted_new_source);
+  EXPECT_EQ(guard.admit(kA, inc, 101, 100 * kMs), SourceVerdict::admitted);  // the queued one
+  // The present: 24 ahead 0.1 s later (allowance 10 + 2 = 12); then consecutive samples on time.
+  EXPECT_EQ(guard.admit(kA, inc, 125, 200 * kMs), SourceVerdict::ahead_of_time);
+  EXPECT_EQ(guard.admit(kA, inc, 126, 300 * kMs), SourceVerdict::ahead_of_time);
+  EXPECT_EQ(guard.admit(kA, inc, 127, 400 * kMs), SourceVerdict::admitted_jump);
+  EXPECT_EQ(guard.last_sequence(), 127u);
+  EXPECT_EQ(guard.admit(kA, inc, 128, 500 * kMs), SourceVerdict::admitted);
+  EXPECT_EQ(guard.admit(kA, inc, 101, 600 * kMs), SourceVerdict::from_the_past);
+}
+
+TEST(SourceGuard, R6OneStraySampleOrAnInconsistentOneIsNeverAdmitted) {
+  SourceGuard guard;
+  const std::uint64_t inc = 7;
+  ASSERT_EQ(guard.admit(kA, inc, 100, 0), SourceVerdict::admitted_new_source);
+  // Stray jumps interleaved with the real sequence: each real sample restarts the candidate.
+  for (int i = 1; i <= 20; ++i) {
+    const std::int64_t t = i * 100 * kMs;
+    EXPECT_EQ(guard.admit(kA, inc, 5000 + static_cast<std::uint64_t>(i), t), SourceVerdict::ahead_of_time) << i;
+    EXPECT_EQ(guard.admit(kA, inc, 100 + static_cast<std::uint64_t>(i), t + kMs), SourceVerdict::admitted) << i;
+  }
+  // Candidates that do not continue each other (too far apart for the time between them).
+  EXPECT_EQ(guard.admit(kA, inc, 6000, 3 * kSec), SourceVerdict::ahead_of_time);
+  EXPECT_EQ(guard.admit(kA, inc, 7000, 3 * kSec + 100 * kMs), SourceVerdict::ahead_of_time);
+  EXPECT_EQ(guard.admit(kA, inc, 8000, 3 * kSec + 200 * kMs), SourceVerdict::ahead_of_time);
+  EXPECT_EQ(guard.last_sequence(), 120u);
+}
+
 TEST(SourceGuard, ValidateRejectsBadParameters) {
+  {
+    SourceGuardParams p;
+    p.confirm_after = 1;
+    EXPECT_THROW(validate(p), std::invalid_argument);
+  }
   auto message = [](const SourceGuardParams& p) -> std::string {
     try {
       validate(p);

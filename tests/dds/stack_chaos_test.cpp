@@ -1,0 +1,287 @@
+// Chaos (issue 12): the real-time stack of deploy/stacks/paper_a_realtime_resilient.yaml (scenario
+// (a), 10 Hz, every stage restarted on failure, every topic recorded) while a driver injects, at
+// random (a seeded choice), SIGKILL and SIGSTOP/SIGCONT (1-3 s) of every stage, the vehicle
+// included, stray samples (a state, a wrench, thruster commands from another participant) and
+// floods (hov/state of another vehicle id at 3 kHz for 2 s). Each disruption comes once the stack
+// tracks again after the one before.
+//
+// Checked from the recording (the recorder's MCAP files, read with record::McapReader), per state
+// of every incarnation of the vehicle:
+//   - the applied thrust is always finite and in [-1, 1];
+//   - zero thrust comes within two deadlines (kMaxPeriodsToZero) of a stage's loss or freeze;
+//   - one stray sample changes nothing applied (no zero thrust after it);
+//   - tracking (kTrackingBound) returns within kChaosRecoverySeconds of thrust coming back;
+//   - every state of every incarnation is in the recording (sequences 0..last, none missing);
+// and from the launcher's log: no component crashed (the only deaths are the test's SIGKILLs).
+// HOV_CHAOS_SECONDS (default 120) and HOV_CHAOS_SEED (default 12) set the run; the figures are
+// printed for docs/ARCHITECTURE.md. Own DDS domain id 70.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <regex>
+#include <set>
+#include <thread>
+
+#include "record/mcap_reader.hpp"
+#include "stack_disruption.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using hov::test::DisruptionOutcome;
+using hov::test::Observed;
+namespace msg = hov::msg;
+
+constexpr int kDomain = 70;
+/// Recovery goal under chaos: as for one disruption (the stack is settled before each one).
+constexpr double kChaosRecoverySeconds = hov::test::kRecoverySeconds;
+
+enum class Kind { kill, freeze, stray_state, stray_wrench, stray_command, flood };
+const char* const kStages[] = {"vehicle", "observer", "reference", "kinematics", "dynamics", "allocator"};
+
+struct Injection {
+  Kind kind;
+  std::string stage;  // kill, freeze
+  std::int64_t wall_ns = 0;  // when it began (CLOCK_REALTIME, as the states' publish_time_ns)
+  std::int64_t end_ns = 0;   // when it ended (SIGCONT, end of the flood)
+  std::string what;
+};
+
+template <class Sample, class PubSub>
+bool decode(const hov::record::McapMessage& m, Sample& out) {
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(m.size));
+  std::memcpy(payload.data, m.data, m.size);
+  payload.length = static_cast<std::uint32_t>(m.size);
+  PubSub type;
+  return type.deserialize(&payload, &out);
+}
+
+/// The vehicle's states from the recording files, in log-time order, with the position error against
+/// the reference of the same incarnation and sequence; the samples the test itself published are
+/// left out (their incarnations and sequences are known).
+std::vector<Observed> recorded_timeline(const std::vector<std::filesystem::path>& files,
+                                        const std::set<std::uint64_t>& stray_incarnations) {
+  struct Logged {
+    std::uint64_t log_time;
+    Observed o;
+    std::array<double, 4> pose;
+  };
+  std::vector<Logged> states;
+  std::map<std::pair<std::uint64_t, std::uint64_t>, std::array<double, 4>> references;
+  for (const auto& file : files) {
+    hov::record::McapReader reader(file.string());
+    reader.read([&](const hov::record::McapMessage& m) {
+      const std::string& topic = reader.channels().at(m.channel_id).topic;
+      if (topic == "hov/state") {
+        msg::VehicleState s;
+        if (!decode<msg::VehicleState, msg::VehicleStatePubSubType>(m, s) || s.vehicle_id() != 1) return;
+        if (stray_incarnations.count(s.header().source_incarnation()) || s.header().source_sequence() >= 5000) return;
+        Logged l{m.log_time, {}, s.pose()};
+        l.o.sequence = s.header().source_sequence();
+        l.o.incarnation = s.header().source_incarnation();
+        l.o.publish_time_ns = s.header().publish_time_ns();
+        l.o.timed_out = s.thrust_timed_out();
+        l.o.stop_stage = s.thrust_stop().stage();
+        l.o.stop_input = s.thrust_stop().input();
+        l.o.thrust = s.thrust_applied();
+        l.o.zero_thrust = std::all_of(l.o.thrust.begin(), l.o.thrust.end(), [](double v) { return v == 0.0; });
+        states.push_back(l);
+      } else if (topic == "hov/reference") {
+        msg::Reference r;
+        if (!decode<msg::Reference, msg::ReferencePubSubType>(m, r) || r.points().empty()) return;
+        references[{r.header().source_incarnation(), r.header().source_sequence()}] = r.points()[0].pose();
+      }
+    });
+  }
+  std::stable_sort(states.begin(), states.end(), [](const Logged& a, const Logged& b) { return a.log_time < b.log_time; });
+  std::vector<Observed> timeline;
+  std::set<std::pair<std::uint64_t, std::uint64_t>> seen;
+  for (auto& l : states) {
+    if (!seen.insert({l.o.incarnation, l.o.sequence}).second) continue;  // a repeat (none in real time)
+    auto r = references.find({l.o.incarnation, l.o.sequence});
+    if (r != references.end()) {
+      double sq = 0.0;
+      for (int i = 0; i < 3; ++i) sq += (l.pose[i] - r->second[i]) * (l.pose[i] - r->second[i]);
+      l.o.position_error = std::sqrt(sq);
+    }
+    timeline.push_back(l.o);
+  }
+  return timeline;
+}
+
+/// The index of the last state published before `wall_ns` (0 if none).
+std::size_t state_before(const std::vector<Observed>& timeline, std::int64_t wall_ns) {
+  std::size_t index = 0;
+  for (std::size_t i = 0; i < timeline.size(); ++i) {
+    if (timeline[i].publish_time_ns <= wall_ns) index = i;
+  }
+  return index;
+}
+
+double env_or(const char* name, double fallback) {
+  const char* value = std::getenv(name);
+  return value != nullptr ? std::atof(value) : fallback;
+}
+
+TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
+  const double seconds = env_or("HOV_CHAOS_SECONDS", 120.0);
+  const auto seed = static_cast<std::uint32_t>(env_or("HOV_CHAOS_SEED", 12.0));
+  std::mt19937 random(seed);
+  hov::test::StrayPublisher stray(kDomain);
+  // The vehicle's scenario outlasts the run (a restarted vehicle starts it again); the test ends it.
+  hov::test::RealtimeStack stack(kDomain, "chaos", seconds + 600.0);
+  ASSERT_TRUE(stack.wait_tracking(120s)) << stack.log();
+
+  const std::set<std::uint64_t> stray_incarnations = {0xbad};
+  std::vector<Injection> injections;
+  int kills = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (!stack.wait_tracking(60s)) {
+      ADD_FAILURE() << "not tracking 60 s after " << (injections.empty() ? "the start" : injections.back().what);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500 + random() % 1500));
+    Injection in;
+    const int pick = static_cast<int>(random() % 100);
+    in.kind = pick < 35 ? Kind::kill : pick < 65 ? Kind::freeze : pick < 75 ? Kind::stray_state : pick < 83 ? Kind::stray_wrench
+              : pick < 91 ? Kind::stray_command : Kind::flood;
+    in.stage = kStages[random() % 6];
+    stack.observer().drain();
+    const Observed last = stack.timeline().back();
+    in.wall_ns = hov::mw::wall_time_ns();
+    switch (in.kind) {
+      case Kind::kill:
+        in.what = "SIGKILL " + in.stage;
+        kill(hov::test::current_pid(stack.log(), in.stage), SIGKILL);
+        ++kills;
+        // Wait for the launcher's restart before anything else (its log names the new pid).
+        hov::test::eventually([&] { return hov::test::started_pids(stack.log(), in.stage).size() >= 2 &&
+                                           stack.log().rfind("started " + in.stage) > stack.log().rfind("restarting " + in.stage); },
+                              20s);
+        break;
+      case Kind::freeze: {
+        const double hold = 1.0 + static_cast<double>(random() % 2001) / 1000.0;
+        in.what = "SIGSTOP " + in.stage + " " + std::to_string(hold).substr(0, 4) + " s";
+        const pid_t pid = hov::test::current_pid(stack.log(), in.stage);
+        kill(pid, SIGSTOP);
+        std::this_thread::sleep_for(std::chrono::duration<double>(hold));
+        kill(pid, SIGCONT);
+        break;
+      }
+      case Kind::stray_state:
+        in.what = "stray state";
+        stray.state(1, 5000, 0xbad, 50.0);
+        stray.state(1, last.sequence + 5000, last.incarnation, 50.0);
+        break;
+      case Kind::stray_wrench:
+        in.what = "stray wrench";
+        stray.wrench(1, last.sequence + 5000, last.incarnation, 1e5);
+        break;
+      case Kind::stray_command:
+        in.what = "stray thruster commands";
+        for (int i = 0; i < 5; ++i) {
+          stray.command(1, last.sequence + static_cast<std::uint64_t>(i), last.incarnation, 0.9);
+          std::this_thread::sleep_for(20ms);
+        }
+        break;
+      case Kind::flood: {
+        in.what = "hov/state flood, vehicle 7, 3 kHz, 2 s";
+        const auto flood_end = std::chrono::steady_clock::now() + 2s;
+        auto next = std::chrono::steady_clock::now();
+        for (std::uint64_t k = 0; std::chrono::steady_clock::now() < flood_end; ++k) {
+          stray.state(7, k, 0xf100d, 1.0);
+          next += std::chrono::microseconds(333);
+          std::this_thread::sleep_until(next);
+        }
+        break;
+      }
+    }
+    in.end_ns = hov::mw::wall_time_ns();
+    injections.push_back(in);
+    std::printf("[chaos] %s\n", in.what.c_str());
+    std::fflush(stdout);
+  }
+  stack.wait_tracking(60s);
+  // Stop the run (SIGTERM to the launcher: the recorder closes its files).
+  kill(stack.launcher().pid(), SIGTERM);
+  const int status = stack.launcher().wait_exit(60s);
+  const std::string log = stack.log();
+  EXPECT_TRUE(status == 0 || status == 143) << "launcher exit status " << status << "\n" << log;
+
+  // No component crashed: the only deaths are the test's SIGKILLs (signal 9), none by 6 or 11.
+  const std::regex death("killed by signal ([0-9]+)");
+  int deaths = 0;
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), death); it != std::sregex_iterator(); ++it) {
+    ++deaths;
+    EXPECT_EQ((*it)[1].str(), "9") << log;
+  }
+  EXPECT_EQ(deaths, kills) << log;
+  EXPECT_EQ(log.find("exited with status"), std::string::npos) << "a component failed\n" << log;
+
+  // The recording.
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(stack.dir())) {
+    if (entry.path().extension() == ".mcap") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  ASSERT_FALSE(files.empty()) << log;
+  const std::vector<Observed> t = recorded_timeline(files, stray_incarnations);
+  ASSERT_GT(t.size(), static_cast<std::size_t>(seconds * 5)) << log;
+
+  // Thrust always finite and in [-1, 1].
+  for (const auto& o : t) {
+    for (double v : o.thrust) ASSERT_TRUE(std::isfinite(v) && std::abs(v) <= 1.0) << "state " << o.sequence << ": " << v;
+  }
+  // Every state of every incarnation: sequences 0..last without a gap.
+  std::map<std::uint64_t, std::set<std::uint64_t>> by_incarnation;
+  for (const auto& o : t) by_incarnation[o.incarnation].insert(o.sequence);
+  std::size_t missing = 0;
+  for (const auto& [incarnation, sequences] : by_incarnation) {
+    const std::uint64_t last = *sequences.rbegin();
+    missing += last + 1 - sequences.size();
+    EXPECT_EQ(*sequences.begin(), 0u) << "incarnation " << incarnation << " starts at " << *sequences.begin();
+  }
+  EXPECT_EQ(missing, 0u) << "states missing from the recording";
+
+  // Each disruption, measured on the recorded states.
+  double worst_periods_to_zero = 0.0, worst_recovery = 0.0;
+  int stage_losses = 0, strays = 0;
+  for (std::size_t n = 0; n < injections.size(); ++n) {
+    const Injection& in = injections[n];
+    DisruptionOutcome o;
+    o.what = in.what;
+    o.injected = state_before(t, in.wall_ns);
+    const std::size_t next = n + 1 < injections.size() ? state_before(t, injections[n + 1].wall_ns) + 1 : t.size();
+    hov::test::analyse(t, o, hov::test::kTrackingHold, hov::test::kTrackingBound, next);
+    hov::test::print_outcome(t, o, hov::test::kPeriod);
+    const bool stage_loss = (in.kind == Kind::kill || in.kind == Kind::freeze) && in.stage != "vehicle";
+    if (stage_loss) {
+      ++stage_losses;
+      ASSERT_TRUE(o.zero.has_value()) << in.what << ": no zero thrust";
+      EXPECT_LE(o.periods_to_zero(t), hov::test::kMaxPeriodsToZero) << in.what;
+      EXPECT_NE(o.stop_stage, msg::STAGE_NONE) << in.what << ": the zero thrust is not reported as a safety stop";
+      worst_periods_to_zero = std::max(worst_periods_to_zero, o.periods_to_zero(t));
+    }
+    if (in.kind == Kind::stray_state || in.kind == Kind::stray_wrench || in.kind == Kind::stray_command) {
+      ++strays;
+      // One stray sample changes nothing: no zero thrust until the next disruption's start.
+      for (std::size_t i = o.injected + 1; i < next; ++i) EXPECT_FALSE(t[i].zero_thrust) << in.what << ", state " << t[i].sequence;
+      continue;
+    }
+    if (o.zero) {
+      ASSERT_TRUE(o.recovered.has_value()) << in.what << ": not tracking again";
+      worst_recovery = std::max(worst_recovery, o.recovery_seconds(t, hov::test::kPeriod));
+      EXPECT_LE(o.recovery_seconds(t, hov::test::kPeriod), kChaosRecoverySeconds) << in.what;
+    }
+  }
+  std::printf("chaos: %.0f s, seed %u, %zu disruptions (%d stage losses, %d kills, %d stray samples), %zu states of %zu "
+              "incarnations recorded in %zu files, %zu missing; worst periods to zero thrust %.0f, worst recovery %.1f s\n",
+              seconds, seed, injections.size(), stage_losses, kills, strays, t.size(), by_incarnation.size(),
+              files.size(), missing, worst_periods_to_zero, worst_recovery);
+}
+
+}  // namespace
