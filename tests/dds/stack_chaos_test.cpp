@@ -14,7 +14,7 @@
 //   - every state of every incarnation is in the recording (sequences 0..last, none missing);
 // and from the launcher's log: no component crashed (the only deaths are the test's SIGKILLs).
 // HOV_CHAOS_SECONDS (default 120) and HOV_CHAOS_SEED (default 12) set the run; the figures are
-// printed for docs/ARCHITECTURE.md. Own DDS domain id 70.
+// printed for docs/ARCHITECTURE.md. Own DDS domain id 70 (HOV_CHAOS_DOMAIN for a second run).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -35,7 +35,7 @@ using hov::test::DisruptionOutcome;
 using hov::test::Observed;
 namespace msg = hov::msg;
 
-constexpr int kDomain = 70;
+const int kDomain = std::getenv("HOV_CHAOS_DOMAIN") != nullptr ? std::atoi(std::getenv("HOV_CHAOS_DOMAIN")) : 70;
 /// Recovery goal under chaos: as for one disruption (the stack is settled before each one).
 constexpr double kChaosRecoverySeconds = hov::test::kRecoverySeconds;
 
@@ -138,9 +138,11 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
   const std::set<std::uint64_t> stray_incarnations = {0xbad};
   std::vector<Injection> injections;
   int kills = 0;
+  std::size_t last_injected = 0;  // timeline index of the last disruption
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < end) {
-    if (!stack.wait_tracking(60s)) {
+    stack.observer().drain();
+    if (!stack.wait_tracking(60s, injections.empty() ? 0 : last_injected)) {
       ADD_FAILURE() << "not tracking 60 s after " << (injections.empty() ? "the start" : injections.back().what);
       break;
     }
@@ -152,17 +154,21 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
     in.stage = kStages[random() % 6];
     stack.observer().drain();
     const Observed last = stack.timeline().back();
+    last_injected = stack.timeline().size() - 1;
     in.wall_ns = hov::mw::wall_time_ns();
     switch (in.kind) {
       case Kind::kill:
         in.what = "SIGKILL " + in.stage;
+      {
+        const std::size_t starts = hov::test::started_pids(stack.log(), in.stage).size();
         kill(hov::test::current_pid(stack.log(), in.stage), SIGKILL);
         ++kills;
         // Wait for the launcher's restart before anything else (its log names the new pid).
-        hov::test::eventually([&] { return hov::test::started_pids(stack.log(), in.stage).size() >= 2 &&
-                                           stack.log().rfind("started " + in.stage) > stack.log().rfind("restarting " + in.stage); },
-                              20s);
+        EXPECT_TRUE(hov::test::eventually(
+            [&] { return hov::test::started_pids(stack.log(), in.stage).size() > starts; }, 20s))
+            << in.stage << " not restarted";
         break;
+      }
       case Kind::freeze: {
         const double hold = 1.0 + static_cast<double>(random() % 2001) / 1000.0;
         in.what = "SIGSTOP " + in.stage + " " + std::to_string(hold).substr(0, 4) + " s";
@@ -205,7 +211,7 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
     std::printf("[chaos] %s\n", in.what.c_str());
     std::fflush(stdout);
   }
-  stack.wait_tracking(60s);
+  stack.wait_tracking(60s, last_injected);
   // Stop the run (SIGTERM to the launcher: the recorder closes its files).
   kill(stack.launcher().pid(), SIGTERM);
   const int status = stack.launcher().wait_exit(60s);
@@ -213,14 +219,14 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
   EXPECT_TRUE(status == 0 || status == 143) << "launcher exit status " << status << "\n" << log;
 
   // No component crashed: the only deaths are the test's SIGKILLs (signal 9), none by 6 or 11.
-  const std::regex death("killed by signal ([0-9]+)");
+  const std::regex death("killed by signal (SIG[A-Z]+)"), failure("exited with status [1-9]");
   int deaths = 0;
   for (auto it = std::sregex_iterator(log.begin(), log.end(), death); it != std::sregex_iterator(); ++it) {
     ++deaths;
-    EXPECT_EQ((*it)[1].str(), "9") << log;
+    EXPECT_EQ((*it)[1].str(), "SIGKILL") << log;
   }
   EXPECT_EQ(deaths, kills) << log;
-  EXPECT_EQ(log.find("exited with status"), std::string::npos) << "a component failed\n" << log;
+  EXPECT_FALSE(std::regex_search(log, failure)) << "a component failed\n" << log;
 
   // The recording.
   std::vector<std::filesystem::path> files;

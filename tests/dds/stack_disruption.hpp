@@ -208,12 +208,16 @@ class RealtimeStack {
 
   /// Waits until the start's transient is over (scenario (a): 10 s) and the last kTrackingHold
   /// states track.
-  bool wait_tracking(std::chrono::seconds timeout) {
+  /// `after` (a timeline index, e.g. the last disruption's): only states from kMaxPeriodsToZero
+  /// after it count, so a disruption whose effect has not shown yet is not taken for recovered.
+  bool wait_tracking(std::chrono::seconds timeout, std::size_t after = 0) {
     return hov::test::eventually(
         [&] {
           observer_.drain();
           const auto& t = observer_.timeline();
-          return t.size() > 100 && hov::test::tracking_from(t, t.size() - kTrackingHold - 1, kTrackingHold, kTrackingBound);
+          const auto first = after + static_cast<std::size_t>(kMaxPeriodsToZero) + 1;
+          return t.size() > 100 && t.size() >= first + kTrackingHold + 1 &&
+                 hov::test::tracking_from(t, t.size() - kTrackingHold - 1, kTrackingHold, kTrackingBound);
         },
         timeout);
   }
