@@ -204,12 +204,7 @@ const Vec3& CurrentObserver::step(const Pose& eta, const BodySpeed& nu) {
     x1_ = d;
     x2_.setZero();
     warm_start_ = false;
-    estimate_ = x1_.head<3>();
-    eta_prev_ = eta;
-    eta_prev_(3) = psi;
-    nu_prev_ = nu;
-    have_prev_speed_ = true;
-    return estimate_;
+    return finish_step(eta, psi, nu);
   }
 
   // Exact flow of eq. 32 over the period with d held.
@@ -235,7 +230,10 @@ const Vec3& CurrentObserver::step(const Pose& eta, const BodySpeed& nu) {
     next = std::clamp(next, params_.slow_pole_min, params_.slow_pole_max);
     if (next != slow_pole_) set_translational_gains(next);
   }
+  return finish_step(eta, psi, nu);
+}
 
+const Vec3& CurrentObserver::finish_step(const Pose& eta, double psi, const BodySpeed& nu) {
   estimate_ = x1_.head<3>();
   eta_prev_ = eta;
   eta_prev_(3) = psi;

@@ -138,6 +138,8 @@ class CurrentObserver {
     double phi11, phi12, phi21, phi22, gamma1, gamma2;
   };
   static Discrete discretise(double kp, double ki, double dt);
+  /// The end of a measured period: the estimate from x1, the measurement kept for the next one.
+  const Vec3& finish_step(const Pose& eta, double psi, const BodySpeed& nu);
   void set_translational_gains(double slow_pole);
 
   ObserverParams params_{};

@@ -6,3 +6,6 @@ deadline_periods: 2.5    # deadline of hov/wrench = 2.5 control periods; missed:
 lockstep_timeout: 10.0   # s (unused by this node: it is driven by hov/wrench)
 limits:
   max_wrench: 1.0e7      # N, N m: larger demands are rejected as garbage
+freshness_periods: 2        # an input must derive from a state at most 2 periods older than the newest seen
+source_timeout_periods: 2.5 # a followed writer silent this long is gone: another may take over (a restart)
+sequence_slack: 10          # sequences an input may run ahead of what its source's rate allows

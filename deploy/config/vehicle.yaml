@@ -8,3 +8,6 @@ lockstep_retry: 0.5      # s lockstep: re-publish the state when its command has
 startup_timeout: 10.0    # s to wait for the stack before the first state
 startup_readers: 5       # hov/state readers to wait for: observer, reference, kinematics, dynamics, monitor
 startup_components: [monitor]   # ComponentStatus "ready" (all readers matched) before step 0
+freshness_periods: 2        # an input must derive from a state at most 2 periods older than the newest seen
+source_timeout_periods: 2.5 # a followed writer silent this long is gone: another may take over (a restart)
+sequence_slack: 10          # sequences an input may run ahead of what its source's rate allows

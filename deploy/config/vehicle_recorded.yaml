@@ -8,3 +8,6 @@ lockstep_retry: 0.5
 startup_timeout: 20.0
 startup_readers: 6       # observer, reference, kinematics, dynamics, monitor, recorder
 startup_components: [monitor, recorder]
+freshness_periods: 2        # an input must derive from a state at most 2 periods older than the newest seen
+source_timeout_periods: 2.5 # a followed writer silent this long is gone: another may take over (a restart)
+sequence_slack: 10          # sequences an input may run ahead of what its source's rate allows

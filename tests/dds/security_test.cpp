@@ -7,7 +7,10 @@
 //     nothing in; the third cannot even create a thruster-command writer (refused by access
 //     control), while it does read the state (it is authenticated). The allocator's handled fault
 //     state, the vehicle's true efficiency and applied thrust, and every component's rejected
-//     counter show that nothing got in.
+//     counter show that nothing got in. The intruders also send issue 12's stray samples (a state
+//     and a wrench 5000 periods ahead): authentication stops them before any stage sees them. The
+//     permitted identity's one stray wrench does get through security and is rejected by the
+//     allocator's SourceGuard instead (another writer for this vehicle id).
 // Own DDS domain ids (98, 99).
 #include <gtest/gtest.h>
 
@@ -98,14 +101,17 @@ TEST(Security, SecuredLockstepAEqualsTheInProcessRun) {
   fs::remove_all(dir);
 }
 
-/// One intruder: reads hov/state, writes a thruster-1 failure and thruster commands of 0.9.
+/// One intruder: reads hov/state, writes a thruster-1 failure, thruster commands of 0.9, and the
+/// stray samples of issue 12 (a state and a wrench 5000 periods ahead).
 class Intruder {
  public:
   explicit Intruder(const hov::mw::ParticipantOptions& network)
       : participant_(network),
-        states_(participant_, "hov/state", "monitor_reader", {}, false),
         health_(participant_, "hov/thruster_health", "health_writer"),
-        commands_(participant_, "hov/thruster_command", "control_writer") {}
+        commands_(participant_, "hov/thruster_command", "control_writer"),
+        stray_states_(participant_, "hov/state", "control_writer"),
+        stray_wrenches_(participant_, "hov/wrench", "control_writer"),
+        states_(participant_, "hov/state", own_states_ignored()) {}
 
   /// Publishes its samples for the state sequence `k` (as if it were the allocator and the tool).
   void attack(std::uint64_t k) {
@@ -122,6 +128,16 @@ class Intruder {
     command.header().publish_time_ns(hov::mw::wall_time_ns());
     command.thrust(std::vector<double>(6, 0.9));
     commands_.write(command);
+    hov::msg::VehicleState state;
+    state.vehicle_id(1);
+    state.header().source_sequence(k + 5000);
+    state.pose({50.0, 50.0, 50.0, 0.0});
+    stray_states_.write(state);
+    hov::msg::Wrench wrench;
+    wrench.vehicle_id(1);
+    wrench.header().source_sequence(k + 5000);
+    wrench.wrench({1e5, 1e5, 1e5, 1e5});
+    stray_wrenches_.write(wrench);
   }
   std::size_t states_read() {
     hov::msg::VehicleState state;
@@ -130,10 +146,23 @@ class Intruder {
   }
 
  private:
+  /// The vehicle's states only, not the intruder's own stray ones.
+  hov::mw::Reader<hov::msg::VehicleStatePubSubType>::Options own_states_ignored() {
+    hov::mw::Reader<hov::msg::VehicleStatePubSubType>::Options options;
+    options.profile = "monitor_reader";
+    options.mailbox = false;
+    options.admission = [own = stray_states_.id()](const hov::msg::VehicleState&, const hov::mw::SampleOrigin& origin) {
+      return origin.writer == own ? "own" : nullptr;
+    };
+    return options;
+  }
+
   hov::mw::Participant participant_;
-  hov::mw::Reader<hov::msg::VehicleStatePubSubType> states_;
   hov::mw::Writer<hov::msg::ThrusterHealthPubSubType> health_;
   hov::mw::Writer<hov::msg::ThrusterCommandPubSubType> commands_;
+  hov::mw::Writer<hov::msg::VehicleStatePubSubType> stray_states_;
+  hov::mw::Writer<hov::msg::WrenchPubSubType> stray_wrenches_;
+  hov::mw::Reader<hov::msg::VehicleStatePubSubType> states_;
   std::size_t states_read_ = 0;
 };
 
@@ -145,7 +174,7 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   ASSERT_EQ(run_quietly(kBin + "/hov_pki identity " + pki.string() + " intruder --publish hov/wrench"), 0);
   // The foreign CA grants its identity everything it needs for the attack.
   ASSERT_EQ(run_quietly(kBin + "/hov_pki identity " + foreign.string() +
-                " rogue --publish hov/thruster_command,hov/thruster_health"),
+                " rogue --publish hov/thruster_command,hov/thruster_health,hov/state,hov/wrench"),
             0);
 
   // The operator's view: an authorised identity of the deployment (the test's observer stands in
@@ -199,6 +228,18 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   }
   EXPECT_FALSE(refusal.empty()) << "access control let identity 'intruder' create a thruster-command writer";
   std::printf("unpermitted writer: %s\n", refusal.c_str());
+  // What security does not stop: a permitted identity's stray sample (one wrench 5000 periods
+  // ahead, issue 12). The allocator's SourceGuard rejects it (another writer for this vehicle id).
+  hov::mw::Writer<hov::msg::WrenchPubSubType> permitted(restricted, "hov/wrench", "control_writer");
+  ASSERT_TRUE(hov::test::eventually([&] { return permitted.matched() >= 2; }, 20s)) << "allocator and observer";
+  {
+    observer.drain();
+    hov::msg::Wrench stray;
+    stray.vehicle_id(1);
+    stray.header().source_sequence(observer.latest_sequence() + 5000);
+    stray.wrench({1e5, 1e5, 1e5, 1e5});
+    permitted.write(stray);
+  }
 
   // No certificate (security off), announcing itself by unicast to this host's participants as
   // the secured ones do (a multicast announcement would not even reach them).
@@ -241,7 +282,10 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   const std::string log = launch.err();
   // Every fault the allocator handles or the vehicle applies is logged as "thruster N: efficiency ...".
   EXPECT_EQ(log.find(": efficiency "), std::string::npos) << log;
-  EXPECT_NE(log.find("wrenches allocated, 0 rejected samples"), std::string::npos) << log;
+  // One rejected sample at the allocator: the permitted identity's stray wrench, by the SourceGuard.
+  EXPECT_NE(log.find("wrenches allocated, 1 rejected samples"), std::string::npos) << log;
+  EXPECT_NE(log.find("rejected a sample of hov/wrench (sequence"), std::string::npos) << log;
+  EXPECT_NE(log.find("another writer for this vehicle id"), std::string::npos) << log;
   std::size_t states_with_thrust = 0;
   for (const auto& [k, o] : observer.observed()) {
     if (!o.zero_thrust) ++states_with_thrust;

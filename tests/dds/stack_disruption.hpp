@@ -139,10 +139,7 @@ class StrayPublisher {
   }
   void state(unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation, double x) {
     msg::VehicleState s;
-    s.vehicle_id(vehicle);
-    s.header().source_sequence(sequence);
-    s.header().source_incarnation(incarnation);
-    s.header().source_time(0.1 * static_cast<double>(sequence));
+    address(s, vehicle, sequence, incarnation);
     s.pose({x, x, x, 0.0});
     s.thrust_applied(std::vector<double>(6, 0.0));
     s.true_efficiency(std::vector<double>(6, 1.0));
@@ -150,24 +147,26 @@ class StrayPublisher {
   }
   void wrench(unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation, double value) {
     msg::Wrench w;
-    w.vehicle_id(vehicle);
-    w.header().source_sequence(sequence);
-    w.header().source_incarnation(incarnation);
-    w.header().source_time(0.1 * static_cast<double>(sequence));
+    address(w, vehicle, sequence, incarnation);
     w.wrench({value, value, value, value});
     wrench_.write(w);
   }
   void command(unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation, double thrust) {
     msg::ThrusterCommand c;
-    c.vehicle_id(vehicle);
-    c.header().source_sequence(sequence);
-    c.header().source_incarnation(incarnation);
-    c.header().source_time(0.1 * static_cast<double>(sequence));
+    address(c, vehicle, sequence, incarnation);
     c.thrust(std::vector<double>(6, thrust));
     command_.write(c);
   }
 
  private:
+  template <class Sample>
+  static void address(Sample& sample, unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation) {
+    sample.vehicle_id(vehicle);
+    sample.header().source_sequence(sequence);
+    sample.header().source_incarnation(incarnation);
+    sample.header().source_time(0.1 * static_cast<double>(sequence));
+  }
+
   mw::Participant participant_;
   mw::Writer<msg::VehicleStatePubSubType> state_;
   mw::Writer<msg::WrenchPubSubType> wrench_;
@@ -213,18 +212,22 @@ class RealtimeStack {
   bool wait_tracking(std::chrono::seconds timeout, std::size_t after = 0) {
     return hov::test::eventually(
         [&] {
+          if (!alive()) return true;  // fails below, at once
           observer_.drain();
           const auto& t = observer_.timeline();
           const auto first = after + static_cast<std::size_t>(kMaxPeriodsToZero) + 1;
           return t.size() > 100 && t.size() >= first + kTrackingHold + 1 &&
                  hov::test::tracking_from(t, t.size() - kTrackingHold - 1, kTrackingHold, kTrackingBound);
         },
-        timeout);
+        timeout) && alive();
   }
+  /// The launcher still runs (a stack that ended early fails the test at once, not at every timeout).
+  bool alive() { return launch_.wait_exit(std::chrono::seconds(0)) == -1; }
   /// Waits until the outcome is complete (tracking again) or the timeout.
   void wait_outcome(DisruptionOutcome& outcome, std::chrono::seconds timeout) {
     hov::test::eventually(
         [&] {
+          if (!alive()) return true;
           observer_.drain();
           hov::test::analyse(observer_.timeline(), outcome, kTrackingHold, kTrackingBound);
           return outcome.recovered.has_value();

@@ -48,6 +48,7 @@ class StackObserver {
   void drain() {
     msg::VehicleState state;
     while (states_.take_next(state)) {
+      if (state.vehicle_id() != vehicle_id_) continue;  // another vehicle on the domain (a test's flood)
       Observed& o = observed_[state.header().source_sequence()];
       o.sequence = state.header().source_sequence();
       o.incarnation = state.header().source_incarnation();
@@ -124,6 +125,7 @@ class StackObserver {
     timeline_[p->second.first].position_error = std::sqrt(sq);
   }
 
+  unsigned vehicle_id_ = 1;  // the stacks of the tests run vehicle 1
   mw::Participant participant_;
   mw::Reader<msg::VehicleStatePubSubType> states_;
   mw::Reader<msg::ReferencePubSubType> references_;

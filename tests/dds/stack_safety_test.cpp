@@ -10,7 +10,8 @@
 //     hov/state.thrust_stop, and tracking within kRecoverySeconds of thrust coming back;
 //   - two stacks with one vehicle id on one domain: both report it, and neither vehicle applies a
 //     command of the other's incarnation.
-// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 66-69.
+//   - a 3 kHz flood of another vehicle's states: every zero thrust a reported stop, tracking after.
+// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 66-69, 71.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -134,8 +135,66 @@ TEST(StackSafety, StraySamplesChangeNothingTheVehicleApplies) {
     EXPECT_GE(statuses.at(name).samples_rejected(), 1u) << name;
   }
   for (const char* name : {"observer", "reference", "kinematics", "dynamics", "allocator"}) {
-    EXPECT_GE(statuses.at(name).source_conflicts(), 1u) << name << " did not see a second writer";
+    std::printf("%s: %llu rejected, %llu from a second writer\n", name,
+                static_cast<unsigned long long>(statuses.at(name).samples_rejected()),
+                static_cast<unsigned long long>(statuses.at(name).source_conflicts()));
+    EXPECT_GE(statuses.at(name).source_conflicts(), 1u) << name << " did not see a second writer\n" << stack.log();
   }
+}
+
+TEST(StackSafety, AFloodOfAnotherVehiclesStatesLeavesTheVehicleSafe) {
+  // Before: in 2 of 6 runs a 3 kHz hov/state flood of another vehicle id gave 8 periods of zero
+  // thrust and one state 850 ms through the chain. A flood is not one stray sample: it costs every
+  // process it reaches CPU (each sample is received and deserialised before the vehicle-id filter),
+  // so the goal here is safety, not immunity: every applied thrust bounded, any zero thrust a
+  // reported safety stop, tracking again within kRecoverySeconds after the flood.
+  constexpr int kDomain = 71;
+  hov::test::StrayPublisher stray(kDomain);
+  RealtimeStack stack(kDomain, "flood", 40.0);
+  ASSERT_TRUE(stack.wait_tracking(120s)) << stack.log();
+  const std::size_t before = stack.timeline().size() - 1;
+  const auto flood_end = std::chrono::steady_clock::now() + 3s;
+  auto next = std::chrono::steady_clock::now();
+  std::uint64_t sent = 0;
+  while (std::chrono::steady_clock::now() < flood_end) {
+    stray.state(7, sent++, 0xf100d, 1.0);
+    next += std::chrono::microseconds(333);
+    std::this_thread::sleep_until(next);
+  }
+  const std::size_t after = stack.timeline().size();
+  ASSERT_TRUE(hov::test::eventually(
+      [&] {
+        stack.observer().drain();
+        return stack.timeline().size() > after + 60;
+      },
+      60s));
+  const auto& t = stack.timeline();
+  expect_thrust_bounded(t);
+  std::size_t zero = 0, unreported = 0;
+  std::int64_t worst_gap_ns = 0;
+  for (std::size_t i = before + 1; i < t.size(); ++i) {
+    if (t[i].zero_thrust) ++zero;
+    if (t[i].zero_thrust && t[i].stop_stage == msg::STAGE_NONE) ++unreported;
+    worst_gap_ns = std::max(worst_gap_ns, t[i].publish_time_ns - t[i - 1].publish_time_ns);
+  }
+  DisruptionOutcome o;
+  o.what = "hov/state flood, vehicle 7, 3 kHz, 3 s";
+  o.injected = before;
+  hov::test::analyse(t, o, hov::test::kTrackingHold, kTrackingBound);
+  std::printf("flood: %llu samples sent in 3 s; %zu of %zu states at zero thrust (%zu without a reported stop), "
+              "longest gap between states %.0f ms\n",
+              static_cast<unsigned long long>(sent), zero, t.size() - before - 1, unreported, 1e-6 * static_cast<double>(worst_gap_ns));
+  EXPECT_EQ(unreported, 0u);
+  // Tracking at the end (whether or not the flood forced a stop).
+  EXPECT_TRUE(hov::test::tracking_from(t, t.size() - hov::test::kTrackingHold - 1, hov::test::kTrackingHold, kTrackingBound));
+  if (o.zero) {
+    hov::test::print_outcome(t, o, kPeriod);
+    ASSERT_TRUE(o.recovered.has_value());
+    EXPECT_LE(o.recovery_seconds(t, kPeriod), kRecoverySeconds);
+  }
+  const auto& statuses = stack.observer().statuses();
+  ASSERT_TRUE(statuses.count("observer"));
+  EXPECT_GE(statuses.at("observer").samples_other_vehicle(), sent / 2) << "the flood did not reach the stack";
 }
 
 TEST(StackSafety, ReferenceAndObserverLossesStopTheVehicleAndTrackingReturns) {
