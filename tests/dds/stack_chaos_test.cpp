@@ -10,7 +10,8 @@
 //   - the applied thrust is always finite and in [-1, 1];
 //   - zero thrust comes within two deadlines (kMaxPeriodsToZero) of a stage's loss or freeze;
 //   - one stray sample changes nothing applied (no zero thrust after it);
-//   - tracking (kTrackingBound) returns within kChaosRecoverySeconds of thrust coming back;
+//   - tracking (hov::test::Tracking: error below 0.3 m or within 0.1 m of the undisturbed run)
+//     returns within kChaosRecoverySeconds of thrust coming back;
 //   - every state of every incarnation is in the recording (sequences 0..last, none missing);
 // and from the launcher's log: no component crashed (the only deaths are the test's SIGKILLs).
 // HOV_CHAOS_SECONDS (default 120) and HOV_CHAOS_SEED (default 12) set the run; the figures are
@@ -262,7 +263,7 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
     o.what = in.what;
     o.injected = state_before(t, in.wall_ns);
     const std::size_t next = n + 1 < injections.size() ? state_before(t, injections[n + 1].wall_ns) + 1 : t.size();
-    hov::test::analyse(t, o, hov::test::kTrackingHold, hov::test::kTrackingBound, next);
+    hov::test::analyse(t, o, hov::test::kTrackingHold, hov::test::scenario_a_tracking(), next);
     hov::test::print_outcome(t, o, hov::test::kPeriod);
     const bool stage_loss = (in.kind == Kind::kill || in.kind == Kind::freeze) && in.stage != "vehicle";
     if (stage_loss) {

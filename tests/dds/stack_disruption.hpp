@@ -16,6 +16,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "sim/closed_loop.hpp"
 #include "stack_observer.hpp"
 #include "stack_support.hpp"
 
@@ -53,19 +54,42 @@ struct DisruptionOutcome {
   }
 };
 
-/// Tracking holds from index i: the next `hold` states all have thrust and a position error below `bound`.
-inline bool tracking_from(const std::vector<Observed>& timeline, std::size_t i, std::size_t hold, double bound) {
+/// "Tracking" at a state: its position error is at most max(bound, the undisturbed run's error at
+/// the same state + margin). The undisturbed run is the in-process runner on the same scenario
+/// (sim::ClosedLoop, stepped on demand): scenario (a) has errors well above 0.3 m of its own at
+/// the polygon's corners after the fault, which no disruption should be blamed for.
+class Tracking {
+ public:
+  Tracking(const std::string& scenario_file, double bound, double margin) : bound_(bound), margin_(margin) {
+    sim::Scenario scenario = sim::Scenario::load(scenario_file).with_derived_seeds();
+    scenario.duration = 1e5;  // stepped only as far as the states asked about
+    loop_.configure(scenario);
+  }
+  double bound(std::uint64_t sequence) const {
+    while (nominal_.size() <= sequence && !loop_.done()) nominal_.push_back(loop_.step().position_error);
+    return sequence < nominal_.size() ? std::max(bound_, nominal_[sequence] + margin_) : bound_;
+  }
+  bool ok(const Observed& o) const { return !o.zero_thrust && o.position_error >= 0.0 && o.position_error <= bound(o.sequence); }
+
+ private:
+  double bound_, margin_;
+  mutable sim::ClosedLoop loop_;
+  mutable std::vector<double> nominal_;
+};
+
+/// Tracking holds from index i: the next `hold` states all have thrust and track.
+inline bool tracking_from(const std::vector<Observed>& timeline, std::size_t i, std::size_t hold, const Tracking& tracking) {
   if (i + hold > timeline.size()) return false;
   for (std::size_t j = i; j < i + hold; ++j) {
-    if (timeline[j].zero_thrust || timeline[j].position_error < 0.0 || timeline[j].position_error > bound) return false;
+    if (!tracking.ok(timeline[j])) return false;
   }
   return true;
 }
 
 /// Fills zero, back and recovered of `outcome` from the timeline as far as it goes, or up to the
 /// state before index `end` (the next disruption).
-inline void analyse(const std::vector<Observed>& timeline, DisruptionOutcome& outcome, std::size_t hold, double bound,
-                    std::size_t end = static_cast<std::size_t>(-1)) {
+inline void analyse(const std::vector<Observed>& timeline, DisruptionOutcome& outcome, std::size_t hold,
+                    const Tracking& bound, std::size_t end = static_cast<std::size_t>(-1)) {
   const std::size_t size = std::min(timeline.size(), end);
   for (std::size_t i = outcome.injected + 1; i < size && !outcome.zero; ++i) {
     if (timeline[i].zero_thrust) {
@@ -179,7 +203,15 @@ constexpr double kDeadlinePeriods = 2.5;      // deploy/config/*.yaml
 constexpr double kMaxPeriodsToZero = 2.0 * kDeadlinePeriods + 1.0;
 constexpr double kRecoverySeconds = 3.0;      // the goal, after the stage is back
 constexpr double kTrackingBound = 0.3;        // m: "tracking" = position error below this ...
+constexpr double kTrackingMargin = 0.1;       // m: ... or within this of the undisturbed run's ...
 constexpr std::size_t kTrackingHold = 10;     // ... for this many consecutive states (1 s)
+
+/// Tracking on scenario (a), the scenario of the resilient stack.
+inline const Tracking& scenario_a_tracking() {
+  static const Tracking tracking(std::string(HOV_SOURCE_DIR) + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml", kTrackingBound,
+                                 kTrackingMargin);
+  return tracking;
+}
 
 /// deploy/stacks/paper_a_realtime_resilient.yaml: every stage restarted on failure, recorded.
 inline std::string resilient_stack() { return std::string(HOV_SOURCE_DIR) + "/deploy/stacks/paper_a_realtime_resilient.yaml"; }
@@ -217,7 +249,7 @@ class RealtimeStack {
           const auto& t = observer_.timeline();
           const auto first = after + static_cast<std::size_t>(kMaxPeriodsToZero) + 1;
           return t.size() > 100 && t.size() >= first + kTrackingHold + 1 &&
-                 hov::test::tracking_from(t, t.size() - kTrackingHold - 1, kTrackingHold, kTrackingBound);
+                 hov::test::tracking_from(t, t.size() - kTrackingHold - 1, kTrackingHold, scenario_a_tracking());
         },
         timeout) && alive();
   }
@@ -229,7 +261,7 @@ class RealtimeStack {
         [&] {
           if (!alive()) return true;
           observer_.drain();
-          hov::test::analyse(observer_.timeline(), outcome, kTrackingHold, kTrackingBound);
+          hov::test::analyse(observer_.timeline(), outcome, kTrackingHold, scenario_a_tracking());
           return outcome.recovered.has_value();
         },
         timeout);

@@ -180,13 +180,14 @@ TEST(StackSafety, AFloodOfAnotherVehiclesStatesLeavesTheVehicleSafe) {
   DisruptionOutcome o;
   o.what = "hov/state flood, vehicle 7, 3 kHz, 3 s";
   o.injected = before;
-  hov::test::analyse(t, o, hov::test::kTrackingHold, kTrackingBound);
+  hov::test::analyse(t, o, hov::test::kTrackingHold, hov::test::scenario_a_tracking());
   std::printf("flood: %llu samples sent in 3 s; %zu of %zu states at zero thrust (%zu without a reported stop), "
               "longest gap between states %.0f ms\n",
               static_cast<unsigned long long>(sent), zero, t.size() - before - 1, unreported, 1e-6 * static_cast<double>(worst_gap_ns));
   EXPECT_EQ(unreported, 0u);
   // Tracking at the end (whether or not the flood forced a stop).
-  EXPECT_TRUE(hov::test::tracking_from(t, t.size() - hov::test::kTrackingHold - 1, hov::test::kTrackingHold, kTrackingBound));
+  EXPECT_TRUE(hov::test::tracking_from(t, t.size() - hov::test::kTrackingHold - 1, hov::test::kTrackingHold,
+                                       hov::test::scenario_a_tracking()));
   if (o.zero) {
     hov::test::print_outcome(t, o, kPeriod);
     ASSERT_TRUE(o.recovered.has_value());
