@@ -14,7 +14,7 @@ components:
     args: ["-o", "paper_a_realtime.mcap"]
     finish: stop
     restart: on-failure
-    max_restarts: 20
+    max_restarts: 1000
     restart_delay: 0.5
   - name: monitor
     program: hov_monitor
@@ -23,36 +23,36 @@ components:
     program: hov_observer
     config: ../config/observer.yaml
     restart: on-failure
-    max_restarts: 20
+    max_restarts: 1000
     restart_delay: 0.5
   - name: reference
     program: hov_reference
     config: ../config/reference.yaml
     restart: on-failure
-    max_restarts: 20
+    max_restarts: 1000
     restart_delay: 0.5
   - name: kinematics
     program: hov_kinematics
     config: ../config/kinematics.yaml
     restart: on-failure
-    max_restarts: 20
+    max_restarts: 1000
     restart_delay: 0.5
   - name: dynamics
     program: hov_dynamics
     config: ../config/dynamics.yaml
     restart: on-failure
-    max_restarts: 20
+    max_restarts: 1000
     restart_delay: 0.5
   - name: allocator
     program: hov_allocator
     config: ../config/allocator.yaml
     restart: on-failure
-    max_restarts: 20
+    max_restarts: 1000
     restart_delay: 0.5
   - name: vehicle
     program: hov_vehicle
     config: ../config/vehicle_recorded.yaml
     ends_stack: true
     restart: on-failure
-    max_restarts: 20
+    max_restarts: 1000
     restart_delay: 0.5
