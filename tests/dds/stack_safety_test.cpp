@@ -11,7 +11,7 @@
 //   - two stacks with one vehicle id on one domain: both report it, and neither vehicle applies a
 //     command of the other's incarnation.
 //   - a 3 kHz flood of another vehicle's states: every zero thrust a reported stop, tracking after.
-// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 66-69, 71.
+// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 71, 73-76.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,7 +63,7 @@ void expect_thrust_bounded(const std::vector<hov::test::Observed>& timeline) {
 }
 
 TEST(StackSafety, StraySamplesChangeNothingTheVehicleApplies) {
-  constexpr int kDomain = 66;
+  constexpr int kDomain = 75;
   constexpr double kStrayThrust = 0.9;  // no real command of scenario (a) has all six at 0.9
   hov::test::StrayPublisher stray(kDomain);
   RealtimeStack stack(kDomain, "stray", 30.0);
@@ -199,7 +199,7 @@ TEST(StackSafety, AFloodOfAnotherVehiclesStatesLeavesTheVehicleSafe) {
 }
 
 TEST(StackSafety, ReferenceAndObserverLossesStopTheVehicleAndTrackingReturns) {
-  RealtimeStack stack(67, "ref_obs", 120.0);
+  RealtimeStack stack(73, "ref_obs", 120.0);
   ASSERT_TRUE(stack.wait_tracking(120s)) << stack.log();
   const auto freeze_reference = stack.freeze_and_measure("reference", 3.0);
   expect_safe_and_recovered(stack, freeze_reference, msg::STAGE_KINEMATICS, msg::TRACE_REFERENCE);
@@ -213,7 +213,7 @@ TEST(StackSafety, ReferenceAndObserverLossesStopTheVehicleAndTrackingReturns) {
 }
 
 TEST(StackSafety, ControllerAllocatorAndVehicleRestartsStopTheVehicleAndTrackingReturns) {
-  RealtimeStack stack(68, "ctl_veh", 120.0);
+  RealtimeStack stack(76, "ctl_veh", 120.0);
   ASSERT_TRUE(stack.wait_tracking(120s)) << stack.log();
   const auto kill_kinematics = stack.kill_and_measure("kinematics");
   expect_safe_and_recovered(stack, kill_kinematics, msg::STAGE_DYNAMICS, msg::TRACE_SPEED_COMMAND);
@@ -245,7 +245,7 @@ TEST(StackSafety, ControllerAllocatorAndVehicleRestartsStopTheVehicleAndTracking
 namespace {
 
 TEST(StackSafety, TwoVehiclesWithOneIdAreReportedAndNeitherSteersTheOther) {
-  constexpr int kDomain = 69;
+  constexpr int kDomain = 74;
   RealtimeStack first(kDomain, "twin_a", 40.0);
   ASSERT_TRUE(first.wait_tracking(120s)) << first.log();
   const std::uint64_t incarnation_a = first.timeline().back().incarnation;
