@@ -362,18 +362,23 @@ class Input {
 /// whose algorithm has state answers a repeated sequence from its cached output instead of stepping.
 class RepeatGuard {
  public:
+  /// The same source (sequence and incarnation) and the same kind (a stop is never answered by a
+  /// cached command: a stop wrench that derives from the last command's state is no repeat of it).
   bool repeated(const msg::MessageHeader& source) const {
-    return done_ && source.source_sequence() == sequence_ && source.source_incarnation() == incarnation_;
+    return done_ && source.source_sequence() == sequence_ && source.source_incarnation() == incarnation_ &&
+           source.stop().stage() == stop_stage_;
   }
   void done(const msg::MessageHeader& source) {
     done_ = true;
     sequence_ = source.source_sequence();
     incarnation_ = source.source_incarnation();
+    stop_stage_ = source.stop().stage();
   }
 
  private:
   bool done_ = false;
   std::uint64_t sequence_ = 0, incarnation_ = 0;
+  std::uint32_t stop_stage_ = 0;
 };
 
 /// Reports the inputs' superseded, other-vehicle and source-conflict totals in the node's

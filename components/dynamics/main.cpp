@@ -16,8 +16,9 @@
 // against the newest state (same incarnation, within freshness_periods, received within the
 // deadline) and the state itself received within the deadline (lockstep: state k itself);
 // otherwise a stop wrench (stage dynamics, the stale input). No speed command within the deadline:
-// a missed deadline and a stop wrench (stage dynamics, hov/speed_command) derived from the newest
-// state, then one per loop period until commands return, so the allocator commands zero thrust at once.
+// a missed deadline and a stop wrench (stage dynamics, hov/speed_command) derived from the last
+// command (so the wrench sequences never go back), then one per loop period until commands return,
+// so the allocator commands zero thrust at once.
 // After any stop, and when the vehicle's incarnation changes, the controller resumes (integral and
 // command memory restart; the adaptive estimate is kept).
 #include "allocation/allocator.hpp"
@@ -73,12 +74,12 @@ int main(int argc, char** argv) {
       if (!command_in.wait_new(std::chrono::steady_clock::now() + wait)) {
         if (command_in.have() && !mw::stop_requested()) {  // not before the stack has started, nor when stopping
           status.input_missing("hov/speed_command missed its deadline: stop wrench (zero thrust downstream)");
-          state_in.poll();
-          if (state_in.have()) {
-            publish_stop(state_in.latest().header(), mw::wall_time_ns(), command_in.trace_code(),
-                         "hov/speed_command missed its deadline");
-            stopping_for_command = true;
-          }
+          // From the last command's header: every wrench of this writer derives from the speed
+          // commands, so its sequences never go back (a stop from the newest state, followed by a
+          // lagging command's wrench, made the allocator reject that one as "from the past").
+          publish_stop(command_in.latest().header(), mw::wall_time_ns(), command_in.trace_code(),
+                       "hov/speed_command missed its deadline");
+          stopping_for_command = true;
         }
         continue;
       }
@@ -107,7 +108,7 @@ int main(int argc, char** argv) {
       if (state_stale != nullptr || command_stale != nullptr) {
         const bool state_at_fault = state_stale != nullptr;
         status.stale(state_at_fault ? state_in.topic() : command_in.topic(), state_at_fault ? state_stale : command_stale);
-        publish_stop(state_in.have() ? state_in.latest().header() : command.header(), start.wall_ns,
+        publish_stop(command.header(), start.wall_ns,
                      state_at_fault ? state_in.trace_code() : command_in.trace_code(),
                      state_at_fault ? "hov/state stale: stop wrench" : "hov/speed_command stale: stop wrench");
         repeat.done(command.header());
