@@ -86,6 +86,9 @@ inline bool tracking_from(const std::vector<Observed>& timeline, std::size_t i, 
   return true;
 }
 
+/// m: "recovered" also when the error is back within this of the error just before the disruption.
+constexpr double kRecoveryMargin = 0.1;
+
 /// Fills zero, back and recovered of `outcome` from the timeline as far as it goes, or up to the
 /// state before index `end` (the next disruption).
 inline void analyse(const std::vector<Observed>& timeline, DisruptionOutcome& outcome, std::size_t hold,
@@ -103,8 +106,22 @@ inline void analyse(const std::vector<Observed>& timeline, DisruptionOutcome& ou
     if (!timeline[i].zero_thrust) outcome.back = i;
   }
   if (!outcome.back) return;
+  // Recovered: tracking (see Tracking), or as close to the reference as just before the
+  // disruption (+ the margin): a disruption at a corner of the track, where the error is large of
+  // its own, is recovered once the vehicle is back where it was.
+  const double before = timeline[outcome.injected].position_error;
+  auto back_to_before = [&](std::size_t from) {
+    if (before < 0.0 || from + hold > size) return false;
+    for (std::size_t j = from; j < from + hold; ++j) {
+      if (timeline[j].zero_thrust || timeline[j].position_error < 0.0 ||
+          timeline[j].position_error > before + kRecoveryMargin) {
+        return false;
+      }
+    }
+    return true;
+  };
   for (std::size_t i = *outcome.back; i < size && !outcome.recovered; ++i) {
-    if (tracking_from(timeline, i, hold, bound)) outcome.recovered = i;
+    if (tracking_from(timeline, i, hold, bound) || back_to_before(i)) outcome.recovered = i;
   }
 }
 
