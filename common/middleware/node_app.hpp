@@ -263,8 +263,6 @@ class Input {
     s.received_ns(latest_received_ns_);
     return s;
   }
-  /// Monotonic time at which latest() was taken.
-  std::chrono::steady_clock::time_point latest_time() const { return latest_time_; }
   /// Steady-clock nanoseconds since the listener received latest().
   std::int64_t age_ns() const { return steady_time_ns() - latest_received_steady_ns_; }
   std::uint64_t superseded() const { return reader_.superseded(); }
@@ -273,8 +271,6 @@ class Input {
   /// whether that writer persists now (two publishers of one vehicle id).
   std::uint64_t source_conflicts() const { return conflicts_; }
   bool duplicate_source() const { return duplicate_ && steady_time_ns() - last_conflict_ns_ <= 4 * source_timeout_ns_; }
-  /// Times a new writer (R1/R2) or a new incarnation (R3) was followed.
-  std::uint64_t source_changes() const { return source_changes_; }
   std::uint32_t trace_code() const { return trace_code_; }
   const char* topic() const { return topic_; }
   Reader<PubSubType>& reader() { return reader_; }
@@ -300,9 +296,7 @@ class Input {
         duplicate_ = guard_.duplicate_source(origin.received_ns);
         last_conflict_ns_ = origin.received_ns;
       }
-      if (!safety::admitted(verdict)) return safety::reason(verdict);
-      if (verdict != safety::SourceVerdict::admitted) ++source_changes_;
-      return nullptr;
+      return safety::admitted(verdict) ? nullptr : safety::reason(verdict);
     };
     return o;
   }
@@ -323,7 +317,6 @@ class Input {
     std::swap(latest_, candidate_);
     latest_received_ns_ = candidate_received_ns_;
     latest_received_steady_ns_ = candidate_received_steady_ns_;
-    latest_time_ = std::chrono::steady_clock::now();
     have_ = true;
     return true;
   }
@@ -344,7 +337,7 @@ class Input {
   const std::int64_t source_timeout_ns_;
   std::atomic<std::uint64_t> ceiling_;
   std::atomic<std::uint64_t> required_incarnation_{0};
-  std::atomic<std::uint64_t> conflicts_{0}, source_changes_{0};
+  std::atomic<std::uint64_t> conflicts_{0};
   std::atomic<bool> duplicate_{false};
   std::atomic<std::int64_t> last_conflict_ns_{0};
   std::uint64_t reported_rejected_ = 0;
@@ -354,7 +347,6 @@ class Input {
   std::int64_t candidate_received_ns_ = 0, latest_received_ns_ = 0;
   std::int64_t candidate_received_steady_ns_ = 0, latest_received_steady_ns_ = 0;
   bool have_ = false;
-  std::chrono::steady_clock::time_point latest_time_{};
   Reader<PubSubType> reader_;  // last: its listener uses every member above
 };
 
