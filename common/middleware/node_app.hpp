@@ -406,5 +406,10 @@ inline void mark_stop(msg::MessageHeader& header, std::uint32_t stage, std::uint
   header.stop().input(input);
 }
 inline bool is_stop(const msg::MessageHeader& header) { return header.stop().stage() != msg::STAGE_NONE; }
+/// The vehicle applied a safety zero over the period that ended in `state` (a stop from any stage,
+/// or no fresh thruster command): what the controllers commanded did not act.
+inline bool thrust_withheld(const msg::VehicleState& state) {
+  return state.thrust_timed_out() || state.thrust_stop().stage() != msg::STAGE_NONE;
+}
 
 }  // namespace hov::mw

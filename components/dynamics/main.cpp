@@ -20,7 +20,10 @@
 // command (so the wrench sequences never go back), then one per loop period until commands return,
 // so the allocator commands zero thrust at once.
 // After any stop, and when the vehicle's incarnation changes, the controller resumes (integral and
-// command memory restart; the adaptive estimate is kept).
+// command memory restart; the adaptive estimate is kept). While the state says the vehicle applied
+// a safety zero (thrust_stop or thrust_timed_out: a stage downstream lost), wrenches are still
+// computed but the integral and the adaptation are frozen, and the controller resumes when thrust
+// is applied again: nothing winds up over an outage it could not act in.
 #include "allocation/allocator.hpp"
 #include "dynamics/adaptive_controller.hpp"
 #include "middleware/convert.hpp"
@@ -114,9 +117,13 @@ int main(int argc, char** argv) {
         repeat.done(command.header());
         continue;
       }
-      if (!running || command.header().source_incarnation() != incarnation) {
+      // The vehicle applied a safety zero over the last period (a stage downstream lost or
+      // frozen, or our own stop): nothing the controller commanded acted, so it learns nothing from
+      // this step (integral and adaptation frozen) and resumes once thrust is applied again.
+      const bool thrust_withheld = mw::thrust_withheld(state_in.latest());
+      if (!running || command.header().source_incarnation() != incarnation || thrust_withheld) {
         controller.resume();
-        running = true;
+        running = !thrust_withheld;
         incarnation = command.header().source_incarnation();
       }
       bool saturated = false;
@@ -124,7 +131,7 @@ int main(int argc, char** argv) {
         for (double u : allocation_in.latest().unallocated()) saturated = saturated || std::abs(u) > alloc::kSaturationTolerance;
       }
       const dyn::DynamicsOutput& output = controller.step(
-          mw::to_eigen(command.speed()), mw::to_eigen(state_in.latest().speed_through_water()), saturated);
+          mw::to_eigen(command.speed()), mw::to_eigen(state_in.latest().speed_through_water()), saturated || thrust_withheld);
       status.step_time(start.elapsed());
       if (allocation_in.have()) {
         mw::trace_header(wrench.header(), command.header(), start.wall_ns, command_in, state_in, allocation_in);

@@ -21,7 +21,9 @@
 // deadline and nothing is published (the dynamics controller's deadline stops the chain).
 // Start, restart, recovery: the MPC starts from the live speed through the water of the first
 // state it steps (state 0: the scenario's initial speed, as in-process), and again after a stop or
-// when the vehicle's incarnation changes, so a restarted controller does not ramp up from rest.
+// when the vehicle's incarnation changes, so a restarted controller does not ramp up from rest;
+// and while the state says the vehicle applies a safety zero (thrust_stop, thrust_timed_out), so
+// the first command after an outage downstream starts from the speed the vehicle coasted to.
 #include "kinematics/kinematics_controller.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
@@ -91,9 +93,12 @@ int main(int argc, char** argv) {
         running = false;
         continue;
       }
-      if (!running || state.header().source_incarnation() != incarnation) {
+      // While the vehicle applies a safety zero (a stage downstream lost), the speed it coasts at
+      // is not what the MPC commanded: start again from the live speed until thrust is back.
+      const bool thrust_withheld = mw::thrust_withheld(state);
+      if (!running || state.header().source_incarnation() != incarnation || thrust_withheld) {
         controller.reset(mw::to_eigen(state.speed_through_water()));  // from the live speed
-        running = true;
+        running = !thrust_withheld;
         incarnation = state.header().source_incarnation();
       }
       kin::KinematicsInput input;

@@ -19,6 +19,7 @@
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
 #include "sim/scenario.hpp"
+#include "stack_support.hpp"
 
 extern char** environ;
 
@@ -72,12 +73,7 @@ hov::msg::Wrench make_wrench(unsigned vehicle, std::uint64_t sequence, const hov
 /// Waits for the command answering `sequence` (other commands, e.g. zero-thrust ones, are skipped).
 bool command_for(Reader<hov::msg::ThrusterCommandPubSubType>& reader, std::uint64_t sequence,
                  hov::msg::ThrusterCommand& out, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (reader.take_next(out) && out.header().source_sequence() == sequence) return true;
-    std::this_thread::sleep_for(1ms);
-  }
-  return false;
+  return hov::test::take_for_sequence(reader, sequence, out, timeout);
 }
 
 TEST(AllocatorNode, CommandsEqualTheLibraryGarbageIsDroppedAndSilenceGivesZeroThrust) {

@@ -9,10 +9,13 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
@@ -86,6 +89,18 @@ inline bool tracking_from(const std::vector<Observed>& timeline, std::size_t i, 
   return true;
 }
 
+/// s: the least time in which the kinematics controller's speed-increment limits (the paper's
+/// constraint on the change of the commanded speed: at most `acceleration` m/s^2 on the slowest
+/// translational axis) can take back a drift. A point at `drift` m from where it should be and
+/// still moving away at `rate` m/s, its acceleration bounded by a, first stops (rate / a, drifting
+/// rate^2 / 2a further) and then covers the distance d' (accelerating, then braking: 2 sqrt(d'/a)).
+/// A rate towards the track counts as 0 (the bound stays an allowance, never below the drift's).
+inline double catch_up_seconds(double drift, double rate, double acceleration) {
+  const double v = std::max(rate, 0.0);
+  const double d = std::max(drift, 0.0) + v * v / (2.0 * acceleration);
+  return v / acceleration + 2.0 * std::sqrt(d / acceleration);
+}
+
 /// m: "recovered" also when the error is back within this of the error just before the disruption.
 constexpr double kRecoveryMargin = 0.1;
 
@@ -153,6 +168,26 @@ inline ErrorProfile error_profile(const std::vector<Observed>& timeline, const D
     }
   }
   return p;
+}
+
+/// The drift an outage left when thrust came back (m, beyond the error just before the disruption)
+/// and the rate at which the error was still growing (m/s, over the last kRateStates periods).
+struct Drift {
+  double drift = 0.0, rate = 0.0;
+};
+constexpr std::size_t kRateStates = 3;
+inline Drift drift_at_back(const std::vector<Observed>& timeline, const DisruptionOutcome& o, double period) {
+  Drift d;
+  if (!o.back) return d;
+  const double before = std::max(timeline[o.injected].position_error, 0.0);
+  const std::size_t back = *o.back;
+  d.drift = std::max(timeline[back].position_error - before, 0.0);
+  if (back >= kRateStates && timeline[back - kRateStates].position_error >= 0.0 && timeline[back].position_error >= 0.0 &&
+      timeline[back - kRateStates].incarnation == timeline[back].incarnation) {
+    d.rate = (timeline[back].position_error - timeline[back - kRateStates].position_error) /
+             (period * static_cast<double>(kRateStates));
+  }
+  return d;
 }
 
 inline void print_outcome(const std::vector<Observed>& timeline, const DisruptionOutcome& o, double period) {
@@ -230,6 +265,16 @@ inline const Tracking& scenario_a_tracking() {
   return tracking;
 }
 
+/// m/s^2: the slowest translational speed change scenario (a)'s kinematics controller may command
+/// (increment_max / control period: 0.005 m/s per 0.1 s in sway).
+inline double scenario_a_acceleration() {
+  static const double a = [] {
+    const sim::Scenario scenario = sim::Scenario::load(std::string(HOV_SOURCE_DIR) + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml");
+    return scenario.kinematics.increment_max.head<3>().minCoeff() / scenario.control_period;
+  }();
+  return a;
+}
+
 /// deploy/stacks/paper_a_realtime_resilient.yaml: every stage restarted on failure, recorded.
 inline std::string resilient_stack() { return std::string(HOV_SOURCE_DIR) + "/deploy/stacks/paper_a_realtime_resilient.yaml"; }
 
@@ -246,7 +291,15 @@ class RealtimeStack {
                  "--arg", "monitor=--duration=" + std::to_string(duration), "--arg",
                  "recorder=--output=" + (dir_ / "run.mcap").string()},
                 dir_ / "stdout.txt", dir_ / "stderr.txt") {}
-  ~RealtimeStack() { std::filesystem::remove_all(dir_); }
+  /// The run's folder (recording, launcher logs) is removed, unless the test failed: then it is
+  /// kept for reading and its path printed.
+  ~RealtimeStack() {
+    if (::testing::Test::HasFailure()) {
+      std::printf("run kept in %s (recording, launcher stdout and stderr)\n", dir_.c_str());
+    } else {
+      std::filesystem::remove_all(dir_);
+    }
+  }
 
   hov::test::StackObserver& observer() { return observer_; }
   const std::vector<hov::test::Observed>& timeline() { return observer_.timeline(); }

@@ -22,6 +22,18 @@ extern char** environ;
 
 namespace hov::test {
 
+/// Takes samples of a queue reader (mailbox off) until one answers state `sequence` (others, e.g.
+/// zero-thrust or repeated ones, are skipped) or `timeout` passes.
+template <class Reader, class Sample>
+bool take_for_sequence(Reader& reader, std::uint64_t sequence, Sample& out, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (reader.take_next(out) && out.header().source_sequence() == sequence) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
+}
+
 inline std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::stringstream s;
