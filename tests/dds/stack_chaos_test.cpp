@@ -194,6 +194,13 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(500 + random() % 1500));
+    // Still tracking after the pause: an episode of its own in between (a 0.3 s stall of the
+    // vehicle a second after a flood, seen once in 30 minutes) must be over before the next
+    // disruption, or the two outcomes run into each other.
+    if (!stack.wait_tracking(60s, last_injected)) {
+      ADD_FAILURE() << "not tracking 60 s after " << (injections.empty() ? "the start" : injections.back().what);
+      break;
+    }
     Injection in;
     const int pick = static_cast<int>(random() % 100);
     in.kind = pick < 35 ? Kind::kill : pick < 65 ? Kind::freeze : pick < 75 ? Kind::stray_state : pick < 83 ? Kind::stray_wrench
@@ -315,7 +322,10 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
     const bool stage_loss = (in.kind == Kind::kill || in.kind == Kind::freeze) && in.stage != "vehicle";
     if (stage_loss) {
       ++stage_losses;
-      ASSERT_TRUE(o.zero.has_value()) << in.what << ": no zero thrust";
+      if (!o.zero) {  // reported, and the other disruptions are still measured
+        ADD_FAILURE() << in.what << ": no zero thrust";
+        continue;
+      }
       EXPECT_LE(o.periods_to_zero(t), hov::test::kMaxPeriodsToZero) << in.what;
       EXPECT_NE(o.stop_stage, msg::STAGE_NONE) << in.what << ": the zero thrust is not reported as a safety stop";
       worst_periods_to_zero = std::max(worst_periods_to_zero, o.periods_to_zero(t));
@@ -327,7 +337,11 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
       continue;
     }
     if (o.zero) {
-      ASSERT_TRUE(o.recovered.has_value()) << in.what << ": not tracking again";
+      if (!o.recovered) {
+        ADD_FAILURE() << in.what << ": not tracking again before the next disruption";
+        print_trace(t, trace, o, next);
+        continue;
+      }
       const double recovery = o.recovery_seconds(t, hov::test::kPeriod);
       const hov::test::Drift drift = hov::test::drift_at_back(t, o, hov::test::kPeriod);
       const double allowed = hov::test::kRecoverySeconds +
