@@ -211,7 +211,7 @@ ThrusterConfiguration ThrusterConfiguration::from_yaml(const ConfigNode& node) {
       for (const Thruster& other : thrusters) {
         if (other.name == t.name) item.fail("name", "duplicate thruster name '" + t.name + "'");
       }
-      const auto p = item.get_doubles("position", 3);
+      const auto p = item.get_doubles_in("position", 3, -kMaxThrusterArm, kMaxThrusterArm);
       const auto d = item.get_doubles("direction", 3);
       t.position = Vec3(p[0], p[1], p[2]);
       t.direction = Vec3(d[0], d[1], d[2]);
@@ -222,7 +222,7 @@ ThrusterConfiguration ThrusterConfiguration::from_yaml(const ConfigNode& node) {
         item.fail("direction", msg.str());
       }
       t.direction /= norm;
-      t.max_thrust = item.get_double("max_thrust");
+      t.max_thrust = item.get_double_in("max_thrust", 0.0, kMaxThrusterForce);
       if (!(t.max_thrust > 0.0)) item.fail("max_thrust", "must be positive (N), got " + std::to_string(t.max_thrust));
       item.finish();
       thrusters.push_back(std::move(t));

@@ -36,6 +36,10 @@ std::vector<Dof> dofs_4dof();
 /// All six DOFs X Y Z K M N.
 std::vector<Dof> dofs_6dof();
 
+/// Bounds on what a thruster file may say (ThrusterConfiguration::from_yaml).
+inline constexpr double kMaxThrusterArm = 100.0;   ///< m: |position| per axis, from the centre of gravity
+inline constexpr double kMaxThrusterForce = 1e7;   ///< N: max_thrust (a ship's azimuth thruster makes ~1e6)
+
 struct Thruster {
   std::string name;
   Vec3 position = Vec3::Zero();   ///< m, body frame (x fwd, y stbd, z down)

@@ -1,6 +1,7 @@
 #include "core/config.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -21,28 +22,74 @@ ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file,
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)),
       used_(std::make_shared<std::set<std::string>>()) {}
 
+namespace {
+
+/// Why `path` cannot be read as a configuration file, or nullptr if it is a regular file.
+const char* not_a_config_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);  // follows symbolic links
+  if (ec) {
+    if (ec == std::errc::too_many_symbolic_link_levels) return "cannot open file (a loop of symbolic links)";
+    if (ec == std::errc::permission_denied) return "cannot open file (permission denied)";
+    if (ec == std::errc::no_such_file_or_directory || ec == std::errc::not_a_directory) return "cannot open file (no such file)";
+    return "cannot open file";
+  }
+  switch (status.type()) {
+    case std::filesystem::file_type::regular: return nullptr;
+    case std::filesystem::file_type::not_found: return "cannot open file (no such file)";
+    case std::filesystem::file_type::directory: return "is a directory, not a file";
+    default: return "is not a regular file (a device, FIFO or socket)";
+  }
+}
+
+/// Documents of `text`: exactly one is allowed (a second one would be silently ignored).
+YAML::Node single_document(const std::string& text, const std::string& name) {
+  try {
+    std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      throw ConfigError(name + ": line " + std::to_string(documents[1].Mark().line + 1) +
+                        ": a second YAML document ('---'); a configuration file holds exactly one");
+    }
+    return documents.empty() ? YAML::Node() : documents.front();
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(name + ": line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + printable(e.msg));
+  } catch (const YAML::Exception& e) {  // e.g. nesting deeper than the parser allows
+    throw ConfigError(name + ": YAML error: " + printable(e.what()));
+  }
+}
+
+}  // namespace
+
+std::string printable(const std::string& text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte < 0x7f) {
+      out += c;
+    } else {
+      out += "\\x";
+      out += kHex[byte >> 4];
+      out += kHex[byte & 0xf];
+    }
+  }
+  return out;
+}
+
 ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
   auto name = std::make_shared<const std::string>(path.string());
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw ConfigError(*name + ": cannot open file (no such file)");
-  }
-  try {
-    return ConfigNode(YAML::LoadFile(path.string()), name, "");
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(*name + ": line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(*name + ": cannot open file");
-  }
+  if (const char* why = not_a_config_file(path)) throw ConfigError(*name + ": " + why);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(*name + ": cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ConfigNode(single_document(text.str(), *name), name, "");
 }
 
 ConfigNode ConfigNode::load_string(const std::string& text, const std::string& origin) {
   auto name = std::make_shared<const std::string>(origin);
-  try {
-    return ConfigNode(YAML::Load(text), name, "");
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(*name + ": line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
+  return ConfigNode(single_document(text, *name), name, "");
 }
 
 std::string ConfigNode::child_path(const std::string& key) const {
@@ -54,7 +101,7 @@ std::string ConfigNode::child_path(const std::string& key) const {
 
 std::string ConfigNode::where(const std::string& key) const {
   std::ostringstream out;
-  out << *file_ << ": " << (child_path(key).empty() ? std::string("<top level>") : child_path(key));
+  out << *file_ << ": " << (child_path(key).empty() ? std::string("<top level>") : printable(child_path(key)));
   // Initialised, never assigned: assigning to a YAML::Node writes through to the document.
   const YAML::Node target = (!key.empty() && node_.IsMap() && node_[key]) ? node_[key] : node_;
   if (target.Mark().line >= 0 && !target.Mark().is_null()) out << " (line " << target.Mark().line + 1 << ")";
@@ -109,10 +156,10 @@ YAML::Node ConfigNode::scalar(const std::string& key) const {
 static double parse_double(const YAML::Node& value, const ConfigNode& owner, const std::string& key) {
   try {
     const double v = value.as<double>();
-    if (!std::isfinite(v)) owner.fail(key, "expected a finite number, got '" + value.Scalar() + "'");
+    if (!std::isfinite(v)) owner.fail(key, "expected a finite number, got '" + printable(value.Scalar()) + "'");
     return v;
   } catch (const YAML::BadConversion&) {
-    owner.fail(key, "expected a number, got '" + value.Scalar() + "'");
+    owner.fail(key, "expected a number, got '" + printable(value.Scalar()) + "'");
   }
 }
 
@@ -151,7 +198,7 @@ int ConfigNode::get_int(const std::string& key, int fallback, int lo, int hi) co
   try {
     v = value.as<long long>();
   } catch (const YAML::BadConversion&) {
-    fail(key, "expected an integer, got '" + value.Scalar() + "'");
+    fail(key, "expected an integer, got '" + printable(value.Scalar()) + "'");
   }
   if (v < lo || v > hi) {
     fail(key, "value " + std::to_string(v) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
@@ -167,7 +214,7 @@ std::uint64_t ConfigNode::get_uint64(const std::string& key, std::uint64_t fallb
     if (!value.Scalar().empty() && value.Scalar()[0] == '-') throw YAML::BadConversion(value.Mark());
     return value.as<std::uint64_t>();
   } catch (const YAML::BadConversion&) {
-    fail(key, "expected a non-negative integer, got '" + value.Scalar() + "'");
+    fail(key, "expected a non-negative integer, got '" + printable(value.Scalar()) + "'");
   }
 }
 
@@ -178,7 +225,7 @@ bool ConfigNode::get_bool(const std::string& key, bool fallback) const {
   try {
     return value.as<bool>();
   } catch (const YAML::BadConversion&) {
-    fail(key, "expected true or false, got '" + value.Scalar() + "'");
+    fail(key, "expected true or false, got '" + printable(value.Scalar()) + "'");
   }
 }
 
@@ -195,7 +242,7 @@ std::string ConfigNode::get_choice(const std::string& key, const std::string& fa
   for (const auto& c : choices) {
     if (c == v) return v;
   }
-  fail(key, "unknown value '" + v + "'; expected one of: " + join(choices));
+  fail(key, "unknown value '" + printable(v) + "'; expected one of: " + join(choices));
 }
 
 std::vector<double> ConfigNode::get_doubles(const std::string& key, std::size_t expected_size) const {
@@ -217,10 +264,10 @@ std::vector<double> ConfigNode::get_doubles(const std::string& key, std::size_t 
     if (!seq[i].IsScalar()) fail(element_key, "expected a number");
     try {
       const double v = seq[i].as<double>();
-      if (!std::isfinite(v)) fail(element_key, "expected a finite number, got '" + seq[i].Scalar() + "'");
+      if (!std::isfinite(v)) fail(element_key, "expected a finite number, got '" + printable(seq[i].Scalar()) + "'");
       out.push_back(v);
     } catch (const YAML::BadConversion&) {
-      fail(element_key, "expected a number, got '" + seq[i].Scalar() + "'");
+      fail(element_key, "expected a number, got '" + printable(seq[i].Scalar()) + "'");
     }
   }
   return out;
@@ -230,6 +277,25 @@ std::vector<double> ConfigNode::get_doubles(const std::string& key, const std::v
                                             std::size_t expected_size) const {
   mark_used(key);
   return has(key) ? get_doubles(key, expected_size) : fallback;
+}
+
+std::vector<double> ConfigNode::get_doubles_in(const std::string& key, std::size_t expected_size, double lo,
+                                               double hi) const {
+  const std::vector<double> values = get_doubles(key, expected_size);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (values[i] < lo || values[i] > hi) {
+      std::ostringstream msg;
+      msg << "value " << values[i] << " out of range [" << lo << ", " << hi << "]";
+      fail(key + "[" + std::to_string(i) + "]", msg.str());
+    }
+  }
+  return values;
+}
+
+std::vector<double> ConfigNode::get_doubles(const std::string& key, const std::vector<double>& fallback,
+                                            std::size_t expected_size, double lo, double hi) const {
+  mark_used(key);
+  return has(key) ? get_doubles_in(key, expected_size, lo, hi) : fallback;
 }
 
 std::string ConfigNode::as_string() const {
@@ -244,7 +310,7 @@ double ConfigNode::as_double() const {
     if (!std::isfinite(v)) fail("", "expected a finite number");
     return v;
   } catch (const YAML::BadConversion&) {
-    fail("", "expected a number, got '" + node_.Scalar() + "'");
+    fail("", "expected a number, got '" + printable(node_.Scalar()) + "'");
   }
 }
 
@@ -260,7 +326,11 @@ void ConfigNode::finish() const {
   if (!node_.IsMap()) return;
   std::set<std::string> seen;
   for (const auto& item : node_) {
-    const std::string key = item.first.as<std::string>();
+    if (!item.first.IsScalar()) {
+      throw ConfigError(*file_ + ": " + (path_.empty() ? std::string("<top level>") : path_) + " (line " +
+                        std::to_string(item.first.Mark().line + 1) + "): a key must be a plain name, not a list or mapping");
+    }
+    const std::string key = item.first.Scalar();
     if (!seen.insert(key).second) {
       throw ConfigError(*file_ + ": " + child_path(key) + " (line " + std::to_string(item.first.Mark().line + 1) +
                         "): duplicate key");

@@ -15,6 +15,10 @@
 
 namespace hov {
 
+/// `text` with every byte outside printable ASCII written as \xNN: what a file says is echoed in
+/// error messages without putting raw (possibly invalid UTF-8 or control) bytes on the terminal.
+std::string printable(const std::string& text);
+
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -56,6 +60,10 @@ class ConfigNode {
   std::vector<double> get_doubles(const std::string& key, std::size_t expected_size = 0) const;
   std::vector<double> get_doubles(const std::string& key, const std::vector<double>& fallback,
                                   std::size_t expected_size = 0) const;
+  /// Range-checked lists: every element lo <= value <= hi (the error names the element).
+  std::vector<double> get_doubles_in(const std::string& key, std::size_t expected_size, double lo, double hi) const;
+  std::vector<double> get_doubles(const std::string& key, const std::vector<double>& fallback, std::size_t expected_size,
+                                  double lo, double hi) const;
 
   /// This node as a scalar of the given kind (for sequence elements).
   double as_double() const;

@@ -56,15 +56,15 @@ void require_finite(double value, const char* name) {
     throw std::invalid_argument(std::string("OceanCurrentParams: ") + name + " must be finite");
 }
 
+/// Time constants (s): positive, at most about a month (a slower process is a constant current).
 double positive(const ConfigNode& node, const std::string& key, double fallback) {
-  const double v = node.get_double(key, fallback);
+  const double v = node.get_double(key, fallback, 0.0, kMaxTimeConstant);
   if (!(v > 0.0)) node.fail(key, "must be > 0, got " + std::to_string(v));
   return v;
 }
+/// Standard deviations of an angle (rad) or of the vertical ratio: within [0, pi].
 double non_negative(const ConfigNode& node, const std::string& key, double fallback) {
-  const double v = node.get_double(key, fallback);
-  if (v < 0.0) node.fail(key, "must be >= 0, got " + std::to_string(v));
-  return v;
+  return node.get_double(key, fallback, 0.0, std::numbers::pi);
 }
 
 }  // namespace
@@ -77,20 +77,20 @@ OceanCurrentParams OceanCurrentParams::from_yaml(const ConfigNode& node) {
     p.model = Model::kNone;
   } else if (model == "constant") {
     p.model = Model::kConstant;
-    const std::vector<double> v = node.get_doubles("velocity", 3);
+    const std::vector<double> v = node.get_doubles_in("velocity", 3, -kMaxCurrentSpeed, kMaxCurrentSpeed);
     p.velocity = Vec3(v[0], v[1], v[2]);
   } else {
     p.model = Model::kTimeVarying;
     p.speed_time_constant = positive(node, "speed_time_constant", p.speed_time_constant);
-    p.mean_direction = node.get_double("mean_direction", p.mean_direction);
+    p.mean_direction = node.get_double("mean_direction", p.mean_direction, -2.0 * std::numbers::pi, 2.0 * std::numbers::pi);
     p.direction_std = non_negative(node, "direction_std", p.direction_std);
     p.direction_time_constant = positive(node, "direction_time_constant", p.direction_time_constant);
-    p.vertical_ratio_mean = node.get_double("vertical_ratio_mean", p.vertical_ratio_mean);
+    p.vertical_ratio_mean = node.get_double("vertical_ratio_mean", p.vertical_ratio_mean, -1.0, 1.0);
     p.vertical_ratio_std = non_negative(node, "vertical_ratio_std", p.vertical_ratio_std);
     p.vertical_time_constant = positive(node, "vertical_time_constant", p.vertical_time_constant);
     p.order = node.get_int("order", p.order, 1, 2);
-    p.speed_edges = node.get_doubles("speed_edges", p.speed_edges);
-    p.speed_shares = node.get_doubles("speed_shares", p.speed_shares);
+    p.speed_edges = node.get_doubles("speed_edges", p.speed_edges, 0, 0.0, kMaxCurrentSpeed);
+    p.speed_shares = node.get_doubles("speed_shares", p.speed_shares, 0, 0.0, 1.0);
     const std::string problem = check_bins(p.speed_edges, p.speed_shares);
     if (!problem.empty()) {
       node.fail(problem.rfind("speed_shares", 0) == 0 ? "speed_shares" : "speed_edges", problem);

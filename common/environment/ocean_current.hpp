@@ -42,6 +42,10 @@
 
 namespace hov::env {
 
+/// Bounds on what a current file may say (OceanCurrentParams::from_yaml, file/key/line errors).
+inline constexpr double kMaxCurrentSpeed = 3.0;     ///< m/s per component (the strongest ocean currents make ~2.5)
+inline constexpr double kMaxTimeConstant = 3.0e6;   ///< s (about a month)
+
 struct OceanCurrentParams {
   enum class Model { kNone, kConstant, kTimeVarying };
   Model model = Model::kNone;

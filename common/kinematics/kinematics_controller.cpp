@@ -31,17 +31,16 @@ KinematicsParams KinematicsParams::from_yaml(const ConfigNode& node) {
   p.prediction_horizon = node.get_int("prediction_horizon", p.prediction_horizon, 1, ref::kMaxPreview - 1);
   p.control_horizon = node.get_int("control_horizon", p.control_horizon, 1, 40);
   if (p.control_horizon > p.prediction_horizon) node.fail("control_horizon", "must not exceed prediction_horizon");
-  p.pose_weight = vec4(node.get_doubles("pose_weight", list(p.pose_weight), 4));
-  p.speed_error_weight = vec4(node.get_doubles("speed_error_weight", list(p.speed_error_weight), 4));
-  p.increment_weight = vec4(node.get_doubles("increment_weight", list(p.increment_weight), 4));
-  p.terminal_weight = node.get_double("terminal_weight", p.terminal_weight, 0.0, 1e9);
-  p.speed_min = vec4(node.get_doubles("speed_min", list(p.speed_min), 4));
-  p.speed_max = vec4(node.get_doubles("speed_max", list(p.speed_max), 4));
-  p.increment_max = vec4(node.get_doubles("increment_max", list(p.increment_max), 4));
+  // Weights: relative, so bounded to six decades (beyond that the QP's Hessian is numerically
+  // singular or overflows); speeds and increments: what an HOV can do (m/s, rad/s; per period).
+  p.pose_weight = vec4(node.get_doubles("pose_weight", list(p.pose_weight), 4, 0.0, kMaxWeight));
+  p.speed_error_weight = vec4(node.get_doubles("speed_error_weight", list(p.speed_error_weight), 4, 0.0, kMaxWeight));
+  p.increment_weight = vec4(node.get_doubles("increment_weight", list(p.increment_weight), 4, kMinIncrementWeight, kMaxWeight));
+  p.terminal_weight = node.get_double("terminal_weight", p.terminal_weight, 0.0, kMaxWeight);
+  p.speed_min = vec4(node.get_doubles("speed_min", list(p.speed_min), 4, -kMaxSpeedLimit, kMaxSpeedLimit));
+  p.speed_max = vec4(node.get_doubles("speed_max", list(p.speed_max), 4, -kMaxSpeedLimit, kMaxSpeedLimit));
+  p.increment_max = vec4(node.get_doubles("increment_max", list(p.increment_max), 4, 0.0, kMaxSpeedLimit));
   for (int d = 0; d < 4; ++d) {
-    if (p.pose_weight(d) < 0) node.fail("pose_weight", "weights must be >= 0");
-    if (p.speed_error_weight(d) < 0) node.fail("speed_error_weight", "weights must be >= 0");
-    if (!(p.increment_weight(d) > 0)) node.fail("increment_weight", "weights must be > 0 (R makes the QP strictly convex)");
     if (!(p.speed_min(d) < 0)) node.fail("speed_min", "lower speed limits must be < 0");
     if (!(p.speed_max(d) > 0)) node.fail("speed_max", "upper speed limits must be > 0");
     if (!(p.increment_max(d) > 0)) node.fail("increment_max", "increment bounds must be > 0");
@@ -277,6 +276,14 @@ const KinematicsOutput& KinematicsController::step(const KinematicsInput& input)
   if (params_.type == KinematicsType::kTraditional) return step_traditional(input);
   build_problem(input);
   candidate_.setZero();
+  if (!hessian_.allFinite() || !gradient_.allFinite()) {
+    // Non-finite problem data (a pose, preview or estimate out of range): no solver sees it, the
+    // command is held, as when the problem is infeasible.
+    output_.speed_command = previous_command_;
+    output_.solver_ok = false;
+    output_.iterations = 0;
+    return output_;
+  }
   if (params_.type == KinematicsType::kQpMpc) {
     output_.cost = solve_exact_last(candidate_);
   } else {

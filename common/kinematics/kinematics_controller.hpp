@@ -44,6 +44,11 @@ namespace hov::kin {
 enum class KinematicsType { kQpsoMpc, kQpMpc, kTraditional };
 const char* to_string(KinematicsType);
 
+/// Bounds on what a scenario may say of the kinematics controller (KinematicsParams::from_yaml).
+inline constexpr double kMaxWeight = 1e6;            ///< Q, S, R, rho (relative weights)
+inline constexpr double kMinIncrementWeight = 1e-6;  ///< R > 0 keeps the QP strictly convex
+inline constexpr double kMaxSpeedLimit = 5.0;        ///< |speed_min|, |speed_max|, increment_max (m/s, rad/s)
+
 struct KinematicsParams {
   KinematicsType type = KinematicsType::kQpsoMpc;
   int prediction_horizon = 10;  ///< Np (Table 1)

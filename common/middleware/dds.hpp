@@ -375,10 +375,10 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
 
   /// Admission check run on every sample of this vehicle before it enters the mailbox (listener
   /// thread) or is returned by take_next(): nullptr admits, else the reason it is rejected. So an
-  /// invalid sample never pushes a valid one out of the mailbox. Set before data flows.
-  /// (Prefer ReaderOptions::admission: a sample that arrives before this call is not checked.)
+  /// invalid sample never pushes a valid one out of the mailbox. Given only through
+  /// ReaderOptions::admission, so it is in place before the listener is attached (a setter
+  /// called afterwards let a sample through unchecked and raced with the listener thread).
   using Admission = std::function<const char*(const Sample&, const SampleOrigin&)>;
-  void set_admission(Admission admission) { admission_ = std::move(admission); }
   /// Samples the admission check rejected, and the reason and sequence of the last one.
   std::uint64_t rejected() const { return rejected_; }
   const char* last_reject_reason() const { return last_reject_reason_; }

@@ -9,6 +9,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cmath>
 #include <cstring>
 
@@ -100,6 +101,9 @@ NodeApp::NodeApp(std::string component, const std::string& description)
   app_.add_option("--fifo", realtime_.fifo_priority, "SCHED_FIFO priority 1-99 (needs CAP_SYS_NICE)")
       ->check(CLI::Range(1, 99));
   app_.add_flag("--mlockall", realtime_.lock_memory, "Lock the process's memory (needs CAP_IPC_LOCK)");
+  app_.add_flag("--check", check_only_,
+                "Read and check the scenario and the config (every file they name), print what was checked, exit "
+                "(0: valid; 1: the error, naming the file, key and line). No DDS participant is created");
 }
 
 int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNode&)>& load_specific) {
@@ -150,6 +154,11 @@ int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNo
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;
+  }
+  if (check_only_) {
+    std::printf("%s: %s%s%s: valid\n", component_.c_str(), scenario_path_.c_str(), config_path_.empty() ? "" : " and ",
+                config_path_.c_str());
+    return 0;
   }
   return -1;
 }

@@ -149,6 +149,7 @@ class NodeApp {
   double duration_override_ = 0.0;
   double rate_ = 0.0;  ///< --rate (Hz); 0: 1 / control period
   RealtimeOptions realtime_;
+  bool check_only_ = false;  ///< --check: read and check the files, then exit
   sim::Scenario scenario_;
   NodeParams params_;
   RunMode mode_ = RunMode::lockstep;

@@ -71,7 +71,7 @@ const char* check_sample(const msg::SpeedCommand& command, const NodeLimits& lim
 
 const char* check_sample(const msg::Wrench& wrench, const NodeLimits& limits) {
   if (const char* e = check_header(wrench.header(), limits)) return e;
-  if (!all_within(wrench.wrench(), limits.max_wrench)) return "wrench not finite or out of range";
+  if (!all_within(wrench.tau(), limits.max_wrench)) return "wrench not finite or out of range";
   return nullptr;
 }
 

@@ -17,8 +17,10 @@ void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument("ObserverParams: " + message);
 }
 
+/// A gain, pole or scale in (0, kMaxObserverGain]: beyond, the exact discretisation's exponentials
+/// and products leave double precision (and no current observer needs a 1 ms time constant).
 double read_positive(const ConfigNode& node, const std::string& key, double fallback) {
-  const double v = node.get_double(key, fallback);
+  const double v = node.get_double(key, fallback, 0.0, kMaxObserverGain);
   if (!(v > 0.0)) node.fail(key, "must be > 0, got " + std::to_string(v));
   return v;
 }
@@ -39,10 +41,8 @@ ObserverParams ObserverParams::from_yaml(const ConfigNode& node) {
     p.slow_pole_min = read_positive(node, "slow_pole_min", p.slow_pole_min);
     p.slow_pole_max = read_positive(node, "slow_pole_max", p.slow_pole_max);
     p.innovation_scale = read_positive(node, "innovation_scale", p.innovation_scale);
-    p.innovation_filter = node.get_double("innovation_filter", p.innovation_filter);
-    if (p.innovation_filter < 0.0) node.fail("innovation_filter", "must be >= 0");
-    p.adaptation_rate = node.get_double("adaptation_rate", p.adaptation_rate);
-    if (p.adaptation_rate < 0.0) node.fail("adaptation_rate", "must be >= 0");
+    p.innovation_filter = node.get_double("innovation_filter", p.innovation_filter, 0.0, kMaxObserverTimeConstant);
+    p.adaptation_rate = node.get_double("adaptation_rate", p.adaptation_rate, 0.0, kMaxObserverGain);
     p.leakage = read_positive(node, "leakage", p.leakage);
     if (p.slow_pole_max < p.slow_pole_min) node.fail("slow_pole_max", "must be >= slow_pole_min");
     if (p.slow_pole_max > p.fast_pole) {

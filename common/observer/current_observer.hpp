@@ -77,6 +77,10 @@
 
 namespace hov::obs {
 
+/// Bounds on what a scenario may say of the observer (ObserverParams::from_yaml).
+inline constexpr double kMaxObserverGain = 1e3;          ///< poles (rad/s), Kp (1/s), Ki (1/s^2), rates, scales
+inline constexpr double kMaxObserverTimeConstant = 1e6;  ///< s: innovation_filter
+
 struct ObserverParams {
   enum class Type { kPi, kAdaptivePi };
   Type type = Type::kAdaptivePi;

@@ -270,6 +270,10 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
     return result;
   };
 
+  // Finite data can still overflow (entries near the limits of double, e.g. 1e300 / 1e-10): a
+  // non-finite iterate or slack ends the solve here, before it reaches the active-set logic.
+  if (!all_finite(xs)) return finish(QpStatus::kNumericalFailure);
+
   // ---- Equality constraints: full steps of either sign, never dropped. ----
   for (Index i = 0; i < meq; ++i) {
     const double bi = b_eq(i);
@@ -281,6 +285,7 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
       continue;  // 0 = 0
     }
     const double si = np.dot(xs) - bi;
+    if (!std::isfinite(si)) return finish(QpStatus::kNumericalFailure);
     double d_norm2 = 0.0;
     const double d2_norm2 = compute_directions(n, q, d_norm2);
     const bool dependent = q >= n || d2_norm2 <= st.dependence_tolerance * st.dependence_tolerance * d_norm2;
@@ -344,6 +349,7 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
     np = A_in.row(p).transpose();
     const double np_norm = a_norm_(p);
     double sp = s_(p);
+    if (!std::isfinite(sp)) return finish(QpStatus::kNumericalFailure);
     u_(q) = 0.0;  // multiplier u+ of the constraint being added
 
     // Step 2: add p, dropping blocking constraints as needed.
@@ -387,6 +393,7 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
       if (q > 0) u_.head(q).noalias() -= t * r_.head(q);
       u_(q) += t;
 
+      if (!std::isfinite(t2) || !all_finite(xs)) return finish(QpStatus::kNumericalFailure);
       if (t2 <= t1) {
         // Full step: p becomes active.
         add_constraint(n, q);
@@ -396,11 +403,13 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
         ++q;
         break;
       }
-      // Partial step: drop the blocking constraint l and retry p.
+      // Partial step: drop the blocking constraint l and retry p (t1 < t2 < inf: l exists).
+      if (l < 0) return finish(QpStatus::kNumericalFailure);
       u_(l) = 0.0;
       drop_constraint(n, q, l, meq);
       --q;
       sp = np.dot(xs) - b_in(p);
+      if (!std::isfinite(sp)) return finish(QpStatus::kNumericalFailure);
     }
   }
 

@@ -4,6 +4,7 @@
 #include <zstd.h>
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -52,6 +53,11 @@ class Cursor {
 }  // namespace
 
 McapReader::McapReader(const std::string& path) : path_(path) {
+  // A device (/dev/zero), FIFO or directory is refused before reading: it never ends, or blocks.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || status.type() == std::filesystem::file_type::not_found) throw McapError(path + ": cannot open (no such file)");
+  if (status.type() != std::filesystem::file_type::regular) throw McapError(path + ": not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw McapError(path + ": cannot open");
   bytes_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
@@ -86,6 +92,8 @@ void McapReader::parse_records(const std::uint8_t* data, std::size_t size, std::
     for (int i = 0; i < 8; ++i) length |= static_cast<std::uint64_t>(data[pos + 1 + i]) << (8 * i);
     if (length > size - pos - 9) {
       if (in_chunk) fail(offset, "record longer than its chunk");
+      // No writer writes a record this long: the length field itself is corrupted.
+      if (length > kMaxRecordBytes) fail(offset, "record length " + std::to_string(length) + " is impossible (corrupted)");
       truncated_ = true;  // a killed writer: everything before this record is good
       return;
     }
@@ -122,6 +130,7 @@ void McapReader::parse_records(const std::uint8_t* data, std::size_t size, std::
         if (!channels_.count(m.channel_id)) fail(offset, "message on unknown channel " + std::to_string(m.channel_id));
         m.data = c.here();
         m.size = c.left();
+        m.offset = offset;
         on_message(m);
         break;
       }
@@ -134,7 +143,16 @@ void McapReader::parse_records(const std::uint8_t* data, std::size_t size, std::
         const std::string compression = c.str();
         const auto records_size = c.le<std::uint64_t>();
         if (!c.ok() || records_size > c.left()) fail(offset, "malformed chunk record");
-        if (uncompressed_size > (std::uint64_t{1} << 32)) fail(offset, "chunk claims more than 4 GiB");
+        // Bounded by what the file can hold before anything is allocated.
+        if (uncompressed_size > kMaxChunkBytes) {
+          fail(offset, "chunk claims " + std::to_string(uncompressed_size) + " bytes uncompressed (more than " +
+                           std::to_string(kMaxChunkBytes) + ")");
+        }
+        if (compression.empty() ? uncompressed_size != records_size
+                                : uncompressed_size > kMaxCompressionRatio * (records_size + 1)) {
+          fail(offset, "chunk claims " + std::to_string(uncompressed_size) + " bytes from " + std::to_string(records_size) +
+                           " stored (corrupted size field)");
+        }
         std::vector<std::uint8_t> records;
         if (compression.empty()) {
           records.assign(c.here(), c.here() + records_size);

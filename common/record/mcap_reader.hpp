@@ -34,7 +34,17 @@ struct McapMessage {
   std::uint64_t log_time = 0, publish_time = 0;
   const std::uint8_t* data = nullptr;  ///< valid during the callback only
   std::size_t size = 0;
+  /// Where its record is: the file offset, or in a chunk, the chunk's offset + the record's
+  /// position in the uncompressed records (errors name it).
+  std::size_t offset = 0;
 };
+
+/// Bounds that make a record's claim impossible rather than a cut (McapReader): a chunk is at
+/// most kMaxChunkBytes uncompressed and at most kMaxCompressionRatio times its compressed size
+/// (zstd on this project's data makes ~5-20); no record is longer than kMaxRecordBytes.
+inline constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{256} << 20;
+inline constexpr std::uint64_t kMaxCompressionRatio = 4096;
+inline constexpr std::uint64_t kMaxRecordBytes = std::uint64_t{1} << 32;
 
 class McapReader {
  public:

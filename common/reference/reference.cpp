@@ -71,16 +71,21 @@ std::optional<ScheduleError> schedule(const std::vector<Waypoint>& wps, double d
   return std::nullopt;
 }
 
-double read_positive(const ConfigNode& node, const std::string& key, double fallback) {
-  const double v = node.get_double(key, fallback);
+/// A value in (0, hi].
+double read_positive(const ConfigNode& node, const std::string& key, double fallback, double hi) {
+  const double v = node.get_double(key, fallback, 0.0, hi);
   if (!(v > 0.0)) node.fail(key, "must be > 0, got " + number(v));
   return v;
 }
 
-Vec3 read_vec3(const ConfigNode& node, const std::string& key, const Vec3& fallback) {
-  const std::vector<double> v = node.get_doubles(key, {fallback.x(), fallback.y(), fallback.z()}, 3);
+/// A position within kMaxReferenceDistance of the origin, per axis (m).
+Vec3 read_position(const ConfigNode& node, const std::string& key, const Vec3& fallback) {
+  const std::vector<double> v =
+      node.get_doubles(key, {fallback.x(), fallback.y(), fallback.z()}, 3, -kMaxReferenceDistance, kMaxReferenceDistance);
   return Vec3(v[0], v[1], v[2]);
 }
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument("ReferenceParams: " + message);
@@ -115,22 +120,30 @@ ReferenceParams ReferenceParams::from_yaml(const ConfigNode& node) {
   const std::string type = node.get_choice("type", "polygon", {"polygon", "helix", "waypoints"});
   if (type == "polygon") {
     p.type = Type::kPolygon;
-    p.speed = read_positive(node, "speed", p.speed);
-    p.leg_duration = read_positive(node, "leg_duration", p.leg_duration);
-    p.origin = read_vec3(node, "origin", p.origin);
+    p.speed = read_positive(node, "speed", p.speed, kMaxReferenceSpeed);
+    p.leg_duration = read_positive(node, "leg_duration", p.leg_duration, kMaxReferenceTime);
+    p.origin = read_position(node, "origin", p.origin);
   } else if (type == "helix") {
     p.type = Type::kHelix;
-    p.radius = read_positive(node, "radius", p.radius);
-    p.angular_rate = node.get_double("angular_rate", p.angular_rate);
-    if (p.angular_rate == 0.0) node.fail("angular_rate", "must be non-zero");
-    p.descent_rate = node.get_double("descent_rate", p.descent_rate);
-    p.centre = read_vec3(node, "centre", p.centre);
-    p.start_angle = node.get_double("start_angle", p.start_angle);
-    p.duration = node.get_double("duration", p.duration);
-    if (p.duration < 0.0) node.fail("duration", "must be >= 0 (0: one revolution)");
+    p.radius = read_positive(node, "radius", p.radius, kMaxReferenceDistance);
+    p.angular_rate = node.get_double("angular_rate", p.angular_rate, -kMaxReferenceTurnRate, kMaxReferenceTurnRate);
+    // Slower than one turn in ~17 hours is a straight line, not a helix (and 2 pi / rate, the
+    // default duration, would be astronomical).
+    if (std::abs(p.angular_rate) < kMinReferenceTurnRate) {
+      node.fail("angular_rate", "|angular_rate| must be at least " + number(kMinReferenceTurnRate) + " rad/s, got " +
+                                    number(p.angular_rate));
+    }
+    if (p.radius * std::abs(p.angular_rate) > kMaxReferenceSpeed) {
+      node.fail("angular_rate", "radius x |angular_rate| = " + number(p.radius * std::abs(p.angular_rate)) +
+                                    " m/s: the helix is faster than " + number(kMaxReferenceSpeed) + " m/s");
+    }
+    p.descent_rate = node.get_double("descent_rate", p.descent_rate, -kMaxReferenceSpeed, kMaxReferenceSpeed);
+    p.centre = read_position(node, "centre", p.centre);
+    p.start_angle = node.get_double("start_angle", p.start_angle, -kTwoPi, kTwoPi);
+    p.duration = node.get_double("duration", p.duration, 0.0, kMaxReferenceTime);
   } else {
     p.type = Type::kWaypoints;
-    p.speed = read_positive(node, "speed", p.speed);
+    p.speed = read_positive(node, "speed", p.speed, kMaxReferenceSpeed);
     const std::string mode = node.get_choice("heading_mode", "step", {"step", "interpolate"});
     p.heading_mode = mode == "step" ? HeadingMode::kStep : HeadingMode::kInterpolate;
     const std::filesystem::path file = node.get_path("file");
@@ -148,11 +161,11 @@ ReferenceParams ReferenceParams::from_yaml(const ConfigNode& node) {
       ConfigNode w = list.at(i);
       if (!w.is_map()) w.fail("", "expected a mapping {position: [x, y, z], heading: psi, time: t | speed: v}");
       Waypoint wp;
-      const std::vector<double> pos = w.get_doubles("position", 3);
+      const std::vector<double> pos = w.get_doubles_in("position", 3, -kMaxReferenceDistance, kMaxReferenceDistance);
       wp.position = Vec3(pos[0], pos[1], pos[2]);
-      wp.heading = w.get_double("heading");
-      wp.time = w.get_double("time", kNaN);
-      wp.speed = w.get_double("speed", kNaN);
+      wp.heading = w.get_double_in("heading", -kTwoPi, kTwoPi);
+      wp.time = w.has("time") ? w.get_double_in("time", 0.0, kMaxReferenceTime) : kNaN;
+      wp.speed = w.has("speed") ? w.get_double_in("speed", 0.0, kMaxReferenceSpeed) : kNaN;
       w.finish();
       p.waypoints.push_back(wp);
       elements.push_back(w);

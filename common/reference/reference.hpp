@@ -69,6 +69,13 @@ struct Waypoint {
   double speed = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// Bounds on what a reference file may say (ReferenceParams::from_yaml, file/key/line errors).
+inline constexpr double kMaxReferenceDistance = 1.2e4;  ///< m: positions, radius (the deepest ocean is 11 km)
+inline constexpr double kMaxReferenceSpeed = 5.0;       ///< m/s: speeds along the path
+inline constexpr double kMaxReferenceTurnRate = 1.0;    ///< rad/s: helix angular rate
+inline constexpr double kMinReferenceTurnRate = 1e-4;   ///< rad/s: below, a helix is a straight line
+inline constexpr double kMaxReferenceTime = 1e7;        ///< s: durations and waypoint times (~4 months)
+
 struct ReferenceParams {
   enum class Type { kPolygon, kHelix, kWaypoints };
   enum class HeadingMode { kStep, kInterpolate };

@@ -113,6 +113,11 @@ const StepRecord& ClosedLoop::step() {
   // Vehicle: integrate over the period with the current held, then advance the current.
   vehicle_.step(allocation.thrust, current_.velocity(), dt);
   current_.step(dt);
+  const vehicle::VehicleState& next = vehicle_.state();
+  if (!diverged_ && !(next.pose.allFinite() && next.speed_through_water.allFinite() && next.speed_over_ground.allFinite())) {
+    diverged_ = true;
+    diverged_step_ = steps_done_;
+  }
   ++steps_done_;
   return record_;
 }

@@ -51,7 +51,12 @@ class ClosedLoop {
   void configure(const Scenario& scenario);
   int total_steps() const { return total_steps_; }
   int steps_done() const { return steps_done_; }
-  bool done() const { return steps_done_ >= total_steps_; }
+  /// All steps run, or the run diverged (see diverged()).
+  bool done() const { return steps_done_ >= total_steps_ || diverged_; }
+  /// The vehicle's state became non-finite during step diverged_step() (parameters the range
+  /// checks let through but the model cannot integrate): the run ends there, it is an error.
+  bool diverged() const { return diverged_; }
+  int diverged_step() const { return diverged_step_; }
   /// Runs one control period and returns what happened in it.
   const StepRecord& step();
   const Scenario& scenario() const { return scenario_; }
@@ -78,6 +83,8 @@ class ClosedLoop {
   bool last_saturated_ = false;
   int total_steps_ = 0;
   int steps_done_ = 0;
+  bool diverged_ = false;
+  int diverged_step_ = -1;
   StepRecord record_;
 };
 

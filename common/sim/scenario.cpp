@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace hov::sim {
 
@@ -20,6 +21,10 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
   s.control_period = node.get_double("control_period", s.control_period, 1e-4, 10.0);
   s.seed = node.get_uint64("seed", s.seed);
   if (s.duration < s.control_period) node.fail("duration", "must be at least one control period");
+  if (s.duration / s.control_period > static_cast<double>(kMaxSteps)) {
+    node.fail("duration", "duration / control_period = " + std::to_string(s.duration / s.control_period) +
+                              " steps: at most " + std::to_string(kMaxSteps));
+  }
 
   const ConfigNode vehicle = node.child("vehicle");
   {
@@ -30,6 +35,11 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
     if (s.thrusters.dofs != alloc::dofs_4dof()) {
       vehicle.fail("thrusters", thruster_path.string() + ": the vehicle needs dofs X Y Z N (surge, sway, heave, yaw)");
     }
+    if (alloc::numerical_rank(s.thrusters.normalised) < static_cast<int>(s.thrusters.dofs.size())) {
+      vehicle.fail("thrusters", thruster_path.string() +
+                                    ": the thrusters cannot produce X, Y, Z and N independently (the effectiveness "
+                                    "matrix is rank deficient: some DOF is tied to another)");
+    }
     if (s.thrusters.thrusters.empty()) {
       vehicle.fail("thrusters", thruster_path.string() +
                                     ": the vehicle needs a thruster geometry (positions, directions, max thrusts), "
@@ -38,8 +48,22 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
     s.simulator.substeps = vehicle.get_int("substeps", s.simulator.substeps, 1, 1000);
     s.simulator.thrust_limit = vehicle.get_double("thrust_limit", s.simulator.thrust_limit, 0.0, 1e3);
     s.simulator.thrust_disturbance = vehicle.get_double("thrust_disturbance", 0.0, 0.0, 1.0);
-    s.initial_pose = vec4(vehicle.get_doubles("initial_pose", {0, 0, 0, 0}, 4));
-    s.initial_speed_through_water = vec4(vehicle.get_doubles("initial_speed_through_water", {0, 0, 0, 0}, 4));
+    // The RK4 substep: beyond ~0.1 s the integration of the model's added-mass dynamics is no longer
+    // accurate (and at seconds it diverges to non-finite states).
+    if (s.control_period / s.simulator.substeps > kMaxIntegrationStep) {
+      vehicle.fail("substeps", "control_period / substeps = " + std::to_string(s.control_period / s.simulator.substeps) +
+                                   " s: at most " + std::to_string(kMaxIntegrationStep) + " s per RK4 substep");
+    }
+    // Position within the deepest ocean's reach of the origin (m), heading within two turns (rad).
+    s.initial_pose = vec4(vehicle.get_doubles("initial_pose", {0, 0, 0, 0}, 4, -kMaxDistance, kMaxDistance));
+    if (std::abs(s.initial_pose(3)) > 2.0 * std::numbers::pi) vehicle.fail("initial_pose", "heading (4th) must be within [-2 pi, 2 pi] rad");
+    // Speeds an HOV can have (m/s; the yaw rate in rad/s).
+    s.initial_speed_through_water =
+        vec4(vehicle.get_doubles("initial_speed_through_water", {0, 0, 0, 0}, 4, -kMaxSpeed, kMaxSpeed));
+    if (std::abs(s.initial_speed_through_water(3)) > kMaxYawRate) {
+      vehicle.fail("initial_speed_through_water", "yaw rate (4th) must be within [-" + std::to_string(kMaxYawRate) + ", " +
+                                                      std::to_string(kMaxYawRate) + "] rad/s");
+    }
     vehicle.finish();
   }
   if (auto current = node.optional_child("current")) s.current = env::OceanCurrentParams::from_yaml(*current);
@@ -81,6 +105,7 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
         if (!w.is_sequence() || w.size() != 2) w.fail("", "expected [start, end]");
         TimeWindow tw{w.at(0).as_double(), w.at(1).as_double()};
         if (!(tw.end > tw.start)) w.fail("", "end must be after start");
+        if (tw.start < 0.0 || tw.end > s.duration) w.fail("", "must lie within [0, duration]");
         s.settle_windows.push_back(tw);
       }
     }

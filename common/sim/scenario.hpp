@@ -28,6 +28,14 @@ struct TimeWindow {
   double start = 0.0, end = 0.0;
 };
 
+/// Physical bounds on what a scenario file may say (checked by Scenario::from_yaml with the
+/// file/key/line error).
+inline constexpr double kMaxDistance = 1.2e4;       ///< m: positions (the deepest ocean is 11 km)
+inline constexpr double kMaxSpeed = 3.0;            ///< m/s: vehicle and current speeds (an HOV makes ~1.5)
+inline constexpr double kMaxYawRate = 1.0;          ///< rad/s
+inline constexpr double kMaxIntegrationStep = 0.1;  ///< s: control_period / substeps (RK4)
+inline constexpr long long kMaxSteps = 100'000'000; ///< duration / control_period (an int, with room)
+
 struct Scenario {
   std::string name;
   std::string description;

@@ -69,6 +69,8 @@ double monomial(Monomial kind, const BodySpeed& nu) {
 const std::array<HydroTermSpec, kNumHydroTerms>& hydro_terms() { return kTerms; }
 
 VehicleParams VehicleParams::from_yaml(const ConfigNode& node) {
+  // An empty, comment-only or '~' file is not "the defaults": it is a mistake.
+  if (!node.is_map()) node.fail("", "expected a mapping (name, mass, length, ..., added_mass, damping); the file is empty or not a mapping");
   VehicleParams p;
   p.velocity_coefficients = kPaperVelocityCoefficients;
   p.name = node.get_string("name", p.name);
@@ -79,12 +81,12 @@ VehicleParams VehicleParams::from_yaml(const ConfigNode& node) {
   p.water_density = node.get_double("water_density", p.water_density, 900.0, 1100.0);
   p.yaw_inertia = node.get_double("yaw_inertia", 0.0, 0.0, 1e12);
   if (auto added = node.optional_child("added_mass")) {
-    p.X_udot = added->get_double("X_udot", p.X_udot);
-    p.Y_vdot = added->get_double("Y_vdot", p.Y_vdot);
-    p.Y_rdot = added->get_double("Y_rdot", p.Y_rdot);
-    p.Z_wdot = added->get_double("Z_wdot", p.Z_wdot);
-    p.N_vdot = added->get_double("N_vdot", p.N_vdot);
-    p.N_rdot = added->get_double("N_rdot", p.N_rdot);
+    p.X_udot = added->get_double("X_udot", p.X_udot, -kMaxPrimedCoefficient, kMaxPrimedCoefficient);
+    p.Y_vdot = added->get_double("Y_vdot", p.Y_vdot, -kMaxPrimedCoefficient, kMaxPrimedCoefficient);
+    p.Y_rdot = added->get_double("Y_rdot", p.Y_rdot, -kMaxPrimedCoefficient, kMaxPrimedCoefficient);
+    p.Z_wdot = added->get_double("Z_wdot", p.Z_wdot, -kMaxPrimedCoefficient, kMaxPrimedCoefficient);
+    p.N_vdot = added->get_double("N_vdot", p.N_vdot, -kMaxPrimedCoefficient, kMaxPrimedCoefficient);
+    p.N_rdot = added->get_double("N_rdot", p.N_rdot, -kMaxPrimedCoefficient, kMaxPrimedCoefficient);
     added->finish();
     if (std::abs(p.Y_rdot - p.N_vdot) > 1e-12) {
       added->fail("N_vdot", "must equal Y_rdot (the added-mass matrix is symmetric)");
@@ -92,7 +94,8 @@ VehicleParams VehicleParams::from_yaml(const ConfigNode& node) {
   }
   if (auto damping = node.optional_child("damping")) {
     for (std::size_t i = 0; i < kTerms.size(); ++i) {
-      p.velocity_coefficients[i] = damping->get_double(kTerms[i].name, p.velocity_coefficients[i]);
+      p.velocity_coefficients[i] = damping->get_double(kTerms[i].name, p.velocity_coefficients[i], -kMaxPrimedCoefficient,
+                                                         kMaxPrimedCoefficient);
     }
     damping->finish();
   }

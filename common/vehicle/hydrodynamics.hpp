@@ -53,6 +53,10 @@ const std::array<HydroTermSpec, kNumHydroTerms>& hydro_terms();
 using ParameterVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kInertiaParams + kMaxHydroParams, 1>;
 using Regressor = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kInertiaParams + kMaxHydroParams>;
 
+/// |primed coefficient| bound (x 10^3 non-dimensional, added mass and damping): 30 times the
+/// largest of the paper's (337); beyond, the model is not a vehicle and the RK4 step overflows.
+inline constexpr double kMaxPrimedCoefficient = 1e4;
+
 struct VehicleParams {
   std::string name = "deep_sea_warrior";
   double mass = 20000.0;        ///< kg (in air; neutrally buoyant, eq. 26 has no restoring terms)

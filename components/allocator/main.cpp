@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
         }
         const mw::StepStart start;
         const alloc::AllocationResult& result =
-            allocator.allocate(thrusters.normalise(mw::to_eigen(wrench.wrench())));
+            allocator.allocate(thrusters.normalise(mw::to_eigen(wrench.tau())));
         const double seconds = start.elapsed();
         status.step_time(seconds);
         status.set_source(wrench.header());

@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
                             const char* why) {
       mw::trace_header(wrench.header(), source, step_start_ns);
       if (input != msg::TRACE_NONE) mw::mark_stop(wrench.header(), msg::STAGE_DYNAMICS, input);
-      wrench.wrench({0.0, 0.0, 0.0, 0.0});
+      wrench.tau({0.0, 0.0, 0.0, 0.0});
       wrench.sliding({0.0, 0.0, 0.0, 0.0});
       wrench_out.write(wrench);
       status.sample_out();
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
       } else {
         mw::trace_header(wrench.header(), command.header(), start.wall_ns, command_in, state_in);
       }
-      mw::to_array(output.wrench, wrench.wrench());
+      mw::to_array(output.wrench, wrench.tau());
       mw::to_array(output.sliding, wrench.sliding());
       wrench_out.write(wrench);
       status.sample_out();

@@ -316,6 +316,10 @@ int main(int argc, char** argv) {
       mw::to_vector(thrust, state.thrust_applied());
       simulator.step(thrust, current.velocity(), dt);
       current.step(dt);
+      if (!(simulator.state().pose.allFinite() && simulator.state().speed_through_water.allFinite())) {
+        // Parameters the range checks let through but the model cannot integrate: an error, not NaN states.
+        throw std::runtime_error("the vehicle's state became non-finite in step " + std::to_string(k));
+      }
       status.step_time(start.elapsed());
     }
     spdlog::info("scenario done: {} steps, t = {} s, {} deadline misses, {} rejected samples", total_steps,

@@ -68,7 +68,10 @@
          by vehicle and component). Fast DDS's default of 10 instances per reader would make an
          eleventh key (another vehicle, or garbage) silently push out a real fault. -->
 
-    <!-- state, reference, current estimate, speed command, wrench, thruster command -->
+    <!-- state, reference, current estimate, speed command, wrench, thruster command. Durability
+         VOLATILE, stated (Fast DDS's default for writers is TRANSIENT_LOCAL): a control sample is
+         good for the period it is published in, a late joiner (a restarted stage) must start from
+         the live stream, never from a writer's history of old states or commands. -->
     <data_writer profile_name="control_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
@@ -76,6 +79,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
       </qos>
     </data_writer>
@@ -86,6 +90,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
       </qos>
     </data_reader>
@@ -134,7 +139,9 @@
       </qos>
     </data_reader>
 
-    <!-- monitors and recorders: every sample of a run, deep history -->
+    <!-- monitors and recorders: every sample of a run from when they join (VOLATILE: the control
+         writers keep no history for late joiners; health and status come TRANSIENT_LOCAL through
+         their own profiles' writers), deep history -->
     <data_reader profile_name="monitor_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
@@ -142,6 +149,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
       </qos>
     </data_reader>
   </profiles>

@@ -66,7 +66,7 @@ hov::msg::Wrench make_wrench(unsigned vehicle, std::uint64_t sequence, const hov
   w.vehicle_id(vehicle);
   w.header().source_sequence(sequence);
   w.header().source_time(0.1 * static_cast<double>(sequence));
-  w.wrench({tau(0), tau(1), tau(2), tau(3)});
+  w.tau({tau(0), tau(1), tau(2), tau(3)});
   return w;
 }
 

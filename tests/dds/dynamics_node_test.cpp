@@ -103,9 +103,9 @@ TEST(DynamicsNode, NothingWindsUpWhileTheVehicleAppliesASafetyZero) {
     }
     const hov::dyn::DynamicsOutput& expected = library.step(command_speed, at_rest, withheld);
     for (int i = 0; i < 4; ++i) {
-      EXPECT_DOUBLE_EQ(wrench.wrench()[static_cast<std::size_t>(i)], expected.wrench(i)) << "state " << k << ", axis " << i;
+      EXPECT_DOUBLE_EQ(wrench.tau()[static_cast<std::size_t>(i)], expected.tau(i)) << "state " << k << ", axis " << i;
     }
-    surge.push_back(wrench.wrench()[0]);
+    surge.push_back(wrench.tau()[0]);
   }
   // While thrust was withheld the wrench stood still (nothing integrated, nothing adapted) ...
   for (std::uint64_t k = 6; k < 25; ++k) EXPECT_DOUBLE_EQ(surge[k], surge[5]) << "state " << k;

@@ -143,7 +143,7 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
     auto wrench = observer.wrenches().find(k);
     auto command = observer.commands().find(k);
     if (wrench == observer.wrenches().end() || command == observer.commands().end()) continue;
-    const auto expected = fault_free.allocate(scenario.thrusters.normalise(hov::mw::to_eigen(wrench->second.wrench())));
+    const auto expected = fault_free.allocate(scenario.thrusters.normalise(hov::mw::to_eigen(wrench->second.tau())));
     for (int i = 0; i < 6; ++i) EXPECT_NEAR(command->second.thrust()[static_cast<std::size_t>(i)], expected.thrust(i), 1e-12);
     ++compared;
   }

@@ -37,13 +37,13 @@ TEST(Middleware, TypedWriterAndReaderExchangeTheLatestSample) {
   // A burst: the reader's mailbox holds the newest.
   for (unsigned k = 1; k <= 5; ++k) {
     sample.header().source_sequence(k);
-    sample.wrench({1.0 * k, 0, 0, 0});
+    sample.tau({1.0 * k, 0, 0, 0});
     ASSERT_TRUE(writer.write(sample));
   }
   std::this_thread::sleep_for(200ms);
   ASSERT_TRUE(reader.try_take_latest(got));
   EXPECT_EQ(got.header().source_sequence(), 5u);
-  EXPECT_EQ(got.wrench()[0], 5.0);
+  EXPECT_EQ(got.tau()[0], 5.0);
   const std::int64_t now = wall_time_ns();
   EXPECT_GT(got.header().publish_time_ns(), now - 5'000'000'000LL);
   EXPECT_LE(got.header().publish_time_ns(), now);

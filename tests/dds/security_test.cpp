@@ -136,7 +136,7 @@ class Intruder {
     hov::msg::Wrench wrench;
     wrench.vehicle_id(1);
     wrench.header().source_sequence(k + 5000);
-    wrench.wrench({1e5, 1e5, 1e5, 1e5});
+    wrench.tau({1e5, 1e5, 1e5, 1e5});
     stray_wrenches_.write(wrench);
   }
   std::size_t states_read() {
@@ -237,7 +237,7 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
     hov::msg::Wrench stray;
     stray.vehicle_id(1);
     stray.header().source_sequence(observer.latest_sequence() + 5000);
-    stray.wrench({1e5, 1e5, 1e5, 1e5});
+    stray.tau({1e5, 1e5, 1e5, 1e5});
     permitted.write(stray);
   }
 

@@ -115,7 +115,7 @@ std::vector<Observed> recorded_timeline(const std::vector<std::filesystem::path>
         if (!decode<msg::Wrench, msg::WrenchPubSubType>(m, w) || w.vehicle_id() != 1) return;
         if (stray_incarnations.count(w.header().source_incarnation()) || w.header().source_sequence() >= 5000) return;
         ChainStep& step = trace[{w.header().source_incarnation(), w.header().source_sequence()}];
-        step.wrench = w.wrench();
+        step.wrench = w.tau();
         step.wrench_stop = w.header().stop().stage();
         step.has_wrench = true;
       } else if (topic == "hov/reference") {

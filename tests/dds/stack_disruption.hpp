@@ -224,7 +224,7 @@ class StrayPublisher {
   void wrench(unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation, double value) {
     msg::Wrench w;
     address(w, vehicle, sequence, incarnation);
-    w.wrench({value, value, value, value});
+    w.tau({value, value, value, value});
     wrench_.write(w);
   }
   void command(unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation, double thrust) {

@@ -191,14 +191,14 @@ msg::SpeedCommand garbage_speed(Kind kind, int round, const Live& live) {
 msg::Wrench garbage_wrench(Kind kind, int round, const Live& live) {
   msg::Wrench w;
   garbage_header(w, kind, live);
-  w.wrench() = {10.0, 0.0, 0.0, 0.0};
+  w.tau() = {10.0, 0.0, 0.0, 0.0};
   const auto i = static_cast<std::size_t>(round % 4);
   switch (kind) {
     case Kind::nan: case Kind::plus_infinity: case Kind::minus_infinity: case Kind::huge:
-      w.wrench()[i] = bad_number(kind);
+      w.tau()[i] = bad_number(kind);
       break;
-    case Kind::index_or_length: case Kind::out_of_range: w.wrench()[i] = (round % 2 ? 2e7 : -2e7); break;
-    case Kind::five: w.wrench()[i] = 5e7; break;
+    case Kind::index_or_length: case Kind::out_of_range: w.tau()[i] = (round % 2 ? 2e7 : -2e7); break;
+    case Kind::five: w.tau()[i] = 5e7; break;
     default: break;
   }
   return w;

@@ -26,7 +26,7 @@ class Publisher {
         w.vehicle_id(k % 2 == 0 ? 1 : 2);  // vehicle 2's samples must be filtered out
         w.header().source_sequence(k);
         w.header().source_time(0.1 * static_cast<double>(k));
-        w.wrench({1.5, -2.25, 3.0, static_cast<double>(k)});
+        w.tau({1.5, -2.25, 3.0, static_cast<double>(k)});
         writer_.write(w);
         ++k;
         std::this_thread::sleep_for(20ms);
@@ -67,7 +67,7 @@ TEST(TopicTool, ListEchoAndHzShowWhatIsPublished) {
     ++lines;
   }
   EXPECT_EQ(lines, 3) << out;
-  EXPECT_NE(out.find("\"wrench\": [1.5, -2.25, 3, "), std::string::npos) << out;
+  EXPECT_NE(out.find("\"tau\": [1.5, -2.25, 3, "), std::string::npos) << out;
 
   auto yaml = run(dir, "yaml", {"--domain", "69", "echo", "hov/wrench", "--count", "1", "--format", "yaml"});
   ASSERT_EQ(yaml.wait_exit(60s), 0) << yaml.err();

@@ -74,9 +74,9 @@ TEST(Validation, ThrusterCommandAndHealthChecks) {
 
 TEST(Validation, WrenchReferenceAndStatusChecks) {
   msg::Wrench w;
-  w.wrench({1e3, 0, 0, 0});
+  w.tau({1e3, 0, 0, 0});
   EXPECT_EQ(mw::check_sample(w, limits()), nullptr);
-  w.wrench()[3] = 1e8;
+  w.tau()[3] = 1e8;
   EXPECT_STREQ(mw::check_sample(w, limits()), "wrench not finite or out of range");
 
   msg::Reference r;

@@ -225,5 +225,25 @@ TEST(ClosedLoop, WholeControlStepDoesNotAllocate) {
   }
 }
 
+// Issue 13: a model that cannot be integrated (here drag 1e100 times the paper's, which no file
+// can say any more) ends the run with diverged() at the step where the state left the finite
+// numbers, instead of running on and reporting NaN metrics.
+TEST(ClosedLoop, ANonFiniteStateEndsTheRunAndNamesTheStep) {
+  Scenario scenario = Scenario::load(scenario_path("a_qpso_mpc_hybrid")).with_derived_seeds();
+  for (double& c : scenario.vehicle.velocity_coefficients) c *= 1e100;
+  ClosedLoop loop;
+  loop.configure(scenario);
+  int steps = 0;
+  while (!loop.done() && steps < 1000) {
+    loop.step();
+    ++steps;
+  }
+  ASSERT_TRUE(loop.diverged());
+  EXPECT_LT(loop.diverged_step(), 1000);
+  EXPECT_EQ(loop.steps_done(), loop.diverged_step() + 1);
+  EXPECT_TRUE(loop.done());
+  EXPECT_FALSE(loop.vehicle().state().pose.allFinite() && loop.vehicle().state().speed_through_water.allFinite());
+}
+
 }  // namespace
 }  // namespace hov::sim

@@ -49,4 +49,39 @@ TEST(Config, UnknownKeysAndEmptyValuesAreErrors) {
   }
 }
 
+// Issue 13: what a file says is checked and echoed safely.
+std::string error_of(const std::string& text) {
+  try {
+    const ConfigNode node = ConfigNode::load_string(text, "t.yaml");
+    node.get_doubles_in("v", 3, -1.0, 1.0);
+    node.finish();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, ASecondDocumentIsAnErrorNotIgnored) {
+  EXPECT_NE(error_of("v: [0, 0, 0]\n---\nv: [5, 5, 5]\n").find("t.yaml: line 3: a second YAML document"), std::string::npos)
+      << error_of("v: [0, 0, 0]\n---\nv: [5, 5, 5]\n");
+}
+
+TEST(Config, ListElementsAreRangeCheckedByName) {
+  EXPECT_NE(error_of("v: [0, 2, 0]\n").find("t.yaml: v[1] (line 1): value 2 out of range [-1, 1]"), std::string::npos)
+      << error_of("v: [0, 2, 0]\n");
+}
+
+TEST(Config, ANonScalarKeyIsNamedNotABadConversion) {
+  const std::string error = error_of("v: [0, 0, 0]\n? [a, b]\n: 1\n");
+  EXPECT_NE(error.find("key must be a plain name"), std::string::npos) << error;
+  EXPECT_EQ(error.find("bad conversion"), std::string::npos) << error;
+}
+
+TEST(Config, NonPrintableBytesAreEscapedInMessages) {
+  const std::string error = error_of("v: [0, \xff\xfe, 0]\n");
+  EXPECT_NE(error.find("'\\xff\\xfe'"), std::string::npos) << error;
+  for (const char c : error) EXPECT_TRUE(static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f);
+  EXPECT_EQ(hov::printable("a\tb\xc3\xa9"), "a\\x09b\\xc3\\xa9");
+}
+
 }  // namespace

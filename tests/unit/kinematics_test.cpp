@@ -176,5 +176,30 @@ TEST(KinematicsParams, BadValuesNameTheKey) {
   }
 }
 
+// Issue 13: problem data that are not finite (a preview or pose out of double's range) never reach
+// a solver; the command is held, as for an infeasible problem, and the controller recovers at the
+// next sane input.
+TEST(Mpc, NonFiniteProblemDataHoldTheCommand) {
+  for (KinematicsType type : {KinematicsType::kQpsoMpc, KinematicsType::kQpMpc}) {
+    KinematicsController controller;
+    controller.configure(mpc_params(type), kDt);
+    ref::ReferencePreview preview;
+    Pose pose(0.5, 0.5, 0.0, 0.1);
+    line_preview(0.0, controller.preview_points_needed(), 0.3, 0.0, 100.0, 0.0, preview);
+    const BodySpeed before = controller.step({pose, Vec3::Zero(), &preview}).speed_command;
+    for (double huge : {1e200, 1e308}) {
+      line_preview(0.1, controller.preview_points_needed(), 0.3, 0.0, 100.0, 0.0, preview);
+      for (int i = 0; i < preview.count; ++i) preview.points[static_cast<std::size_t>(i)].pose_rate(0) = huge;
+      const KinematicsOutput& held = controller.step({pose, Vec3::Zero(), &preview});
+      EXPECT_FALSE(held.solver_ok) << to_string(type) << " " << huge;
+      EXPECT_EQ(held.speed_command, before) << to_string(type) << " " << huge;
+    }
+    line_preview(0.2, controller.preview_points_needed(), 0.3, 0.0, 100.0, 0.0, preview);
+    const KinematicsOutput& back = controller.step({pose, Vec3::Zero(), &preview});
+    EXPECT_TRUE(back.solver_ok) << to_string(type);
+    EXPECT_TRUE(back.speed_command.allFinite()) << to_string(type);
+  }
+}
+
 }  // namespace
 }  // namespace hov::kin

@@ -24,6 +24,7 @@
 #include <thread>
 #include <algorithm>
 #include <cstring>
+#include <limits>
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
@@ -75,7 +76,8 @@ class Player {
   virtual ~Player() = default;
   /// Publishes the payload; returns its source_sequence (or false if it does not decode).
   /// Decodes the payload; its source_sequence into `sequence` (false if it does not decode).
-  virtual bool decode(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) = 0;
+  /// nullptr, or why the payload is not a sample of the channel's type.
+  virtual const char* decode(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) = 0;
   /// Publishes the last decoded sample.
   virtual bool publish() = 0;
   virtual int matched() const = 0;
@@ -87,13 +89,19 @@ class TypedPlayer : public Player {
   TypedPlayer(mw::Participant& participant, const std::string& topic, const std::string& profile)
       : writer_(participant, topic, profile) {}
   int matched() const override { return writer_.matched(); }
-  bool decode(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) override {
+  const char* decode(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) override {
+    if (size > std::numeric_limits<std::uint32_t>::max()) return "larger than a DDS sample can be";
     eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
     std::memcpy(payload.data, data, size);
     payload.length = static_cast<std::uint32_t>(size);
-    if (!type_.deserialize(&payload, &sample_)) return false;
+    try {  // Fast CDR throws on some malformed payloads (a bad encapsulation, a bad bool)
+      if (!type_.deserialize(&payload, &sample_)) return "not a valid CDR sample of its type";
+    } catch (const std::exception& e) {
+      last_error_ = e.what();
+      return last_error_.c_str();
+    }
     sequence = sample_.header().source_sequence();
-    return true;
+    return nullptr;
   }
   bool publish() override { return writer_.write(sample_); }
 
@@ -101,6 +109,7 @@ class TypedPlayer : public Player {
   mw::Writer<PubSub> writer_;
   PubSub type_;
   typename PubSub::type sample_;
+  std::string last_error_;
 };
 
 std::unique_ptr<Player> make_player(const std::string& type, mw::Participant& p, const std::string& topic) {
@@ -195,7 +204,13 @@ int main(int argc, char** argv) {
     std::map<std::uint16_t, std::unique_ptr<Player>> players;
     for (const auto& [id, channel] : reader.channels()) {
       if (!topics.empty() && std::find(topics.begin(), topics.end(), channel.topic) == topics.end()) continue;
-      const auto& schema = reader.schemas().at(channel.schema_id);
+      const auto found = reader.schemas().find(channel.schema_id);
+      if (found == reader.schemas().end()) {
+        std::fprintf(stderr, "error: %s: channel %s has no schema (schema id %u): its type is unknown\n", file.c_str(),
+                     channel.topic.c_str(), static_cast<unsigned>(channel.schema_id));
+        return 1;
+      }
+      const auto& schema = found->second;
       auto player = make_player(schema.name, participant, prefix + channel.topic);
       if (!player) {
         std::fprintf(stderr, "error: %s: channel %s has type %s, not one of the project's\n", file.c_str(),
@@ -239,13 +254,22 @@ int main(int argc, char** argv) {
       std::vector<std::uint8_t> data;
     };
     std::vector<Entry> entries;
+    std::uint64_t undecodable = 0;
+    std::string first_undecodable;
     reader.read([&](const record::McapMessage& m) {
       auto it = players.find(m.channel_id);
       if (it == players.end()) return;
       const double offset = 1e-9 * static_cast<double>(m.log_time - first);
       if (offset < start - 1e-9 || (end > 0.0 && offset > end + 1e-9)) return;
       std::uint64_t sequence = 0;
-      if (!it->second->decode(m.data, m.size, sequence)) return;
+      if (const char* why = it->second->decode(m.data, m.size, sequence)) {
+        // Counted and reported: never skipped without a word.
+        if (undecodable++ == 0) {
+          first_undecodable = file + ": offset " + std::to_string(m.offset) + ": " +
+                              reader.channels().at(m.channel_id).topic + ": " + why;
+        }
+        return;
+      }
       entries.push_back({sequence, m.channel_id, offset, std::vector<std::uint8_t>(m.data, m.data + m.size)});
     });
     if (pacer) std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.sequence < b.sequence; });
@@ -254,8 +278,13 @@ int main(int argc, char** argv) {
       for (const Entry& e : entries) {
         if (mw::stop_requested()) break;
         if (!fast && pacer == nullptr) {
-          std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(
-                                                         std::chrono::duration<double>((e.offset - start) / rate)));
+          // In slices, so that SIGINT/SIGTERM ends even a wait for a sample logged years ahead.
+          const auto due = wall_start + std::chrono::duration_cast<Clock::duration>(
+                                            std::chrono::duration<double>((e.offset - start) / rate));
+          while (Clock::now() < due && !mw::stop_requested()) {
+            std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(100)));
+          }
+          if (mw::stop_requested()) break;
         }
         // Paced: every sample of state k waits until TOPIC has answered state k-1.
         if (pacer && e.sequence > 0 && !pacer->wait_for(e.sequence - 1, Clock::now() + wait)) {
@@ -266,12 +295,16 @@ int main(int argc, char** argv) {
         }
         Player& player = *players.at(e.channel);
         std::uint64_t sequence = 0;
-        if (player.decode(e.data.data(), e.data.size(), sequence) && player.publish()) ++published;
+        if (player.decode(e.data.data(), e.data.size(), sequence) == nullptr && player.publish()) ++published;
       }
       if (pacer && !entries.empty() && !failed) pacer->wait_for(entries.back().sequence, Clock::now() + wait);
     } while (loop && !failed && !mw::stop_requested());
     std::printf("%llu messages published%s\n", static_cast<unsigned long long>(published),
                 reader.truncated() ? " (the recording was cut short)" : "");
+    if (undecodable > 0) {
+      std::fprintf(stderr, "warning: %llu samples skipped: they do not decode as their channel's type (first: %s)\n",
+                   static_cast<unsigned long long>(undecodable), first_undecodable.c_str());
+    }
     return failed ? 3 : 0;
   } catch (const record::McapError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -73,6 +73,41 @@ void print_dry_run(const Stack& stack, bool only) {
   }
 }
 
+/// The dry run checks what a real launch would read: every selected component that is one of the
+/// project's programs (hov_*) runs with its command line plus --check (the scenario, its config
+/// and every file they name, read and range-checked by the program itself, no DDS). Components
+/// on an ssh host are checked on that host at launch, not here. Returns the number of failures;
+/// each is printed with the program's own error.
+int check_components(const Stack& stack) {
+  int failures = 0;
+  for (const auto& c : stack.components) {
+    if (!c.selected || c.server) continue;
+    if (c.program_path.filename().string().rfind("hov_", 0) != 0) continue;  // not ours: no --check
+    if (stack.host_of(c).kind == hov::launch::HostKind::ssh) {
+      std::cerr << "# " << c.name << ": not checked here (on ssh host " << c.host << ")\n";
+      continue;
+    }
+    std::vector<std::string> argv = stack.program_command(c);
+    argv.push_back("--check");
+    const std::string command = hov::launch::shell_join(argv) + " 2>&1";
+    std::string output;
+    int status = -1;
+    if (FILE* pipe = ::popen(command.c_str(), "r")) {
+      char buffer[4096];
+      std::size_t got = 0;
+      while ((got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, got);
+      status = ::pclose(pipe);
+    }
+    if (status != 0) {
+      ++failures;
+      std::cerr << "error: " << c.where << ": " << c.name << " would not start:\n" << output;
+    } else {
+      std::cerr << "# checked " << c.name << ": " << output;
+    }
+  }
+  return failures;
+}
+
 int write_units(const Stack& stack, const fs::path& dir) {
   std::vector<hov::launch::HostUnits> written;
   try {
@@ -231,7 +266,7 @@ int main(int argc, char** argv) {
 
   if (dry_run) {
     print_dry_run(stack, !only.empty());
-    return 0;
+    return check_components(stack) == 0 ? 0 : 1;
   }
   if (emit) return write_units(stack, systemd_dir);
 

@@ -170,6 +170,8 @@ int main(int argc, char** argv) {
   app.add_option("--config", unused_config, "Ignored (given by hov_launch)");
   app.add_option("--mode", unused_mode, "Ignored (given by hov_launch)");
   app.add_option("--log-level", unused_log_level, "Ignored (given by hov_launch)");
+  bool check_only = false;
+  app.add_flag("--check", check_only, "Check the options (topics, output) and exit (0: valid); hov_launch --dry-run");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -180,6 +182,14 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "error: unknown topic '%s'\n", t.c_str());
       return 1;
     }
+  }
+  if (std::error_code ec; std::filesystem::is_directory(output, ec)) {
+    std::fprintf(stderr, "error: %s: is a directory\n", output.c_str());
+    return 1;
+  }
+  if (check_only) {
+    std::printf("record: %s: valid\n", output.c_str());
+    return 0;
   }
   mw::install_stop_handlers();
   try {

@@ -82,6 +82,12 @@ int main(int argc, char** argv) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (progress) std::fprintf(stderr, "\r%60s\r", "");
+  if (loop.diverged()) {
+    std::cerr << "error: " << scenario_path << ": the vehicle's state became non-finite in step " << loop.diverged_step()
+              << " (t = " << loop.diverged_step() * scenario.control_period
+              << " s): the model cannot integrate these parameters; no metrics\n";
+    return 2;
+  }
   std::cout << hov::sim::format_metrics(scenario, metrics.finish());
   std::printf("\n%d steps (%.1f s simulated) in %.2f s wall clock, %.0fx real time\n", total, scenario.duration, wall,
               scenario.duration / wall);

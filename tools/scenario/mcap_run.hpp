@@ -72,7 +72,7 @@ class McapRun {
     msg::Wrench w;
     w.vehicle_id(1);
     w.header(h);
-    mw::to_array(r.wrench, w.wrench());
+    mw::to_array(r.wrench, w.tau());
     mw::to_array(r.sliding, w.sliding());
     wrench_.write(w, t, t);
 

@@ -183,7 +183,7 @@ inline void emit(Emitter& e, const msg::SpeedCommand& c) {
 inline void emit(Emitter& e, const msg::Wrench& w) {
   e.field("vehicle_id", w.vehicle_id());
   emit(e, w.header());
-  e.field("wrench", w.wrench());
+  e.field("tau", w.tau());
   e.field("sliding", w.sliding());
 }
 
