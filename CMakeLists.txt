@@ -13,6 +13,7 @@ option(HOV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(HOV_BUILD_TESTS "Build the unit and integration tests" ON)
 option(HOV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(HOV_WERROR "Treat warnings as errors" OFF)
+option(HOV_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; tools/fuzz.sh)" OFF)
 
 # Every program in <build>/bin, so the launcher finds the components next to itself.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -26,6 +27,15 @@ if(HOV_SANITIZE)
   # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++'s std::regex when sanitizers change
   # its inlining (the tests' log parsing); the Release build keeps the warning on.
   add_compile_options(-Wno-maybe-uninitialized)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(HOV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HOV_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++ cmake -DHOV_FUZZ=ON ...")
+  endif()
+  # Everything instrumented for coverage and checked by ASan/UBSan; the targets link libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -45,4 +55,7 @@ add_subdirectory(tools)
 if(HOV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(HOV_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

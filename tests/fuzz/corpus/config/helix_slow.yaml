@@ -1,0 +1,3 @@
+type: helix
+radius: 5
+angular_rate: 1e-100

@@ -1,0 +1,2 @@
+type: polygon
+origin: [1e308, 0, 0]
