@@ -13,6 +13,7 @@ option(HOV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(HOV_BUILD_TESTS "Build the unit and integration tests" ON)
 option(HOV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(HOV_WERROR "Treat warnings as errors" OFF)
+option(HOV_TSAN "Build with ThreadSanitizer (not with HOV_SANITIZE); tests run with tests/tsan.supp" OFF)
 option(HOV_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; tools/fuzz.sh)" OFF)
 
 # Every program in <build>/bin, so the launcher finds the components next to itself.
@@ -30,6 +31,13 @@ if(HOV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(HOV_TSAN)
+  if(HOV_SANITIZE)
+    message(FATAL_ERROR "HOV_TSAN and HOV_SANITIZE exclude each other (ThreadSanitizer cannot run with ASan)")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 if(HOV_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "HOV_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++ cmake -DHOV_FUZZ=ON ...")

@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
 # Set up, build, and run the whole test suite with CTest (parallel on all cores).
-# HOV_SANITIZE=1 builds into build-asan/ with AddressSanitizer + UndefinedBehaviorSanitizer.
+# HOV_SANITIZE=1 builds into build-asan/ with AddressSanitizer + UndefinedBehaviorSanitizer;
+# HOV_TSAN=1 into build-tsan/ with ThreadSanitizer (suppressions: tests/tsan.supp, each explained).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-if [ "${HOV_SANITIZE:-0}" = "1" ]; then
+if [ "${HOV_TSAN:-0}" = "1" ]; then
+  export HOV_BUILD_DIR="${HOV_BUILD_DIR:-$root/build-tsan}"
+  export HOV_BUILD_TYPE="${HOV_BUILD_TYPE:-RelWithDebInfo}"
+  export TSAN_OPTIONS="suppressions=$root/tests/tsan.supp halt_on_error=1 second_deadlock_stack=1 ${TSAN_OPTIONS:-}"
+  bash "$root/tools/build.sh" -DHOV_TSAN=ON
+elif [ "${HOV_SANITIZE:-0}" = "1" ]; then
   export HOV_BUILD_DIR="${HOV_BUILD_DIR:-$root/build-asan}"
   export HOV_BUILD_TYPE="${HOV_BUILD_TYPE:-RelWithDebInfo}"
   bash "$root/tools/build.sh" -DHOV_SANITIZE=ON
