@@ -327,12 +327,12 @@ void ConfigNode::finish() const {
   std::set<std::string> seen;
   for (const auto& item : node_) {
     if (!item.first.IsScalar()) {
-      throw ConfigError(*file_ + ": " + (path_.empty() ? std::string("<top level>") : path_) + " (line " +
+      throw ConfigError(*file_ + ": " + (path_.empty() ? std::string("<top level>") : printable(path_)) + " (line " +
                         std::to_string(item.first.Mark().line + 1) + "): a key must be a plain name, not a list or mapping");
     }
     const std::string key = item.first.Scalar();
     if (!seen.insert(key).second) {
-      throw ConfigError(*file_ + ": " + child_path(key) + " (line " + std::to_string(item.first.Mark().line + 1) +
+      throw ConfigError(*file_ + ": " + printable(child_path(key)) + " (line " + std::to_string(item.first.Mark().line + 1) +
                         "): duplicate key");
     }
     if (used_->count(key) == 0) {

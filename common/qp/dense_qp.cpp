@@ -393,7 +393,7 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
       if (q > 0) u_.head(q).noalias() -= t * r_.head(q);
       u_(q) += t;
 
-      if (!std::isfinite(t2) || !all_finite(xs)) return finish(QpStatus::kNumericalFailure);
+      if (!std::isfinite(t) || !all_finite(xs)) return finish(QpStatus::kNumericalFailure);
       if (t2 <= t1) {
         // Full step: p becomes active.
         add_constraint(n, q);

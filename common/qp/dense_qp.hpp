@@ -75,7 +75,7 @@
 //    looser verification_tolerance; failure gives kNumericalFailure, never a wrong optimum.
 //  * Finite data can overflow on the way (entries near the limits of double: -H^-1 g of
 //    g = 1e308, H = 1e-10 is infinite). The unconstrained minimum, every slack of a constraint
-//    being added and every full step length are checked: a non-finite one ends the solve with
+//    being added and every step length are checked: a non-finite one ends the solve with
 //    kNumericalFailure, so a NaN never reaches the ratio test (where it would make the partial
 //    step run without a blocking constraint).
 //

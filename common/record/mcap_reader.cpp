@@ -56,6 +56,7 @@ McapReader::McapReader(const std::string& path) : path_(path) {
   // A device (/dev/zero), FIFO or directory is refused before reading: it never ends, or blocks.
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) throw McapError(path + ": cannot open (" + ec.message() + ")");
   if (ec || status.type() == std::filesystem::file_type::not_found) throw McapError(path + ": cannot open (no such file)");
   if (status.type() != std::filesystem::file_type::regular) throw McapError(path + ": not a regular file");
   std::ifstream in(path, std::ios::binary);

@@ -164,8 +164,8 @@ ReferenceParams ReferenceParams::from_yaml(const ConfigNode& node) {
       const std::vector<double> pos = w.get_doubles_in("position", 3, -kMaxReferenceDistance, kMaxReferenceDistance);
       wp.position = Vec3(pos[0], pos[1], pos[2]);
       wp.heading = w.get_double_in("heading", -kTwoPi, kTwoPi);
-      wp.time = w.has("time") ? w.get_double_in("time", 0.0, kMaxReferenceTime) : kNaN;
-      wp.speed = w.has("speed") ? w.get_double_in("speed", 0.0, kMaxReferenceSpeed) : kNaN;
+      wp.time = w.has("time") ? w.get_double("time", kNaN, 0.0, kMaxReferenceTime) : w.get_double("time", kNaN);
+      wp.speed = w.has("speed") ? w.get_double("speed", kNaN, 0.0, kMaxReferenceSpeed) : w.get_double("speed", kNaN);
       w.finish();
       p.waypoints.push_back(wp);
       elements.push_back(w);

@@ -16,6 +16,8 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 void ClosedLoop::configure(const Scenario& scenario) {
+  diverged_ = false;
+  diverged_step_ = -1;
   scenario_ = scenario.with_derived_seeds();
   const double dt = scenario_.control_period;
   vehicle_.configure(scenario_.vehicle, scenario_.thrusters.effectiveness, scenario_.simulator);

@@ -105,7 +105,7 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
         if (!w.is_sequence() || w.size() != 2) w.fail("", "expected [start, end]");
         TimeWindow tw{w.at(0).as_double(), w.at(1).as_double()};
         if (!(tw.end > tw.start)) w.fail("", "end must be after start");
-        if (tw.start < 0.0 || tw.end > s.duration) w.fail("", "must lie within [0, duration]");
+        if (tw.start < 0.0) w.fail("", "start must be >= 0 s");
         s.settle_windows.push_back(tw);
       }
     }

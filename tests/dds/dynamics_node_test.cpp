@@ -103,7 +103,7 @@ TEST(DynamicsNode, NothingWindsUpWhileTheVehicleAppliesASafetyZero) {
     }
     const hov::dyn::DynamicsOutput& expected = library.step(command_speed, at_rest, withheld);
     for (int i = 0; i < 4; ++i) {
-      EXPECT_DOUBLE_EQ(wrench.tau()[static_cast<std::size_t>(i)], expected.tau(i)) << "state " << k << ", axis " << i;
+      EXPECT_DOUBLE_EQ(wrench.tau()[static_cast<std::size_t>(i)], expected.wrench(i)) << "state " << k << ", axis " << i;
     }
     surge.push_back(wrench.tau()[0]);
   }

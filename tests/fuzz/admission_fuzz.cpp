@@ -16,7 +16,7 @@ void admit(const std::uint8_t* data, std::size_t size) {
   PubSub type;
   typename PubSub::type sample;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
-  std::memcpy(payload.data, data, size);
+  if (size > 0) std::memcpy(payload.data, data, size);  // a 0-byte payload has no buffer
   payload.length = static_cast<std::uint32_t>(size);
   bool decoded = false;
   try {

@@ -92,7 +92,7 @@ class TypedPlayer : public Player {
   const char* decode(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) override {
     if (size > std::numeric_limits<std::uint32_t>::max()) return "larger than a DDS sample can be";
     eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
-    std::memcpy(payload.data, data, size);
+    if (size > 0) std::memcpy(payload.data, data, size);  // a 0-byte payload has no buffer
     payload.length = static_cast<std::uint32_t>(size);
     try {  // Fast CDR throws on some malformed payloads (a bad encapsulation, a bad bool)
       if (!type_.deserialize(&payload, &sample_)) return "not a valid CDR sample of its type";
@@ -279,8 +279,9 @@ int main(int argc, char** argv) {
         if (mw::stop_requested()) break;
         if (!fast && pacer == nullptr) {
           // In slices, so that SIGINT/SIGTERM ends even a wait for a sample logged years ahead.
-          const auto due = wall_start + std::chrono::duration_cast<Clock::duration>(
-                                            std::chrono::duration<double>((e.offset - start) / rate));
+          // Clamped (a hostile log time years ahead must not overflow the clock's nanoseconds).
+          const double wait_seconds = std::min((e.offset - start) / rate, 1e9);
+          const auto due = wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait_seconds));
           while (Clock::now() < due && !mw::stop_requested()) {
             std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(100)));
           }

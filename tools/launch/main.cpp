@@ -74,15 +74,23 @@ void print_dry_run(const Stack& stack, bool only) {
 }
 
 /// The dry run checks what a real launch would read: every selected component that is one of the
-/// project's programs (hov_*) runs with its command line plus --check (the scenario, its config
+/// project's programs taking --check (accepts_check) runs with its command line plus --check (the scenario, its config
 /// and every file they name, read and range-checked by the program itself, no DDS). Components
 /// on an ssh host are checked on that host at launch, not here. Returns the number of failures;
 /// each is printed with the program's own error.
+/// The project's programs that take --check: the nodes (mw::NodeApp) and the recorder.
+bool accepts_check(const std::string& program) {
+  static const char* const kChecked[] = {"hov_vehicle",    "hov_reference", "hov_observer",      "hov_kinematics",
+                                         "hov_dynamics",   "hov_allocator", "hov_monitor",       "hov_latency_probe",
+                                         "hov_record"};
+  return std::find(std::begin(kChecked), std::end(kChecked), program) != std::end(kChecked);
+}
+
 int check_components(const Stack& stack) {
   int failures = 0;
   for (const auto& c : stack.components) {
     if (!c.selected || c.server) continue;
-    if (c.program_path.filename().string().rfind("hov_", 0) != 0) continue;  // not ours: no --check
+    if (!accepts_check(c.program_path.filename().string())) continue;  // not ours, or a tool without --check
     if (stack.host_of(c).kind == hov::launch::HostKind::ssh) {
       std::cerr << "# " << c.name << ": not checked here (on ssh host " << c.host << ")\n";
       continue;

@@ -45,7 +45,7 @@ sim::StepRecord to_record(const Partial& p) {
   r.speed_over_ground = mw::to_eigen(p.state->speed_over_ground());
   r.speed_through_water = mw::to_eigen(p.state->speed_through_water());
   r.speed_command = mw::to_eigen(p.speed->speed());
-  r.wrench = mw::to_eigen(p.wrench->wrench());
+  r.wrench = mw::to_eigen(p.wrench->tau());
   r.thrust = mw::to_thrusters(p.command->thrust());
   r.efficiency = mw::to_thrusters(p.state->true_efficiency());
   r.current = mw::to_eigen(p.state->true_current());
