@@ -16,6 +16,8 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 void ClosedLoop::configure(const Scenario& scenario) {
+  diverged_ = false;
+  diverged_step_ = -1;
   scenario_ = scenario.with_derived_seeds();
   const double dt = scenario_.control_period;
   vehicle_.configure(scenario_.vehicle, scenario_.thrusters.effectiveness, scenario_.simulator);
@@ -113,6 +115,11 @@ const StepRecord& ClosedLoop::step() {
   // Vehicle: integrate over the period with the current held, then advance the current.
   vehicle_.step(allocation.thrust, current_.velocity(), dt);
   current_.step(dt);
+  const vehicle::VehicleState& next = vehicle_.state();
+  if (!diverged_ && !(next.pose.allFinite() && next.speed_through_water.allFinite() && next.speed_over_ground.allFinite())) {
+    diverged_ = true;
+    diverged_step_ = steps_done_;
+  }
   ++steps_done_;
   return record_;
 }
