@@ -1,5 +1,7 @@
 #include "core/config.hpp"
 
+#include <yaml-cpp/depthguard.h>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -51,6 +53,9 @@ YAML::Node single_document(const std::string& text, const std::string& name) {
                         ": a second YAML document ('---'); a configuration file holds exactly one");
     }
     return documents.empty() ? YAML::Node() : documents.front();
+  } catch (const YAML::DeepRecursion& e) {  // yaml-cpp says "bad file" for this
+    throw ConfigError(name + ": line " + std::to_string(e.mark.line + 1) + ": nesting deeper than " +
+                      std::to_string(e.depth() - 1) + " levels (lists or mappings inside each other)");
   } catch (const YAML::ParserException& e) {
     throw ConfigError(name + ": line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + printable(e.msg));
   } catch (const YAML::Exception& e) {  // e.g. nesting deeper than the parser allows

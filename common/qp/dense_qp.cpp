@@ -422,14 +422,19 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
       s_.head(mi).noalias() = A_in * xs;
       s_.head(mi) -= b_in;
       for (Index i = 0; i < mi; ++i) {
-        if (s_(i) < -vt * (std::abs(b_in(i)) + a_norm_(i) * x_norm)) return finish(QpStatus::kNumericalFailure);
+        // A slack or a tolerance that overflowed (|a_i| |x| = inf) verifies nothing: not optimal.
+        const double tolerance = vt * (std::abs(b_in(i)) + a_norm_(i) * x_norm);
+        if (!std::isfinite(s_(i)) || !std::isfinite(tolerance) || s_(i) < -tolerance) {
+          return finish(QpStatus::kNumericalFailure);
+        }
       }
     }
     if (meq > 0) {
       e_res_.head(meq).noalias() = A_eq * xs;
       e_res_.head(meq) -= b_eq;
       for (Index i = 0; i < meq; ++i) {
-        if (std::abs(e_res_(i)) > vt * (std::abs(b_eq(i)) + e_norm_(i) * x_norm)) {
+        const double tolerance = vt * (std::abs(b_eq(i)) + e_norm_(i) * x_norm);
+        if (!std::isfinite(e_res_(i)) || !std::isfinite(tolerance) || std::abs(e_res_(i)) > tolerance) {
           return finish(QpStatus::kNumericalFailure);
         }
       }

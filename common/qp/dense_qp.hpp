@@ -77,7 +77,9 @@
 //    g = 1e308, H = 1e-10 is infinite). The unconstrained minimum, every slack of a constraint
 //    being added and every step length are checked: a non-finite one ends the solve with
 //    kNumericalFailure, so a NaN never reaches the ratio test (where it would make the partial
-//    step run without a blocking constraint).
+//    step run without a blocking constraint). The final verification fails when a residual or its
+//    tolerance (|b| + ||a|| ||x||) is not finite: H = 1e-300, g = 0.1 puts x at -1e299, where
+//    1e20 x >= 0 is violated by -inf and the tolerance is inf too (it was returned as optimal).
 //
 // Real-time use: configure() allocates everything; solve() never allocates and never throws.
 // Pass plain column-major Eigen::MatrixXd / VectorXd (or blocks of them): a Ref<const> bound to

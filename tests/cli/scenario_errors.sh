@@ -95,7 +95,7 @@ f=$(variant tied "s|thrusters: ../vehicles/thrusters_default.yaml|thrusters: ../
 f=$(variant second_document 's/^seed: 1/seed: 1\n---\nname: other/'); expect_error "second YAML document" "$f" "$f" "second YAML document"; rm -f "$f"
 f=$(variant list_key 's/^seed: 1/seed: 1\n? [a, b]\n: 1/'); expect_error "non-scalar key" "$f" "$f" "plain name"; rm -f "$f"
 f=$(variant non_utf8 "s/^duration: 200.0/duration: $(printf '\xff\xfe')/"); expect_error "non-UTF-8 value" "$f" "$f: duration" '\xff\xfe'; rm -f "$f"
-python3 -c "print('name: ' + '[' * 1000 + ']' * 1000)" > "$tmp/deep.yaml"; expect_error "1000 levels of nesting" "$tmp/deep.yaml" "$tmp/deep.yaml"
+python3 -c "print('name: ' + '[' * 1000 + ']' * 1000)" > "$tmp/deep.yaml"; expect_error "1000 levels of nesting" "$tmp/deep.yaml" "$tmp/deep.yaml: line 1: nesting deeper than"
 mkdir "$tmp/dir.yaml"; expect_error "a directory" "$tmp/dir.yaml" "$tmp/dir.yaml" "is a directory"
 mkfifo "$tmp/fifo.yaml"; expect_error "a FIFO" "$tmp/fifo.yaml" "$tmp/fifo.yaml" "not a regular file"
 expect_error "/dev/null" /dev/null /dev/null "not a regular file"
