@@ -1027,7 +1027,36 @@ components:
 }
 
 # ctest registers one test per case name (tests/CMakeLists.txt).
-cases="argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal escaped_helper bad_stack missing_program start_failure dry_run hosts_dry_run ssh_dry_run discovery_dry_run discovery_run security_dry_run multihost_errors netns_run emit_systemd"
+# A dry run checks what a real launch would read: the project's own programs (here the real
+# observer and vehicle, next to the launcher) run with --check; a scenario that is not one fails
+# the dry run naming the component, its place in the stack file and the program's own error.
+case_dry_run_checks() {
+  local dir
+  dir="$(dirname "$launcher")"
+  if [ ! -x "$dir/hov_observer" ]; then fail "no hov_observer next to the launcher"; return; fi
+  cat >"$tmp/checked.yaml" <<YAML
+name: checked
+scenario: $root/deploy/scenarios/a_qpso_mpc_hybrid.yaml
+components:
+  - name: observer
+    program: hov_observer
+    config: $root/deploy/config/observer.yaml
+  - name: vehicle
+    program: hov_vehicle
+    config: $root/deploy/config/vehicle.yaml
+    ends_stack: true
+YAML
+  launch "$tmp/checked.yaml" --dry-run
+  expect_status 0
+  expect_line "# checked observer: observer: $root/deploy/scenarios/a_qpso_mpc_hybrid.yaml and $root/deploy/config/observer.yaml: valid" "$tmp/err"
+  sed "s|scenario: .*|scenario: $root/README.md|" "$tmp/checked.yaml" >"$tmp/not_a_scenario.yaml"
+  launch "$tmp/not_a_scenario.yaml" --dry-run
+  expect_status 1
+  expect_line "error: $tmp/not_a_scenario.yaml: components[0] (line 4): observer would not start:" "$tmp/err"
+  grep -qF "$root/README.md: line" "$tmp/err" || fail "the program's own error (naming README.md) is not shown"
+}
+
+cases="dry_run_checks argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal escaped_helper bad_stack missing_program start_failure dry_run hosts_dry_run ssh_dry_run discovery_dry_run discovery_run security_dry_run multihost_errors netns_run emit_systemd"
 [ -n "$only_case" ] && cases="$only_case"
 for c in $cases; do
   if ! declare -F "case_$c" >/dev/null; then
