@@ -1,6 +1,8 @@
 #include "core/config.hpp"
 
+#include <yaml-cpp/anchor.h>
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 
 #include <cmath>
 #include <fstream>
@@ -44,15 +46,35 @@ const char* not_a_config_file(const std::filesystem::path& path) {
   }
 }
 
-/// Documents of `text`: exactly one is allowed (a second one would be silently ignored).
+/// Sees the documents of a stream go by without building them (where the second one starts).
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override { start = mark; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+  YAML::Mark start;
+};
+
+/// The one document of `text` (a second one would be silently ignored: an error). Not
+/// YAML::LoadAll: on some garbage (",\x9e\x085", found by tests/fuzz/config_fuzz.cpp) yaml-cpp 0.7's
+/// parser reports documents without end and LoadAll never returns, growing memory until it is
+/// killed. The parser is asked for at most two documents.
 YAML::Node single_document(const std::string& text, const std::string& name) {
   try {
-    std::vector<YAML::Node> documents = YAML::LoadAll(text);
-    if (documents.size() > 1) {
-      throw ConfigError(name + ": line " + std::to_string(documents[1].Mark().line + 1) +
+    std::istringstream stream(text);
+    YAML::Parser parser(stream);
+    DocumentCounter counter;
+    if (parser.HandleNextDocument(counter) && parser.HandleNextDocument(counter)) {
+      throw ConfigError(name + ": line " + std::to_string(counter.start.line + 1) +
                         ": a second YAML document ('---'); a configuration file holds exactly one");
     }
-    return documents.empty() ? YAML::Node() : documents.front();
+    return YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {  // yaml-cpp says "bad file" for this
     throw ConfigError(name + ": line " + std::to_string(e.mark.line + 1) + ": nesting deeper than " +
                       std::to_string(e.depth() - 1) + " levels (lists or mappings inside each other)");

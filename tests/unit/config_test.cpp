@@ -62,7 +62,7 @@ std::string error_of(const std::string& text) {
 }
 
 TEST(Config, ASecondDocumentIsAnErrorNotIgnored) {
-  EXPECT_NE(error_of("v: [0, 0, 0]\n---\nv: [5, 5, 5]\n").find("t.yaml: line 3: a second YAML document"), std::string::npos)
+  EXPECT_NE(error_of("v: [0, 0, 0]\n---\nv: [5, 5, 5]\n").find("t.yaml: line 2: a second YAML document"), std::string::npos)
       << error_of("v: [0, 0, 0]\n---\nv: [5, 5, 5]\n");
 }
 
@@ -82,6 +82,13 @@ TEST(Config, NonPrintableBytesAreEscapedInMessages) {
   EXPECT_NE(error.find("'\\xff\\xfe'"), std::string::npos) << error;
   for (const char c : error) EXPECT_TRUE(static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f);
   EXPECT_EQ(hov::printable("a\tb\xc3\xa9"), "a\\x09b\\xc3\\xa9");
+}
+
+// Found by tests/fuzz/config_fuzz.cpp: on these four bytes yaml-cpp 0.7's YAML::LoadAll never
+// returns (it reports documents without end, memory grows until the process is killed), so every
+// program hung on such a file. The loader asks the parser for at most two documents.
+TEST(Config, GarbageThatMadeTheParserLoopForeverIsAnError) {
+  EXPECT_THROW(ConfigNode::load_string(",\x9e\x08" "5", "garbage.yaml"), ConfigError);
 }
 
 }  // namespace
