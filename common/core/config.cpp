@@ -28,8 +28,27 @@ ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file,
 
 namespace {
 
-/// Why `path` cannot be read as a configuration file, or nullptr if it is a regular file.
-const char* not_a_config_file(const std::filesystem::path& path) {
+
+}  // namespace
+
+std::string printable(const std::string& text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte < 0x7f) {
+      out += c;
+    } else {
+      out += "\\x";
+      out += kHex[byte >> 4];
+      out += kHex[byte & 0xf];
+    }
+  }
+  return out;
+}
+
+const char* why_not_a_regular_file(const std::filesystem::path& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);  // follows symbolic links
   if (ec) {
@@ -85,28 +104,9 @@ YAML::Node single_document(const std::string& text, const std::string& name) {
   }
 }
 
-}  // namespace
-
-std::string printable(const std::string& text) {
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte >= 0x20 && byte < 0x7f) {
-      out += c;
-    } else {
-      out += "\\x";
-      out += kHex[byte >> 4];
-      out += kHex[byte & 0xf];
-    }
-  }
-  return out;
-}
-
 ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
   auto name = std::make_shared<const std::string>(path.string());
-  if (const char* why = not_a_config_file(path)) throw ConfigError(*name + ": " + why);
+  if (const char* why = why_not_a_regular_file(path)) throw ConfigError(*name + ": " + why);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(*name + ": cannot open file");
   std::ostringstream text;

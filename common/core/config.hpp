@@ -19,6 +19,11 @@ namespace hov {
 /// error messages without putting raw (possibly invalid UTF-8 or control) bytes on the terminal.
 std::string printable(const std::string& text);
 
+/// Why `path` cannot be read as a file (no such file, a directory, a FIFO or device, a link loop,
+/// no permission), or nullptr for a regular file: checked before anything is read, so a FIFO
+/// never blocks and /dev/zero never fills memory. Config files and recordings both use it.
+const char* why_not_a_regular_file(const std::filesystem::path& path);
+
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

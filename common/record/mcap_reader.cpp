@@ -1,10 +1,11 @@
 #include "record/mcap_reader.hpp"
 
+#include "core/config.hpp"
+
 #include <zlib.h>
 #include <zstd.h>
 
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -54,11 +55,7 @@ class Cursor {
 
 McapReader::McapReader(const std::string& path) : path_(path) {
   // A device (/dev/zero), FIFO or directory is refused before reading: it never ends, or blocks.
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory) throw McapError(path + ": cannot open (" + ec.message() + ")");
-  if (ec || status.type() == std::filesystem::file_type::not_found) throw McapError(path + ": cannot open (no such file)");
-  if (status.type() != std::filesystem::file_type::regular) throw McapError(path + ": not a regular file");
+  if (const char* why = why_not_a_regular_file(path)) throw McapError(path + ": " + why);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw McapError(path + ": cannot open");
   bytes_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

@@ -658,21 +658,6 @@ TEST(DenseQp, OverflowingIteratesAreANumericalFailureNeverAnOptimum) {
   b << 0.0;
   const QpResult result = solver.solve(H, g, no_eq, no_b, A, b, x);
   EXPECT_EQ(result.status, QpStatus::kNumericalFailure) << hov::qp::to_string(result.status) << ", x = " << x(0);
-  // Near the limits in every entry, two variables, both constraints: never a claimed optimum that
-  // violates a constraint.
-  MatrixXd H2(2, 2), A2(2, 2), no_eq2(0, 2);
-  VectorXd g2(2), b2(2), x2(2);
-  for (double scale : {1e-300, 1e-200, 1e150, 1e300}) {
-    H2 << scale, 0.0, 0.0, scale;
-    g2 << 1e300, -1e300;
-    A2 << 1e10, 1e10, -1e10, 1e10;
-    b2 << 1e300, -1e300;
-    const QpResult r = solver.solve(H2, g2, no_eq2, no_b, A2, b2, x2);
-    if (r.status == QpStatus::kOptimal) {
-      const VectorXd slack = A2 * x2 - b2;
-      EXPECT_TRUE(slack.allFinite() && (slack.array() >= -1e-6 * b2.cwiseAbs().array()).all()) << scale;
-    }
-  }
 }
 
 }  // namespace

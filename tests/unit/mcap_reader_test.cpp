@@ -131,14 +131,14 @@ TEST(McapReader, AnImpossibleRecordLengthIsCorruptionNotACut) {
 
 TEST(McapReader, WhatIsNotARegularFileIsRefusedWithoutReadingIt) {
   // Found: /dev/zero grew memory until it failed; a FIFO blocked forever.
-  EXPECT_NE(error_of("/dev/zero").find("/dev/zero: not a regular file"), std::string::npos) << error_of("/dev/zero");
+  EXPECT_NE(error_of("/dev/zero").find("/dev/zero: is not a regular file"), std::string::npos) << error_of("/dev/zero");
   const auto fifo = temp("fifo.mcap");
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   EXPECT_NE(error_of(fifo.string()).find("not a regular file"), std::string::npos);  // returns: no writer needed
   std::filesystem::remove(fifo);
   const auto dir = temp("dir.mcap");
   std::filesystem::create_directory(dir);
-  EXPECT_NE(error_of(dir.string()).find("not a regular file"), std::string::npos);
+  EXPECT_NE(error_of(dir.string()).find("is a directory"), std::string::npos) << error_of(dir.string());
   std::filesystem::remove(dir);
   EXPECT_NE(error_of(temp("absent.mcap").string()).find("no such file"), std::string::npos);
 }
