@@ -74,14 +74,22 @@
          the live stream, never from a writer's history of old states or commands. -->
     <data_writer profile_name="control_writer">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
-        <resourceLimitsQos><max_samples>640</max_samples><max_instances>64</max_instances><max_samples_per_instance>10</max_samples_per_instance></resourceLimitsQos>
+        <!-- 32 samples kept for repairs: 3.2 s at 10 Hz, 0.16 s of a lockstep run at 200 steps/s,
+             either well beyond a repair's 50 ms heartbeat -->
+        <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+        <resourceLimitsQos><max_samples>2048</max_samples><max_instances>64</max_instances><max_samples_per_instance>32</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
       </qos>
+      <!-- Heartbeat every 50 ms (Fast DDS's default: 3 s). A reliable reader learns of a lost
+           datagram only from a heartbeat and holds back every later sample until the repair: with
+           3 s, one datagram lost under a flood stalled a stage for up to 3 s, and a repair later
+           than the writer's history (then 10 samples, 1 s at 10 Hz) lost the sample. Heartbeats are sent only
+           while a sample is unacknowledged. Test: DdsTypes.AControlSampleLostInTransit... -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="control_reader">
       <topic>
@@ -95,7 +103,8 @@
       </qos>
     </data_reader>
 
-    <!-- thruster health: a late joiner learns the current faults (one sample per thruster key) -->
+    <!-- thruster health: a late joiner learns the current faults (one sample per thruster key);
+         a lost fault sample repaired within 50 ms, as for the control writers -->
     <data_writer profile_name="health_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -105,6 +114,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="health_reader">
       <topic>
@@ -127,6 +137,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="status_reader">
       <topic>
