@@ -25,6 +25,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <random>
 #include <regex>
 #include <set>
@@ -187,6 +188,8 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
   int kills = 0;
   std::size_t last_injected = 0;  // timeline index of the last disruption
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  auto next_progress = std::chrono::steady_clock::now() + 30s;
+  std::ofstream driver_log(stack.dir() / "chaos_driver.log");
   while (std::chrono::steady_clock::now() < end) {
     stack.observer().drain();
     if (!stack.wait_tracking(60s, injections.empty() ? 0 : last_injected)) {
@@ -262,8 +265,14 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
     }
     in.end_ns = hov::mw::wall_time_ns();
     injections.push_back(in);
-    std::printf("[chaos] %s\n", in.what.c_str());
-    std::fflush(stdout);
+    driver_log << in.what << std::endl;
+    if (std::chrono::steady_clock::now() >= next_progress) {  // a line every 30 s, the rest in the run folder
+      next_progress += 30s;
+      std::printf("[chaos] %zu disruptions, %.0f s left (each in %s)\n", injections.size(),
+                  std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count(),
+                  (stack.dir() / "chaos_driver.log").c_str());
+      std::fflush(stdout);
+    }
   }
   stack.wait_tracking(60s, last_injected);
   // Stop the run (SIGTERM to the launcher: the recorder closes its files).
@@ -301,16 +310,29 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
   std::map<std::uint64_t, std::set<std::uint64_t>> by_incarnation;
   for (const auto& o : t) by_incarnation[o.incarnation].insert(o.sequence);
   std::size_t missing = 0;
+  std::string missing_list;  // the first few, as incarnation:sequence
   for (const auto& [incarnation, sequences] : by_incarnation) {
     const std::uint64_t last = *sequences.rbegin();
     missing += last + 1 - sequences.size();
-    EXPECT_EQ(*sequences.begin(), 0u) << "incarnation " << incarnation << " starts at " << *sequences.begin();
+    for (std::uint64_t k = 0; k <= last && missing_list.size() < 200; ++k) {
+      if (sequences.count(k) != 0) continue;
+      char item[48];
+      std::snprintf(item, sizeof item, " %llx:%llu", static_cast<unsigned long long>(incarnation & 0xfffff),
+                    static_cast<unsigned long long>(k));
+      missing_list += item;
+    }
   }
-  EXPECT_EQ(missing, 0u) << "states missing from the recording";
+  EXPECT_EQ(missing, 0u) << "states missing from the recording (incarnation, in hex the low 20 bits, : sequence):"
+                         << missing_list;
 
-  // Each disruption, measured on the recorded states.
+  // Each disruption, measured on the recorded states. The failures come first, one line each (a
+  // CI log that keeps only the head of a test's output shows them), the table and the traces of
+  // slow recoveries after them.
   double worst_periods_to_zero = 0.0, worst_recovery = 0.0;
   int stage_losses = 0, strays = 0, beyond_goal = 0;
+  std::vector<DisruptionOutcome> outcomes;
+  std::vector<std::string> notes;  // printed after the table
+  std::vector<std::pair<std::size_t, std::size_t>> traced;  // (outcome, end of its window)
   for (std::size_t n = 0; n < injections.size(); ++n) {
     const Injection& in = injections[n];
     DisruptionOutcome o;
@@ -318,43 +340,56 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
     o.injected = state_before(t, in.wall_ns);
     const std::size_t next = n + 1 < injections.size() ? state_before(t, injections[n + 1].wall_ns) + 1 : t.size();
     hov::test::analyse(t, o, hov::test::kTrackingHold, hov::test::scenario_a_tracking(), next);
-    hov::test::print_outcome(t, o, hov::test::kPeriod);
+    outcomes.push_back(o);
+    const std::string where = "disruption " + std::to_string(n + 1) + " (" + in.what + ", after state " +
+                              std::to_string(t[o.injected].sequence) + ")";
     const bool stage_loss = (in.kind == Kind::kill || in.kind == Kind::freeze) && in.stage != "vehicle";
     if (stage_loss) {
       ++stage_losses;
       if (!o.zero) {  // reported, and the other disruptions are still measured
-        ADD_FAILURE() << in.what << ": no zero thrust";
+        ADD_FAILURE() << where << ": no zero thrust";
         continue;
       }
-      EXPECT_LE(o.periods_to_zero(t), hov::test::kMaxPeriodsToZero) << in.what;
-      EXPECT_NE(o.stop_stage, msg::STAGE_NONE) << in.what << ": the zero thrust is not reported as a safety stop";
+      EXPECT_LE(o.periods_to_zero(t), hov::test::kMaxPeriodsToZero) << where;
+      EXPECT_NE(o.stop_stage, msg::STAGE_NONE) << where << ": the zero thrust is not reported as a safety stop";
       worst_periods_to_zero = std::max(worst_periods_to_zero, o.periods_to_zero(t));
     }
     if (in.kind == Kind::stray_state || in.kind == Kind::stray_wrench || in.kind == Kind::stray_command) {
       ++strays;
       // One stray sample changes nothing: no zero thrust until the next disruption's start.
-      for (std::size_t i = o.injected + 1; i < next; ++i) EXPECT_FALSE(t[i].zero_thrust) << in.what << ", state " << t[i].sequence;
+      std::size_t zero_states = 0;
+      for (std::size_t i = o.injected + 1; i < next; ++i) zero_states += t[i].zero_thrust ? 1 : 0;
+      EXPECT_EQ(zero_states, 0u) << where << ": states with zero thrust after it, the first stopped by "
+                                 << hov::test::stage_name(o.stop_stage) << " / " << hov::test::input_name(o.stop_input);
       continue;
     }
-    if (o.zero) {
-      if (!o.recovered) {
-        ADD_FAILURE() << in.what << ": not tracking again before the next disruption";
-        print_trace(t, trace, o, next);
-        continue;
-      }
-      const double recovery = o.recovery_seconds(t, hov::test::kPeriod);
-      const hov::test::Drift drift = hov::test::drift_at_back(t, o, hov::test::kPeriod);
-      const double allowed = hov::test::kRecoverySeconds +
-                             hov::test::catch_up_seconds(drift.drift, drift.rate, hov::test::scenario_a_acceleration());
-      worst_recovery = std::max(worst_recovery, recovery);
-      if (recovery > hov::test::kRecoverySeconds) {
-        ++beyond_goal;
-        std::printf("  beyond 3 s: %.1f s, drift %.2f m at %.2f m/s when thrust came back: allowed %.1f s\n", recovery,
-                    drift.drift, drift.rate, allowed);
-      }
-      EXPECT_LE(recovery, allowed) << in.what << ": drift " << drift.drift << " m, rate " << drift.rate << " m/s";
-      if (recovery > allowed) print_trace(t, trace, o, next);
+    if (!o.zero) continue;
+    if (!o.recovered) {
+      ADD_FAILURE() << where << ": not tracking again before the next disruption";
+      traced.emplace_back(outcomes.size() - 1, next);
+      continue;
     }
+    const double recovery = o.recovery_seconds(t, hov::test::kPeriod);
+    const hov::test::Drift drift =
+        hov::test::drift_at_back(t, o, hov::test::kPeriod, hov::test::scenario_a_tracking());
+    const double allowed = hov::test::kRecoverySeconds +
+                           hov::test::catch_up_seconds(drift.drift, drift.rate, hov::test::scenario_a_acceleration());
+    worst_recovery = std::max(worst_recovery, recovery);
+    if (recovery > hov::test::kRecoverySeconds) {
+      ++beyond_goal;
+      char line[200];
+      std::snprintf(line, sizeof line, "  %s beyond 3 s: %.1f s, drift %.2f m at %.2f m/s when thrust came back: allowed %.1f s",
+                    in.what.c_str(), recovery, drift.drift, drift.rate, allowed);
+      notes.emplace_back(line);
+    }
+    EXPECT_LE(recovery, allowed) << where << ": recovery in s, drift " << drift.drift << " m, rate " << drift.rate << " m/s";
+    if (recovery > allowed) traced.emplace_back(outcomes.size() - 1, next);
+  }
+  for (const auto& o : outcomes) hov::test::print_outcome(t, o, hov::test::kPeriod);
+  for (const auto& line : notes) std::printf("%s\n", line.c_str());
+  for (const auto& [index, window_end] : traced) {
+    std::printf("trace of %s:\n", outcomes[index].what.c_str());
+    print_trace(t, trace, outcomes[index], window_end);
   }
   std::printf("chaos: %.0f s, seed %u, %zu disruptions (%d stage losses, %d kills, %d stray samples), %zu states of %zu "
               "incarnations recorded in %zu files, %zu missing; worst periods to zero thrust %.0f, worst recovery %.1f s "

@@ -170,22 +170,28 @@ inline ErrorProfile error_profile(const std::vector<Observed>& timeline, const D
   return p;
 }
 
-/// The drift an outage left when thrust came back (m, beyond the error just before the disruption)
-/// and the rate at which the error was still growing (m/s, over the last kRateStates periods).
+/// The drift an outage left when thrust came back (m) and the rate at which the error was still
+/// growing (m/s, over the last kRateStates periods). The drift is counted beyond the error the
+/// vehicle should be back to: the one just before the disruption or, when the vehicle itself
+/// restarted (a new incarnation: a new run from the scenario's start, whose errors have nothing to
+/// do with the old run's), the tracking bound of the new run at that state.
 struct Drift {
   double drift = 0.0, rate = 0.0;
 };
 constexpr std::size_t kRateStates = 3;
-inline Drift drift_at_back(const std::vector<Observed>& timeline, const DisruptionOutcome& o, double period) {
+inline Drift drift_at_back(const std::vector<Observed>& timeline, const DisruptionOutcome& o, double period,
+                           const Tracking& tracking) {
   Drift d;
   if (!o.back) return d;
-  const double before = std::max(timeline[o.injected].position_error, 0.0);
   const std::size_t back = *o.back;
-  d.drift = std::max(timeline[back].position_error - before, 0.0);
-  if (back >= kRateStates && timeline[back - kRateStates].position_error >= 0.0 && timeline[back].position_error >= 0.0 &&
-      timeline[back - kRateStates].incarnation == timeline[back].incarnation) {
-    d.rate = (timeline[back].position_error - timeline[back - kRateStates].position_error) /
-             (period * static_cast<double>(kRateStates));
+  const Observed& at_back = timeline[back];
+  const double before = timeline[o.injected].incarnation == at_back.incarnation
+                            ? std::max(timeline[o.injected].position_error, 0.0)
+                            : tracking.bound(at_back.sequence);
+  d.drift = std::max(at_back.position_error - before, 0.0);
+  if (back >= kRateStates && timeline[back - kRateStates].position_error >= 0.0 && at_back.position_error >= 0.0 &&
+      timeline[back - kRateStates].incarnation == at_back.incarnation) {
+    d.rate = (at_back.position_error - timeline[back - kRateStates].position_error) / (period * static_cast<double>(kRateStates));
   }
   return d;
 }
