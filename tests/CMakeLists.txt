@@ -86,3 +86,21 @@ endforeach()
 # The DDS Security PKI tool (bin/hov_pki, from tools/pki/hov_pki): openssl only, no DDS.
 add_test(NAME pki_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pki_test.sh ${CMAKE_BINARY_DIR}/bin/hov_pki ${PROJECT_SOURCE_DIR})
 set_tests_properties(pki_cli PROPERTIES LABELS cli TIMEOUT 300)
+
+# --- interoperability with another DDS implementation ---
+# A Cyclone DDS 0.10 participant built from idl/hov_msgs.idl with Cyclone's own IDL compiler (no
+# -f case-sensitive: the IDL's names are distinct ignoring case) reads the Fast DDS vehicle's
+# states and writes a thruster fault the vehicle applies (DDS domain 187). Debian 12 packages
+# cyclonedds-dev and cyclonedds-tools (tools/setup.sh); without them the test is not built.
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND)
+  idlc_generate(TARGET hov_msgs_cyclone FILES ${PROJECT_SOURCE_DIR}/idl/hov_msgs.idl)
+  add_executable(hov_cyclone_peer ${CMAKE_CURRENT_SOURCE_DIR}/interop/cyclone_peer.c)
+  target_link_libraries(hov_cyclone_peer PRIVATE hov_msgs_cyclone CycloneDDS::ddsc m)
+  set_target_properties(hov_cyclone_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  add_test(NAME cyclone_interop
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/cyclone_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 187)
+  set_tests_properties(cyclone_interop PROPERTIES LABELS dds ENVIRONMENT "${HOV_DDS_TEST_ENV}" TIMEOUT 120)
+else()
+  message(STATUS "Cyclone DDS not found: the interoperability test (tests/interop) is not built")
+endif()

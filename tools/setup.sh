@@ -11,6 +11,8 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   iproute2 openssl procps util-linux libxml2-utils
   gnuplot-nox stress-ng
+  clang libclang-rt-14-dev
+  cyclonedds-dev cyclonedds-tools
 )
 
 missing=()
