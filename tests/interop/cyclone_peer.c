@@ -24,6 +24,21 @@ static int fail(const char* what, dds_return_t rc) {
   return 2;
 }
 
+/* A reliable writer (is_writer) or reader on a new topic `name`, KEEP_LAST `depth`. */
+static dds_entity_t endpoint(dds_entity_t participant, const dds_topic_descriptor_t* type, const char* name, int is_writer,
+                             dds_durability_kind_t durability, int32_t depth, dds_duration_t deadline) {
+  const dds_entity_t topic = dds_create_topic(participant, type, name, NULL, NULL);
+  if (topic < 0) return topic;
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(qos, durability);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, depth);
+  dds_qset_deadline(qos, deadline);
+  const dds_entity_t entity = is_writer ? dds_create_writer(participant, topic, qos, NULL) : dds_create_reader(participant, topic, qos, NULL);
+  dds_delete_qos(qos);
+  return entity;
+}
+
 int main(int argc, char** argv) {
   if (argc != 5) {
     fprintf(stderr, "usage: hov_cyclone_peer DOMAIN SECONDS THRUSTER EFFICIENCY\n");
@@ -54,39 +69,18 @@ int main(int argc, char** argv) {
   const dds_entity_t participant = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
   if (participant < 0) return fail("create participant", participant);
 
-  /* hov/thruster_health: one fault, kept for late joiners. */
-  const dds_entity_t health_topic = dds_create_topic(participant, &hov_msg_ThrusterHealth_desc, "hov/thruster_health", NULL, NULL);
-  if (health_topic < 0) return fail("create topic hov/thruster_health", health_topic);
-  dds_qos_t* health_qos = dds_create_qos();
-  dds_qset_reliability(health_qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(health_qos, DDS_DURABILITY_TRANSIENT_LOCAL);
-  dds_qset_history(health_qos, DDS_HISTORY_KEEP_LAST, 1);
-  const dds_entity_t health_writer = dds_create_writer(participant, health_topic, health_qos, NULL);
-  dds_delete_qos(health_qos);
+  /* hov/thruster_health: one fault, kept for late joiners (the profile health_writer). */
+  const dds_entity_t health_writer =
+      endpoint(participant, &hov_msg_ThrusterHealth_desc, "hov/thruster_health", 1, DDS_DURABILITY_TRANSIENT_LOCAL, 1, DDS_INFINITY);
   if (health_writer < 0) return fail("create writer hov/thruster_health", health_writer);
-
-  /* hov/state: the live stream. */
-  const dds_entity_t state_topic = dds_create_topic(participant, &hov_msg_VehicleState_desc, "hov/state", NULL, NULL);
-  if (state_topic < 0) return fail("create topic hov/state", state_topic);
-  dds_qos_t* state_qos = dds_create_qos();
-  dds_qset_reliability(state_qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(state_qos, DDS_DURABILITY_VOLATILE);
-  dds_qset_history(state_qos, DDS_HISTORY_KEEP_LAST, 10);
-  const dds_entity_t state_reader = dds_create_reader(participant, state_topic, state_qos, NULL);
-  dds_delete_qos(state_qos);
+  /* hov/state: the live stream (control_reader). */
+  const dds_entity_t state_reader =
+      endpoint(participant, &hov_msg_VehicleState_desc, "hov/state", 0, DDS_DURABILITY_VOLATILE, 10, DDS_INFINITY);
   if (state_reader < 0) return fail("create reader hov/state", state_reader);
-
-  /* hov/thruster_command: matched, silent. */
-  const dds_entity_t command_topic = dds_create_topic(participant, &hov_msg_ThrusterCommand_desc, "hov/thruster_command", NULL, NULL);
-  if (command_topic < 0) return fail("create topic hov/thruster_command", command_topic);
-  dds_qos_t* command_qos = dds_create_qos();
-  dds_qset_reliability(command_qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(command_qos, DDS_DURABILITY_VOLATILE);
-  dds_qset_history(command_qos, DDS_HISTORY_KEEP_LAST, 10);
-  /* The vehicle's reader requests a deadline (2.5 periods, 0.25 s): the offer must be as tight. */
-  dds_qset_deadline(command_qos, DDS_MSECS(250));
-  const dds_entity_t command_writer = dds_create_writer(participant, command_topic, command_qos, NULL);
-  dds_delete_qos(command_qos);
+  /* hov/thruster_command: matched, silent. The vehicle's reader requests a deadline (2.5 periods,
+   * 0.25 s): the offer must be as tight. */
+  const dds_entity_t command_writer =
+      endpoint(participant, &hov_msg_ThrusterCommand_desc, "hov/thruster_command", 1, DDS_DURABILITY_VOLATILE, 10, DDS_MSECS(250));
   if (command_writer < 0) return fail("create writer hov/thruster_command", command_writer);
 
   hov_msg_ThrusterHealth health;
