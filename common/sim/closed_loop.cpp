@@ -28,6 +28,9 @@ void ClosedLoop::configure(const Scenario& scenario) {
   nominal_model_.configure(scenario_.nominal_vehicle());
   dynamics_.configure(scenario_.dynamics, nominal_model_, dt);
   allocator_.configure(scenario_.thrusters.normalised, scenario_.allocator);
+  if (scenario_.controller == ControllerType::kNmpc) {
+    nmpc_.configure(scenario_.nmpc, scenario_.nominal_vehicle(), scenario_.thrusters.effectiveness, dt);
+  }
   const int n = scenario_.thrusters.size();
   faults_.configure(scenario_.faults, n);
   allocator_.set_efficiency(faults_.reported_efficiency());
@@ -55,6 +58,36 @@ const StepRecord& ClosedLoop::step() {
   const Vec3 estimate = scenario_.use_true_current ? current_.velocity()
                                                    : observer_.step(state.pose, state.speed_through_water);
 
+  // The controller: record_ gets its commands (state k with the commands computed from it).
+  const ThrusterVector& thrust = scenario_.controller == ControllerType::kNmpc ? step_nmpc(state, estimate, t)
+                                                                                : step_cascade(state, estimate, t);
+  const ref::ReferencePoint& reference = preview_.points[0];
+  record_.sequence = static_cast<std::uint64_t>(steps_done_);
+  record_.time = t;
+  record_.pose = state.pose;
+  record_.reference = reference.pose;
+  record_.speed_over_ground = state.speed_over_ground;
+  record_.speed_through_water = state.speed_through_water;
+  record_.efficiency = faults_.true_efficiency();
+  record_.current = current_.velocity();
+  record_.current_estimate = estimate;
+  record_.position_error = (state.pose.head<3>() - reference.pose.head<3>()).norm();
+  record_.heading_error = wrap_angle(state.pose(3) - reference.pose(3));
+
+  // Vehicle: integrate over the period with the current held, then advance the current.
+  vehicle_.step(thrust, current_.velocity(), dt);
+  current_.step(dt);
+  const vehicle::VehicleState& next = vehicle_.state();
+  if (!diverged_ && !(next.pose.allFinite() && next.speed_through_water.allFinite() && next.speed_over_ground.allFinite())) {
+    diverged_ = true;
+    diverged_step_ = steps_done_;
+  }
+  ++steps_done_;
+  return record_;
+}
+
+const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& state, const Vec3& estimate, double t) {
+  const double dt = scenario_.control_period;
   // Kinematics (eq. 4-21).
   reference_.preview(t, dt, kinematics_.preview_points_needed(), preview_);
   kin::KinematicsInput kin_input;
@@ -77,22 +110,9 @@ const StepRecord& ClosedLoop::step() {
   const double unallocated = allocation.unallocated.size() ? allocation.unallocated.cwiseAbs().maxCoeff() : 0.0;
   last_saturated_ = unallocated > alloc::kSaturationTolerance;
 
-  // Record (state k with the commands computed from it).
-  const ref::ReferencePoint& reference = preview_.points[0];
-  record_.sequence = static_cast<std::uint64_t>(steps_done_);
-  record_.time = t;
-  record_.pose = state.pose;
-  record_.reference = reference.pose;
-  record_.speed_over_ground = state.speed_over_ground;
-  record_.speed_through_water = state.speed_through_water;
   record_.speed_command = kin_output.speed_command;
   record_.wrench = dyn_output.wrench;
   record_.thrust = allocation.thrust;
-  record_.efficiency = faults_.true_efficiency();
-  record_.current = current_.velocity();
-  record_.current_estimate = estimate;
-  record_.position_error = (state.pose.head<3>() - reference.pose.head<3>()).norm();
-  record_.heading_error = wrap_angle(state.pose(3) - reference.pose(3));
   record_.thrust_inf_norm = allocation.thrust_inf_norm;
   record_.unallocated_norm = unallocated;
   record_.reallocated = allocation.reallocated;
@@ -112,16 +132,41 @@ const StepRecord& ClosedLoop::step() {
   record_.kinematics_solver_ok = kin_output.solver_ok;
   record_.allocator_fallbacks = allocator_.solver_fallbacks();
 
-  // Vehicle: integrate over the period with the current held, then advance the current.
-  vehicle_.step(allocation.thrust, current_.velocity(), dt);
-  current_.step(dt);
-  const vehicle::VehicleState& next = vehicle_.state();
-  if (!diverged_ && !(next.pose.allFinite() && next.speed_through_water.allFinite() && next.speed_over_ground.allFinite())) {
-    diverged_ = true;
-    diverged_step_ = steps_done_;
-  }
-  ++steps_done_;
-  return record_;
+  return record_.thrust;
+}
+
+const ThrusterVector& ClosedLoop::step_nmpc(const vehicle::VehicleState& state, const Vec3& estimate, double t) {
+  // NMPC (section 4.2): pose, speed, current estimate, reported faults -> thrusts.
+  reference_.preview(t, scenario_.control_period, nmpc_.preview_points_needed(), preview_);
+  nmpc::NmpcInput input;
+  input.pose = state.pose;
+  input.speed_through_water = state.speed_through_water;
+  input.current_estimate = estimate;
+  input.efficiency = faults_.reported_efficiency();
+  input.preview = &preview_;
+  const auto start = std::chrono::steady_clock::now();
+  const nmpc::NmpcOutput& output = nmpc_.step(input);
+  record_.kinematics_seconds = seconds_since(start);
+  // No speed command: the record's is the speed the vehicle has (the NMPC drives it directly).
+  record_.speed_command = state.speed_through_water;
+  record_.wrench = output.wrench;
+  record_.thrust = output.thrust;
+  record_.thrust_inf_norm = output.thrust.size() ? output.thrust.cwiseAbs().maxCoeff() : 0.0;
+  record_.unallocated_norm = 0.0;
+  record_.reallocated = false;
+  record_.allocation_seconds = 0.0;
+  record_.mpc_cost = output.cost;
+  record_.reference_speed = ref::body_speed(preview_.points[0]);
+  record_.kinematics_iterations = output.sqp_iterations;
+  record_.sliding.setZero();
+  record_.achieved.setZero();
+  record_.unallocated.setZero();
+  record_.pinv_inf_norm = 0.0;
+  record_.delivered_fraction = 1.0;
+  record_.allocation_method = "nmpc";
+  record_.kinematics_solver_ok = output.solver_ok;
+  record_.allocator_fallbacks = 0;
+  return record_.thrust;
 }
 
 TimingSummary TimingSummary::of(std::vector<double> seconds) {

@@ -4,7 +4,10 @@
 //   state k -> observer -> kinematics (reference preview, current estimate) -> dynamics -> allocator
 //           -> thruster command k -> vehicle integrates [t_k, t_k + T] -> state k+1
 //
-// The distributed stack runs exactly these objects in this order, one per process.
+// The distributed stack runs exactly these objects in this order, one per process. With
+// controller.type nmpc the paper's NMPC baseline takes the place of kinematics, dynamics and
+// allocator (state k -> observer -> NMPC (reference preview, current estimate, reported faults) ->
+// thruster command k).
 #include <chrono>
 #include <vector>
 
@@ -62,6 +65,7 @@ class ClosedLoop {
   const Scenario& scenario() const { return scenario_; }
   const vehicle::VehicleSimulator& vehicle() const { return vehicle_; }
   const kin::KinematicsController& kinematics() const { return kinematics_; }
+  const nmpc::NmpcController& nmpc() const { return nmpc_; }
   /// The reference preview and the observer of the last step (for recordings of a run).
   const ref::ReferencePreview& preview() const { return preview_; }
   const obs::CurrentObserver& observer() const { return observer_; }
@@ -69,6 +73,10 @@ class ClosedLoop {
   const ThrusterVector& reported_efficiency() const { return faults_.reported_efficiency(); }
 
  private:
+  /// The controller's part of step(): fills the commands of record_ and returns the thrust.
+  const ThrusterVector& step_cascade(const vehicle::VehicleState& state, const Vec3& estimate, double t);
+  const ThrusterVector& step_nmpc(const vehicle::VehicleState& state, const Vec3& estimate, double t);
+
   Scenario scenario_;
   vehicle::VehicleSimulator vehicle_;
   env::OceanCurrent current_;
@@ -79,6 +87,7 @@ class ClosedLoop {
   vehicle::HydrodynamicModel nominal_model_;
   dyn::AdaptiveDynamicsController dynamics_;
   alloc::Allocator allocator_;
+  nmpc::NmpcController nmpc_;  // configured only for controller.type nmpc
   FaultSchedule faults_;
   bool last_saturated_ = false;
   int total_steps_ = 0;

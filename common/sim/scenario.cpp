@@ -6,6 +6,8 @@
 
 namespace hov::sim {
 
+const char* to_string(ControllerType type) { return type == ControllerType::kNmpc ? "nmpc" : "cascade"; }
+
 namespace {
 Vec4 vec4(const std::vector<double>& v) { return Vec4(v[0], v[1], v[2], v[3]); }
 }  // namespace
@@ -96,6 +98,16 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
     s.dynamics = dyn::AdaptiveParams::from_yaml(*dynamics);
   }
   if (auto allocator = node.optional_child("allocator")) s.allocator = alloc::AllocatorParams::from_yaml(*allocator);
+  if (auto controller = node.optional_child("controller")) {
+    if (!controller->is_map()) controller->fail("", "expected a mapping with a key type (cascade or nmpc)");
+    const std::string type = controller->get_choice("type", "cascade", {"cascade", "nmpc"});
+    s.controller = type == "nmpc" ? ControllerType::kNmpc : ControllerType::kCascade;
+    if (s.controller == ControllerType::kNmpc) {
+      s.nmpc = nmpc::NmpcParams::from_yaml(*controller);
+    } else {
+      controller->finish();
+    }
+  }
   if (auto metrics = node.optional_child("metrics")) {
     if (!metrics->is_map()) metrics->fail("", "expected a mapping");
     if (auto windows = metrics->optional_child("settle_windows")) {

@@ -11,6 +11,7 @@
 #include "dynamics/adaptive_controller.hpp"
 #include "environment/ocean_current.hpp"
 #include "kinematics/kinematics_controller.hpp"
+#include "nmpc/nmpc_controller.hpp"
 #include "observer/current_observer.hpp"
 #include "reference/reference.hpp"
 #include "vehicle/hydrodynamics.hpp"
@@ -36,6 +37,11 @@ inline constexpr double kMaxYawRate = 1.0;          ///< rad/s
 inline constexpr double kMaxIntegrationStep = 0.1;  ///< s: control_period / substeps (RK4)
 inline constexpr long long kMaxSteps = 100'000'000; ///< duration / control_period (an int, with room)
 
+/// Which controller closes the loop: the paper's cascade (kinematics MPC -> adaptive dynamics ->
+/// allocator) or its NMPC baseline (thrusts directly from the pose error, section 4.2).
+enum class ControllerType { kCascade, kNmpc };
+const char* to_string(ControllerType type);
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -57,6 +63,8 @@ struct Scenario {
   dyn::AdaptiveParams dynamics;
   double nominal_model_scale = 1.0;  ///< the dynamics controller's initial model: velocity coefficients x this
   alloc::AllocatorParams allocator;
+  ControllerType controller = ControllerType::kCascade;  ///< key controller.type: cascade | nmpc
+  nmpc::NmpcParams nmpc;           ///< the rest of the controller section when it is nmpc
   std::vector<TimeWindow> settle_windows;  ///< windows whose RMS error the metrics report
   double first_fault_time() const { return faults.empty() ? -1.0 : faults.front().time; }
   /// Number of control steps of the run (duration / control period, rounded).

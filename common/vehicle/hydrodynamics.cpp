@@ -64,6 +64,30 @@ double monomial(Monomial kind, const BodySpeed& nu) {
   }
   return 0.0;
 }
+/// d monomial / d nu, with d|x|/dx = sign(x) (0 at x = 0).
+Vec4 monomial_gradient(Monomial kind, const BodySpeed& nu) {
+  const double u = nu(0), v = nu(1), w = nu(2), r = nu(3);
+  auto sign = [](double x) { return x > 0.0 ? 1.0 : x < 0.0 ? -1.0 : 0.0; };
+  switch (kind) {
+    case Monomial::kUAbsU: return Vec4(2.0 * std::abs(u), 0.0, 0.0, 0.0);
+    case Monomial::kVV: return Vec4(0.0, 2.0 * v, 0.0, 0.0);
+    case Monomial::kWW: return Vec4(0.0, 0.0, 2.0 * w, 0.0);
+    case Monomial::kUW: return Vec4(w, 0.0, u, 0.0);
+    case Monomial::kVR: return Vec4(0.0, r, 0.0, v);
+    case Monomial::kRR: return Vec4(0.0, 0.0, 0.0, 2.0 * r);
+    case Monomial::kAbsUV: return Vec4(sign(u) * v, std::abs(u), 0.0, 0.0);
+    case Monomial::kAbsUR: return Vec4(sign(u) * r, 0.0, 0.0, std::abs(u));
+    case Monomial::kVAbsV: return Vec4(0.0, 2.0 * std::abs(v), 0.0, 0.0);
+    case Monomial::kVAbsR: return Vec4(0.0, std::abs(r), 0.0, v * sign(r));
+    case Monomial::kRAbsR: return Vec4(0.0, 0.0, 0.0, 2.0 * std::abs(r));
+    case Monomial::kVW: return Vec4(0.0, w, v, 0.0);
+    case Monomial::kAbsUW: return Vec4(sign(u) * w, 0.0, std::abs(u), 0.0);
+    case Monomial::kWAbsW: return Vec4(0.0, 0.0, 2.0 * std::abs(w), 0.0);
+    case Monomial::kAbsVW: return Vec4(0.0, sign(v) * w, std::abs(v), 0.0);
+    case Monomial::kAbsVR: return Vec4(0.0, sign(v) * r, 0.0, std::abs(v));
+  }
+  return Vec4::Zero();
+}
 }  // namespace
 
 const std::array<HydroTermSpec, kNumHydroTerms>& hydro_terms() { return kTerms; }
@@ -186,6 +210,20 @@ Wrench HydrodynamicModel::velocity_wrench(const ParameterVector& theta, const Bo
     w(kTerms[k].dof) -= theta(i) * scale_(i) * monomial(kTerms[k].monomial, nu);
   }
   return w;
+}
+
+Mat4 HydrodynamicModel::velocity_wrench_jacobian(const ParameterVector& theta, const BodySpeed& nu) const {
+  Mat4 jacobian = Mat4::Zero();
+  const double m_rb = theta(5) * scale_(5);
+  jacobian(0, 1) = -m_rb * nu(3);  // -m v r
+  jacobian(0, 3) = -m_rb * nu(1);
+  jacobian(1, 0) = m_rb * nu(3);  // m u r
+  jacobian(1, 3) = m_rb * nu(0);
+  for (std::size_t k = 0; k < kTerms.size(); ++k) {
+    const int i = kInertiaParams + static_cast<int>(k);
+    jacobian.row(kTerms[k].dof) -= theta(i) * scale_(i) * monomial_gradient(kTerms[k].monomial, nu).transpose();
+  }
+  return jacobian;
 }
 
 BodySpeed HydrodynamicModel::acceleration(const Wrench& tau, const BodySpeed& nu) const {

@@ -97,10 +97,16 @@ class HydrodynamicModel {
   /// C_RB(nu_r) nu_r - f(nu_r) (SI) from a parameter vector: the non-inertial part of the wrench.
   Wrench velocity_wrench(const ParameterVector& theta, const BodySpeed& speed_through_water) const;
 
+  /// d(C_RB(nu_r) nu_r - f(nu_r)) / d nu_r (SI) for a parameter vector: the Jacobian of
+  /// velocity_wrench, with d|x|/dx taken as sign(x) (0 at x = 0: the model is not differentiable
+  /// there; the NMPC's Gauss-Newton iteration needs only a consistent choice).
+  Mat4 velocity_wrench_jacobian(const ParameterVector& theta, const BodySpeed& speed_through_water) const;
+
   /// nu_r' for the true parameters: M^-1 (tau - C_RB nu_r + f).
   BodySpeed acceleration(const Wrench& tau, const BodySpeed& speed_through_water) const;
 
   const Mat4& mass_matrix() const { return mass_; }
+  const Mat4& mass_matrix_inverse() const { return mass_inverse_; }
 
  private:
   ParameterVector theta_;
