@@ -236,6 +236,17 @@ void MetricsAccumulator::add(const StepRecord& r) {
   }
   metrics_.commanded_speed_violations += command_outside ? 1 : 0;
   metrics_.speed_violations += speed_outside ? 1 : 0;
+  // The speed's change over the period against the kinematics MPC's increment limits (eq. 16):
+  // what the NMPC baseline, which has no such constraint, does with its freedom.
+  if (have_previous_speed_) {
+    bool change_outside = false;
+    for (int d = 0; d < 4; ++d) {
+      if (std::abs(r.speed_through_water(d) - previous_speed_(d)) > k.increment_max(d) + 1e-9) change_outside = true;
+    }
+    metrics_.speed_change_violations += change_outside ? 1 : 0;
+  }
+  previous_speed_ = r.speed_through_water;
+  have_previous_speed_ = true;
   metrics_.reallocations += r.reallocated ? 1 : 0;
   metrics_.max_unallocated = std::max(metrics_.max_unallocated, r.unallocated_norm);
   metrics_.kinematics_solver_failures += r.kinematics_solver_ok ? 0 : 1;
@@ -298,6 +309,7 @@ std::string format_metrics(const Scenario& scenario, const Metrics& m) {
   field("time with |T| > 1 (s)", "%.1f", m.time_thrust_above_one);
   field("commanded speed-limit violations", "%d", m.commanded_speed_violations);
   field("speed-limit violations (vehicle)", "%d", m.speed_violations);
+  field("speed changes beyond increment limits", "%d", m.speed_change_violations);
   field("steps with re-allocation", "%d", m.reallocations);
   field("max unallocated |tau_bar|", "%.4f", m.max_unallocated);
   if (scenario.first_fault_time() >= 0) {

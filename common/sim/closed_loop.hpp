@@ -115,6 +115,9 @@ struct Metrics {
   double time_thrust_above_one = 0.0; ///< s with ||T||_inf > 1
   int commanded_speed_violations = 0; ///< steps whose commanded speed is outside the limits
   int speed_violations = 0;           ///< steps whose speed through the water is outside the limits
+  /// steps whose speed through the water changed by more than the kinematics MPC's increment_max
+  /// (per period, on any axis) since the step before
+  int speed_change_violations = 0;
   int reallocations = 0;
   double max_unallocated = 0.0;
   TimingSummary kinematics_time, allocation_time;
@@ -144,6 +147,8 @@ class MetricsAccumulator {
   std::vector<Sums> windows_;
   Metrics metrics_;
   std::vector<double> kinematics_times_, allocation_times_;
+  BodySpeed previous_speed_ = BodySpeed::Zero();
+  bool have_previous_speed_ = false;
   double last_time_outside_band_ = -1;
   bool last_sample_outside_band_ = false;
   double dt_;

@@ -22,6 +22,8 @@ struct ScenarioRun {
   Metrics metrics;
   double max_increment_excess = 0.0;  ///< max over steps of |dv| - increment_max (should be <= 0)
   double max_thrust_after_fault = 0.0;
+  BodySpeed max_speed_change = BodySpeed::Zero();  ///< max over steps of |nu_r(k) - nu_r(k-1)| per axis
+  int saturated_steps = 0;                          ///< steps with ||T||_inf >= 0.999
 };
 
 /// `exact_mpc`: the same scenario with the kinematics solved by the exact QP instead of QPSO, which
@@ -34,9 +36,13 @@ ScenarioRun run_scenario(const std::string& name, bool exact_mpc = false) {
   loop.configure(run.scenario);
   MetricsAccumulator metrics(run.scenario);
   BodySpeed previous = BodySpeed::Zero();
+  BodySpeed previous_speed = run.scenario.initial_speed_through_water;
   while (!loop.done()) {
     const StepRecord& r = loop.step();
     metrics.add(r);
+    run.max_speed_change = run.max_speed_change.cwiseMax((r.speed_through_water - previous_speed).cwiseAbs());
+    previous_speed = r.speed_through_water;
+    run.saturated_steps += r.thrust_inf_norm >= 0.999 ? 1 : 0;
     for (int d = 0; d < 4; ++d) {
       run.max_increment_excess = std::max(run.max_increment_excess, std::abs(r.speed_command(d) - previous(d)) -
                                                                         run.scenario.kinematics.increment_max(d));
@@ -135,6 +141,34 @@ TEST(PaperScenario, E_PseudoInverseWithTruncationTracksWorseAfterTheFault) {
   print("e_pinv_truncation", true);
   EXPECT_GT(result("e_pinv_truncation", true).metrics.after_fault.rms_position,
             1.01 * result("a_qpso_mpc_hybrid", true).metrics.after_fault.rms_position);
+}
+
+// Section 4.2, Fig. 13: the NMPC "only considers thrust constraints, but does not consider speed
+// changes", and its "deviation is large and the tracking effect is poor from the initial stage".
+// The first part holds and is asserted: with the same vehicle, current and fault, the NMPC changes
+// the speed in a period up to 2-5 times the kinematics MPC's increment limits (the cascade's vehicle
+// stays within about 1.2-2.3 times them: its commands obey them, its dynamics add the rest) and runs
+// its thrusters into the bound on more steps. The second does not: an NMPC with the full model, the
+// observer's current and the reported fault tracks better than the cascade, whose speed and
+// increment limits slow it through the polygon's corners (docs/RESULTS.md, "NMPC baseline").
+TEST(PaperScenario, I_NmpcChangesSpeedBeyondTheMpcsIncrementLimitsAndSaturatesMore) {
+  const ScenarioRun& nmpc = result("i_nmpc");
+  const ScenarioRun& proposed = result("a_qpso_mpc_hybrid");
+  const Vec4& limit = nmpc.scenario.kinematics.increment_max;  // the same as (a)'s (paper defaults)
+  EXPECT_EQ(limit, proposed.scenario.kinematics.increment_max);
+  for (int d : {0, 1}) {  // surge and sway
+    EXPECT_GT(nmpc.max_speed_change(d), 2.0 * limit(d)) << "axis " << d;
+    EXPECT_GT(nmpc.max_speed_change(d), 1.5 * proposed.max_speed_change(d)) << "axis " << d;
+  }
+  EXPECT_GT(nmpc.saturated_steps, proposed.saturated_steps);
+  EXPECT_GT(nmpc.metrics.speed_change_violations, 0);
+  EXPECT_LE(nmpc.metrics.max_thrust, 1.0);
+  EXPECT_EQ(nmpc.metrics.speed_violations, 0);
+  EXPECT_EQ(nmpc.metrics.kinematics_solver_failures, 0);
+  // Not the paper's: the NMPC's tracking is the better one (measured 0.140 against 0.399 m RMS
+  // after the fault); a regression of the NMPC would show here.
+  EXPECT_LT(nmpc.metrics.after_fault.rms_position, 0.2);
+  EXPECT_LT(nmpc.metrics.after_fault.rms_position, proposed.metrics.after_fault.rms_position);
 }
 
 TEST(ClosedLoop, LinearisingAtTheVehicleHeadingTracksTheHeadingStepsBetter) {
