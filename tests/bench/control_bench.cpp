@@ -122,7 +122,8 @@ const sim::Scenario& scenario(char which) {
       sim::Scenario::load(std::filesystem::path(HOV_SOURCE_DIR) / "deploy/scenarios/a_qpso_mpc_hybrid.yaml");
   static const sim::Scenario f =
       sim::Scenario::load(std::filesystem::path(HOV_SOURCE_DIR) / "deploy/scenarios/f_qp_mpc_exact.yaml");
-  return which == 'a' ? a : f;
+  static const sim::Scenario i = sim::Scenario::load(std::filesystem::path(HOV_SOURCE_DIR) / "deploy/scenarios/i_nmpc.yaml");
+  return which == 'a' ? a : which == 'f' ? f : i;
 }
 
 void report_allocations(benchmark::State& state, std::size_t allocations) {
@@ -269,3 +270,36 @@ BENCHMARK_CAPTURE(BM_WholeControlStep, a, 'a')->Iterations(kStepsPerRun)->Unit(b
 BENCHMARK_CAPTURE(BM_WholeControlStep, f, 'f')->Iterations(kStepsPerRun)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
+
+// One NMPC step (common/nmpc: RK4 prediction and sensitivities over Np = 10, condensing, one dense
+// QP of 60 thrusts with 120 bounds per SQP iteration) inside the closed loop of scenario i_nmpc,
+// the fault at 50 s included: each benchmark iteration is one step; the step times of the whole
+// run give the median and the maximum (goal, issue 14: median < 1 ms, max < 5 ms).
+void BM_NmpcStep(benchmark::State& state) {
+  sim::Scenario s = scenario('i');
+  s.nmpc.sqp_iterations = static_cast<int>(state.range(0));
+  const auto loop = std::make_unique<sim::ClosedLoop>();
+  loop->configure(s);
+  std::vector<double> seconds;
+  seconds.reserve(kStepsPerRun);
+  double sqp = 0.0;
+  for (auto _ : state) {
+    if (loop->done()) {
+      state.PauseTiming();
+      loop->configure(s);
+      state.ResumeTiming();
+    }
+    const sim::StepRecord& r = loop->step();
+    benchmark::DoNotOptimize(r.thrust.data());
+    seconds.push_back(r.kinematics_seconds);
+    sqp += r.kinematics_iterations;
+  }
+  std::sort(seconds.begin(), seconds.end());
+  if (!seconds.empty()) {
+    state.counters["nmpc_p50_us"] = 1e6 * seconds[seconds.size() / 2];
+    state.counters["nmpc_p99_us"] = 1e6 * seconds[std::min(seconds.size() - 1, seconds.size() * 99 / 100)];
+    state.counters["nmpc_max_us"] = 1e6 * seconds.back();
+    state.counters["sqp_iters"] = sqp / static_cast<double>(seconds.size());
+  }
+}
+BENCHMARK(BM_NmpcStep)->Arg(1)->Arg(3)->Iterations(kStepsPerRun)->Unit(benchmark::kMicrosecond);
