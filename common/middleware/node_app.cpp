@@ -155,6 +155,11 @@ int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNo
     spdlog::error("{}", e.what());
     return 1;
   }
+  if (required_controller_ && scenario_.controller != *required_controller_) {
+    spdlog::error("{}: controller.type is {}: {} is a stage of the {} controller", scenario_path_,
+                  sim::to_string(scenario_.controller), component_, sim::to_string(*required_controller_));
+    return 1;
+  }
   if (check_only_) {
     std::printf("%s: %s%s%s: valid\n", component_.c_str(), scenario_path_.c_str(), config_path_.empty() ? "" : " and ",
                 config_path_.c_str());
@@ -222,6 +227,28 @@ std::uint32_t trace_topic_code(const char* topic) {
     if (std::strcmp(name, topic) == 0) return code;
   }
   return msg::TRACE_NONE;
+}
+
+bool take_thruster_health(Reader<msg::ThrusterHealthPubSubType>& reader, ThrusterVector& efficiency, NodeStatus& status,
+                          const NodeLimits& limits) {
+  bool changed = false;
+  msg::ThrusterHealth health;
+  while (reader.take_next(health)) {
+    status.sample_in();
+    if (const char* reason = check_sample(health, limits)) {
+      status.rejected("hov/thruster_health", reason, health.header().source_sequence());
+      continue;
+    }
+    if (health.silent()) continue;
+    const double weight = health.stuck() ? 0.0 : health.efficiency();
+    if (efficiency(health.thruster()) != weight) {
+      spdlog::info("thruster {}: efficiency {} -> {}{}", health.thruster() + 1, efficiency(health.thruster()), weight,
+                   health.stuck() ? " (stuck: not allocated)" : "");
+      efficiency(health.thruster()) = weight;
+      changed = true;
+    }
+  }
+  return changed;
 }
 
 }  // namespace hov::mw

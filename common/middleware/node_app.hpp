@@ -136,6 +136,10 @@ class NodeApp {
   safety::Freshness freshness() const;
   /// A reference with fewer points is rejected at the boundary (the kinematics node: Np + 1).
   void require_reference_points(int points) { params_.limits.min_reference_points = points; }
+  /// Before init(): the scenario's controller must be `expected` (a stage of the cascade given an
+  /// NMPC scenario, or the NMPC given a cascade one, would compute something nobody asked for);
+  /// init() (and --check) then fails with the error naming the file and both controllers.
+  void require_controller(sim::ControllerType expected) { required_controller_ = expected; }
   /// With discovery servers, learn every endpoint of the domain (the monitor), not only matches.
   void discover_everything() { participant_.role = ParticipantOptions::Role::super_client; }
 
@@ -150,6 +154,7 @@ class NodeApp {
   double rate_ = 0.0;  ///< --rate (Hz); 0: 1 / control period
   RealtimeOptions realtime_;
   bool check_only_ = false;  ///< --check: read and check the files, then exit
+  std::optional<sim::ControllerType> required_controller_;
   sim::Scenario scenario_;
   NodeParams params_;
   RunMode mode_ = RunMode::lockstep;
@@ -350,6 +355,35 @@ class Input {
   bool have_ = false;
   Reader<PubSubType> reader_;  // last: its listener uses every member above
 };
+
+/// The inputs a state-driven stage joins to state k (the reference preview and the current
+/// estimate): the first of them that is stale, if any (DESIGN.md invariant 2). In lockstep an
+/// input must be the one of state k itself (`have_*`: it arrived within the join wait).
+struct StaleInput {
+  const char* topic = nullptr;   ///< nullptr: every input is fresh
+  const char* reason = nullptr;
+  std::uint32_t trace_code = 0;  ///< TRACE_* of the stale input (the stop's input)
+  explicit operator bool() const { return topic != nullptr; }
+};
+template <class First, class Second>
+StaleInput first_stale(const msg::MessageHeader& state, bool lockstep, const First& first, bool have_first,
+                       const Second& second, bool have_second, const safety::Freshness& freshness) {
+  constexpr const char* kNotJoined = "none for the state within lockstep_timeout";
+  if (const char* why = lockstep && !have_first ? kNotJoined : first.stale(state, freshness)) {
+    return {first.topic(), why, first.trace_code()};
+  }
+  if (const char* why = lockstep && !have_second ? kNotJoined : second.stale(state, freshness)) {
+    return {second.topic(), why, second.trace_code()};
+  }
+  return {};
+}
+
+/// Takes every queued hov/thruster_health sample into the fault state a stage handles (the
+/// allocator's weights, the NMPC's model): invalid samples are rejected and counted, silent faults
+/// are the vehicle's alone (ignored), a stuck thruster gets weight 0. True if `efficiency` changed
+/// (the caller applies it, then acknowledges it on hov/allocation_status). Never allocates.
+bool take_thruster_health(Reader<msg::ThrusterHealthPubSubType>& reader, ThrusterVector& efficiency, NodeStatus& status,
+                          const NodeLimits& limits);
 
 /// Lockstep re-publication: the vehicle repeats state k when its command has not come back; a node
 /// whose algorithm has state answers a repeated sequence from its cached output instead of stepping.

@@ -89,7 +89,7 @@ const StepRecord& ClosedLoop::step() {
 const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& state, const Vec3& estimate, double t) {
   const double dt = scenario_.control_period;
   // Kinematics (eq. 4-21).
-  reference_.preview(t, dt, kinematics_.preview_points_needed(), preview_);
+  reference_.preview(t, dt, scenario_.preview_points_needed(), preview_);
   kin::KinematicsInput kin_input;
   kin_input.pose = state.pose;
   kin_input.current_estimate = estimate;
@@ -137,7 +137,7 @@ const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& stat
 
 const ThrusterVector& ClosedLoop::step_nmpc(const vehicle::VehicleState& state, const Vec3& estimate, double t) {
   // NMPC (section 4.2): pose, speed, current estimate, reported faults -> thrusts.
-  reference_.preview(t, scenario_.control_period, nmpc_.preview_points_needed(), preview_);
+  reference_.preview(t, scenario_.control_period, scenario_.preview_points_needed(), preview_);
   nmpc::NmpcInput input;
   input.pose = state.pose;
   input.speed_through_water = state.speed_through_water;
@@ -276,8 +276,13 @@ std::string format_metrics(const Scenario& scenario, const Metrics& m) {
   char line[256];
   out << "scenario: " << scenario.name << "\n";
   if (!scenario.description.empty()) out << "  " << scenario.description << "\n";
-  out << "  kinematics " << kin::to_string(scenario.kinematics.type) << ", dynamics kd " << scenario.dynamics.kd
-      << ", allocator " << alloc::to_string(scenario.allocator.method) << ", seed " << scenario.seed << "\n\n";
+  if (scenario.controller == ControllerType::kNmpc) {
+    out << "  NMPC (Np " << scenario.nmpc.prediction_horizon << ", " << scenario.nmpc.sqp_iterations
+        << " SQP iteration(s) a step), seed " << scenario.seed << "\n\n";
+  } else {
+    out << "  kinematics " << kin::to_string(scenario.kinematics.type) << ", dynamics kd " << scenario.dynamics.kd
+        << ", allocator " << alloc::to_string(scenario.allocator.method) << ", seed " << scenario.seed << "\n\n";
+  }
   std::snprintf(line, sizeof line, "%-22s %12s %12s %14s %14s\n", "tracking error", "RMS pos (m)", "max pos (m)",
                 "RMS head (rad)", "max head (rad)");
   out << line;

@@ -69,6 +69,12 @@ struct Scenario {
   double first_fault_time() const { return faults.empty() ? -1.0 : faults.front().time; }
   /// Number of control steps of the run (duration / control period, rounded).
   int total_steps() const;
+  /// Reference points the controller needs per step (k .. k + Np of the kinematics MPC or the NMPC):
+  /// what the reference node publishes.
+  int preview_points_needed() const {
+    return controller == ControllerType::kNmpc ? nmpc::NmpcController::preview_points_needed(nmpc)
+                                               : kin::KinematicsController::preview_points_needed(kinematics);
+  }
 
   /// One seed drives every random process of a run, each on its own stream. Every process of the
   /// distributed stack derives its stream the same way, so a lockstep run equals the in-process one.

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   using namespace hov;
   mw::NodeApp app("allocator",
                   "Fault-tolerant thrust allocator node: hov/wrench + hov/thruster_health -> hov/thruster_command.");
+  app.require_controller(sim::ControllerType::kCascade);
   if (const int rc = app.init(argc, argv); rc >= 0) return rc;
   return app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
     const sim::Scenario& scenario = app.scenario();
@@ -52,7 +53,6 @@ int main(int argc, char** argv) {
     spdlog::info("{} thrusters, method {}", n, alloc::to_string(scenario.allocator.method));
 
     ThrusterVector efficiency = ThrusterVector::Ones(n);
-    msg::ThrusterHealth health;
     msg::ThrusterCommand command;
     command.vehicle_id(app.vehicle_id());
     command.thrust(std::vector<double>(static_cast<std::size_t>(n), 0.0));
@@ -76,22 +76,7 @@ int main(int argc, char** argv) {
       status.publish_if_due();
 
       // The fault state told to the allocator: apply every change, then acknowledge it.
-      bool health_changed = false;
-      while (health_in.take_next(health)) {
-        status.sample_in();
-        if (const char* reason = mw::check_sample(health, app.params().limits)) {
-          status.rejected("hov/thruster_health", reason, health.header().source_sequence());
-          continue;
-        }
-        if (health.silent()) continue;
-        const double weight = health.stuck() ? 0.0 : health.efficiency();
-        if (efficiency(health.thruster()) != weight) {
-          spdlog::info("thruster {}: efficiency {} -> {}{}", health.thruster() + 1, efficiency(health.thruster()),
-                       weight, health.stuck() ? " (stuck: not allocated)" : "");
-          efficiency(health.thruster()) = weight;
-          health_changed = true;
-        }
-      }
+      const bool health_changed = mw::take_thruster_health(health_in, efficiency, status, app.params().limits);
       if (health_changed) {
         allocator.set_efficiency(efficiency);
         mw::to_vector(efficiency, allocation.handled_efficiency());

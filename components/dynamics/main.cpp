@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   using namespace hov;
   mw::NodeApp app("dynamics",
                   "Adaptive dynamics controller node: hov/speed_command + hov/state + hov/allocation_status -> hov/wrench.");
+  app.require_controller(sim::ControllerType::kCascade);
   if (const int rc = app.init(argc, argv); rc >= 0) return rc;
   return app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
     const sim::Scenario& scenario = app.scenario();

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   using namespace hov;
   mw::NodeApp app("kinematics",
                   "Kinematics controller node: hov/state + hov/reference + hov/current_estimate -> hov/speed_command.");
+  app.require_controller(sim::ControllerType::kCascade);
   if (const int rc = app.init(argc, argv); rc >= 0) return rc;
   app.require_reference_points(kin::KinematicsController::preview_points_needed(app.scenario().kinematics));
   return app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
@@ -72,23 +73,17 @@ int main(int argc, char** argv) {
       const bool have_estimate = estimate_in.wait_for_sequence(k, join_until);
       const mw::StepStart start;
       // The first stale input, if any: lockstep needs the inputs of state k itself.
-      const char* reference_stale = lockstep && !have_reference ? "none for the state within lockstep_timeout"
-                                                                : reference_in.stale(state.header(), freshness);
-      const char* estimate_stale = lockstep && !have_estimate ? "none for the state within lockstep_timeout"
-                                                              : estimate_in.stale(state.header(), freshness);
-      if (reference_stale != nullptr || estimate_stale != nullptr) {
-        const bool reference_at_fault = reference_stale != nullptr;
-        status.stale(reference_at_fault ? reference_in.topic() : estimate_in.topic(),
-                     reference_at_fault ? reference_stale : estimate_stale);
+      if (const mw::StaleInput stale = mw::first_stale(state.header(), lockstep, reference_in, have_reference, estimate_in,
+                                                       have_estimate, freshness)) {
+        status.stale(stale.topic, stale.reason);
         mw::trace_header(command.header(), state.header(), start.wall_ns, state_in);
-        mw::mark_stop(command.header(), msg::STAGE_KINEMATICS,
-                      reference_at_fault ? reference_in.trace_code() : estimate_in.trace_code());
+        mw::mark_stop(command.header(), msg::STAGE_KINEMATICS, stale.trace_code);
         command.speed({0.0, 0.0, 0.0, 0.0});
         command.solver_ok(false);
         command_out.write(command);
         status.sample_out();
-        status.safety_stop(reference_at_fault ? "hov/reference stale: safety stop published"
-                                              : "hov/current_estimate stale: safety stop published");
+        status.safety_stop(stale.trace_code == reference_in.trace_code() ? "hov/reference stale: safety stop published"
+                                                                         : "hov/current_estimate stale: safety stop published");
         repeat.done(state.header());
         running = false;
         continue;

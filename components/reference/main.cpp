@@ -4,6 +4,7 @@
 //   reads   hov/state             VehicleState     its source_time t_k (s)                 control_reader
 //   writes  hov/reference         Reference        Np + 1 points at t_k, t_k + T, ...:     control_writer, one per state
 //                                                  pose (m, rad), inertial rate (m/s, rad/s)
+//                                                  (Np of the kinematics MPC, or of the NMPC)
 //   writes  hov/component_status  ComponentStatus  counters, step times                    status_writer, every status_period
 // Rate: driven by hov/state, so the preview is taken at the state's own time (lockstep and real
 // time alike). A bad state is dropped and counted; no state within the deadline: a missed
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
     const sim::Scenario& scenario = app.scenario();
     ref::ReferenceGenerator generator;
     generator.configure(scenario.reference);
-    const int points = kin::KinematicsController::preview_points_needed(scenario.kinematics);
+    const int points = scenario.preview_points_needed();
     ref::ReferencePreview preview;
 
     mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");

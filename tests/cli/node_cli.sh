@@ -12,7 +12,7 @@ failures=0
 scenario="$root/deploy/scenarios/a_qpso_mpc_hybrid.yaml"
 fail() { echo "FAIL $1"; shift; printf '%s\n' "$@"; failures=$((failures + 1)); }
 
-for node in vehicle reference observer kinematics dynamics allocator monitor; do
+for node in vehicle reference observer kinematics dynamics allocator nmpc monitor; do
   out="$("$bin/hov_$node" --help 2>&1)"; status=$?
   if [ $status -ne 0 ] || ! grep -q -- "--scenario" <<<"$out" || ! grep -q -- "--domain" <<<"$out"; then
     fail "hov_$node --help (status $status)" "$out"
@@ -29,6 +29,18 @@ if [ $status -ne 1 ] || ! grep -qF "typo.yaml" <<<"$out" || ! grep -qF "deadline
 else
   echo "ok   config typo: $out"
 fi
+# A stage of the cascade given the NMPC's scenario, and the NMPC given the cascade's: exit 1, the
+# scenario file and both controllers named.
+nmpc_scenario="$root/deploy/scenarios/i_nmpc.yaml"
+for pair in "kinematics:$nmpc_scenario:nmpc" "allocator:$nmpc_scenario:nmpc" "nmpc:$scenario:cascade"; do
+  node="${pair%%:*}"; rest="${pair#*:}"; file="${rest%:*}"; kind="${rest##*:}"
+  out="$("$bin/hov_$node" --scenario "$file" --domain "$domain" --check 2>&1)"; status=$?
+  if [ $status -ne 1 ] || ! grep -qF "$(basename "$file")" <<<"$out" || ! grep -qF "controller.type is $kind" <<<"$out"; then
+    fail "hov_$node with a $kind scenario (status $status)" "$out"
+  else
+    echo "ok   hov_$node with a $kind scenario: $out"
+  fi
+done
 # Out of range.
 printf 'deadline_periods: 0.1\n' >"$tmp/range.yaml"
 out="$("$bin/hov_vehicle" --scenario "$scenario" --config "$tmp/range.yaml" --domain "$domain" 2>&1)"; status=$?

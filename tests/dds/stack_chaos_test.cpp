@@ -15,7 +15,8 @@
 //     controller's speed-increment limits need, at the least, to take back the drift the outage
 //     left (hov::test::catch_up_seconds: a 3 s freeze or a slow restart at a corner of the track
 //     leaves the vehicle 1-2 m off, still moving away, and the paper's 0.05-0.1 m/s^2 limits make
-//     taking that back a matter of 10-20 s, whatever the chain does);
+//     taking that back a matter of 10-20 s, whatever the chain does; the rate counts the motion the
+//     vehicle keeps for a second after the restart, see hov::test::drift_at_back);
 //   - every state of every incarnation is in the recording (sequences 0..last, none missing);
 // and from the launcher's log: no component crashed (the only deaths are the test's SIGKILLs).
 // HOV_CHAOS_SECONDS (default 120) and HOV_CHAOS_SEED (default 12) set the run; the figures are
@@ -265,7 +266,7 @@ TEST(StackChaos, RandomKillsFreezesStraysAndFloodsKeepTheVehicleSafe) {
     }
     in.end_ns = hov::mw::wall_time_ns();
     injections.push_back(in);
-    driver_log << in.what << std::endl;
+    driver_log << in.wall_ns << ' ' << in.end_ns << ' ' << in.what << std::endl;  // CLOCK_REALTIME ns, as publish_time_ns
     if (std::chrono::steady_clock::now() >= next_progress) {  // a line every 30 s, the rest in the run folder
       next_progress += 30s;
       std::printf("[chaos] %zu disruptions, %.0f s left (each in %s)\n", injections.size(),

@@ -171,27 +171,40 @@ inline ErrorProfile error_profile(const std::vector<Observed>& timeline, const D
 }
 
 /// The drift an outage left when thrust came back (m) and the rate at which the error was still
-/// growing (m/s, over the last kRateStates periods). The drift is counted beyond the error the
-/// vehicle should be back to: the one just before the disruption or, when the vehicle itself
-/// restarted (a new incarnation: a new run from the scenario's start, whose errors have nothing to
-/// do with the old run's), the tracking bound of the new run at that state.
+/// growing (m/s). The drift is counted beyond the error the vehicle should be back to: the one just
+/// before the disruption or, when the vehicle itself restarted (a new incarnation: a new run from
+/// the scenario's start, whose errors have nothing to do with the old run's), the tracking bound of
+/// the new run at that state. Both are taken at the first state from thrust back whose error is
+/// known (a lost or restarted reference leaves states without one in the recording). The rate is
+/// the larger of the growth over the kRateStates periods before that state and the growth over
+/// the kRestartSeconds after it: the chain restarts from the live speed, so for a while the vehicle
+/// keeps the motion it coasted with, and at a corner of the track (the reference turned during the
+/// outage, or turns just after it: the restarted MPC has lost the preview it would have turned
+/// with) that motion takes it away from the reference until the increment limits have turned it.
 struct Drift {
   double drift = 0.0, rate = 0.0;
 };
 constexpr std::size_t kRateStates = 3;
+constexpr double kRestartSeconds = 1.0;
 inline Drift drift_at_back(const std::vector<Observed>& timeline, const DisruptionOutcome& o, double period,
                            const Tracking& tracking) {
   Drift d;
   if (!o.back) return d;
-  const std::size_t back = *o.back;
-  const Observed& at_back = timeline[back];
-  const double before = timeline[o.injected].incarnation == at_back.incarnation
-                            ? std::max(timeline[o.injected].position_error, 0.0)
-                            : tracking.bound(at_back.sequence);
-  d.drift = std::max(at_back.position_error - before, 0.0);
-  if (back >= kRateStates && timeline[back - kRateStates].position_error >= 0.0 && at_back.position_error >= 0.0 &&
-      timeline[back - kRateStates].incarnation == at_back.incarnation) {
-    d.rate = (at_back.position_error - timeline[back - kRateStates].position_error) / (period * static_cast<double>(kRateStates));
+  std::size_t known = *o.back;
+  while (known < timeline.size() && timeline[known].position_error < 0.0) ++known;
+  if (known >= timeline.size()) return d;
+  const Observed& at = timeline[known];
+  const double before = timeline[o.injected].incarnation == at.incarnation ? std::max(timeline[o.injected].position_error, 0.0)
+                                                                           : tracking.bound(at.sequence);
+  d.drift = std::max(at.position_error - before, 0.0);
+  if (known >= kRateStates && timeline[known - kRateStates].position_error >= 0.0 &&
+      timeline[known - kRateStates].incarnation == at.incarnation) {
+    d.rate = (at.position_error - timeline[known - kRateStates].position_error) / (period * static_cast<double>(kRateStates));
+  }
+  const auto after = static_cast<std::size_t>(std::lround(kRestartSeconds / period));
+  if (known + after < timeline.size() && timeline[known + after].position_error >= 0.0 &&
+      timeline[known + after].incarnation == at.incarnation) {
+    d.rate = std::max(d.rate, (timeline[known + after].position_error - at.position_error) / kRestartSeconds);
   }
   return d;
 }

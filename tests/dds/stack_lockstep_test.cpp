@@ -1,7 +1,8 @@
 // The distributed stack in lockstep (deploy/stacks/paper_a_lockstep.yaml, six processes plus the
 // monitor, started by hov_launch): the same trajectory as the in-process runner, every pose to
 // 1e-9 at every step, and the same metrics table. And two vehicles' stacks on one DDS domain: a
-// fault injected on one changes nothing on the other. Own DDS domain ids (60, 64).
+// fault injected on one changes nothing on the other. The NMPC stack (deploy/stacks/nmpc_i_lockstep.yaml)
+// likewise. Own DDS domain ids (60, 64, 188).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,23 +19,36 @@ const std::string kLaunch = std::string(HOV_BIN_DIR) + "/hov_launch";
 const std::string kScenario = kSource + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml";
 const std::string kStack = kSource + "/deploy/stacks/paper_a_lockstep.yaml";
 
-TEST(StackLockstep, PaperScenarioAOverDdsEqualsTheInProcessRun) {
-  const auto dir = hov::test::temp_dir("lockstep_a");
+/// hov_launch `stack` in lockstep on `domain`: the monitor's CSV equals the in-process run of
+/// `scenario` to 1e-9 at every step, and the launcher prints the in-process metrics table.
+void expect_stack_equals_in_process(const std::string& stack, const std::string& scenario_file, const std::string& domain,
+                                    const std::string& name) {
+  const auto dir = hov::test::temp_dir(name);
   const auto csv = dir / "distributed.csv";
-  hov::test::ChildProcess launch(kLaunch, {kStack, "--domain", "60", "--log-level", "warn", "--arg",
+  hov::test::ChildProcess launch(kLaunch, {stack, "--domain", domain, "--log-level", "warn", "--arg",
                                            "monitor=--csv=" + csv.string()},
                                  dir / "stdout.txt", dir / "stderr.txt");
   ASSERT_TRUE(launch.running());
   const int status = launch.wait_exit(600s);
   ASSERT_EQ(status, 0) << launch.err();
 
-  const hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario);
+  const hov::sim::Scenario scenario = hov::sim::Scenario::load(scenario_file);
   const std::string table = hov::test::in_process(scenario, dir / "in_process.csv");
   hov::test::expect_same_trajectory(hov::test::read_csv(csv), hov::test::read_csv(dir / "in_process.csv"), 1e-9);
   // The same metrics table on the launcher's stdout (the monitor's output, passed through).
   const std::string out = launch.out();
   EXPECT_NE(out.find(hov::test::without_timing(table)), std::string::npos) << "distributed:\n" << out << "\nin-process:\n" << table;
   std::filesystem::remove_all(dir);
+}
+
+TEST(StackLockstep, PaperScenarioAOverDdsEqualsTheInProcessRun) {
+  expect_stack_equals_in_process(kStack, kScenario, "60", "lockstep_a");
+}
+
+// The NMPC baseline (hov_nmpc in the place of kinematics, dynamics and allocator; issue 14).
+TEST(StackLockstep, NmpcScenarioIOverDdsEqualsTheInProcessRun) {
+  expect_stack_equals_in_process(kSource + "/deploy/stacks/nmpc_i_lockstep.yaml", kSource + "/deploy/scenarios/i_nmpc.yaml",
+                                 "188", "lockstep_nmpc");
 }
 
 TEST(StackLockstep, TwoVehiclesOnOneDomainAFaultOnOneChangesNothingOnTheOther) {

@@ -9,8 +9,9 @@
 // In normal builds the C allocator itself is interposed (malloc, calloc, realloc, memalign,
 // posix_memalign, aligned_alloc, forwarding to glibc's __libc_* entry points), so allocations that
 // bypass operator new are counted too: Eigen's aligned_malloc calls std::malloc. Under
-// AddressSanitizer the sanitizer owns malloc, so only operator new is counted there; the
-// zero-allocation tests get their full strength from the normal build.
+// AddressSanitizer and ThreadSanitizer the sanitizer owns malloc (interposing it again crashes the
+// program before main), so only operator new is counted there; the zero-allocation tests get their
+// full strength from the normal build.
 
 namespace {
 thread_local int g_depth = 0;
@@ -20,7 +21,7 @@ inline void count_one() {
 }
 }  // namespace
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define HOV_COUNT_IN_OPERATOR_NEW 1
 #else
 #define HOV_COUNT_IN_OPERATOR_NEW 0

@@ -80,9 +80,9 @@ void print_dry_run(const Stack& stack, bool only) {
 /// each is printed with the program's own error.
 /// The project's programs that take --check: the nodes (mw::NodeApp) and the recorder.
 bool accepts_check(const std::string& program) {
-  static const char* const kChecked[] = {"hov_vehicle",    "hov_reference", "hov_observer",      "hov_kinematics",
-                                         "hov_dynamics",   "hov_allocator", "hov_monitor",       "hov_latency_probe",
-                                         "hov_record"};
+  static const char* const kChecked[] = {"hov_vehicle",  "hov_reference", "hov_observer", "hov_kinematics",
+                                         "hov_dynamics", "hov_allocator", "hov_nmpc",     "hov_monitor",
+                                         "hov_latency_probe", "hov_record"};
   return std::find(std::begin(kChecked), std::end(kChecked), program) != std::end(kChecked);
 }
 
