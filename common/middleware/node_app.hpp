@@ -378,6 +378,16 @@ StaleInput first_stale(const msg::MessageHeader& state, bool lockstep, const Fir
   return {};
 }
 
+/// Joins the two inputs of state `state` (waits up to app.step_wait() for the samples of its
+/// sequence; lockstep needs them) and returns the first stale one, as first_stale().
+template <class First, class Second>
+StaleInput join_inputs(const NodeApp& app, const msg::MessageHeader& state, First& first, Second& second) {
+  const auto until = std::chrono::steady_clock::now() + app.step_wait();
+  const bool have_first = first.wait_for_sequence(state.source_sequence(), until);
+  const bool have_second = second.wait_for_sequence(state.source_sequence(), until);
+  return first_stale(state, app.mode() == RunMode::lockstep, first, have_first, second, have_second, app.freshness());
+}
+
 /// Takes every queued hov/thruster_health sample into the fault state a stage handles (the
 /// allocator's weights, the NMPC's model): invalid samples are rejected and counted, silent faults
 /// are the vehicle's alone (ignored), a stuck thruster gets weight 0. True if `efficiency` changed

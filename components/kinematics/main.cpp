@@ -49,8 +49,6 @@ int main(int argc, char** argv) {
     msg::SpeedCommand command;
     command.vehicle_id(app.vehicle_id());
     const auto deadline = app.input_deadline();
-    const safety::Freshness freshness = app.freshness();
-    const bool lockstep = app.mode() == mw::RunMode::lockstep;
     mw::RepeatGuard repeat;
     bool running = false;  // false: the next step starts the MPC from the live speed
     std::uint64_t incarnation = 0;
@@ -62,19 +60,14 @@ int main(int argc, char** argv) {
         continue;
       }
       const msg::VehicleState& state = state_in.latest();
-      const std::uint64_t k = state.header().source_sequence();
       if (repeat.repeated(state.header())) {
         command_out.write(command);  // the vehicle repeated state k (lockstep): answer from cache
         status.sample_out();
         continue;
       }
-      const auto join_until = std::chrono::steady_clock::now() + app.step_wait();
-      const bool have_reference = reference_in.wait_for_sequence(k, join_until);
-      const bool have_estimate = estimate_in.wait_for_sequence(k, join_until);
+      const mw::StaleInput stale = mw::join_inputs(app, state.header(), reference_in, estimate_in);
       const mw::StepStart start;
-      // The first stale input, if any: lockstep needs the inputs of state k itself.
-      if (const mw::StaleInput stale = mw::first_stale(state.header(), lockstep, reference_in, have_reference, estimate_in,
-                                                       have_estimate, freshness)) {
+      if (stale) {
         status.stale(stale.topic, stale.reason);
         mw::trace_header(command.header(), state.header(), start.wall_ns, state_in);
         mw::mark_stop(command.header(), msg::STAGE_KINEMATICS, stale.trace_code);
