@@ -125,7 +125,7 @@ struct NmpcInput {
 struct NmpcOutput {
   ThrusterVector thrust;       ///< T_0, normalised, |T_i| <= 1
   Wrench wrench = Wrench::Zero();  ///< B diag(w) T_0 (SI): what the model expects it to deliver
-  double cost = 0.0;           ///< objective of the returned U under the Gauss-Newton model
+  double cost = 0.0;           ///< 1/2 U'HU + g'U of the last QP at its solution (the Gauss-Newton cost less its constant)
   int sqp_iterations = 0;      ///< QPs solved this step
   int qp_iterations = 0;       ///< active-set steps of those QPs
   bool solver_ok = true;       ///< false: a QP failed (or the data were not finite); output held

@@ -11,7 +11,8 @@
 //   - two stacks with one vehicle id on one domain: both report it, and neither vehicle applies a
 //     command of the other's incarnation.
 //   - a 3 kHz flood of another vehicle's states: every zero thrust a reported stop, tracking after.
-// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 71, 73-76.
+//   - the NMPC stack: a frozen reference and a killed NMPC, the same rules.
+// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 71, 73-76, 189.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -243,6 +244,20 @@ TEST(StackSafety, ControllerAllocatorAndVehicleRestartsStopTheVehicleAndTracking
 }  // namespace
 
 namespace {
+
+// The NMPC stack (deploy/stacks/nmpc_i_realtime_resilient.yaml, issue 14): the NMPC stage obeys the
+// same rules. A frozen reference is a stale input (stop: kinematics, whose place the NMPC takes /
+// hov/reference); a killed NMPC leaves the vehicle without commands (stop: vehicle /
+// hov/thruster_command); after each, tracking returns.
+TEST(StackSafety, NmpcStackReferenceFreezeAndNmpcRestartStopTheVehicleAndTrackingReturns) {
+  RealtimeStack stack(189, "nmpc_safety", 120.0, kSource + "/deploy/stacks/nmpc_i_realtime_resilient.yaml");
+  ASSERT_TRUE(stack.wait_tracking(120s)) << stack.log();
+  const auto freeze_reference = stack.freeze_and_measure("reference", 3.0);
+  expect_safe_and_recovered(stack, freeze_reference, msg::STAGE_KINEMATICS, msg::TRACE_REFERENCE);
+  const auto kill_nmpc = stack.kill_and_measure("nmpc");
+  expect_safe_and_recovered(stack, kill_nmpc, msg::STAGE_VEHICLE, msg::TRACE_THRUSTER_COMMAND);
+  expect_thrust_bounded(stack.timeline());
+}
 
 TEST(StackSafety, TwoVehiclesWithOneIdAreReportedAndNeitherSteersTheOther) {
   constexpr int kDomain = 74;
