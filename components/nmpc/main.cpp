@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
       mw::to_vector(output.thrust, command.thrust());
       allocation.header(command.header());
       allocation.thrust_inf_norm(output.thrust.cwiseAbs().maxCoeff());
-      allocation.pinv_inf_norm(allocation.thrust_inf_norm());
+      allocation.pinv_inf_norm(0.0);  // no pseudo-inverse: the NMPC chooses the thrusts (as ClosedLoop records)
       allocation.solve_time(seconds);
       speed.header(command.header());
       speed.speed(state.speed_through_water());  // no speed is commanded
