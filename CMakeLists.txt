@@ -55,6 +55,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)   # the study's run records (JSON lines)
+find_package(Boost 1.74 REQUIRED)        # Boost.Math (header-only): Student-t quantiles of the study
 find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)
 

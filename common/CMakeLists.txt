@@ -6,7 +6,8 @@ add_library(hov_core STATIC ${HOV_CORE_SOURCES})
 target_include_directories(hov_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(ZLIB REQUIRED)
 find_library(HOV_ZSTD_LIBRARY zstd REQUIRED)
-target_link_libraries(hov_core PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog ZLIB::ZLIB ${HOV_ZSTD_LIBRARY})
+target_link_libraries(hov_core PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog ZLIB::ZLIB ${HOV_ZSTD_LIBRARY}
+                                      nlohmann_json::nlohmann_json Boost::headers)
 # Eigen: no run-time allocation checks in release, but keep asserts meaningful in debug builds.
 target_compile_definitions(hov_core PUBLIC EIGEN_MPL2_ONLY)
 

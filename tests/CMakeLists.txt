@@ -58,6 +58,9 @@ set_tests_properties(test_hosts PROPERTIES LABELS cli ENVIRONMENT "${HOV_DDS_TES
 add_test(NAME scenario_cli_errors
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/scenario_errors.sh $<TARGET_FILE:hov_scenario> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scenario_cli_errors PROPERTIES LABELS cli)
+# The paper study's batch runner and report, end to end, with headless Chromium (no DDS).
+add_test(NAME report_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(report_cli PROPERTIES LABELS cli TIMEOUT 300)
 # Command line of the stack's programs (DDS domain 65).
 add_test(NAME node_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/node_cli.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 65)
 set(HOV_NODE_CLI_ENV ${HOV_DDS_TEST_ENV})

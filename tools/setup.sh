@@ -10,7 +10,8 @@ PACKAGES=(
   libglpk-dev libzstd-dev zlib1g-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   iproute2 openssl procps util-linux libxml2-utils
-  gnuplot-nox stress-ng
+  gnuplot-nox stress-ng chromium
+  nlohmann-json3-dev libboost-math-dev
   clang libclang-rt-14-dev
   cyclonedds-dev cyclonedds-tools
 )

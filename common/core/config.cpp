@@ -119,6 +119,39 @@ ConfigNode ConfigNode::load_string(const std::string& text, const std::string& o
   return ConfigNode(single_document(text, *name), name, "");
 }
 
+ConfigNode ConfigNode::with_override(const std::string& dotted_key, const std::string& yaml_value) const {
+  const std::string what = *file_ + ": override " + printable(dotted_key) + " = " + printable(yaml_value);
+  if (!path_.empty()) throw ConfigError(what + ": overrides apply to the whole file, not to " + path_);
+  if (!node_.IsMap()) throw ConfigError(what + ": the file is not a mapping");
+  YAML::Node value;
+  try {
+    value = YAML::Load(yaml_value);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(what + ": not a YAML value (" + e.msg + ")");
+  }
+  std::vector<std::string> keys;
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = dotted_key.find('.', start);
+    keys.push_back(dotted_key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (keys.back().empty()) throw ConfigError(what + ": an empty key in the path");
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  YAML::Node root = YAML::Clone(node_);
+  YAML::Node map = root;
+  for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
+    YAML::Node next = map[keys[i]];
+    if (!next.IsDefined() || next.IsNull()) {
+      map[keys[i]] = YAML::Node(YAML::NodeType::Map);
+    } else if (!next.IsMap()) {
+      throw ConfigError(what + ": '" + printable(keys[i]) + "' is not a mapping in the file");
+    }
+    map.reset(map[keys[i]]);  // rebinds (assignment would write through to the document)
+  }
+  map[keys.back()] = value;
+  return ConfigNode(root, std::make_shared<const std::string>(*file_), "");
+}
+
 std::string ConfigNode::child_path(const std::string& key) const {
   if (key.empty()) return path_;
   if (path_.empty()) return key;

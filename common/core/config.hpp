@@ -74,6 +74,13 @@ class ConfigNode {
   double as_double() const;
   std::string as_string() const;
 
+  /// A copy of this (top-level) document with `dotted_key` (e.g. "kinematics.qpso.population")
+  /// set to the YAML value `yaml_value` ("20", "[1, 2]", "{a: 1}"); missing mappings on the way are
+  /// created. Paths in the copy still resolve against this file. Throws ConfigError naming the
+  /// file and the key if the value is not YAML or a key on the way is not a mapping. The copy's
+  /// errors about the key name it "(override)".
+  ConfigNode with_override(const std::string& dotted_key, const std::string& yaml_value) const;
+
   /// A path written in this file, resolved against the file's directory.
   std::filesystem::path resolve_path(const std::string& written) const;
   std::filesystem::path get_path(const std::string& key) const;

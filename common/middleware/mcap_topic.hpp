@@ -3,6 +3,9 @@
 // like hov::msg::VehicleState) and channel (message encoding cdr), and samples serialized with the
 // generated type: the bytes a DataWriter sends, 4-byte encapsulation header included. Used by
 // hov_record (samples as received) and hov_scenario --mcap (samples of an in-process run).
+#include <cstring>
+#include <exception>
+#include <limits>
 #include <string>
 
 #include "hov_msgsPubSubTypes.h"
@@ -13,6 +16,26 @@ extern const char* const kIdlText;  ///< idl/hov_msgs.idl, embedded at build tim
 }
 
 namespace hov::mw {
+
+/// Decodes one recorded payload (4-byte encapsulation header included) into `sample`. Returns
+/// nullptr, or why it does not decode (Fast CDR throws on some malformed payloads: the text of the
+/// exception, kept in `error`).
+template <class PubSub>
+const char* decode_sample(const std::uint8_t* data, std::size_t size, typename PubSub::type& sample,
+                          std::string& error) {
+  if (size > std::numeric_limits<std::uint32_t>::max()) return "larger than a DDS sample can be";
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
+  if (size > 0) std::memcpy(payload.data, data, size);  // a 0-byte payload has no buffer
+  payload.length = static_cast<std::uint32_t>(size);
+  PubSub type;
+  try {
+    if (!type.deserialize(&payload, &sample)) return "not a valid CDR sample of its type";
+  } catch (const std::exception& e) {
+    error = e.what();
+    return error.c_str();
+  }
+  return nullptr;
+}
 
 template <class PubSub>
 class McapTopic {

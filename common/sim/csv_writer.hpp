@@ -2,10 +2,17 @@
 // Time series of a run as CSV: one row per control step (see StepRecord).
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "sim/closed_loop.hpp"
 
 namespace hov::sim {
+
+/// The columns of a run's time series, in order, for `num_thrusters` thrusters (the CSV header;
+/// hov_report reads them by these names).
+std::vector<std::string> step_columns(int num_thrusters);
+/// The values of one record in the order of step_columns() (reallocated as 0 or 1).
+void step_values(const StepRecord& record, int num_thrusters, std::vector<double>& values);
 
 class CsvWriter {
  public:
@@ -18,6 +25,7 @@ class CsvWriter {
   std::ofstream out_;
   std::string path_;
   int num_thrusters_;
+  std::vector<double> values_;
 };
 
 }  // namespace hov::sim

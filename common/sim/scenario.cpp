@@ -133,6 +133,13 @@ std::uint64_t Scenario::seed_for(SeedStream stream) const {
   return derive_seed(seed, static_cast<std::uint64_t>(stream));
 }
 
+bool Scenario::uses_randomness() const {
+  const bool swarm = controller == ControllerType::kCascade &&
+                     (kinematics.type == kin::KinematicsType::kQpsoMpc || allocator.method == alloc::Method::kQpso ||
+                      allocator.method == alloc::Method::kHybridQpso);
+  return swarm || simulator.thrust_disturbance > 0.0 || current.model == env::OceanCurrentParams::Model::kTimeVarying;
+}
+
 Scenario Scenario::with_derived_seeds() const {
   Scenario s = *this;
   s.kinematics.seed = seed_for(SeedStream::kinematics);

@@ -80,6 +80,9 @@ struct Scenario {
   /// distributed stack derives its stream the same way, so a lockstep run equals the in-process one.
   enum class SeedStream : std::uint64_t { kinematics = 1, allocator = 2, vehicle = 3, current = 4 };
   std::uint64_t seed_for(SeedStream stream) const;
+  /// Whether the seed changes the run: a QPSO swarm (kinematics MPC or allocator of the cascade),
+  /// the thrust disturbance or the time-varying current. False: every seed gives the same run.
+  bool uses_randomness() const;
   /// A copy with kinematics.seed, allocator.seed and simulator.seed derived from `seed`.
   Scenario with_derived_seeds() const;
   /// The dynamics controller's initial model: the vehicle's velocity coefficients x nominal_model_scale.

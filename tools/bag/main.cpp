@@ -28,6 +28,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/mcap_topic.hpp"
 #include "middleware/participant_cli.hpp"
 #include "middleware/node.hpp"
 #include "record/mcap_reader.hpp"
@@ -90,16 +91,7 @@ class TypedPlayer : public Player {
       : writer_(participant, topic, profile) {}
   int matched() const override { return writer_.matched(); }
   const char* decode(const std::uint8_t* data, std::size_t size, std::uint64_t& sequence) override {
-    if (size > std::numeric_limits<std::uint32_t>::max()) return "larger than a DDS sample can be";
-    eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
-    if (size > 0) std::memcpy(payload.data, data, size);  // a 0-byte payload has no buffer
-    payload.length = static_cast<std::uint32_t>(size);
-    try {  // Fast CDR throws on some malformed payloads (a bad encapsulation, a bad bool)
-      if (!type_.deserialize(&payload, &sample_)) return "not a valid CDR sample of its type";
-    } catch (const std::exception& e) {
-      last_error_ = e.what();
-      return last_error_.c_str();
-    }
+    if (const char* why = mw::decode_sample<PubSub>(data, size, sample_, last_error_)) return why;
     sequence = sample_.header().source_sequence();
     return nullptr;
   }
@@ -107,7 +99,6 @@ class TypedPlayer : public Player {
 
  private:
   mw::Writer<PubSub> writer_;
-  PubSub type_;
   typename PubSub::type sample_;
   std::string last_error_;
 };

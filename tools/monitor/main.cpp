@@ -18,6 +18,7 @@
 #include "core/angles.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
+#include "middleware/step_samples.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/csv_writer.hpp"
 
@@ -25,45 +26,7 @@ namespace {
 
 using namespace hov;
 
-struct Partial {
-  std::optional<msg::VehicleState> state;
-  std::optional<msg::Reference> reference;
-  std::optional<msg::CurrentEstimate> estimate;
-  std::optional<msg::SpeedCommand> speed;
-  std::optional<msg::Wrench> wrench;
-  std::optional<msg::ThrusterCommand> command;
-  std::optional<msg::AllocationStatus> allocation;
-  bool complete() const { return state && reference && estimate && speed && wrench && command && allocation; }
-};
-
-sim::StepRecord to_record(const Partial& p) {
-  sim::StepRecord r;
-  r.sequence = p.state->header().source_sequence();
-  r.time = p.state->header().source_time();
-  r.pose = mw::to_eigen(p.state->pose());
-  r.reference = mw::to_eigen(p.reference->points().at(0).pose());
-  r.speed_over_ground = mw::to_eigen(p.state->speed_over_ground());
-  r.speed_through_water = mw::to_eigen(p.state->speed_through_water());
-  r.speed_command = mw::to_eigen(p.speed->speed());
-  r.wrench = mw::to_eigen(p.wrench->tau());
-  r.thrust = mw::to_thrusters(p.command->thrust());
-  r.efficiency = mw::to_thrusters(p.state->true_efficiency());
-  r.current = mw::to_eigen(p.state->true_current());
-  r.current_estimate = mw::to_eigen(p.estimate->current());
-  r.position_error = (r.pose.head<3>() - r.reference.head<3>()).norm();
-  r.heading_error = wrap_angle(r.pose(3) - r.reference(3));
-  r.thrust_inf_norm = p.allocation->thrust_inf_norm();
-  double unallocated = 0.0;
-  for (double u : p.allocation->unallocated()) unallocated = std::max(unallocated, std::abs(u));
-  r.unallocated_norm = unallocated;
-  r.reallocated = p.allocation->reallocated();
-  r.kinematics_seconds = p.speed->solve_time();
-  r.allocation_seconds = p.allocation->solve_time();
-  r.mpc_cost = p.speed->cost();
-  r.kinematics_solver_ok = p.speed->solver_ok();
-  r.allocator_fallbacks = p.allocation->solver_fallbacks();
-  return r;
-}
+using Partial = mw::StepSamples;
 
 /// Takes every queued sample of one topic into the partial records.
 template <class PubSub, class Field>
@@ -159,7 +122,7 @@ int main(int argc, char** argv) {
           next = it->first;
         }
         if (it->second.complete()) {
-          const sim::StepRecord record = to_record(it->second);
+          const sim::StepRecord record = it->second.to_record();
           metrics.add(record);
           if (csv) csv->write(record);
           ++recorded;
@@ -189,7 +152,7 @@ int main(int argc, char** argv) {
     for (; next < total; ++next) {
       auto it = pending.find(next);
       if (it != pending.end() && it->second.complete()) {
-        const sim::StepRecord record = to_record(it->second);
+        const sim::StepRecord record = it->second.to_record();
         metrics.add(record);
         if (csv) csv->write(record);
         ++recorded;

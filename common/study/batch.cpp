@@ -1,0 +1,425 @@
+#include "study/batch.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "sim/csv_writer.hpp"
+
+namespace hov::study {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+std::string window_name(const sim::TimeWindow& w) {
+  char text[64];
+  std::snprintf(text, sizeof text, "window_%g_%g", w.start, w.end);
+  return text;
+}
+
+fs::path series_file(const fs::path& out, const std::string& label, std::uint64_t seed) {
+  return out / "series" / label / ("seed_" + std::to_string(seed) + ".csv");
+}
+
+/// The observer's step response in a constant current (paper 4.1, Fig. 7), over the time before the
+/// first fault (the whole run without one): the overshoot of the estimate beyond the true current
+/// c (largest over the axes with |c_i| > 1e-6, per cent of c_i, 0 if none) and the settling time
+/// (the end of the last step whose estimate is off the truth by more than 2 % of ||c||_inf on
+/// some axis). Undefined in a time-varying or zero current.
+class ObserverMetrics {
+ public:
+  explicit ObserverMetrics(const sim::Scenario& scenario)
+      : active_(scenario.current.model == env::OceanCurrentParams::Model::kConstant &&
+                scenario.current.velocity.cwiseAbs().maxCoeff() > 1e-6),
+        end_(scenario.first_fault_time() >= 0 ? scenario.first_fault_time() : scenario.duration + 1.0),
+        dt_(scenario.control_period) {}
+  void add(const sim::StepRecord& r) {
+    if (!active_ || r.time >= end_ - 1e-9) return;
+    const double band = 0.02 * r.current.cwiseAbs().maxCoeff();
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(r.current(i)) > 1e-6) {
+        const double beyond = (r.current_estimate(i) - r.current(i)) / r.current(i) * 100.0;
+        overshoot_ = std::max(overshoot_, beyond);
+      }
+      if (std::abs(r.current_estimate(i) - r.current(i)) > band) last_outside_ = r.time + dt_;
+    }
+  }
+  void append_to(std::vector<NamedMetric>& metrics) const {
+    metrics.push_back({"observer.overshoot_percent", active_ ? std::optional<double>(overshoot_) : std::nullopt, true, true});
+    metrics.push_back({"observer.settle_time", active_ ? std::optional<double>(last_outside_) : std::nullopt, true, true});
+  }
+
+ private:
+  bool active_;
+  double end_, dt_;
+  double overshoot_ = 0.0, last_outside_ = 0.0;
+};
+
+}  // namespace
+
+bool metric_lower_is_better(const std::string&) {
+  // Every metric of the table is an error, a violation count, a thrust, a time or a cost.
+  return true;
+}
+
+bool metric_deterministic(const std::string& name) {
+  return !(name.size() > 3 && name.compare(name.size() - 3, 3, "_us") == 0);
+}
+
+std::vector<NamedMetric> named_metrics(const sim::Metrics& m, const sim::Scenario& scenario) {
+  std::vector<NamedMetric> out;
+  auto add = [&](const std::string& name, std::optional<double> value) {
+    out.push_back({name, value, metric_lower_is_better(name), metric_deterministic(name)});
+  };
+  auto errors = [&](const std::string& prefix, const sim::ErrorSummary& e) {
+    const bool any = e.samples > 0;
+    add(prefix + ".rms_position", any ? std::optional<double>(e.rms_position) : std::nullopt);
+    add(prefix + ".max_position", any ? std::optional<double>(e.max_position) : std::nullopt);
+    add(prefix + ".rms_heading", any ? std::optional<double>(e.rms_heading) : std::nullopt);
+    add(prefix + ".max_heading", any ? std::optional<double>(e.max_heading) : std::nullopt);
+  };
+  errors("whole", m.whole);
+  errors("before_fault", m.before_fault);
+  errors("after_fault", m.after_fault);
+  for (const auto& [window, summary] : m.windows) errors(window_name(window), summary);
+  add("max_thrust", m.max_thrust);
+  add("time_thrust_above_one", m.time_thrust_above_one);
+  add("commanded_speed_violations", m.commanded_speed_violations);
+  add("speed_violations", m.speed_violations);
+  add("speed_change_violations", m.speed_change_violations);
+  add("reallocations", m.reallocations);
+  add("max_unallocated", m.max_unallocated);
+  const bool settled = scenario.first_fault_time() >= 0 && m.settled_after_fault;
+  add("settle_time_after_fault", settled ? std::optional<double>(m.settle_time_after_fault) : std::nullopt);
+  add("kinematics_solver_failures", m.kinematics_solver_failures);
+  add("allocator_fallbacks", static_cast<double>(m.allocator_fallbacks));
+  auto timing = [&](const std::string& prefix, const sim::TimingSummary& t) {
+    add(prefix + ".mean_us", t.mean_us);
+    add(prefix + ".p50_us", t.p50_us);
+    add(prefix + ".p99_us", t.p99_us);
+    add(prefix + ".max_us", t.max_us);
+  };
+  timing("kinematics_time", m.kinematics_time);
+  timing("allocation_time", m.allocation_time);
+  return out;
+}
+
+const double* RunRecord::metric(const std::string& name) const {
+  for (const auto& [key, value] : metrics) {
+    if (key == name) return value ? &*value : nullptr;
+  }
+  return nullptr;
+}
+
+std::string to_json_line(const RunRecord& r) {
+  Json metrics = Json::object();
+  for (const auto& [name, value] : r.metrics) metrics[name] = value ? Json(*value) : Json(nullptr);
+  Json j = {{"label", r.label},   {"seed", r.seed},   {"fingerprint", r.fingerprint},
+            {"scenario", r.scenario}, {"ok", r.ok}, {"error", r.error},
+            {"steps", r.steps},   {"total_steps", r.total_steps}, {"wall_seconds", r.wall_seconds},
+            {"series", r.series}, {"metrics", metrics}};
+  return j.dump();
+}
+
+RunRecord from_json_line(const std::string& line) {
+  RunRecord r;
+  try {
+    const Json j = Json::parse(line);
+    r.label = j.at("label").get<std::string>();
+    r.seed = j.at("seed").get<std::uint64_t>();
+    r.fingerprint = j.at("fingerprint").get<std::string>();
+    r.scenario = j.at("scenario").get<std::string>();
+    r.ok = j.at("ok").get<bool>();
+    r.error = j.at("error").get<std::string>();
+    r.steps = j.at("steps").get<int>();
+    r.total_steps = j.at("total_steps").get<int>();
+    r.wall_seconds = j.at("wall_seconds").get<double>();
+    r.series = j.at("series").get<std::string>();
+    for (const auto& [name, value] : j.at("metrics").items()) {
+      r.metrics.emplace_back(name, value.is_null() ? std::nullopt : std::optional<double>(value.get<double>()));
+    }
+  } catch (const Json::exception& e) {
+    throw std::invalid_argument(std::string("not a run record: ") + e.what());
+  }
+  return r;
+}
+
+std::vector<RunRecord> read_records(const fs::path& file, int* torn) {
+  if (torn) *torn = 0;
+  std::vector<RunRecord> records;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return records;
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string all = text.str();
+  std::size_t start = 0;
+  int line_number = 0;
+  while (start < all.size()) {
+    const std::size_t end = all.find('\n', start);
+    ++line_number;
+    if (end == std::string::npos) {  // no newline: the writer was stopped in the middle of it
+      if (torn) ++*torn;
+      break;
+    }
+    const std::string line = all.substr(start, end - start);
+    start = end + 1;
+    if (line.empty()) continue;
+    try {
+      records.push_back(from_json_line(line));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(file.string() + ": line " + std::to_string(line_number) + ": " + e.what());
+    }
+  }
+  return records;
+}
+
+RunRecord run_one(const Job& job, const fs::path& series_path) {
+  RunRecord r;
+  r.label = job.spec->label;
+  r.seed = job.seed;
+  r.fingerprint = fingerprint(*job.spec, job.seed);
+  r.scenario = job.spec->scenario.string();
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    const sim::Scenario scenario = job.spec->load(job.seed);
+    sim::ClosedLoop loop;
+    loop.configure(scenario);
+    sim::MetricsAccumulator metrics(scenario);
+    ObserverMetrics observer(scenario);
+    r.total_steps = loop.total_steps();
+    std::unique_ptr<sim::CsvWriter> csv;
+    const fs::path partial = series_path.string() + ".partial";
+    if (!series_path.empty()) {
+      fs::create_directories(series_path.parent_path());
+      csv = std::make_unique<sim::CsvWriter>(partial.string(), scenario.thrusters.size());
+    }
+    while (!loop.done()) {
+      const sim::StepRecord& step = loop.step();
+      metrics.add(step);
+      observer.add(step);
+      if (csv) csv->write(step);
+    }
+    r.steps = loop.steps_done();
+    if (loop.diverged()) {
+      r.error = "the vehicle's state became non-finite in step " + std::to_string(loop.diverged_step());
+    } else {
+      r.ok = true;
+      std::vector<NamedMetric> named = named_metrics(metrics.finish(), scenario);
+      observer.append_to(named);
+      for (const NamedMetric& m : named) r.metrics.emplace_back(m.name, m.value);
+    }
+    if (csv) {
+      csv->close();
+      fs::rename(partial, series_path);  // a series file is complete or absent
+    }
+  } catch (const std::exception& e) {
+    r.ok = false;
+    r.error = e.what();
+  }
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+BatchResult run_batch(const Study& study, const BatchOptions& options) {
+  fs::create_directories(options.out);
+  const fs::path records_file = options.out / "runs.jsonl";
+  BatchResult result;
+  std::vector<RunRecord> existing = read_records(records_file, &result.torn);
+  if (result.torn > 0) {
+    // Cut the torn line off, so that the next record starts on a line of its own.
+    std::ifstream in(records_file, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    const std::string all = text.str();
+    fs::resize_file(records_file, all.rfind('\n') == std::string::npos ? 0 : all.rfind('\n') + 1);
+  }
+  const std::vector<Job> jobs = plan(study);
+  result.total = static_cast<int>(jobs.size());
+
+  std::map<std::pair<std::string, std::uint64_t>, RunRecord> done;
+  for (RunRecord& r : existing) done[{r.label, r.seed}] = std::move(r);
+  std::vector<const Job*> todo;
+  for (const Job& job : jobs) {
+    const auto it = done.find({job.spec->label, job.seed});
+    if (it != done.end()) {
+      if (it->second.fingerprint != fingerprint(*job.spec, job.seed)) {
+        throw std::runtime_error(records_file.string() + ": run " + job.spec->label + " seed " + std::to_string(job.seed) +
+                                 " was made from another scenario, override or vehicle file (fingerprint " +
+                                 it->second.fingerprint + "): the study changed; write it to another folder");
+      }
+      if (it->second.ok) {
+        ++result.resumed;
+        continue;
+      }
+    }
+    todo.push_back(&job);
+  }
+
+  std::ofstream append(records_file, std::ios::binary | std::ios::app);
+  if (!append) throw std::runtime_error(records_file.string() + ": cannot open for appending");
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  int finished = result.resumed;
+  auto worker = [&] {
+    for (;;) {
+      if (options.stop && options.stop->load()) return;
+      const std::size_t index = next.fetch_add(1);
+      if (index >= todo.size()) return;
+      const Job& job = *todo[index];
+      const bool keep_series = options.series == SeriesMode::kAll ||
+                               (options.series == SeriesMode::kFirstSeed &&
+                                std::none_of(jobs.begin(), jobs.end(), [&](const Job& other) {
+                                  return other.spec == job.spec && other.seed < job.seed;
+                                }));
+      const fs::path series = keep_series ? series_file(options.out, job.spec->label, job.seed) : fs::path();
+      RunRecord record = run_one(job, series);
+      if (keep_series && record.ok) record.series = fs::relative(series, options.out).string();
+      std::lock_guard<std::mutex> lock(mutex);
+      append << to_json_line(record) << '\n';
+      append.flush();
+      ++finished;
+      ++result.ran;
+      if (!record.ok) ++result.failed;
+      if (options.on_run_done) options.on_run_done(finished, result.total, record);
+      done[{record.label, record.seed}] = std::move(record);
+    }
+  };
+  std::vector<std::thread> threads;
+  const int workers = std::max(1, std::min<int>(options.jobs, static_cast<int>(todo.size())));
+  for (int i = 0; i < workers; ++i) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  if (!append) throw std::runtime_error(records_file.string() + ": write failed");
+  result.interrupted = next.load() < todo.size();
+
+  for (const Job& job : jobs) {
+    const auto it = done.find({job.spec->label, job.seed});
+    if (it != done.end()) result.records.push_back(it->second);
+  }
+  return result;
+}
+
+const Aggregate::Row* Aggregate::find(const std::string& label) const {
+  for (const Row& row : rows) {
+    if (row.label == label) return &row;
+  }
+  return nullptr;
+}
+
+const Summary* Aggregate::summary(const std::string& label, const std::string& metric) const {
+  const Row* row = find(label);
+  if (!row) return nullptr;
+  for (const auto& [named, summary] : row->metrics) {
+    if (named.name == metric) return &summary;
+  }
+  return nullptr;
+}
+
+std::vector<std::pair<std::uint64_t, double>> values_by_seed(const std::vector<RunRecord>& records,
+                                                             const std::string& label, const std::string& metric) {
+  std::vector<std::pair<std::uint64_t, double>> values;
+  for (const RunRecord& r : records) {
+    if (r.label != label || !r.ok) continue;
+    if (const double* v = r.metric(metric)) values.emplace_back(r.seed, *v);
+  }
+  std::sort(values.begin(), values.end());
+  return values;
+}
+
+Aggregate aggregate(const Study& study, const std::vector<RunRecord>& records) {
+  Aggregate result;
+  for (const RunSpec& spec : study.runs) {
+    Aggregate::Row row;
+    row.label = spec.label;
+    std::vector<std::string> names;
+    for (const RunRecord& r : records) {
+      if (r.label != spec.label) continue;
+      ++row.runs;
+      if (!r.ok) {
+        ++row.failed;
+        continue;
+      }
+      if (names.empty()) {
+        for (const auto& [name, value] : r.metrics) names.push_back(name);
+      }
+    }
+    for (const std::string& name : names) {
+      std::vector<double> values;
+      for (const auto& [seed, value] : values_by_seed(records, spec.label, name)) values.push_back(value);
+      row.metrics.emplace_back(NamedMetric{name, std::nullopt, metric_lower_is_better(name), metric_deterministic(name)},
+                               summarise(values));
+    }
+    result.rows.push_back(std::move(row));
+  }
+  for (const ComparisonSpec& spec : study.comparisons) {
+    const auto a = values_by_seed(records, spec.a, spec.metric);
+    const auto b = values_by_seed(records, spec.b, spec.metric);
+    std::vector<double> paired_a, paired_b;
+    if (a.size() == 1 && b.size() > 1) {
+      // A run without randomness ran once: its value pairs with every seed of the other.
+      for (const auto& [seed, value] : b) {
+        paired_a.push_back(a.front().second);
+        paired_b.push_back(value);
+      }
+    } else if (b.size() == 1 && a.size() > 1) {
+      for (const auto& [seed, value] : a) {
+        paired_a.push_back(value);
+        paired_b.push_back(b.front().second);
+      }
+    } else {
+      for (const auto& [seed, value] : a) {
+        const auto it = std::find_if(b.begin(), b.end(), [&](const auto& other) { return other.first == seed; });
+        if (it == b.end()) continue;
+        paired_a.push_back(value);
+        paired_b.push_back(it->second);
+      }
+    }
+    const bool lower = metric_lower_is_better(spec.metric);
+    result.comparisons.push_back({spec, compare_paired(paired_a, paired_b, lower), lower});
+  }
+  return result;
+}
+
+void write_aggregate(const Aggregate& aggregate, const fs::path& out) {
+  auto open = [](const fs::path& path) {
+    std::ofstream file(path);
+    if (!file) throw std::runtime_error(path.string() + ": cannot open for writing");
+    return file;
+  };
+  char line[512];
+  {
+    std::ofstream file = open(out / "summary.csv");
+    file << "label,metric,n,mean,stddev,ci95_low,ci95_high,min,max,deterministic\n";
+    for (const auto& row : aggregate.rows) {
+      for (const auto& [named, s] : row.metrics) {
+        std::snprintf(line, sizeof line, "%s,%s,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", row.label.c_str(),
+                      named.name.c_str(), s.n, s.mean, s.stddev, s.ci95_low, s.ci95_high, s.min, s.max,
+                      named.deterministic ? 1 : 0);
+        file << line;
+      }
+    }
+    if (!file) throw std::runtime_error((out / "summary.csv").string() + ": write failed");
+  }
+  std::ofstream file = open(out / "comparisons.csv");
+  file << "a,b,metric,n,mean_b_minus_a,ci95_low,ci95_high,wins_a,wins_b,ties,a_better\n";
+  for (const auto& c : aggregate.comparisons) {
+    std::snprintf(line, sizeof line, "%s,%s,%s,%d,%.17g,%.17g,%.17g,%d,%d,%d,%d\n", c.spec.a.c_str(), c.spec.b.c_str(),
+                  c.spec.metric.c_str(), c.result.n, c.result.mean_difference, c.result.ci95_low, c.result.ci95_high,
+                  c.result.wins_a, c.result.wins_b, c.result.ties, c.result.a_better(c.lower_is_better) ? 1 : 0);
+    file << line;
+  }
+  if (!file) throw std::runtime_error((out / "comparisons.csv").string() + ": write failed");
+}
+
+}  // namespace hov::study

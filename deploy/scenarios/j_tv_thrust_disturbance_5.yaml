@@ -1,0 +1,47 @@
+# Paper section 4.4, Fig. 19: scenario (g) (the proposed method in the time-varying current) with a
+# random 5 % disturbance on every thrust: the robustness study of Fig. 18 in the time-varying current.
+name: j_tv_thrust_disturbance_5
+description: "scenario (g), time-varying current, with a random 5 % disturbance on every thrust (section 4.4, Fig. 19)"
+duration: 200.0
+control_period: 0.1
+seed: 1
+vehicle:
+  model: ../vehicles/deep_sea_warrior.yaml
+  thrusters: ../vehicles/thrusters_default.yaml
+  substeps: 10
+  thrust_limit: 1.0
+  thrust_disturbance: 0.05      # relative, uniform in [-d, d] per thruster and step
+current:
+  model: time_varying          # section 2.6: long-run shares 60 % < 0.2 m/s, 35 % 0.2-0.5, 5 % > 0.5
+  order: 2                     # smooth second-order process with the same speed distribution
+  speed_time_constant: 120.0
+  mean_direction: 0.785        # rad, toward north-east like the constant case
+  direction_std: 0.5
+  vertical_ratio_mean: 0.5     # w / horizontal speed
+  vertical_ratio_std: 0.2
+reference:
+  type: polygon
+faults:
+  - {time: 50.0, efficiency: [0.6, 0.6, 1.0, 1.0, 1.0, 1.0]}
+observer:
+  type: adaptive_pi
+kinematics:
+  type: qpso_mpc
+  prediction_horizon: 10                     # Np (Table 1)
+  control_horizon: 10                        # Nc (Table 1)
+  pose_weight: [1.0, 1.0, 1.0, 1.0]          # Q on [x y z psi] error
+  speed_error_weight: [10.0, 10.0, 10.0, 3.0]  # S on v - v_d (damping of the 1 s horizon)
+  increment_weight: [1.0, 1.0, 1.0, 1.0]     # R on the increments
+  terminal_weight: 10.0                      # rho of the softened terminal constraint (eq. 17)
+  speed_min: [-1.6, -1.6, -2.0, -1.0]        # section 4.2 (m/s, rad/s)
+  speed_max: [1.6, 1.6, 2.0, 1.0]
+  increment_max: [0.01, 0.005, 0.01, 0.01]   # per 0.1 s: 0.1 m/s^2 surge/heave, 0.05 sway, 0.1 rad/s^2 yaw
+  qpso: {population: 50, iterations: 50}     # section 4.1
+dynamics:
+  kd: 100.0                                  # Table 1
+  lambda: 1.0
+  gamma: 1.0
+allocator:
+  method: hybrid_qpso
+metrics:
+  settle_windows: [[25, 50], [75, 100], [125, 150], [175, 200]]

@@ -1,0 +1,179 @@
+// hov_batch: runs a study (scenario files x seeds x overrides) in parallel, in process, and writes
+// one record per run (<out>/runs.jsonl), the aggregate over seeds (<out>/summary.csv) and the
+// paired comparisons (<out>/comparisons.csv). Interrupted (Ctrl-C, a kill), it resumes where it
+// stopped when run again with the same --out. Exit status: 0 ok, 1 bad input, 2 a run failed,
+// 3 interrupted.
+//
+//   hov_batch deploy/study/paper.yaml --out study/            # the paper study
+//   hov_batch deploy/scenarios/a_qpso_mpc_hybrid.yaml deploy/scenarios/d_pinv_scaling.yaml
+//                 --seeds 30 --compare a_qpso_mpc_hybrid,d_pinv_scaling --out ad/
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "core/config.hpp"
+#include "study/batch.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+std::string duration_text(double seconds) {
+  char text[32];
+  const int s = static_cast<int>(seconds + 0.5);
+  if (s >= 3600) {
+    std::snprintf(text, sizeof text, "%dh%02dm", s / 3600, (s / 60) % 60);
+  } else {
+    std::snprintf(text, sizeof text, "%dm%02ds", s / 60, s % 60);
+  }
+  return text;
+}
+
+/// A study of scenario files given on the command line: one run per file, labelled by its stem.
+hov::study::Study study_of_files(const std::vector<std::string>& files, const std::vector<std::string>& sets,
+                                 int seeds, const std::vector<std::string>& compares, const std::string& metric) {
+  hov::study::Study study;
+  study.name = "command line";
+  study.seeds = seeds;
+  for (const std::string& file : files) {
+    hov::study::RunSpec spec;
+    spec.scenario = std::filesystem::absolute(file).lexically_normal();
+    spec.label = spec.scenario.stem().string();
+    for (const std::string& set : sets) {
+      const auto eq = set.find('=');
+      if (eq == std::string::npos || eq == 0) throw hov::ConfigError("--set " + set + ": expected KEY=VALUE");
+      spec.overrides.emplace_back(set.substr(0, eq), set.substr(eq + 1));
+    }
+    if (study.find(spec.label)) throw hov::ConfigError(file + ": a second scenario labelled " + spec.label);
+    (void)spec.load_as_written();
+    study.runs.push_back(spec);
+  }
+  for (const std::string& pair : compares) {
+    const auto comma = pair.find(',');
+    if (comma == std::string::npos) throw hov::ConfigError("--compare " + pair + ": expected LABEL_A,LABEL_B");
+    hov::study::ComparisonSpec c{pair.substr(0, comma), pair.substr(comma + 1), metric, ""};
+    if (!study.find(c.a) || !study.find(c.b)) throw hov::ConfigError("--compare " + pair + ": no such run label");
+    study.comparisons.push_back(c);
+  }
+  return study;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Run a study (scenarios x seeds x overrides) in parallel, in process, with statistics over seeds."};
+  std::vector<std::string> inputs, sets, compares;
+  std::string out = "study", series = "first", metric = "after_fault.rms_position";
+  int jobs = static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
+  int seeds = 30;
+  bool progress = isatty(STDERR_FILENO) != 0, no_progress = false, force_progress = false;
+  app.add_option("inputs", inputs, "A study file (deploy/study/paper.yaml), or scenario files")->required();
+  app.add_option("--out,-o", out, "Folder of the batch: runs.jsonl, summary.csv, comparisons.csv, series/")
+      ->capture_default_str();
+  app.add_option("-j,--jobs", jobs, "Runs in parallel (default: the number of CPUs)")->check(CLI::Range(1, 256));
+  app.add_option("--seeds", seeds, "Scenario files: seeds 1..N where randomness enters")->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  app.add_option("--set", sets, "Scenario files: override KEY=VALUE (dotted scenario key, YAML value), repeatable");
+  app.add_option("--compare", compares, "Scenario files: paired comparison LABEL_A,LABEL_B (labels: file stems)");
+  app.add_option("--metric", metric, "Scenario files: the metric of --compare")->capture_default_str();
+  app.add_option("--series", series, "Keep time series (CSV) of: none, first (the first seed of each run), all")
+      ->check(CLI::IsMember({"none", "first", "all"}))
+      ->capture_default_str();
+  app.add_flag("--progress", force_progress, "Show the progress bar even when stderr is not a terminal");
+  app.add_flag("--no-progress", no_progress, "Never show the progress bar");
+  CLI11_PARSE(app, argc, argv);
+  if (no_progress) progress = false;
+  if (force_progress) progress = true;
+
+  hov::study::Study study;
+  try {
+    bool is_study = false;
+    if (inputs.size() == 1) {
+      const hov::ConfigNode node = hov::ConfigNode::load_file(inputs[0]);
+      is_study = node.is_map() && node.has("runs");
+    }
+    if (is_study) {
+      if (!sets.empty() || !compares.empty()) throw hov::ConfigError("--set and --compare are for scenario files; a study file says its own");
+      study = hov::study::Study::load(inputs[0]);
+    } else {
+      study = study_of_files(inputs, sets, seeds, compares, metric);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto start = std::chrono::steady_clock::now();
+  int ran = 0;
+  hov::study::BatchOptions options;
+  options.out = out;
+  options.jobs = jobs;
+  options.series = series == "none" ? hov::study::SeriesMode::kNone
+                   : series == "all" ? hov::study::SeriesMode::kAll
+                                     : hov::study::SeriesMode::kFirstSeed;
+  options.stop = &g_stop;
+  options.on_run_done = [&](int done, int total, const hov::study::RunRecord& record) {
+    ++ran;
+    if (!record.ok) std::fprintf(stderr, "\r\033[Krun %s seed %llu failed: %s\n", record.label.c_str(),
+                                 static_cast<unsigned long long>(record.seed), record.error.c_str());
+    if (!progress) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const int left = total - done;
+    const double eta = ran > 0 ? elapsed / ran * left : 0.0;
+    const int filled = total > 0 ? 25 * done / total : 25;
+    std::fprintf(stderr, "\r[%-25.*s] %d/%d runs  %s elapsed, about %s left  (%s seed %llu)\033[K", filled,
+                 "#########################", done, total, duration_text(elapsed).c_str(), duration_text(eta).c_str(),
+                 record.label.c_str(), static_cast<unsigned long long>(record.seed));
+    std::fflush(stderr);
+  };
+  hov::study::BatchResult result;
+  try {
+    {
+      // The batch folder says which study made it (the report reads it).
+      std::filesystem::create_directories(out);
+      std::ofstream about(std::filesystem::path(out) / "study.txt");
+      about << (study.file.empty() ? std::string("-") : std::filesystem::absolute(study.file).string()) << "\n";
+    }
+    result = hov::study::run_batch(study, options);
+    if (progress) std::fprintf(stderr, "\r\033[K");
+    const hov::study::Aggregate aggregate = hov::study::aggregate(study, result.records);
+    hov::study::write_aggregate(aggregate, out);
+    std::printf("%s: %d runs (%d resumed from %s/runs.jsonl, %d run now, %d failed) in %.1f s\n", study.name.c_str(),
+                result.total, result.resumed, out.c_str(), result.ran, result.failed,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (result.torn > 0) std::printf("a torn last record (the batch was stopped while writing it) was dropped\n");
+    std::printf("%-28s %5s %12s %12s %23s\n", "run", "seeds", "mean", "sd", "95 % interval");
+    for (const auto& row : aggregate.rows) {
+      if (const hov::study::Summary* s = aggregate.summary(row.label, metric)) {
+        std::printf("%-28s %5d %12.4f %12.4f [%10.4f, %10.4f]\n", row.label.c_str(), s->n, s->mean, s->stddev,
+                    s->ci95_low, s->ci95_high);
+      }
+    }
+    std::printf("(%s)\n", metric.c_str());
+    for (const auto& c : aggregate.comparisons) {
+      std::printf("%s against %s on %s: b - a = %+.4f [%+.4f, %+.4f] over %d seeds; wins %d / %d (ties %d)%s\n",
+                  c.spec.a.c_str(), c.spec.b.c_str(), c.spec.metric.c_str(), c.result.mean_difference,
+                  c.result.ci95_low, c.result.ci95_high, c.result.n, c.result.wins_a, c.result.wins_b, c.result.ties,
+                  c.result.a_better(c.lower_is_better) ? ": a better" : "");
+    }
+    std::printf("summary: %s/summary.csv, comparisons: %s/comparisons.csv\n", out.c_str(), out.c_str());
+  } catch (const std::exception& e) {
+    std::cerr << "\nerror: " << e.what() << "\n";
+    return 1;
+  }
+  if (result.interrupted) {
+    std::fprintf(stderr, "interrupted: %d of %d runs done; run the same command again to resume\n",
+                 result.resumed + result.ran, result.total);
+    return 3;
+  }
+  return result.failed > 0 ? 2 : 0;
+}
