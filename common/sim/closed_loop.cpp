@@ -241,7 +241,12 @@ void MetricsAccumulator::add(const StepRecord& r) {
   if (have_previous_speed_) {
     bool change_outside = false;
     for (int d = 0; d < 4; ++d) {
-      if (std::abs(r.speed_through_water(d) - previous_speed_(d)) > k.increment_max(d) + 1e-9) change_outside = true;
+      const double change = std::abs(r.speed_through_water(d) - previous_speed_(d));
+      if (change > k.increment_max(d) + 1e-9) change_outside = true;
+      metrics_.max_speed_change(d) = std::max(metrics_.max_speed_change(d), change);
+      if (k.increment_max(d) > 0.0) {
+        metrics_.max_speed_change_ratio = std::max(metrics_.max_speed_change_ratio, change / k.increment_max(d));
+      }
     }
     metrics_.speed_change_violations += change_outside ? 1 : 0;
   }
@@ -315,6 +320,7 @@ std::string format_metrics(const Scenario& scenario, const Metrics& m) {
   field("commanded speed-limit violations", "%d", m.commanded_speed_violations);
   field("speed-limit violations (vehicle)", "%d", m.speed_violations);
   field("speed changes beyond increment limits", "%d", m.speed_change_violations);
+  field("max speed change / increment limit", "%.2f", m.max_speed_change_ratio);
   field("steps with re-allocation", "%d", m.reallocations);
   field("max unallocated |tau_bar|", "%.4f", m.max_unallocated);
   if (scenario.first_fault_time() >= 0) {

@@ -118,6 +118,10 @@ struct Metrics {
   /// steps whose speed through the water changed by more than the kinematics MPC's increment_max
   /// (per period, on any axis) since the step before
   int speed_change_violations = 0;
+  /// max over steps of |nu_r,d(k) - nu_r,d(k-1)| per axis (m/s, rad/s), and the largest of these
+  /// changes as a multiple of the axis' increment_max (<= 1 would mean every change obeyed eq. 16)
+  BodySpeed max_speed_change = BodySpeed::Zero();
+  double max_speed_change_ratio = 0.0;
   int reallocations = 0;
   double max_unallocated = 0.0;
   TimingSummary kinematics_time, allocation_time;

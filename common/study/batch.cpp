@@ -99,6 +99,11 @@ std::vector<NamedMetric> named_metrics(const sim::Metrics& m, const sim::Scenari
   add("commanded_speed_violations", m.commanded_speed_violations);
   add("speed_violations", m.speed_violations);
   add("speed_change_violations", m.speed_change_violations);
+  add("max_speed_change.u", m.max_speed_change(0));
+  add("max_speed_change.v", m.max_speed_change(1));
+  add("max_speed_change.w", m.max_speed_change(2));
+  add("max_speed_change.r", m.max_speed_change(3));
+  add("max_speed_change_ratio", m.max_speed_change_ratio);
   add("reallocations", m.reallocations);
   add("max_unallocated", m.max_unallocated);
   const bool settled = scenario.first_fault_time() >= 0 && m.settled_after_fault;
@@ -126,7 +131,7 @@ const double* RunRecord::metric(const std::string& name) const {
 std::string to_json_line(const RunRecord& r) {
   Json metrics = Json::object();
   for (const auto& [name, value] : r.metrics) metrics[name] = value ? Json(*value) : Json(nullptr);
-  Json j = {{"label", r.label},   {"seed", r.seed},   {"fingerprint", r.fingerprint},
+  Json j = {{"version", r.version}, {"label", r.label},   {"seed", r.seed},   {"fingerprint", r.fingerprint},
             {"scenario", r.scenario}, {"ok", r.ok}, {"error", r.error},
             {"steps", r.steps},   {"total_steps", r.total_steps}, {"wall_seconds", r.wall_seconds},
             {"series", r.series}, {"metrics", metrics}};
@@ -137,6 +142,7 @@ RunRecord from_json_line(const std::string& line) {
   RunRecord r;
   try {
     const Json j = Json::parse(line);
+    r.version = j.contains("version") ? j.at("version").get<int>() : 1;
     r.label = j.at("label").get<std::string>();
     r.seed = j.at("seed").get<std::uint64_t>();
     r.fingerprint = j.at("fingerprint").get<std::string>();
@@ -177,7 +183,16 @@ std::vector<RunRecord> read_records(const fs::path& file, int* torn) {
     start = end + 1;
     if (line.empty()) continue;
     try {
-      records.push_back(from_json_line(line));
+      RunRecord record = from_json_line(line);
+      // A run written again (a failed or older-version record run anew): the later line wins.
+      const auto same = std::find_if(records.begin(), records.end(), [&](const RunRecord& r) {
+        return r.label == record.label && r.seed == record.seed;
+      });
+      if (same != records.end()) {
+        *same = std::move(record);
+      } else {
+        records.push_back(std::move(record));
+      }
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(file.string() + ": line " + std::to_string(line_number) + ": " + e.what());
     }
@@ -259,7 +274,7 @@ BatchResult run_batch(const Study& study, const BatchOptions& options) {
                                  " was made from another scenario, override or vehicle file (fingerprint " +
                                  it->second.fingerprint + "): the study changed; write it to another folder");
       }
-      if (it->second.ok) {
+      if (it->second.ok && it->second.version == kRecordVersion) {
         ++result.resumed;
         continue;
       }
@@ -272,6 +287,8 @@ BatchResult run_batch(const Study& study, const BatchOptions& options) {
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   int finished = result.resumed;
+  double work_total = 0.0, work_done = 0.0;
+  for (const Job* job : todo) work_total += job->work;
   auto worker = [&] {
     for (;;) {
       if (options.stop && options.stop->load()) return;
@@ -292,7 +309,8 @@ BatchResult run_batch(const Study& study, const BatchOptions& options) {
       ++finished;
       ++result.ran;
       if (!record.ok) ++result.failed;
-      if (options.on_run_done) options.on_run_done(finished, result.total, record);
+      work_done += job.work;
+      if (options.on_run_done) options.on_run_done(finished, result.total, record, work_done / work_total);
       done[{record.label, record.seed}] = std::move(record);
     }
   };

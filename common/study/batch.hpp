@@ -31,8 +31,13 @@ struct NamedMetric {
 /// Every metric of `metrics` in the order of the metrics table (format_metrics).
 std::vector<NamedMetric> named_metrics(const sim::Metrics& metrics, const sim::Scenario& scenario);
 
+/// The version of what a record holds (its metrics): a record of another version is run again on
+/// resume (the later line of a run wins when the file is read), so a batch never mixes metric sets.
+inline constexpr int kRecordVersion = 2;
+
 /// What a finished run leaves: its identity, whether it completed, and its metrics.
 struct RunRecord {
+  int version = kRecordVersion;
   std::string label;
   std::uint64_t seed = 0;
   std::string fingerprint;
@@ -56,8 +61,9 @@ std::string to_json_line(const RunRecord& record);
 /// Throws std::invalid_argument on a line that is not a record.
 RunRecord from_json_line(const std::string& line);
 
-/// Reads <out>/runs.jsonl: every complete record; a torn last line (no newline) is counted in
-/// `torn` and dropped; a malformed complete line is an error naming the file and line.
+/// Reads <out>/runs.jsonl: every complete record (of a run written twice, the later); a torn last
+/// line (no newline) is counted in `torn` and dropped; a malformed complete line is an error naming
+/// the file and line.
 std::vector<RunRecord> read_records(const std::filesystem::path& file, int* torn = nullptr);
 
 /// Which runs keep their time series (<out>/series/<label>/seed_<n>.csv, the hov_scenario CSV).
@@ -67,8 +73,9 @@ struct BatchOptions {
   std::filesystem::path out;
   int jobs = 1;
   SeriesMode series = SeriesMode::kFirstSeed;
-  /// Called after each run (from the thread that ran it, serialised): runs done and total.
-  std::function<void(int done, int total, const RunRecord& record)> on_run_done;
+  /// Called after each run (from the thread that ran it, serialised): runs done and total, and the
+  /// fraction of this session's work (Job::work) done so far, for an estimate of the time left.
+  std::function<void(int done, int total, const RunRecord& record, double work_fraction)> on_run_done;
   /// Set to true (e.g. from a signal handler) to stop starting new runs; running ones finish.
   const std::atomic<bool>* stop = nullptr;
 };

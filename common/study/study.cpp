@@ -158,6 +158,12 @@ Study Study::from_yaml(const ConfigNode& node) {
       for (const auto& label : spec.runs) known(f, "runs", label);
       spec.metric = f.get_string("metric", spec.kind == "distribution" ? "" : "-");
       if (spec.kind == "distribution" && spec.metric.empty()) f.fail("metric", "a distribution needs a metric");
+      if (f.has("time_range")) {
+        const std::vector<double> range = f.get_doubles_in("time_range", 2, 0.0, 1e7);
+        if (!(range[1] > range[0])) f.fail("time_range", "expected [from, to] with to > from (s)");
+        spec.time_from = range[0];
+        spec.time_to = range[1];
+      }
       f.finish();
       study.figures.push_back(spec);
     }
@@ -202,13 +208,22 @@ std::vector<Job> plan(const Study& study) {
   std::vector<Job> jobs;
   for (const RunSpec& run : study.runs) {
     const sim::Scenario scenario = run.load_as_written();
+    // Per step: 1 for the model and the exact solvers, plus the swarm's candidates (a 50 x 50
+    // QPSO-MPC step measures about 50 times an exact-MPC step), plus the NMPC's SQP iterations.
+    double per_step = 1.0;
+    if (scenario.controller == sim::ControllerType::kNmpc) {
+      per_step += 2.0 * scenario.nmpc.sqp_iterations;
+    } else if (scenario.kinematics.type == kin::KinematicsType::kQpsoMpc) {
+      per_step += scenario.kinematics.qpso.population * scenario.kinematics.qpso.iterations / 50.0;
+    }
+    const double work = per_step * scenario.total_steps();
     if (!scenario.uses_randomness()) {
       // One run with the file's own seed (after overrides): every seed gives the same numbers.
-      jobs.push_back({&run, scenario.seed});
+      jobs.push_back({&run, scenario.seed, work});
       continue;
     }
     const int seeds = run.seeds > 0 ? run.seeds : study.seeds;
-    for (int seed = 1; seed <= seeds; ++seed) jobs.push_back({&run, static_cast<std::uint64_t>(seed)});
+    for (int seed = 1; seed <= seeds; ++seed) jobs.push_back({&run, static_cast<std::uint64_t>(seed), work});
   }
   return jobs;
 }

@@ -50,6 +50,8 @@ struct FigureSpec {
   std::string caption;
   std::vector<std::string> runs;
   std::string metric;   ///< distribution only
+  /// Time axis of the time-series kinds (s); both 0: the whole run.
+  double time_from = 0.0, time_to = 0.0;
 };
 
 /// A claim of the paper and the test that decides it on the batch:
@@ -91,6 +93,9 @@ struct Study {
 struct Job {
   const RunSpec* spec = nullptr;
   std::uint64_t seed = 0;
+  /// Its expected work relative to other jobs (steps x the per-step cost of the controller: a QPSO
+  /// swarm evaluates population x iterations candidates a step), for a progress estimate.
+  double work = 1.0;
 };
 
 /// Every run of the study in a fixed order (runs in file order, seeds ascending). Loads each

@@ -49,7 +49,7 @@ comparisons:
   - {a: g_exact, b: g_exact_scaling, metric: after_fault.rms_position, title: "time-varying current: against scaling"}
   - {a: g_exact, b: g_exact_truncation, metric: after_fault.rms_position, title: "time-varying current: against truncation"}
   - {a: a, b: i, metric: before_fault.rms_position, title: "proposed against NMPC, before the fault"}
-  - {a: a, b: i, metric: speed_change_violations, title: "proposed against NMPC: speed changes beyond the increment limits"}
+  - {a: a, b: i, metric: speed_change_violations, title: "proposed against NMPC: steps whose speed changes beyond the increment limits"}
   - {a: a, b: c, metric: after_fault.rms_position, title: "proposed against the clipped traditional law"}
 
 figures:
@@ -57,6 +57,7 @@ figures:
     paper: Fig. 7
     kind: current_estimate
     runs: [a, a_pi_observer]
+    time_range: [0, 20]
     caption: "Ocean-current estimate of the adaptive-PI observer (a) and of the plain PI observer against the true current [0.2 0.2 0.2] m/s."
   - id: fig08_tracks_proposed_traditional
     paper: Fig. 8
@@ -180,12 +181,12 @@ claims:
     test: better
     runs: [a, i]
     metric: before_fault.rms_position
-  - claim: "The NMPC only considers thrust constraints, not speed changes (it changes speed beyond the MPC's increment limits more often)"
+  - claim: "The NMPC only considers thrust constraints, not speed changes (its largest speed change in one period, as a multiple of the MPC's increment limit, is larger)"
     where: "4.2, Fig. 13"
     explanation: ../../docs/RESULTS.md#nmpc-baseline-section-42-fig-13-issue-14
     test: better
     runs: [a, i]
-    metric: speed_change_violations
+    metric: max_speed_change_ratio
   - claim: "QPSO re-allocation tracks better after the fault than the pseudo-inverse with scaling"
     where: "4.3, Figs. 14-15"
     explanation: ../../docs/RESULTS.md#what-does-not-and-why-with-numbers

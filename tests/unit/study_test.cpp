@@ -191,7 +191,7 @@ TEST_F(StudyFolder, AnInterruptedBatchResumesToTheSameAggregate) {
   first.out = dir_ / "resumed";
   first.jobs = 1;
   first.stop = &stop;
-  first.on_run_done = [&](int done, int, const RunRecord&) {
+  first.on_run_done = [&](int done, int, const RunRecord&, double) {
     if (done >= 2) stop = true;
   };
   const BatchResult part = run_batch(study, first);
@@ -238,6 +238,35 @@ TEST_F(StudyFolder, AnInterruptedBatchResumesToTheSameAggregate) {
   const Series series = read_csv_series(whole.out / "series" / "a" / "seed_1.csv", "a");
   EXPECT_EQ(series.size(), 80u);
   EXPECT_FALSE(series.truncated);
+}
+
+TEST_F(StudyFolder, ARecordOfAnOlderVersionIsRunAgainAndTheNewOneWins) {
+  const Study study = Study::load(write_study());
+  BatchOptions options;
+  options.out = dir_ / "out";
+  options.series = SeriesMode::kNone;
+  (void)run_batch(study, options);
+  // Make the first record an older version's: it is run again, once.
+  std::vector<RunRecord> records = read_records(options.out / "runs.jsonl");
+  ASSERT_EQ(records.size(), 5u);
+  records[0].version = kRecordVersion - 1;
+  records[0].metrics.clear();
+  {
+    std::ofstream out(options.out / "runs.jsonl", std::ios::trunc);
+    for (const RunRecord& r : records) out << to_json_line(r) << '\n';
+  }
+  const BatchResult again = run_batch(study, options);
+  EXPECT_EQ(again.ran, 1);
+  EXPECT_EQ(again.resumed, 4);
+  ASSERT_EQ(again.records.size(), 5u);
+  for (const RunRecord& r : again.records) EXPECT_FALSE(r.metrics.empty()) << r.label << " " << r.seed;
+  const Aggregate x = aggregate(study, again.records);
+  EXPECT_EQ(x.find("a")->runs, 4);
+  // Read back (what the report does): the run is in the file twice, the newer line counts.
+  const std::vector<RunRecord> read = read_records(options.out / "runs.jsonl");
+  ASSERT_EQ(read.size(), 5u);
+  EXPECT_EQ(read[0].version, kRecordVersion);
+  EXPECT_FALSE(read[0].metrics.empty());
 }
 
 TEST_F(StudyFolder, ARecordOfAChangedScenarioIsNotResumed) {

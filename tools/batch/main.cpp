@@ -121,14 +121,14 @@ int main(int argc, char** argv) {
                    : series == "all" ? hov::study::SeriesMode::kAll
                                      : hov::study::SeriesMode::kFirstSeed;
   options.stop = &g_stop;
-  options.on_run_done = [&](int done, int total, const hov::study::RunRecord& record) {
+  options.on_run_done = [&](int done, int total, const hov::study::RunRecord& record, double work_fraction) {
     ++ran;
     if (!record.ok) std::fprintf(stderr, "\r\033[Krun %s seed %llu failed: %s\n", record.label.c_str(),
                                  static_cast<unsigned long long>(record.seed), record.error.c_str());
     if (!progress) return;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const int left = total - done;
-    const double eta = ran > 0 ? elapsed / ran * left : 0.0;
+    // What is left, from the work done (a QPSO run weighs about 50 exact ones), not the run count.
+    const double eta = work_fraction > 0.0 ? elapsed * (1.0 - work_fraction) / work_fraction : 0.0;
     const int filled = total > 0 ? 25 * done / total : 25;
     std::fprintf(stderr, "\r[%-25.*s] %d/%d runs  %s elapsed, about %s left  (%s seed %llu)\033[K", filled,
                  "#########################", done, total, duration_text(elapsed).c_str(), duration_text(eta).c_str(),

@@ -174,7 +174,7 @@ Figure draw(const study::FigureSpec& spec, const std::vector<const RunData*>& al
               << legend(run);
       }
       script.text << "set xlabel 'x north (m)'\nset ylabel 'y east (m)'\nset zlabel 'z down (m)' rotate parallel\n"
-                  << "set view 60, 30\nset zrange [*:*] reverse\nset ticslevel 0\nsplot " << plots.str() << "\n";
+                  << "set key top center horizontal\nset view 60, 30, 1.1, 1.15\nset zrange [*:*] reverse\nset ticslevel 0\nsplot " << plots.str() << "\n";
     } else {
       if (spec.kind == "speeds") {
         const char* names[4] = {"u_r", "v_r", "w_r", "r_r"};
@@ -225,10 +225,17 @@ Figure draw(const study::FigureSpec& spec, const std::vector<const RunData*>& al
       if (written.empty()) return figure;
       script.head(spec.id, 960, 300 * layout_rows + 80);
       script.fault_mark(first);
-      script.text << "set xrange [0:" << duration << "]\nset xlabel 't (s)'\n";
+      if (spec.time_to > spec.time_from) {
+        script.text << "set xrange [" << spec.time_from << ":" << spec.time_to << "]\n";
+      } else {
+        script.text << "set xrange [0:" << duration << "]\n";
+      }
+      script.text << "set xlabel 't (s)'\n";
       script.text << "set multiplot layout " << layout_rows << "," << layout_cols << "\n";
       for (std::size_t p = 0; p < panels.size(); ++p) {
-        if (p == 1) script.text << "unset key\n";  // the legend once, under the first panel
+        // The legend once, inside the first panel (below it, it would shrink that panel alone).
+        if (p == 0 && panels.size() > 1) script.text << "set key inside top right opaque box\n";
+        if (p == 1) script.text << "unset key\n";
         script.text << "set ylabel " << quoted(panels[p].ylabel) << "\nplot ";
         for (std::size_t r = 0; r < written.size(); ++r) {
           script.text << (r ? ", " : "") << quoted(data + written[r]->label + ".dat") << " using 1:" << p + 2
