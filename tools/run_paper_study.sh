@@ -21,6 +21,7 @@ done
 bash "$root/tools/build.sh"
 build_dir="${HOV_BUILD_DIR:-$root/build}"
 out="${HOV_STUDY_DIR:-$build_dir/paper_study}"
+cd "$root"  # the generated tables name the study and the batch relative to the repository
 start=$(date +%s)
 status=0
 "$build_dir/bin/hov_batch" "$root/deploy/study/paper.yaml" --out "$out" --progress || status=$?

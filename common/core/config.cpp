@@ -22,9 +22,14 @@ std::string join(const std::vector<std::string>& items) {
 }
 }  // namespace
 
-ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
+ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path,
+                       std::shared_ptr<const std::set<std::string>> overridden)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)),
-      used_(std::make_shared<std::set<std::string>>()) {}
+      used_(std::make_shared<std::set<std::string>>()), overridden_(std::move(overridden)) {}
+
+ConfigNode ConfigNode::make_child(const YAML::Node& node, const std::string& key) const {
+  return ConfigNode(node, file_, child_path(key), overridden_);
+}
 
 namespace {
 
@@ -119,6 +124,22 @@ ConfigNode ConfigNode::load_string(const std::string& text, const std::string& o
   return ConfigNode(single_document(text, *name), name, "");
 }
 
+std::vector<std::string> ConfigNode::keys() const {
+  std::vector<std::string> keys;
+  if (!node_.IsMap()) return keys;
+  for (const auto& entry : node_) {
+    if (!entry.first.IsScalar()) fail("", "a key that is not a plain value");
+    keys.push_back(entry.first.Scalar());
+  }
+  return keys;
+}
+
+std::string ConfigNode::flow_text() const {
+  YAML::Emitter out;
+  out << YAML::Flow << node_;
+  return out.c_str();
+}
+
 ConfigNode ConfigNode::with_override(const std::string& dotted_key, const std::string& yaml_value) const {
   const std::string what = *file_ + ": override " + printable(dotted_key) + " = " + printable(yaml_value);
   if (!path_.empty()) throw ConfigError(what + ": overrides apply to the whole file, not to " + path_);
@@ -149,7 +170,9 @@ ConfigNode ConfigNode::with_override(const std::string& dotted_key, const std::s
     map.reset(map[keys[i]]);  // rebinds (assignment would write through to the document)
   }
   map[keys.back()] = value;
-  return ConfigNode(root, std::make_shared<const std::string>(*file_), "");
+  auto overridden = std::make_shared<std::set<std::string>>(overridden_ ? *overridden_ : std::set<std::string>{});
+  overridden->insert(dotted_key);
+  return ConfigNode(root, file_, "", overridden);
 }
 
 std::string ConfigNode::child_path(const std::string& key) const {
@@ -164,7 +187,18 @@ std::string ConfigNode::where(const std::string& key) const {
   out << *file_ << ": " << (child_path(key).empty() ? std::string("<top level>") : printable(child_path(key)));
   // Initialised, never assigned: assigning to a YAML::Node writes through to the document.
   const YAML::Node target = (!key.empty() && node_.IsMap() && node_[key]) ? node_[key] : node_;
-  if (target.Mark().line >= 0 && !target.Mark().is_null()) out << " (line " << target.Mark().line + 1 << ")";
+  bool from_override = false;
+  if (overridden_) {
+    const std::string full = child_path(key);
+    for (const std::string& o : *overridden_) {  // the key itself or inside an overridden value
+      if (full == o || full.rfind(o + ".", 0) == 0 || full.rfind(o + "[", 0) == 0) from_override = true;
+    }
+  }
+  if (from_override) {
+    out << " (override)";
+  } else if (target.Mark().line >= 0 && !target.Mark().is_null()) {
+    out << " (line " << target.Mark().line + 1 << ")";
+  }
   return out.str();
 }
 
@@ -186,13 +220,13 @@ ConfigNode ConfigNode::child(const std::string& key) const {
   mark_used(key);
   if (!node_.IsMap()) fail("", "expected a mapping");
   if (!has(key)) fail(key, "missing required key");
-  return ConfigNode(node_[key], file_, child_path(key));
+  return make_child(node_[key], key);
 }
 
 std::optional<ConfigNode> ConfigNode::optional_child(const std::string& key) const {
   mark_used(key);
   if (!has(key)) return std::nullopt;
-  return ConfigNode(node_[key], file_, child_path(key));
+  return make_child(node_[key], key);
 }
 
 ConfigNode ConfigNode::at(std::size_t index) const {
@@ -201,7 +235,7 @@ ConfigNode ConfigNode::at(std::size_t index) const {
   std::string element = "[";
   element += std::to_string(index);
   element += ']';
-  return ConfigNode(node_[index], file_, child_path(element));
+  return make_child(node_[index], element);
 }
 
 YAML::Node ConfigNode::scalar(const std::string& key) const {

@@ -70,6 +70,11 @@ class ConfigNode {
   std::vector<double> get_doubles(const std::string& key, const std::vector<double>& fallback, std::size_t expected_size,
                                   double lo, double hi) const;
 
+  /// The keys of this mapping in file order (empty for a non-mapping); marks none of them used.
+  std::vector<std::string> keys() const;
+  /// This node as one line of YAML flow text, e.g. "[0.05, 0.1]" or "{a: 1}" (for overrides).
+  std::string flow_text() const;
+
   /// This node as a scalar of the given kind (for sequence elements).
   double as_double() const;
   std::string as_string() const;
@@ -106,7 +111,10 @@ class ConfigNode {
   const std::string& key_path() const { return path_; }
 
  private:
-  ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
+  ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path,
+             std::shared_ptr<const std::set<std::string>> overridden = nullptr);
+  /// The child node at `key` (same file, same overrides).
+  ConfigNode make_child(const YAML::Node& node, const std::string& key) const;
   YAML::Node scalar(const std::string& key) const;
   std::string child_path(const std::string& key) const;
   void mark_used(const std::string& key) const;
@@ -115,6 +123,8 @@ class ConfigNode {
   std::shared_ptr<const std::string> file_;
   std::string path_;
   std::shared_ptr<std::set<std::string>> used_;
+  /// Key paths set by with_override: their errors say "(override)", not a line of the file.
+  std::shared_ptr<const std::set<std::string>> overridden_;
 };
 
 }  // namespace hov

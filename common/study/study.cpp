@@ -1,7 +1,5 @@
 #include "study/study.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -22,24 +20,14 @@ bool valid_label(const std::string& label) {
   return true;
 }
 
-/// "a: 1" -> the YAML text of a scalar or a flow sequence, for an override value.
-std::string yaml_text(const YAML::Node& node) {
-  YAML::Emitter out;
-  out << YAML::Flow << node;
-  return out.c_str();
-}
-
-std::vector<std::pair<std::string, std::string>> read_overrides(const ConfigNode& run, const std::string& key,
-                                                                const YAML::Node& raw) {
+std::vector<std::pair<std::string, std::string>> read_overrides(const ConfigNode& run, const std::string& key) {
   std::vector<std::pair<std::string, std::string>> overrides;
   if (!run.has(key)) return overrides;
   const ConfigNode map = run.child(key);
   if (!map.is_map()) map.fail("", "expected a mapping of dotted scenario keys to values");
-  for (const auto& entry : raw[key]) {
-    const std::string name = entry.first.as<std::string>();
+  for (const std::string& name : map.keys()) {
     if (name.empty()) map.fail("", "an empty key");
-    overrides.emplace_back(name, yaml_text(entry.second));
-    map.child(name);  // marks the key used
+    overrides.emplace_back(name, map.child(name).flow_text());
   }
   return overrides;
 }
@@ -90,31 +78,28 @@ Study Study::from_yaml(const ConfigNode& node) {
   study.file = node.file();
   study.name = node.get_string("name", std::filesystem::path(node.file()).stem().string());
   study.seeds = node.get_int("seeds", study.seeds, 1, 10000);
-  // The raw YAML of the file, for the override maps (their keys are not known in advance).
-  const YAML::Node raw = YAML::LoadFile(node.file());
   const ConfigNode runs = node.child("runs");
   if (!runs.is_sequence() || runs.size() == 0) runs.fail("", "expected a non-empty list of runs");
   std::set<std::string> labels;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const ConfigNode run = runs.at(i);
-    const YAML::Node raw_run = raw["runs"][i];
     RunSpec spec;
     spec.label = run.get_string("label");
     if (!valid_label(spec.label)) run.fail("label", "use 1-80 characters of A-Z a-z 0-9 _ - .");
     spec.scenario = std::filesystem::absolute(run.get_path("scenario")).lexically_normal();
     spec.seeds = run.get_int("seeds", 0, 1, 10000);
-    spec.overrides = read_overrides(run, "set", raw_run);
+    spec.overrides = read_overrides(run, "set");
     std::vector<RunSpec> expanded{spec};
     if (run.has("vary")) {
       const ConfigNode vary = run.child("vary");
       if (!vary.is_map() || vary.size() != 1) vary.fail("", "expected one dotted key with a list of values");
-      const std::string key = raw_run["vary"].begin()->first.as<std::string>();
+      const std::string key = vary.keys().front();
       const ConfigNode values = vary.child(key);
       if (!values.is_sequence() || values.size() == 0) values.fail("", "expected a non-empty list of values");
       expanded.clear();
       for (std::size_t v = 0; v < values.size(); ++v) {
         RunSpec one = spec;
-        const std::string text = yaml_text(raw_run["vary"][key][v]);
+        const std::string text = values.at(v).flow_text();
         one.label = spec.label + "_" + text;
         if (!valid_label(one.label)) values.at(v).fail("", "makes the label '" + one.label + "': use plain values");
         one.overrides.emplace_back(key, text);
@@ -231,10 +216,10 @@ std::vector<Job> plan(const Study& study) {
 std::string fingerprint(const RunSpec& spec, std::uint64_t seed) {
   std::uint64_t hash = 0xcbf29ce484222325ULL;
   hash = fnv1a(hash, file_bytes(spec.scenario));
-  const YAML::Node raw = YAML::LoadFile(spec.scenario.string());
-  for (const char* key : {"model", "thrusters"}) {
-    if (raw["vehicle"] && raw["vehicle"][key] && raw["vehicle"][key].IsScalar()) {
-      hash = fnv1a(hash, file_bytes(spec.scenario.parent_path() / raw["vehicle"][key].as<std::string>()));
+  const ConfigNode scenario = ConfigNode::load_file(spec.scenario);
+  if (const auto vehicle = scenario.optional_child("vehicle")) {
+    for (const char* key : {"model", "thrusters"}) {
+      if (vehicle->has(key)) hash = fnv1a(hash, file_bytes(vehicle->get_path(key)));
     }
   }
   for (const auto& [key, value] : spec.overrides) hash = fnv1a(fnv1a(hash, key + "\n"), value + "\n");

@@ -1,6 +1,6 @@
-// Fuzz target: the YAML readers (scenario, vehicle model, thruster geometry, reference, current)
-// on arbitrary text. The first byte picks the reader; the text is parsed as if it were a file in
-// deploy/scenarios (relative paths resolve to the real vehicle files). Contract: hov::ConfigError
+// Fuzz target: the YAML readers (scenario, vehicle model, thruster geometry, reference, current,
+// study file) on arbitrary text. The first byte picks the reader; the text is parsed as if it were
+// a file in deploy/scenarios (relative paths resolve to the real vehicle files). Contract: hov::ConfigError
 // naming the file, key and line, or a valid configuration.
 #include "allocation/thruster_geometry.hpp"
 #include "core/config.hpp"
@@ -8,6 +8,7 @@
 #include "fuzz_support.hpp"
 #include "reference/reference.hpp"
 #include "sim/scenario.hpp"
+#include "study/study.hpp"
 #include "vehicle/hydrodynamics.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -16,11 +17,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string origin = std::string(HOV_SOURCE_DIR) + "/deploy/scenarios/fuzz.yaml";
   try {
     const hov::ConfigNode node = hov::ConfigNode::load_string(text, origin);
-    switch (data[0] % 5) {
+    switch (data[0] % 6) {
       case 0: hov::sim::Scenario::from_yaml(node); break;
       case 1: hov::vehicle::VehicleParams::from_yaml(node); break;
       case 2: hov::alloc::ThrusterConfiguration::from_yaml(node); break;
       case 3: hov::ref::ReferenceParams::from_yaml(node); break;
+      case 4: hov::study::Study::from_yaml(node); break;
       default: hov::env::OceanCurrentParams::from_yaml(node); break;
     }
   } catch (const hov::ConfigError&) {

@@ -1,6 +1,8 @@
 // The strict YAML reader (common/core/config.hpp).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "core/config.hpp"
 
 namespace {
@@ -82,6 +84,42 @@ TEST(Config, NonPrintableBytesAreEscapedInMessages) {
   EXPECT_NE(error.find("'\\xff\\xfe'"), std::string::npos) << error;
   for (const char c : error) EXPECT_TRUE(static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f);
   EXPECT_EQ(hov::printable("a\tb\xc3\xa9"), "a\\x09b\\xc3\\xa9");
+}
+
+TEST(Config, AnOverrideReplacesOneDottedKeyAndKeepsTheFile) {
+  const ConfigNode base = ConfigNode::load_string("a: {b: 1, c: [1, 2]}\nd: x\n", "/some/dir/t.yaml");
+  const ConfigNode changed = base.with_override("a.b", "2").with_override("e.f.g", "[3, 4]").with_override("a.c", "{k: 5}");
+  EXPECT_EQ(changed.child("a").get_int("b", 0, 0, 9), 2);
+  EXPECT_EQ(changed.child("e").child("f").get_doubles("g"), (std::vector<double>{3, 4}));
+  EXPECT_EQ(changed.child("a").child("c").get_int("k", 0, 0, 9), 5);
+  EXPECT_EQ(changed.get_string("d"), "x");
+  EXPECT_EQ(changed.resolve_path("v.yaml"), std::filesystem::path("/some/dir/v.yaml"));
+  EXPECT_EQ(base.child("a").get_int("b", 0, 0, 9), 1);  // the original is unchanged
+  EXPECT_EQ(base.child("a").keys(), (std::vector<std::string>{"b", "c"}));
+  EXPECT_EQ(base.child("a").child("c").flow_text(), "[1, 2]");
+  auto error = [&](const std::string& key, const std::string& value) {
+    try {
+      (void)base.with_override(key, value);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("d.x", "1").find("/some/dir/t.yaml: override d.x = 1: 'd' is not a mapping"), std::string::npos)
+      << error("d.x", "1");
+  EXPECT_NE(error("a.b", "[1,").find("not a YAML value"), std::string::npos) << error("a.b", "[1,");
+  EXPECT_NE(error("a..b", "1").find("an empty key"), std::string::npos) << error("a..b", "1");
+  EXPECT_THROW((void)base.child("a").with_override("b", "1"), ConfigError);  // the whole file only
+  // An error about an overridden value says so, not a line of the file it never was in.
+  const std::string range = [&] {
+    try {
+      (void)changed.child("a").get_int("b", 0, 5, 9);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  }();
+  EXPECT_NE(range.find("/some/dir/t.yaml: a.b (override): value 2 out of range"), std::string::npos) << range;
 }
 
 // Found by tests/fuzz/config_fuzz.cpp: on these four bytes yaml-cpp 0.7's YAML::LoadAll never

@@ -281,6 +281,22 @@ TEST_F(StudyFolder, ARecordOfAChangedScenarioIsNotResumed) {
   EXPECT_THROW(run_batch(other, options), std::runtime_error);
 }
 
+TEST_F(StudyFolder, AMalformedRecordIsAnErrorNamingTheFileAndLine) {
+  const fs::path file = dir_ / "runs.jsonl";
+  RunRecord good;
+  good.label = "a";
+  good.seed = 1;
+  std::ofstream(file) << to_json_line(good) << "\n{\"label\": 3}\n";
+  try {
+    (void)read_records(file);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("runs.jsonl: line 2: not a run record"), std::string::npos) << e.what();
+  }
+  std::ofstream(file) << "garbage\n";
+  EXPECT_THROW(read_records(file), std::runtime_error);
+}
+
 TEST_F(StudyFolder, ASeriesCutShortIsReadToItsLastCompleteRow) {
   const fs::path file = dir_ / "cut.csv";
   std::ofstream(file) << "t,x,y\n0.000,1,2\n0.100,1.5,2.5\n0.200,1.7";

@@ -17,6 +17,8 @@
 #include <fstream>
 #include <iostream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "core/config.hpp"
 #include "study/batch.hpp"
 
@@ -49,12 +51,21 @@ hov::study::Study study_of_files(const std::vector<std::string>& files, const st
     for (const std::string& set : sets) {
       const auto eq = set.find('=');
       if (eq == std::string::npos || eq == 0) throw hov::ConfigError("--set " + set + ": expected KEY=VALUE");
-      spec.overrides.emplace_back(set.substr(0, eq), set.substr(eq + 1));
+      // The value as YAML writes it, so "[1,2]" and "[1, 2]" are one override (one fingerprint).
+      spec.overrides.emplace_back(set.substr(0, eq),
+                                  hov::ConfigNode::load_string(set.substr(eq + 1), "--set " + set).flow_text());
     }
     if (study.find(spec.label)) throw hov::ConfigError(file + ": a second scenario labelled " + spec.label);
     (void)spec.load_as_written();
     study.runs.push_back(spec);
   }
+  // What the report draws from such a batch: the tracks and errors of every run (first seed) and
+  // the metric over seeds.
+  std::vector<std::string> labels;
+  for (const auto& run : study.runs) labels.push_back(run.label);
+  study.figures.push_back({"tracks", "", "track3d", "3-D tracks of the first seed of each run.", labels, "-"});
+  study.figures.push_back({"errors", "", "errors", "Position and heading errors of the first seed of each run.", labels, "-"});
+  study.figures.push_back({"distribution", "", "distribution", metric + " over seeds.", labels, metric});
   for (const std::string& pair : compares) {
     const auto comma = pair.find(',');
     if (comma == std::string::npos) throw hov::ConfigError("--compare " + pair + ": expected LABEL_A,LABEL_B");
@@ -63,6 +74,49 @@ hov::study::Study study_of_files(const std::vector<std::string>& files, const st
     study.comparisons.push_back(c);
   }
   return study;
+}
+
+/// The study of a command-line batch as a study file, so hov_report can read the batch.
+void write_study_file(const hov::study::Study& study, const std::filesystem::path& path) {
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << study.name << YAML::Key << "seeds" << YAML::Value
+      << study.seeds << YAML::Key << "runs" << YAML::Value << YAML::BeginSeq;
+  for (const auto& run : study.runs) {
+    out << YAML::BeginMap << YAML::Key << "label" << YAML::Value << run.label << YAML::Key << "scenario" << YAML::Value
+        << run.scenario.string();
+    if (!run.overrides.empty()) {
+      out << YAML::Key << "set" << YAML::Value << YAML::Flow << YAML::BeginMap;
+      for (const auto& [key, value] : run.overrides) out << YAML::Key << key << YAML::Value << YAML::Load(value);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  auto labels = [&](const std::vector<std::string>& list) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (const auto& label : list) out << label;
+    out << YAML::EndSeq;
+  };
+  if (!study.comparisons.empty()) {
+    out << YAML::Key << "comparisons" << YAML::Value << YAML::BeginSeq;
+    for (const auto& c : study.comparisons) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "a" << YAML::Value << c.a << YAML::Key << "b" << YAML::Value
+          << c.b << YAML::Key << "metric" << YAML::Value << c.metric << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  out << YAML::Key << "figures" << YAML::Value << YAML::BeginSeq;
+  for (const auto& f : study.figures) {
+    out << YAML::BeginMap << YAML::Key << "id" << YAML::Value << f.id << YAML::Key << "kind" << YAML::Value << f.kind
+        << YAML::Key << "caption" << YAML::Value << f.caption << YAML::Key << "runs" << YAML::Value;
+    labels(f.runs);
+    if (f.kind == "distribution") out << YAML::Key << "metric" << YAML::Value << f.metric;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  std::ofstream file(path);
+  file << "# Written by hov_batch for a batch of scenario files given on its command line.\n" << out.c_str() << "\n";
+  if (!file) throw std::runtime_error(path.string() + ": write failed");
 }
 
 }  // namespace
@@ -140,8 +194,13 @@ int main(int argc, char** argv) {
     {
       // The batch folder says which study made it (the report reads it).
       std::filesystem::create_directories(out);
+      std::filesystem::path study_file = study.file;
+      if (study_file.empty()) {  // a batch of scenario files: its study, written out
+        study_file = std::filesystem::path(out) / "study.yaml";
+        write_study_file(study, study_file);
+      }
       std::ofstream about(std::filesystem::path(out) / "study.txt");
-      about << (study.file.empty() ? std::string("-") : std::filesystem::absolute(study.file).string()) << "\n";
+      about << std::filesystem::absolute(study_file).string() << "\n";
     }
     result = hov::study::run_batch(study, options);
     if (progress) std::fprintf(stderr, "\r\033[K");
@@ -153,9 +212,12 @@ int main(int argc, char** argv) {
     if (result.torn > 0) std::printf("a torn last record (the batch was stopped while writing it) was dropped\n");
     std::printf("%-28s %5s %12s %12s %23s\n", "run", "seeds", "mean", "sd", "95 % interval");
     for (const auto& row : aggregate.rows) {
-      if (const hov::study::Summary* s = aggregate.summary(row.label, metric)) {
+      const hov::study::Summary* s = aggregate.summary(row.label, metric);
+      if (s && s->n > 0) {
         std::printf("%-28s %5d %12.4f %12.4f [%10.4f, %10.4f]\n", row.label.c_str(), s->n, s->mean, s->stddev,
                     s->ci95_low, s->ci95_high);
+      } else {
+        std::printf("%-28s %5d %12s %12s %23s\n", row.label.c_str(), 0, "-", "-", "(not defined for its runs)");
       }
     }
     std::printf("(%s)\n", metric.c_str());

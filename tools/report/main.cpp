@@ -164,6 +164,13 @@ int main(int argc, char** argv) {
   page.title = "HOV fault-tolerant tracking: " + study.name + " study";
   page.source = "Generated " + today() + " by hov_report from " + (batch.empty() ? std::string("recordings") : "the batch " + fs::absolute(batch).string()) +
                 " (study " + fs::absolute(study_path).string() + ", " + std::to_string(records.size()) + " runs).";
+  auto shown = [](const std::string& path) {  // relative to the working folder when inside it
+    const fs::path relative = fs::relative(fs::absolute(path), fs::current_path());
+    return relative.empty() || relative.native().rfind("..", 0) == 0 ? fs::absolute(path).string() : relative.string();
+  };
+  page.markdown_source = "Generated " + today() + " by `hov_report` from " +
+                         (batch.empty() ? std::string("recordings") : "the batch `" + shown(batch) + "`") + " (study `" +
+                         shown(study_path) + "`, " + std::to_string(records.size()) + " runs).";
   page.study = &study;
   page.records = &records;
   page.aggregate = &aggregate;

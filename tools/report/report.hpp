@@ -40,6 +40,7 @@ Figure draw(const study::FigureSpec& spec, const std::vector<const RunData*>& ru
 struct Page {
   std::string title;
   std::string source;  ///< the batch folder and the study file
+  std::string markdown_source;  ///< the same for results.md, with paths relative to the working folder
   std::filesystem::path repository;  ///< for the explanation links (docs/RESULTS.md)
   const study::Study* study = nullptr;
   const std::vector<study::RunRecord>* records = nullptr;
