@@ -91,7 +91,7 @@ std::string html(const Page& page) {
        "td.yes{background:#d9f2d9}td.no{background:#f8d7d7}td.undecided{background:#eee}\n"
        ".notice{background:#fff3cd;border:1px solid #e0c060;padding:0.5em;margin:0.5em 0}\n"
        "figure{margin:1.5em 0;border-top:1px solid #ddd;padding-top:0.5em}figure img{width:100%;max-width:960px}\n"
-       "figcaption{font-size:0.95em}small{color:#555}\n"
+       "figcaption{font-size:0.95em}small{color:#555}.wide{overflow-x:auto;max-width:100%}\n"
        "</style></head><body>\n";
   o << "<h1>" << escape(page.title) << "</h1>\n<p>" << escape(page.source) << "</p>\n";
   for (const std::string& notice : page.notices) o << "<div class=\"notice\">" << escape(notice) << "</div>\n";
@@ -132,7 +132,7 @@ std::string html(const Page& page) {
   if (page.aggregate) {
     std::vector<std::string> columns;
     if (!page.aggregate->rows.empty()) columns = key_metrics(page.aggregate->rows.front());
-    o << "<table><tr><th>run</th><th>runs (failed)</th>";
+    o << "<div class=\"wide\"><table><tr><th>run</th><th>runs (failed)</th>";
     for (const std::string& c : columns) o << "<th>" << escape(c) << "</th>";
     o << "</tr>\n";
     for (const auto& row : page.aggregate->rows) {
@@ -143,7 +143,7 @@ std::string html(const Page& page) {
       }
       o << "</tr>\n";
     }
-    o << "</table>\n";
+    o << "</table></div>\n";
 
     o << "<h2 id=\"comparisons\">Paired comparisons</h2>\n<p>Over the seeds both runs have: the mean of b - a with its "
          "95 % interval, and the seeds each wins (lower is better).</p>\n<table><tr><th>a</th><th>b</th><th>metric</th>"
@@ -172,7 +172,7 @@ std::string html(const Page& page) {
         o << ", " << escape(spec->scenario.filename().string());
         for (const auto& [key, value] : spec->overrides) o << ", " << escape(key) << " = " << escape(value);
       }
-      o << ")</summary><table><tr><th>seed</th><th>status</th>";
+      o << ")</summary><div class=\"wide\"><table><tr><th>seed</th><th>status</th>";
       for (const std::string& c : columns) o << "<th>" << escape(c) << "</th>";
       o << "<th>wall (s)</th></tr>\n";
       for (const study::RunRecord& r : *page.records) {
@@ -184,7 +184,7 @@ std::string html(const Page& page) {
         }
         o << "<td class=\"num\">" << fixed(r.wall_seconds, 1) << "</td></tr>\n";
       }
-      o << "</table></details>\n";
+      o << "</table></div></details>\n";
     }
   }
   o << "</body></html>\n";
