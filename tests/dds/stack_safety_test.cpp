@@ -51,7 +51,7 @@ void expect_safe_and_recovered(RealtimeStack& stack, const DisruptionOutcome& o,
   EXPECT_EQ(o.stop_input, input) << o.what << ": thrust_stop.input";
   ASSERT_TRUE(o.back.has_value()) << o.what << ": thrust never came back\n" << stack.log();
   ASSERT_TRUE(o.recovered.has_value()) << o.what << ": never tracking again\n" << stack.log();
-  EXPECT_LE(o.recovery_seconds(t, kPeriod), kRecoverySeconds) << o.what;
+  HOV_EXPECT_REAL_TIME(o.recovery_seconds(t, kPeriod) <= kRecoverySeconds);
 }
 
 /// Every thrust the vehicle applied is finite and within [-1, 1].
@@ -127,8 +127,8 @@ TEST(StackSafety, StraySamplesChangeNothingTheVehicleApplies) {
               states, zero_after, stray_applied, worst);
   EXPECT_GE(states, 50u);
   EXPECT_EQ(stray_applied, 0u);
-  EXPECT_EQ(zero_after, 0u) << stack.log();
-  EXPECT_LT(worst, kTrackingBound);
+  HOV_EXPECT_REAL_TIME(zero_after == 0u);
+  HOV_EXPECT_REAL_TIME(worst < kTrackingBound);
   // Every stage saw and rejected what was aimed at it.
   const auto& statuses = stack.observer().statuses();
   for (const char* name : {"observer", "reference", "kinematics", "dynamics", "allocator", "vehicle"}) {
@@ -187,12 +187,12 @@ TEST(StackSafety, AFloodOfAnotherVehiclesStatesLeavesTheVehicleSafe) {
               static_cast<unsigned long long>(sent), zero, t.size() - before - 1, unreported, 1e-6 * static_cast<double>(worst_gap_ns));
   EXPECT_EQ(unreported, 0u);
   // Tracking at the end (whether or not the flood forced a stop).
-  EXPECT_TRUE(hov::test::tracking_from(t, t.size() - hov::test::kTrackingHold - 1, hov::test::kTrackingHold,
-                                       hov::test::scenario_a_tracking()));
+  HOV_EXPECT_REAL_TIME(hov::test::tracking_from(t, t.size() - hov::test::kTrackingHold - 1, hov::test::kTrackingHold,
+                                                hov::test::scenario_a_tracking()));
   if (o.zero) {
     hov::test::print_outcome(t, o, kPeriod);
     ASSERT_TRUE(o.recovered.has_value());
-    EXPECT_LE(o.recovery_seconds(t, kPeriod), kRecoverySeconds);
+    HOV_EXPECT_REAL_TIME(o.recovery_seconds(t, kPeriod) <= kRecoverySeconds);
   }
   const auto& statuses = stack.observer().statuses();
   ASSERT_TRUE(statuses.count("observer"));
@@ -229,7 +229,7 @@ TEST(StackSafety, ControllerAllocatorAndVehicleRestartsStopTheVehicleAndTracking
   ASSERT_TRUE(kill_vehicle.back.has_value()) << stack.log();
   ASSERT_TRUE(kill_vehicle.recovered.has_value()) << stack.log();
   EXPECT_NE(t[*kill_vehicle.back].incarnation, t[kill_vehicle.injected].incarnation);
-  EXPECT_LE(kill_vehicle.recovery_seconds(t, kPeriod), kRecoverySeconds);
+  HOV_EXPECT_REAL_TIME(kill_vehicle.recovery_seconds(t, kPeriod) <= kRecoverySeconds);
   // Thrust came back within a few periods of the new vehicle's first state (no outage as long as
   // the old vehicle's uptime, as before the fix).
   std::size_t first_new = kill_vehicle.injected + 1;
@@ -307,7 +307,7 @@ TEST(StackSafety, TwoVehiclesWithOneIdAreReportedAndNeitherSteersTheOther) {
   // vehicle's states: the stages followed the vehicle that spoke first); the first keeps tracking.
   EXPECT_EQ(thrust_b, 0u);
   EXPECT_GE(b_timed_out + 2, states_b);
-  EXPECT_LT(worst_a, kTrackingBound);
+  HOV_EXPECT_REAL_TIME(worst_a < kTrackingBound);
   // Both stacks say so, loudly.
   const std::string needle = "a second writer keeps publishing";
   EXPECT_NE(first.log().find(needle), std::string::npos) << first.log();

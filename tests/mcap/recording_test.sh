@@ -27,14 +27,15 @@ node "$node_dir/check_recording.mjs" "$tmp/run.mcap" "$tmp/monitor.csv" "$steps"
 launch_pid=$!
 "$bin/hov_record" --domain "$domain" --output "$tmp/killed.mcap" >"$tmp/rec_out.txt" 2>&1 &
 record_pid=$!
-# Until the recorder has flushed data beyond its header and schemas (about 37 kB) for 3 s of the
-# run: on a loaded or sanitized machine the stack takes seconds to start, so a fixed sleep measured
-# nothing (0 messages, once, under ASan).
-size_of() { stat -c %s "$tmp/killed.mcap" 2>/dev/null || echo 0; }
-for _ in $(seq 600); do [ "$(size_of)" -gt 0 ] && break; sleep 0.1; done
-header_size=$(size_of)
-for _ in $(seq 600); do [ "$(size_of)" -gt $((header_size + 4096)) ] && break; sleep 0.1; done
-sleep 3
+# Until the file the recorder is writing already reads as at least 100 messages (the reader is
+# the independent one the check uses; the file only grows): on a loaded or sanitized machine the
+# stack takes seconds to start and runs slower, so neither a fixed sleep (0 messages, once, under
+# ASan) nor a fixed amount of data beyond the header (37 messages, under ThreadSanitizer) measured
+# what the kill leaves.
+for _ in $(seq 240); do
+  node "$node_dir/check_killed.mjs" "$tmp/killed.mcap" 100 >/dev/null 2>&1 && break
+  sleep 0.5
+done
 kill -KILL "$record_pid"
 wait "$record_pid" || true
 node "$node_dir/check_killed.mjs" "$tmp/killed.mcap" 100
