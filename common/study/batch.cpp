@@ -396,10 +396,10 @@ Aggregate aggregate(const Study& study, const std::vector<RunRecord>& records) {
         paired_b.push_back(b.front().second);
       }
     } else {
-      for (const auto& [seed, value] : a) {
-        const auto it = std::find_if(b.begin(), b.end(), [&](const auto& other) { return other.first == seed; });
+      for (const auto& entry : a) {  // (not a structured binding: clang 14 cannot capture one)
+        const auto it = std::find_if(b.begin(), b.end(), [&](const auto& other) { return other.first == entry.first; });
         if (it == b.end()) continue;
-        paired_a.push_back(value);
+        paired_a.push_back(entry.second);
         paired_b.push_back(it->second);
       }
     }
