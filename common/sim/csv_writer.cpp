@@ -5,17 +5,23 @@
 
 namespace hov::sim {
 
+namespace {
+std::string indexed(const char* prefix, int i) {
+  std::string name = prefix;  // not prefix + to_string(): GCC 12's -Wrestrict false positive
+  name += std::to_string(i + 1);
+  return name;
+}
+}  // namespace
+
+std::string thrust_column(int i) { return indexed("T", i); }
+std::string efficiency_column(int i) { return indexed("eff", i); }
+
 std::vector<std::string> step_columns(int num_thrusters) {
   std::vector<std::string> names{"t",   "x",   "y",   "z",   "psi", "x_d", "y_d", "z_d", "psi_d",
                                  "u",   "v",   "w",   "r",   "u_r", "v_r", "w_r", "r_r", "u_c",
                                  "v_c", "w_c", "r_c", "X",   "Y",   "Z",   "N"};
-  for (const char* prefix : {"T", "eff"}) {
-    for (int i = 0; i < num_thrusters; ++i) {
-      std::string name = prefix;  // not prefix + to_string(): GCC 12's -Wrestrict false positive
-      name += std::to_string(i + 1);
-      names.push_back(name);
-    }
-  }
+  for (int i = 0; i < num_thrusters; ++i) names.push_back(thrust_column(i));
+  for (int i = 0; i < num_thrusters; ++i) names.push_back(efficiency_column(i));
   for (const char* name : {"current_x", "current_y", "current_z", "estimate_x", "estimate_y", "estimate_z",
                            "position_error", "heading_error", "thrust_inf", "unallocated", "reallocated", "mpc_cost",
                            "kinematics_us", "allocation_us"}) {

@@ -8,6 +8,10 @@
 
 namespace hov::sim {
 
+/// The column names of thruster i (0-based): "T<i+1>" (commanded normalised thrust) and
+/// "eff<i+1>" (true efficiency).
+std::string thrust_column(int i);
+std::string efficiency_column(int i);
 /// The columns of a run's time series, in order, for `num_thrusters` thrusters (the CSV header;
 /// hov_report reads them by these names).
 std::vector<std::string> step_columns(int num_thrusters);

@@ -162,7 +162,7 @@ RunRecord from_json_line(const std::string& line) {
   return r;
 }
 
-std::vector<RunRecord> read_records(const fs::path& file, int* torn) {
+std::vector<RunRecord> read_records(const fs::path& file, int* torn, std::size_t* complete_bytes) {
   if (torn) *torn = 0;
   std::vector<RunRecord> records;
   std::ifstream in(file, std::ios::binary);
@@ -170,8 +170,10 @@ std::vector<RunRecord> read_records(const fs::path& file, int* torn) {
   std::ostringstream text;
   text << in.rdbuf();
   const std::string all = text.str();
+  std::map<std::pair<std::string, std::uint64_t>, std::size_t> index;  // (label, seed) -> records[i]
   std::size_t start = 0;
   int line_number = 0;
+  if (complete_bytes) *complete_bytes = 0;
   while (start < all.size()) {
     const std::size_t end = all.find('\n', start);
     ++line_number;
@@ -179,19 +181,18 @@ std::vector<RunRecord> read_records(const fs::path& file, int* torn) {
       if (torn) ++*torn;
       break;
     }
+    if (complete_bytes) *complete_bytes = end + 1;
     const std::string line = all.substr(start, end - start);
     start = end + 1;
     if (line.empty()) continue;
     try {
       RunRecord record = from_json_line(line);
       // A run written again (a failed or older-version record run anew): the later line wins.
-      const auto same = std::find_if(records.begin(), records.end(), [&](const RunRecord& r) {
-        return r.label == record.label && r.seed == record.seed;
-      });
-      if (same != records.end()) {
-        *same = std::move(record);
-      } else {
+      const auto [where, added] = index.try_emplace({record.label, record.seed}, records.size());
+      if (added) {
         records.push_back(std::move(record));
+      } else {
+        records[where->second] = std::move(record);
       }
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(file.string() + ": line " + std::to_string(line_number) + ": " + e.what());
@@ -251,21 +252,16 @@ BatchResult run_batch(const Study& study, const BatchOptions& options) {
   fs::create_directories(options.out);
   const fs::path records_file = options.out / "runs.jsonl";
   BatchResult result;
-  std::vector<RunRecord> existing = read_records(records_file, &result.torn);
-  if (result.torn > 0) {
-    // Cut the torn line off, so that the next record starts on a line of its own.
-    std::ifstream in(records_file, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    const std::string all = text.str();
-    fs::resize_file(records_file, all.rfind('\n') == std::string::npos ? 0 : all.rfind('\n') + 1);
-  }
+  std::size_t complete_bytes = 0;
+  std::vector<RunRecord> existing = read_records(records_file, &result.torn, &complete_bytes);
+  // Cut a torn line off, so that the next record starts on a line of its own.
+  if (result.torn > 0) fs::resize_file(records_file, complete_bytes);
   const std::vector<Job> jobs = plan(study);
   result.total = static_cast<int>(jobs.size());
 
   std::map<std::pair<std::string, std::uint64_t>, RunRecord> done;
   for (RunRecord& r : existing) done[{r.label, r.seed}] = std::move(r);
-  std::vector<const Job*> todo;
+  std::vector<const Job*> pending;
   for (const Job& job : jobs) {
     const auto it = done.find({job.spec->label, job.seed});
     if (it != done.end()) {
@@ -279,27 +275,26 @@ BatchResult run_batch(const Study& study, const BatchOptions& options) {
         continue;
       }
     }
-    todo.push_back(&job);
+    pending.push_back(&job);
   }
 
   std::ofstream append(records_file, std::ios::binary | std::ios::app);
   if (!append) throw std::runtime_error(records_file.string() + ": cannot open for appending");
+  std::map<const RunSpec*, std::uint64_t> first_seed;  // the run whose series kFirstSeed keeps
+  for (const Job& job : jobs) first_seed.try_emplace(job.spec, job.seed);  // plan(): seeds ascending
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   int finished = result.resumed;
   double work_total = 0.0, work_done = 0.0;
-  for (const Job* job : todo) work_total += job->work;
+  for (const Job* job : pending) work_total += job->work;
   auto worker = [&] {
     for (;;) {
       if (options.stop && options.stop->load()) return;
       const std::size_t index = next.fetch_add(1);
-      if (index >= todo.size()) return;
-      const Job& job = *todo[index];
+      if (index >= pending.size()) return;
+      const Job& job = *pending[index];
       const bool keep_series = options.series == SeriesMode::kAll ||
-                               (options.series == SeriesMode::kFirstSeed &&
-                                std::none_of(jobs.begin(), jobs.end(), [&](const Job& other) {
-                                  return other.spec == job.spec && other.seed < job.seed;
-                                }));
+                               (options.series == SeriesMode::kFirstSeed && first_seed.at(job.spec) == job.seed);
       const fs::path series = keep_series ? series_file(options.out, job.spec->label, job.seed) : fs::path();
       RunRecord record = run_one(job, series);
       if (keep_series && record.ok) record.series = fs::relative(series, options.out).string();
@@ -315,11 +310,11 @@ BatchResult run_batch(const Study& study, const BatchOptions& options) {
     }
   };
   std::vector<std::thread> threads;
-  const int workers = std::max(1, std::min<int>(options.jobs, static_cast<int>(todo.size())));
+  const int workers = std::max(1, std::min<int>(options.jobs, static_cast<int>(pending.size())));
   for (int i = 0; i < workers; ++i) threads.emplace_back(worker);
   for (std::thread& t : threads) t.join();
   if (!append) throw std::runtime_error(records_file.string() + ": write failed");
-  result.interrupted = next.load() < todo.size();
+  result.interrupted = next.load() < pending.size();
 
   for (const Job& job : jobs) {
     const auto it = done.find({job.spec->label, job.seed});

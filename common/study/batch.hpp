@@ -64,7 +64,9 @@ RunRecord from_json_line(const std::string& line);
 /// Reads <out>/runs.jsonl: every complete record (of a run written twice, the later); a torn last
 /// line (no newline) is counted in `torn` and dropped; a malformed complete line is an error naming
 /// the file and line.
-std::vector<RunRecord> read_records(const std::filesystem::path& file, int* torn = nullptr);
+/// `complete_bytes`: the length of the file up to its last complete line.
+std::vector<RunRecord> read_records(const std::filesystem::path& file, int* torn = nullptr,
+                                    std::size_t* complete_bytes = nullptr);
 
 /// Which runs keep their time series (<out>/series/<label>/seed_<n>.csv, the hov_scenario CSV).
 enum class SeriesMode { kNone, kFirstSeed, kAll };

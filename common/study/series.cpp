@@ -26,18 +26,6 @@ void Series::append_row(const std::vector<double>& row) {
   for (std::size_t i = 0; i < columns.size() && i < row.size(); ++i) columns[i].push_back(row[i]);
 }
 
-std::string thrust_column(std::size_t i) {
-  std::string name = "T";  // not "T" + to_string(): GCC 12 warns (-Wrestrict, a false positive)
-  name += std::to_string(i + 1);
-  return name;
-}
-
-std::string efficiency_column(std::size_t i) {
-  std::string name = "eff";
-  name += std::to_string(i + 1);
-  return name;
-}
-
 namespace {
 
 std::vector<std::string> split(const std::string& line) {

@@ -26,11 +26,6 @@ struct Series {
   void append_row(const std::vector<double>& row);
 };
 
-/// The column names of thruster i (0-based): "T<i+1>" (commanded normalised thrust) and
-/// "eff<i+1>" (true efficiency), as sim::CsvWriter names them.
-std::string thrust_column(std::size_t i);
-std::string efficiency_column(std::size_t i);
-
 /// Reads a CSV written by sim::CsvWriter. A last line with fewer fields than the header and no
 /// newline (a writer killed mid-line) is dropped and marks the series truncated; any other bad
 /// field is a std::runtime_error naming the file, the line and the column.

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "report.hpp"
+#include "sim/csv_writer.hpp"
 
 namespace hov::report {
 
@@ -81,7 +82,7 @@ bool write_columns(const study::Series& series, const std::vector<std::string>& 
 
 int thrusters_of(const study::Series& series) {
   int n = 0;
-  while (series.column(study::thrust_column(n))) ++n;
+  while (series.column(sim::thrust_column(n))) ++n;
   return n;
 }
 
@@ -194,7 +195,7 @@ Figure draw(const study::FigureSpec& spec, const std::vector<const RunData*>& al
       } else if (spec.kind == "thrusts") {
         const int n = thrusters_of(*first.series);
         for (int i = 0; i < n; ++i) {
-          const std::string column = study::thrust_column(i);
+          const std::string column = sim::thrust_column(i);
           panels.push_back({column, column + " (normalised)",
                             ", 1 with lines dt 2 lc rgb 'black' title '|T| = 1', -1 with lines dt 2 lc rgb 'black' notitle"});
         }
