@@ -368,6 +368,9 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   std::uint64_t other_vehicle() const { return other_vehicle_; }
   std::uint64_t received() const { return received_; }
   std::uint64_t deadline_misses() const { return deadline_misses_; }
+  /// Samples DDS reported lost to this reader (a reliable writer dropped them from its history
+  /// before this reader acknowledged them, or a best-effort gap): they will never arrive.
+  std::uint64_t lost() const { return lost_; }
   eprosima::fastdds::dds::DataReader* get() const { return reader_; }
 
   /// Data arriving on this reader also notifies `wakeup` (set before data flows).
@@ -423,6 +426,9 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
                                     const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override {
     deadline_misses_ = status.total_count;
     if (on_deadline_missed_) on_deadline_missed_(static_cast<std::uint64_t>(status.total_count));
+  }
+  void on_sample_lost(eprosima::fastdds::dds::DataReader*, const eprosima::fastdds::dds::SampleLostStatus& status) override {
+    lost_ = static_cast<std::uint64_t>(status.total_count);
   }
 
  private:
@@ -482,6 +488,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   bool fresh_ = false;
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> deadline_misses_{0};
+  std::atomic<std::uint64_t> lost_{0};
 };
 
 }  // namespace hov::mw

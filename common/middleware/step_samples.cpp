@@ -47,3 +47,24 @@ sim::StepRecord StepSamples::to_record() const {
 }
 
 }  // namespace hov::mw
+
+namespace hov::mw {
+
+std::string StepSamples::missing_topics() const {
+  std::string out;
+  auto add = [&out](bool present, const char* topic) {
+    if (present) return;
+    if (!out.empty()) out += ", ";
+    out += topic;
+  };
+  add(state.has_value(), "hov/state");
+  add(reference.has_value(), "hov/reference");
+  add(estimate.has_value(), "hov/current_estimate");
+  add(speed.has_value(), "hov/speed_command");
+  add(wrench.has_value(), "hov/wrench");
+  add(command.has_value(), "hov/thruster_command");
+  add(allocation.has_value(), "hov/allocation_status");
+  return out;
+}
+
+}  // namespace hov::mw

@@ -3,6 +3,7 @@
 // in-process runner's StepRecord made from them: what hov_monitor records from a running stack and
 // hov_report reads from a recording, so both give the rows sim::ClosedLoop gives.
 #include <optional>
+#include <string>
 
 #include "hov_msgs.h"
 #include "sim/closed_loop.hpp"
@@ -19,6 +20,8 @@ struct StepSamples {
   std::optional<msg::AllocationStatus> allocation;
   /// All seven are in (the monitor records only such steps).
   bool complete() const { return state && reference && estimate && speed && wrench && command && allocation; }
+  /// The topics whose sample is not in, comma-separated ("" when complete): why a step is open.
+  std::string missing_topics() const;
   /// The state and its reference are in: enough for a row (the rest is NaN where missing).
   bool has_state_and_reference() const { return state && reference && !reference->points().empty(); }
   /// The step as the in-process runner records it. Needs has_state_and_reference(); every field

@@ -254,14 +254,6 @@ class StrayPublisher {
   }
 
  private:
-  template <class Sample>
-  static void address(Sample& sample, unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation) {
-    sample.vehicle_id(vehicle);
-    sample.header().source_sequence(sequence);
-    sample.header().source_incarnation(incarnation);
-    sample.header().source_time(0.1 * static_cast<double>(sequence));
-  }
-
   mw::Participant participant_;
   mw::Writer<msg::VehicleStatePubSubType> state_;
   mw::Writer<msg::WrenchPubSubType> wrench_;

@@ -22,6 +22,15 @@ extern char** environ;
 
 namespace hov::test {
 
+/// Addresses a sample as stage output of `vehicle` for step `sequence` (at 10 Hz).
+template <class Sample>
+void address(Sample& sample, unsigned vehicle, std::uint64_t sequence, std::uint64_t incarnation = 0) {
+  sample.vehicle_id(vehicle);
+  sample.header().source_sequence(sequence);
+  sample.header().source_incarnation(incarnation);
+  sample.header().source_time(0.1 * static_cast<double>(sequence));
+}
+
 /// Takes samples of a queue reader (mailbox off) until one answers state `sequence` (others, e.g.
 /// zero-thrust or repeated ones, are skipped) or `timeout` passes.
 template <class Reader, class Sample>

@@ -7,8 +7,14 @@
 // A step is recorded once all seven samples of its sequence are in. Lockstep: every step must be
 // complete (else exit 3). Real time: a step still incomplete when a step `skip_after` later is
 // complete is counted missing and skipped (a killed node, a lost sample).
-// The run ends when the scenario's last step is recorded, or on SIGINT/SIGTERM (what was joined is
-// reported, with the number of steps missing).
+// The run ends when the scenario's last step is recorded, when the vehicle has said "finalized" and
+// no sample arrived for `finish_grace` seconds (samples still in flight keep the monitor waiting:
+// a secured run on a loaded machine delivers them up to a second late), or on SIGINT/SIGTERM.
+// What was joined is reported, with the number of steps missing, the topics the first open step
+// lacks and the samples DDS reported lost (dropped from a writer's history before this reader
+// acknowledged them: they will never arrive).
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -28,12 +34,14 @@ using namespace hov;
 
 using Partial = mw::StepSamples;
 
-/// Takes every queued sample of one topic into the partial records.
+/// Takes every queued sample of one topic into the partial records; returns how many it took.
 template <class PubSub, class Field>
-void drain(mw::Reader<PubSub>& reader, std::map<std::uint64_t, Partial>& pending, std::uint64_t first_open,
+std::uint64_t drain(mw::Reader<PubSub>& reader, std::map<std::uint64_t, Partial>& pending, std::uint64_t first_open,
            Field field, mw::NodeStatus& status, const mw::NodeLimits& limits, std::uint64_t max_open) {
   typename PubSub::type sample;
+  std::uint64_t taken = 0;
   while (reader.take_next(sample)) {
+    ++taken;
     status.sample_in();
     const std::uint64_t k = sample.header().source_sequence();
     if (const char* reason = mw::check_sample(sample, limits)) {  // garbage is no part of the run
@@ -47,6 +55,7 @@ void drain(mw::Reader<PubSub>& reader, std::map<std::uint64_t, Partial>& pending
     if (k < first_open) continue;  // a repeated sample of a step already recorded
     (pending[k].*field) = sample;
   }
+  return taken;
 }
 
 }  // namespace
@@ -55,9 +64,14 @@ int main(int argc, char** argv) {
   mw::NodeApp app("monitor", "Stack monitor: joins the topics of a run and prints the in-process runner's metrics table.");
   std::string csv_path;
   int skip_after = 50;
+  double finish_grace = 1.0;
   app.cli().add_option("--csv", csv_path, "Write the time series (the in-process runner's CSV) to this file");
   app.cli().add_option("--skip-after", skip_after, "Real time: steps after which an incomplete step is skipped")
       ->check(CLI::Range(1, 100000));
+  app.cli()
+      .add_option("--finish-grace", finish_grace,
+                  "Seconds without any sample, after the vehicle has finalized, before the missing steps are given up")
+      ->check(CLI::Range(0.1, 600.0));
   app.discover_everything();
   if (const int rc = app.init(argc, argv); rc >= 0) return rc;
   int exit_code = 0;
@@ -82,11 +96,18 @@ int main(int argc, char** argv) {
     auto commands = reader(std::type_identity<msg::ThrusterCommandPubSubType>{}, "hov/thruster_command");
     auto allocations = reader(std::type_identity<msg::AllocationStatusPubSubType>{}, "hov/allocation_status");
 
-    // The vehicle's last ComponentStatus says "finalized": what has not arrived a second later never will.
+    // The vehicle's last ComponentStatus says "finalized": what has not arrived `finish_grace` after
+    // it and after the last sample that did arrive never will.
     mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", "status_reader", {},
                                                                 false);
     component_status.accept_only_vehicle(app.vehicle_id());
     std::optional<std::chrono::steady_clock::time_point> vehicle_done;
+    auto last_arrival = std::chrono::steady_clock::now();
+    const auto grace = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(finish_grace));
+    auto given_up = [&] {
+      return vehicle_done && std::chrono::steady_clock::now() - std::max(*vehicle_done, last_arrival) > grace;
+    };
     msg::ComponentStatus component;
 
     sim::MetricsAccumulator metrics(scenario);
@@ -100,20 +121,21 @@ int main(int argc, char** argv) {
       return states->matched() > 0 && references->matched() > 0 && estimates->matched() > 0 && speeds->matched() > 0 &&
              wrenches->matched() > 0 && commands->matched() > 0 && allocations->matched() > 0;
     };
-    while (next < total && !mw::stop_requested() &&
-           !(vehicle_done && std::chrono::steady_clock::now() - *vehicle_done > std::chrono::seconds(1))) {
+    while (next < total && !mw::stop_requested() && !given_up()) {
       while (component_status.take_next(component)) {
         if (component.component_name() == "vehicle" && component.lifecycle_state() == "finalized" && !vehicle_done) {
           vehicle_done = std::chrono::steady_clock::now();
         }
       }
-      drain(*states, pending, next, &Partial::state, status, app.params().limits, total);
-      drain(*references, pending, next, &Partial::reference, status, app.params().limits, total);
-      drain(*estimates, pending, next, &Partial::estimate, status, app.params().limits, total);
-      drain(*speeds, pending, next, &Partial::speed, status, app.params().limits, total);
-      drain(*wrenches, pending, next, &Partial::wrench, status, app.params().limits, total);
-      drain(*commands, pending, next, &Partial::command, status, app.params().limits, total);
-      drain(*allocations, pending, next, &Partial::allocation, status, app.params().limits, total);
+      const auto& limits = app.params().limits;
+      const std::uint64_t taken = drain(*states, pending, next, &Partial::state, status, limits, total) +
+                                  drain(*references, pending, next, &Partial::reference, status, limits, total) +
+                                  drain(*estimates, pending, next, &Partial::estimate, status, limits, total) +
+                                  drain(*speeds, pending, next, &Partial::speed, status, limits, total) +
+                                  drain(*wrenches, pending, next, &Partial::wrench, status, limits, total) +
+                                  drain(*commands, pending, next, &Partial::command, status, limits, total) +
+                                  drain(*allocations, pending, next, &Partial::allocation, status, limits, total);
+      if (taken > 0) last_arrival = std::chrono::steady_clock::now();
       while (next < total && !pending.empty()) {
         auto it = pending.begin();
         if (it->first > next) {  // nothing at all of step `next` (real time: skipped by the stack)
@@ -148,6 +170,21 @@ int main(int argc, char** argv) {
       status.publish_if_due();
       wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
     }
+    // Why the run is incomplete: the first open step's missing topics, the samples lost in transit.
+    std::string first_open;
+    if (next < total) {
+      const auto it = pending.find(next);
+      first_open = "step " + std::to_string(next) + " lacks " +
+                   (it == pending.end() ? std::string("every topic") : it->second.missing_topics());
+    }
+    std::string lost;
+    auto count_lost = [&lost](const auto& reader) {
+      if (reader->lost() == 0) return;
+      lost += (lost.empty() ? "" : ", ") + reader->get()->get_topicdescription()->get_name() + " " +
+              std::to_string(reader->lost());
+    };
+    count_lost(states), count_lost(references), count_lost(estimates), count_lost(speeds), count_lost(wrenches),
+        count_lost(commands), count_lost(allocations);
     // Flush: steps complete in order, the rest missing.
     for (; next < total; ++next) {
       auto it = pending.find(next);
@@ -163,7 +200,8 @@ int main(int argc, char** argv) {
     if (csv) csv->close();
     std::cout << sim::format_metrics(scenario, metrics.finish()) << std::flush;
     if (missing > 0) {
-      spdlog::warn("{} of {} steps recorded, {} missing", recorded, total, missing);
+      spdlog::warn("{} of {} steps recorded, {} missing; {}; samples lost in transit: {}", recorded, total, missing,
+                   first_open.empty() ? "the last steps were skipped" : first_open, lost.empty() ? "none" : lost);
       if (lockstep && !mw::stop_requested()) exit_code = 3;  // a lockstep run that lost steps (not a user stop)
     } else {
       spdlog::info("all {} steps recorded", recorded);
