@@ -107,3 +107,7 @@ if(CycloneDDS_FOUND)
 else()
   message(STATUS "Cyclone DDS not found: the interoperability test (tests/interop) is not built")
 endif()
+
+# Repository hygiene: no core dump, recording or file over 1 MB outside tests/data/ is tracked.
+add_test(NAME tracked_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tracked_files_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(tracked_files PROPERTIES LABELS cli SKIP_RETURN_CODE 77)
