@@ -47,31 +47,36 @@ int wrench_index(Dof dof) {
 }
 
 std::vector<Dof> parse_dofs(const ConfigNode& node) {
+  // The DOF letters, from a string ("X Y Z N", "X,Y,Z,N") or a YAML list ([X, Y, Z, N]).
+  std::vector<std::string> tokens;
   if (const auto child = node.optional_child("dofs"); child && child->is_sequence()) {
-    node.fail("dofs", "write the DOFs as one string, e.g. 'dofs: X Y Z N' (not a YAML list)");
+    for (std::size_t i = 0; i < child->size(); ++i) {
+      const ConfigNode item = child->at(i);
+      if (!item.is_scalar()) node.fail("dofs", "item " + std::to_string(i) + " is not a DOF letter");
+      tokens.push_back(item.as_string());
+    }
+  } else {
+    std::string token;
+    for (char c : node.get_string("dofs")) {
+      if (c == ' ' || c == ',' || c == '\t') {
+        if (!token.empty()) tokens.push_back(token);
+        token.clear();
+      } else {
+        token += c;
+      }
+    }
+    if (!token.empty()) tokens.push_back(token);
   }
-  const std::string text = node.get_string("dofs");
   std::vector<Dof> dofs;
-  std::string token;
-  auto flush = [&]() {
-    if (token.empty()) return;
-    static const char* names[] = {"X", "Y", "Z", "K", "M", "N"};
+  static const char* names[] = {"X", "Y", "Z", "K", "M", "N"};
+  for (const std::string& token : tokens) {
     int found = -1;
     for (int i = 0; i < 6; ++i) {
       if (token == names[i]) found = i;
     }
     if (found < 0) node.fail("dofs", "unknown DOF '" + token + "'; expected letters out of X Y Z K M N");
     dofs.push_back(static_cast<Dof>(found));
-    token.clear();
-  };
-  for (char c : text) {
-    if (c == ' ' || c == ',' || c == '\t') {
-      flush();
-    } else {
-      token += c;
-    }
   }
-  flush();
   try {
     check_dofs(dofs);
   } catch (const std::invalid_argument& e) {

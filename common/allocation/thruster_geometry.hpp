@@ -86,8 +86,8 @@ struct ThrusterConfiguration {
   /// Reads a configuration mapping:
   ///   name: <string>                      (required)
   ///   dofs: X Y Z N                       (required; DOF letters in the order X Y Z K M N,
-  ///                                        separated by spaces or commas. A string, not a
-  ///                                        YAML list: ConfigNode cannot read string list items)
+  ///                                        one string separated by spaces or commas, or a
+  ///                                        YAML list: [X, Y, Z, N])
   /// and exactly one of
   ///   thrusters:                          (a list of mappings, 1..kMaxThrusters entries)
   ///     - {name: <string>, position: [x, y, z], direction: [dx, dy, dz], max_thrust: <N, > 0>}

@@ -22,8 +22,8 @@
 //     + rho ||eps||^2_Q. The speed-error weight S is the part of eq. 14's output weight on the augmented
 //     state's speed: it gives the 1 s horizon the damping it lacks (without it the MPC commands the
 //     full yaw rate on a heading step and cannot stop in time); S = 0 is the bare printed cost.
-//     where the terminal "stability constraint" eta~(Np) = 0 (eq. 17) is softened to eta~(Np) = eps
-//     (NOTES item 2): it becomes the terminal weight (1 + rho) Q on eta~(Np).
+//     The terminal "stability constraint" eta~(Np) = 0 (eq. 17) is softened to eta~(Np) = eps
+//     (NOTES item 2): the term rho ||eps||^2_Q makes the terminal weight (1 + rho) Q on eta~(Np).
 //     In QP form: 0.5 x'Hx + g'x with H = 2 (G' Qbar G + Rbar), g = 2 G' Qbar F.
 //   Constraints (eq. 15-16, 19): v_min <= v(i) <= v_max and dv_min <= dv_j <= dv_max, i, j < Nc.
 //   Receding horizon (eq. 20-21): v_c(k) = v_c(k-1) + dv_0*.
@@ -102,7 +102,10 @@ class KinematicsController {
   double constant_cost() const { return constant_cost_; }
   /// Objective 0.5 x'Hx + g'x + const of increments x for the last built problem.
   double objective(const Eigen::Ref<const Eigen::VectorXd>& increments) const;
-  /// Solves the last built problem with the other solver (QPSO <-> QP) without changing state.
+  /// Solves the last built problem exactly (dense QP) or by QPSO into `increments` and returns its
+  /// objective. Neither changes the command, the increments or the problem of the last step, but
+  /// both write the output's `iterations` and `solver_ok`, and solve_qpso_last draws from the
+  /// random generator (a later step() then differs from one without the call).
   double solve_exact_last(Eigen::Ref<Eigen::VectorXd> increments);
   double solve_qpso_last(Eigen::Ref<Eigen::VectorXd> increments);
   const Eigen::VectorXd& last_increments() const { return increments_; }

@@ -50,7 +50,7 @@ std::int64_t wall_time_ns();
 std::string default_profiles_file();
 
 /// How a process joins the DDS network (every program's --profiles, --participant-profile,
-/// --interface, --discovery-server and --security options; add_participant_options() in cli.hpp).
+/// --interface, --discovery-server and --security options; add_participant_options() in participant_cli.hpp).
 /// The profile gives the transports and QoS; the other fields adapt it to one host of one
 /// deployment without a per-host XML file.
 struct ParticipantOptions {

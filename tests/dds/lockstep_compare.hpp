@@ -33,21 +33,21 @@ inline std::string in_process(sim::Scenario scenario, const std::filesystem::pat
 /// The table without its last block (solve times: wall-clock, differ between any two runs).
 inline std::string without_timing(const std::string& table) { return table.substr(0, table.find("solve time (us)")); }
 
-/// Largest |difference| per column between two runs' CSVs, timing columns excepted.
-inline void expect_same_trajectory(const Csv& distributed, const Csv& reference, double tolerance) {
+/// The two runs' CSVs are identical, value for value (the CSV prints every value but the time
+/// round-trip exact, %.17g), the wall-clock timing columns excepted: a lockstep run over DDS is the
+/// in-process run, bit for bit.
+inline void expect_identical_trajectory(const Csv& distributed, const Csv& reference) {
   ASSERT_EQ(distributed.header, reference.header);
   ASSERT_EQ(distributed.rows.size(), reference.rows.size());
   const int kin_us = reference.column("kinematics_us"), alloc_us = reference.column("allocation_us");
-  double max_pose_difference = 0.0;
   for (std::size_t k = 0; k < reference.rows.size(); ++k) {
     for (int c = 0; c < static_cast<int>(reference.header.size()); ++c) {
       if (c == kin_us || c == alloc_us) continue;
-      const double d = std::abs(distributed.rows[k][static_cast<std::size_t>(c)] - reference.rows[k][static_cast<std::size_t>(c)]);
-      if (c >= 1 && c <= 4) max_pose_difference = std::max(max_pose_difference, d);
-      ASSERT_LE(d, tolerance) << "step " << k << ", column " << reference.header[static_cast<std::size_t>(c)];
+      const auto column = static_cast<std::size_t>(c);
+      ASSERT_EQ(distributed.rows[k][column], reference.rows[k][column]) << "step " << k << ", column " << reference.header[column];
     }
   }
-  std::printf("max |pose difference| over %zu steps: %.3g\n", reference.rows.size(), max_pose_difference);
+  std::printf("%zu steps identical\n", reference.rows.size());
 }
 
 }  // namespace hov::test

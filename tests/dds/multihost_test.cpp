@@ -3,7 +3,7 @@
 // controllers (observer, reference, kinematics, dynamics) on host 2, the allocator on host 3;
 // host 4 for an operator's tools, and the test's own observer on the last host. Every process is restricted to its host's address
 // (--interface), so all traffic crosses the bridge over UDP.
-//   - Lockstep (a) equals the in-process run to 1e-9, with multicast discovery, and again with
+//   - Lockstep (a) equals the in-process run exactly (every CSV value), with multicast discovery, and again with
 //     multicast forbidden on every host and the launcher's two Discovery Servers.
 //   - Real time, Discovery Server: the primary server is SIGKILLed; the stack keeps running on the
 //     backup, and a fault injected from host 4 (a participant that joins after the kill) reaches
@@ -177,8 +177,8 @@ void lockstep_over_three_hosts(const std::string& prefix, const std::string& sub
         << log;
   }
   const std::string table = hov::test::in_process(hov::sim::Scenario::load(kScenarioA), dir / "in_process.csv");
-  hov::test::expect_same_trajectory(hov::test::read_csv(dir / "distributed.csv"),
-                                    hov::test::read_csv(dir / "in_process.csv"), 1e-9);
+  hov::test::expect_identical_trajectory(hov::test::read_csv(dir / "distributed.csv"),
+                                    hov::test::read_csv(dir / "in_process.csv"));
   EXPECT_NE(launch.out().find(hov::test::without_timing(table)), std::string::npos) << launch.out();
   fs::remove_all(dir);
 }

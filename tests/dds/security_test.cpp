@@ -95,8 +95,8 @@ TEST(Security, SecuredLockstepAEqualsTheInProcessRun) {
   const std::string log = hov::test::read_file(dir / "stderr.txt");
   EXPECT_NE(log.find("--security " + (pki / "identities" / "allocator").string()), std::string::npos) << log;
   const std::string table = hov::test::in_process(hov::sim::Scenario::load(kScenarioA), dir / "in_process.csv");
-  hov::test::expect_same_trajectory(hov::test::read_csv(dir / "distributed.csv"),
-                                    hov::test::read_csv(dir / "in_process.csv"), 1e-9);
+  hov::test::expect_identical_trajectory(hov::test::read_csv(dir / "distributed.csv"),
+                                    hov::test::read_csv(dir / "in_process.csv"));
   EXPECT_NE(launch.out().find(hov::test::without_timing(table)), std::string::npos) << launch.out();
   fs::remove_all(dir);
 }

@@ -1,6 +1,6 @@
 // The distributed stack in lockstep (deploy/stacks/paper_a_lockstep.yaml, six processes plus the
-// monitor, started by hov_launch): the same trajectory as the in-process runner, every pose to
-// 1e-9 at every step, and the same metrics table. And two vehicles' stacks on one DDS domain: a
+// monitor, started by hov_launch): the same trajectory as the in-process runner, every CSV value
+// equal at every step, and the same metrics table. And two vehicles' stacks on one DDS domain: a
 // fault injected on one changes nothing on the other. The NMPC stack (deploy/stacks/nmpc_i_lockstep.yaml)
 // likewise. Own DDS domain ids (60, 64, 188).
 #include <gtest/gtest.h>
@@ -20,7 +20,7 @@ const std::string kScenario = kSource + "/deploy/scenarios/a_qpso_mpc_hybrid.yam
 const std::string kStack = kSource + "/deploy/stacks/paper_a_lockstep.yaml";
 
 /// hov_launch `stack` in lockstep on `domain`: the monitor's CSV equals the in-process run of
-/// `scenario` to 1e-9 at every step, and the launcher prints the in-process metrics table.
+/// `scenario` exactly at every step, and the launcher prints the in-process metrics table.
 void expect_stack_equals_in_process(const std::string& stack, const std::string& scenario_file, const std::string& domain,
                                     const std::string& name) {
   const auto dir = hov::test::temp_dir(name);
@@ -34,7 +34,7 @@ void expect_stack_equals_in_process(const std::string& stack, const std::string&
 
   const hov::sim::Scenario scenario = hov::sim::Scenario::load(scenario_file);
   const std::string table = hov::test::in_process(scenario, dir / "in_process.csv");
-  hov::test::expect_same_trajectory(hov::test::read_csv(csv), hov::test::read_csv(dir / "in_process.csv"), 1e-9);
+  hov::test::expect_identical_trajectory(hov::test::read_csv(csv), hov::test::read_csv(dir / "in_process.csv"));
   // The same metrics table on the launcher's stdout (the monitor's output, passed through).
   const std::string out = launch.out();
   EXPECT_NE(out.find(hov::test::without_timing(table)), std::string::npos) << "distributed:\n" << out << "\nin-process:\n" << table;
@@ -84,7 +84,7 @@ TEST(StackLockstep, TwoVehiclesOnOneDomainAFaultOnOneChangesNothingOnTheOther) {
   hov::test::in_process(scenario, dir / "in_process.csv");
   const auto reference = hov::test::read_csv(dir / "in_process.csv");
   // Vehicle 2 is exactly the in-process run.
-  hov::test::expect_same_trajectory(hov::test::read_csv(dir / "vehicle2.csv"), reference, 1e-9);
+  hov::test::expect_identical_trajectory(hov::test::read_csv(dir / "vehicle2.csv"), reference);
   // Vehicle 1 flew without thruster 5: its commands for thruster 5 are zero and its track differs.
   const auto one = hov::test::read_csv(dir / "vehicle1.csv");
   ASSERT_EQ(one.rows.size(), reference.rows.size());

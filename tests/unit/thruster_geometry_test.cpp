@@ -245,6 +245,13 @@ TEST(ThrusterYaml, GoodFileParses) {
   EXPECT_EQ(numerical_rank(cfg.normalised), 4);
 }
 
+TEST(ThrusterYaml, TheDofsAsAYamlListEqualTheDofsAsAString) {
+  const auto from_string = from_text(kGoodYaml);
+  const auto from_list = from_text(replace(kGoodYaml, "dofs: X Y Z N", "dofs: [X, Y, Z, N]"));
+  EXPECT_EQ(from_list.dofs, from_string.dofs);
+  EXPECT_EQ(from_list.normalised, from_string.normalised);
+}
+
 TEST(ThrusterYaml, UnknownKeys) {
   expect_config_error(std::string(kGoodYaml) + "colour: red\n", "colour");
   expect_config_error(replace(kGoodYaml, "max_thrust: 10.0}", "max_thrust: 10.0, rpm: 3}"), "thrusters[0].rpm");
@@ -258,7 +265,8 @@ TEST(ThrusterYaml, WrongTypes) {
   expect_config_error(replace(kGoodYaml, "name: two", "name: [a, b]"), "name");
   expect_config_error("name: x\ndofs: X Y Z N\nthrusters: 3\n", "thrusters");
   expect_config_error("name: x\ndofs: X Y Z N\nthrusters: [3]\n", "thrusters[0]");
-  expect_config_error(replace(kGoodYaml, "dofs: X Y Z N", "dofs: [X, Y, Z, N]"), "dofs");
+  expect_config_error(replace(kGoodYaml, "dofs: X Y Z N", "dofs: [X, [Y], Z, N]"), "dofs");
+  expect_config_error(replace(kGoodYaml, "dofs: X Y Z N", "dofs: [X, Y, Q, N]"), "dofs");
   expect_config_error(replace(kGoodYaml, "dofs: X Y Z N", "dofs: X Y Q N"), "dofs");
   expect_config_error(replace(kGoodYaml, "dofs: X Y Z N", "dofs: Y X Z N"), "dofs");
 }
