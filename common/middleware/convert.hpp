@@ -7,6 +7,7 @@
 #include "core/types.hpp"
 #include "hov_msgs.h"
 #include "reference/reference.hpp"
+#include "sim/fault_state.hpp"
 
 namespace hov::mw {
 
@@ -50,6 +51,17 @@ inline void from_message(const msg::Reference& in, ref::ReferencePreview& previe
     preview.points[static_cast<std::size_t>(i)].pose_rate =
         to_eigen(in.points()[static_cast<std::size_t>(i)].pose_rate());
   }
+}
+
+/// A validated hov/thruster_health sample as the fault it announces.
+inline sim::ThrusterFault to_fault(const msg::ThrusterHealth& health) {
+  sim::ThrusterFault fault;
+  fault.thruster = static_cast<int>(health.thruster());
+  fault.efficiency = health.efficiency();
+  fault.stuck = health.stuck();
+  fault.stuck_value = health.stuck_value();
+  fault.silent = health.silent();
+  return fault;
 }
 
 }  // namespace hov::mw

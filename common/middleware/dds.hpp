@@ -274,7 +274,24 @@ struct ReaderOptions {
   Wakeup* wakeup = nullptr;
 };
 
-/// A reader whose listener keeps the latest sample; the node takes it without blocking.
+/// The common ways to build a reader, so a call site says which it is:
+///   Reader<T> r(participant, topic, mw::mailbox("control_reader"))  the latest sample (try_take_latest, wait_take)
+///   Reader<T> r(participant, topic, mw::queue("health_reader"))     every sample (take_next)
+/// (ReaderOptions for the rest: an admission check, a vehicle filter, a deadline callback.)
+struct ReaderMode {
+  std::string profile;
+  bool mailbox = true;
+  double deadline_seconds = 0.0;  ///< > 0 replaces the profile's requested deadline
+};
+inline ReaderMode mailbox(std::string profile, double deadline_seconds = 0.0) {
+  return ReaderMode{std::move(profile), true, deadline_seconds};
+}
+inline ReaderMode queue(std::string profile, double deadline_seconds = 0.0) {
+  return ReaderMode{std::move(profile), false, deadline_seconds};
+}
+
+/// A reader: in mailbox mode its listener keeps the latest sample and the node takes it without
+/// blocking; in queue mode samples stay in the DDS history for take_next().
 template <class PubSubType>
 class Reader : public eprosima::fastdds::dds::DataReaderListener {
  public:
@@ -306,10 +323,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     }
     subscriber_ = participant.subscriber();
   }
-  /// The same with the profile, deadline callback, mailbox flag and deadline given in order.
-  Reader(Participant& participant, const std::string& topic, const std::string& profile,
-         DeadlineCallback on_deadline_missed = {}, bool mailbox = true, double deadline_seconds = 0.0)
-      : Reader(participant, topic, make_options(profile, std::move(on_deadline_missed), mailbox, deadline_seconds)) {}
+  Reader(Participant& participant, const std::string& topic, const ReaderMode& mode)
+      : Reader(participant, topic, options_of(mode)) {}
   ~Reader() override {
     if (reader_ != nullptr) {
       reader_->set_listener(nullptr);
@@ -438,13 +453,11 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     if (received_steady_ns != nullptr) *received_steady_ns = latest_received_steady_ns_;
     fresh_ = false;
   }
-  static Options make_options(const std::string& profile, DeadlineCallback on_deadline_missed, bool mailbox,
-                              double deadline_seconds) {
+  static Options options_of(const ReaderMode& mode) {
     Options options;
-    options.profile = profile;
-    options.on_deadline_missed = std::move(on_deadline_missed);
-    options.mailbox = mailbox;
-    options.deadline_seconds = deadline_seconds;
+    options.profile = mode.profile;
+    options.mailbox = mode.mailbox;
+    options.deadline_seconds = mode.deadline_seconds;
     return options;
   }
   static SampleOrigin origin_of(const eprosima::fastdds::dds::SampleInfo& info) {

@@ -113,7 +113,7 @@ void NodeStatus::step_time(double seconds) {
   ++steps_;
   step_time_sum_ += seconds;
   step_time_max_ = std::max(step_time_max_, seconds);
-  if (seconds > control_period_) ++overruns_;
+  if (!clocked_ && seconds > control_period_) ++overruns_;
 }
 
 void NodeStatus::publish_now() {

@@ -37,8 +37,15 @@ class NodeStatus {
   bool inputs_missing() const { return missing_; }
   /// Counts `count` rejected samples of `topic` and logs why (the last one's reason) at most once a second.
   void rejected(const char* topic, const char* reason, std::uint64_t sequence, std::uint64_t count = 1);
-  /// One control step took `seconds` (counted as an overrun above the control period).
+  /// One control step took `seconds` (counted as an overrun above the control period, unless a
+  /// clock reports the overruns: clock_overruns()).
   void step_time(double seconds);
+  /// A clocked loop (PeriodicClock): the overruns are the period boundaries it skipped, `total` so far.
+  void clock_overruns(std::uint64_t total) {
+    clocked_ = true;
+    overruns_ = total;
+  }
+  std::uint64_t overruns() const { return overruns_; }
   void set_state(const char* lifecycle_state) { state_ = lifecycle_state; }
   void set_source(const msg::MessageHeader& header) { source_ = header; }
   /// Totals over the node's readers, reported as they are.
@@ -82,7 +89,7 @@ class NodeStatus {
   std::uint64_t superseded_ = 0, other_vehicle_ = 0;
   std::uint64_t samples_in_ = 0, samples_out_ = 0, rejected_ = 0, deadline_misses_ = 0, steps_ = 0, overruns_ = 0;
   std::uint64_t stale_ = 0, source_conflicts_ = 0, safety_stops_ = 0;
-  bool duplicate_ = false, stopping_ = false;
+  bool duplicate_ = false, stopping_ = false, clocked_ = false;
   std::chrono::steady_clock::time_point last_stale_log_;
   double step_time_sum_ = 0.0, step_time_max_ = 0.0;
 };

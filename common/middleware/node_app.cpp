@@ -1,6 +1,7 @@
 #include "middleware/node_app.hpp"
 
 #include "middleware/participant_cli.hpp"
+#include "sim/fault_state.hpp"
 
 #include <sched.h>
 #include <sys/mman.h>
@@ -76,6 +77,7 @@ int PeriodicClock::wait_next() {
     next_ += period_;
     ++skipped;
   }
+  skipped_ += static_cast<std::uint64_t>(skipped);
   return skipped;
 }
 
@@ -240,7 +242,7 @@ bool take_thruster_health(Reader<msg::ThrusterHealthPubSubType>& reader, Thruste
       continue;
     }
     if (health.silent()) continue;
-    const double weight = health.stuck() ? 0.0 : health.efficiency();
+    const double weight = sim::allocation_weight(health.efficiency(), health.stuck());
     if (efficiency(health.thruster()) != weight) {
       spdlog::info("thruster {}: efficiency {} -> {}{}", health.thruster() + 1, efficiency(health.thruster()), weight,
                    health.stuck() ? " (stuck: not allocated)" : "");

@@ -85,10 +85,13 @@ class PeriodicClock {
   /// passed (0 on time, > 0 when the loop overran and skipped them).
   int wait_next();
   std::chrono::steady_clock::time_point next() const { return next_; }
+  /// Boundaries skipped since the clock started (the sum of wait_next()'s returns): overruns.
+  std::uint64_t skipped() const { return skipped_; }
 
  private:
   std::chrono::nanoseconds period_;
   std::chrono::steady_clock::time_point next_;
+  std::uint64_t skipped_ = 0;
 };
 
 class NodeApp {

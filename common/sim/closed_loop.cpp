@@ -33,8 +33,8 @@ void ClosedLoop::configure(const Scenario& scenario) {
   }
   const int n = scenario_.thrusters.size();
   faults_.configure(scenario_.faults, n);
-  allocator_.set_efficiency(faults_.reported_efficiency());
-  vehicle_.set_efficiency(faults_.true_efficiency());
+  allocator_.set_efficiency(faults_.allocation_weights());
+  vehicle_.set_efficiency(faults_.efficiency());
   vehicle_.reset(scenario_.initial_pose, scenario_.initial_speed_through_water, current_.velocity());
   observer_.reset(scenario_.initial_pose);
   kinematics_.reset(scenario_.initial_speed_through_water);
@@ -43,16 +43,15 @@ void ClosedLoop::configure(const Scenario& scenario) {
   steps_done_ = 0;
   record_ = StepRecord{};
   record_.thrust = ThrusterVector::Zero(n);
-  record_.efficiency = faults_.true_efficiency();
+  record_.efficiency = faults_.efficiency();
 }
 
 const StepRecord& ClosedLoop::step() {
   const double dt = scenario_.control_period;
   const vehicle::VehicleState& state = vehicle_.state();
   const double t = state.time;  // start + k T (exact multiples: the heading steps land on their step)
-  faults_.advance(t);
-  if (faults_.true_changed()) vehicle_.set_efficiency(faults_.true_efficiency());
-  if (faults_.reported_changed()) allocator_.set_efficiency(faults_.reported_efficiency());
+  if (faults_.advance(t) > 0) vehicle_.set_efficiency(faults_.efficiency());
+  if (faults_.reported_changed()) allocator_.set_efficiency(faults_.allocation_weights());
 
   // Observer (eq. 32): pose and speed through the water -> inertial current estimate.
   const Vec3 estimate = scenario_.use_true_current ? current_.velocity()
@@ -68,7 +67,7 @@ const StepRecord& ClosedLoop::step() {
   record_.reference = reference.pose;
   record_.speed_over_ground = state.speed_over_ground;
   record_.speed_through_water = state.speed_through_water;
-  record_.efficiency = faults_.true_efficiency();
+  record_.efficiency = faults_.efficiency();
   record_.current = current_.velocity();
   record_.current_estimate = estimate;
   record_.position_error = (state.pose.head<3>() - reference.pose.head<3>()).norm();
@@ -142,7 +141,7 @@ const ThrusterVector& ClosedLoop::step_nmpc(const vehicle::VehicleState& state, 
   input.pose = state.pose;
   input.speed_through_water = state.speed_through_water;
   input.current_estimate = estimate;
-  input.efficiency = faults_.reported_efficiency();
+  input.efficiency = faults_.allocation_weights();
   input.preview = &preview_;
   const auto start = std::chrono::steady_clock::now();
   const nmpc::NmpcOutput& output = nmpc_.step(input);

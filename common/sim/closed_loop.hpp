@@ -11,6 +11,7 @@
 #include <chrono>
 #include <vector>
 
+#include "sim/fault_state.hpp"
 #include "sim/scenario.hpp"
 
 namespace hov::sim {
@@ -70,7 +71,7 @@ class ClosedLoop {
   const ref::ReferencePreview& preview() const { return preview_; }
   const obs::CurrentObserver& observer() const { return observer_; }
   /// The fault state told to the allocator (silent faults excluded).
-  const ThrusterVector& reported_efficiency() const { return faults_.reported_efficiency(); }
+  const ThrusterVector& reported_efficiency() const { return faults_.allocation_weights(); }
 
  private:
   /// The controller's part of step(): fills the commands of record_ and returns the thrust.
@@ -88,7 +89,7 @@ class ClosedLoop {
   dyn::AdaptiveDynamicsController dynamics_;
   alloc::Allocator allocator_;
   nmpc::NmpcController nmpc_;  // configured only for controller.type nmpc
-  FaultSchedule faults_;
+  FaultState faults_;  ///< the schedule's faults, as the vehicle node keeps them
   bool last_saturated_ = false;
   int total_steps_ = 0;
   int steps_done_ = 0;

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
     mw::InputOptions wrench_options;
     wrench_options.wakeup = &wakeup;
     mw::Input<msg::WrenchPubSubType> wrench_in(app, participant, status, "hov/wrench", wrench_options);
-    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", "health_reader", {}, false);
+    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", mw::queue("health_reader"));
     health_in.accept_only_vehicle(app.vehicle_id());
     health_in.set_wakeup(&wakeup);
     mw::Writer<msg::AllocationStatusPubSubType> status_out(participant, "hov/allocation_status", "control_writer",

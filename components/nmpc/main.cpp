@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
     mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
     mw::Input<msg::ReferencePubSubType> reference_in(app, participant, status, "hov/reference");
     mw::Input<msg::CurrentEstimatePubSubType> estimate_in(app, participant, status, "hov/current_estimate");
-    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", "health_reader", {}, false);
+    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", mw::queue("health_reader"));
     health_in.accept_only_vehicle(app.vehicle_id());
     mw::Writer<msg::ThrusterCommandPubSubType> command_out(participant, "hov/thruster_command", "control_writer",
                                                            app.deadline());

@@ -33,12 +33,12 @@
 // a safety stop from upstream gives zero thrust with that stop in thrust_stop. Another writer of
 // hov/state with this vehicle id (a second vehicle) is logged as an error and reported in
 // ComponentStatus.duplicate_source. When the scenario's duration is reached the node exits 0.
-#include <set>
-
 #include "environment/ocean_current.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
+#include "middleware/startup_barrier.hpp"
 #include "safety/source_guard.hpp"
+#include "sim/fault_state.hpp"
 #include "vehicle/vehicle_simulator.hpp"
 
 namespace {
@@ -82,9 +82,9 @@ int main(int argc, char** argv) {
     simulator.configure(scenario.vehicle, scenario.thrusters.effectiveness, scenario.simulator);
     env::OceanCurrent current;
     current.configure(scenario.current, scenario.seed_for(sim::Scenario::SeedStream::current));
-    sim::FaultSchedule faults;
+    sim::FaultState faults;  // the fault state of record: the scenario's schedule and the fault tool's
     faults.configure(scenario.faults, n);
-    simulator.set_efficiency(faults.true_efficiency());
+    simulator.set_efficiency(faults.efficiency());
     simulator.reset(scenario.initial_pose, scenario.initial_speed_through_water, current.velocity());
 
     const std::uint64_t incarnation = safety::new_incarnation();
@@ -118,43 +118,24 @@ int main(int argc, char** argv) {
       return duplicate ? "hov/state" : nullptr;
     };
     mw::Input<msg::AllocationStatusPubSubType> allocation_in(app, participant, status, "hov/allocation_status");
-    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", "health_reader", {}, false);
+    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", mw::queue("health_reader"));
     health_in.accept_only_vehicle(app.vehicle_id());
 
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
     const auto retry = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(node_params.lockstep_retry));
     {
-      const auto until = std::chrono::steady_clock::now() +
-                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                             std::chrono::duration<double>(node_params.startup_timeout));
-      mw::Reader<msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_reader", {}, false);
-      statuses.accept_only_vehicle(app.vehicle_id());
-      std::set<std::string> ready_components;
-      msg::ComponentStatus component;
-      auto ready = [&] {
-        while (statuses.take_next(component)) {
-          if (component.lifecycle_state() == "ready" || component.lifecycle_state() == "active") {
-            ready_components.insert(component.component_name().to_string());
-          }
-        }
-        for (const auto& name : node_params.startup_components) {
-          if (!ready_components.count(name)) return false;
-        }
-        // + 1: this node's own watch of hov/state (another vehicle with this id) is a reader too.
+      mw::StartupBarrier barrier(participant, app.vehicle_id(), node_params.startup_components);
+      // + 1: this node's own watch of hov/state (another vehicle with this id) is a reader too.
+      auto endpoints_matched = [&] {
         return command_in.reader().matched() > 0 && state_out.matched() >= node_params.startup_readers + 1;
       };
-      while (!ready() && std::chrono::steady_clock::now() < until && !mw::stop_requested()) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-      if (!ready()) {
-        std::string missing;
-        for (const auto& name : node_params.startup_components) {
-          if (!ready_components.count(name)) missing += " " + name;
-        }
-        spdlog::warn("after {} s: {} thruster-command writer(s), {} of {} hov/state readers, not ready:{}; starting anyway",
+      if (!barrier.wait(endpoints_matched, std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double>(node_params.startup_timeout)))) {
+        const std::string missing = barrier.missing_components();
+        spdlog::warn("after {} s: {} thruster-command writer(s), {} of {} hov/state readers, not ready: {}; starting anyway",
                      node_params.startup_timeout, command_in.reader().matched(), state_out.matched() - 1,
-                     node_params.startup_readers, missing.empty() ? " -" : missing);
+                     node_params.startup_readers, missing.empty() ? "-" : missing);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the remaining endpoint matches of the stack
     }
@@ -166,10 +147,6 @@ int main(int argc, char** argv) {
     msg::ThrusterHealth health;
     health.vehicle_id(app.vehicle_id());
     ThrusterVector thrust = ThrusterVector::Zero(n);
-    ThrusterVector stuck_value = ThrusterVector::Zero(n);
-    std::vector<bool> stuck(static_cast<std::size_t>(n), false);
-    ThrusterVector efficiency = faults.true_efficiency();  // the physical fault state
-    ThrusterVector told = faults.reported_efficiency();    // what the allocator should handle
     bool timed_out = false;
     msg::SafetyStop thrust_stop;  // why the thrust of the last period was a safety zero (none)
     const int total_steps = scenario.total_steps();
@@ -185,27 +162,21 @@ int main(int argc, char** argv) {
 
       // Faults: the scenario's, as they fall due (published for the allocator and the tools), and
       // the fault tool's (physical: efficiency and stuck thrusters, silent ones included).
-      const ThrusterVector scenario_true = faults.true_efficiency(), scenario_reported = faults.reported_efficiency();
-      faults.advance(t);
-      if (faults.true_changed() || faults.reported_changed()) {
-        // Only the thrusters this event changes (a fault from the tool on another one stays).
+      if (faults.advance(t) > 0) {
         for (int i = 0; i < n; ++i) {
-          const bool true_changed = faults.true_efficiency()(i) != scenario_true(i);
-          const bool reported_changed = faults.reported_efficiency()(i) != scenario_reported(i);
-          if (!true_changed && !reported_changed) continue;
-          efficiency(i) = faults.true_efficiency()(i);
-          if (reported_changed) told(i) = faults.reported_efficiency()(i);
+          if (!faults.changed(i)) continue;
+          const sim::ThrusterFault fault = faults.fault(i);
           health.thruster(static_cast<unsigned>(i));
           health.header().source_sequence(k);
           health.header().source_time(t);
-          health.efficiency(efficiency(i));
+          health.efficiency(fault.efficiency);
           health.stuck(false);
-          health.silent(!reported_changed);
+          health.silent(fault.silent);
           health_out.write(health);
           status.sample_out();
-          spdlog::info("t = {} s: thruster {} efficiency {}{}", t, i + 1, efficiency(i), health.silent() ? " (silent)" : "");
+          spdlog::info("t = {} s: thruster {} efficiency {}{}", t, i + 1, fault.efficiency, fault.silent ? " (silent)" : "");
         }
-        simulator.set_efficiency(efficiency);
+        simulator.set_efficiency(faults.efficiency());
       }
       msg::ThrusterHealth external;
       while (health_in.take_next(external)) {
@@ -214,15 +185,10 @@ int main(int argc, char** argv) {
           status.rejected("hov/thruster_health", reason, external.header().source_sequence());
           continue;
         }
-        const auto i = static_cast<int>(external.thruster());
-        if (!external.silent()) told(i) = external.stuck() ? 0.0 : external.efficiency();
-        if (efficiency(i) != external.efficiency() || stuck[static_cast<std::size_t>(i)] != external.stuck()) {
-          efficiency(i) = external.efficiency();
-          stuck[static_cast<std::size_t>(i)] = external.stuck();
-          stuck_value(i) = external.stuck_value();
-          simulator.set_efficiency(efficiency);
-          spdlog::info("thruster {}: efficiency {}{}{}", i + 1, efficiency(i), external.stuck() ? " (stuck)" : "",
-                       external.silent() ? " (silent)" : "");
+        if (faults.inject(mw::to_fault(external))) {
+          simulator.set_efficiency(faults.efficiency());
+          spdlog::info("thruster {}: efficiency {}{}{}", external.thruster() + 1, external.efficiency(),
+                       external.stuck() ? " (stuck)" : "", external.silent() ? " (silent)" : "");
           // The vehicle keeps the fault state of record: republished on its own transient-local
           // writer, so it outlives the fault tool and a restarted allocator still learns it.
           health_out.write(external);
@@ -236,7 +202,9 @@ int main(int argc, char** argv) {
         while (!acknowledged && allocation_in.wait_new(until)) {
           const auto& handled = allocation_in.latest().handled_efficiency();
           acknowledged = true;
-          for (int i = 0; i < n; ++i) acknowledged = acknowledged && handled[static_cast<std::size_t>(i)] == told(i);
+          for (int i = 0; i < n; ++i) {
+            acknowledged = acknowledged && handled[static_cast<std::size_t>(i)] == faults.allocation_weights()(i);
+          }
         }
         if (!acknowledged) status.input_missing("the allocator did not acknowledge the fault state in time");
       }
@@ -273,6 +241,7 @@ int main(int argc, char** argv) {
         }
       } else {
         clock.wait_next();
+        status.clock_overruns(clock.skipped());
         command_in.poll();
         allocation_in.poll();  // only lockstep waits on it; taking it keeps the superseded count meaningful
         // Fresh: derives from state k - freshness_periods or later, received within the deadline.
@@ -310,9 +279,7 @@ int main(int argc, char** argv) {
                                       : "no fresh thruster command within the deadline: zero thrust");
       }
       state.header().stop(msg::SafetyStop{});
-      for (int i = 0; i < n; ++i) {
-        if (stuck[static_cast<std::size_t>(i)]) thrust(i) = stuck_value(i);
-      }
+      faults.apply_stuck(thrust);
       mw::to_vector(thrust, state.thrust_applied());
       simulator.step(thrust, current.velocity(), dt);
       current.step(dt);

@@ -84,9 +84,8 @@ TEST(AllocatorNode, CommandsEqualTheLibraryGarbageIsDroppedAndSilenceGivesZeroTh
   ASSERT_TRUE(node.running());
   Participant participant(domain);
   Writer<hov::msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer");
-  Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, "hov/thruster_command", "control_reader", {},
-                                                       false);
-  Reader<hov::msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_reader");
+  Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, "hov/thruster_command", hov::mw::queue("control_reader"));
+  Reader<hov::msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", hov::mw::mailbox("status_reader"));
   // The same allocation in-process, for comparison.
   const hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario).with_derived_seeds();
   const auto& thrusters = scenario.thrusters;
@@ -205,8 +204,7 @@ TEST(AllocatorNode, TwoVehiclesOnOneDomainDoNotAffectEachOther) {
   Participant participant(domain);
   Writer<hov::msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer");
   Writer<hov::msg::ThrusterHealthPubSubType> health_out(participant, "hov/thruster_health", "health_writer");
-  Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, "hov/thruster_command", "control_reader", {},
-                                                       false);
+  Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, "hov/thruster_command", hov::mw::queue("control_reader"));
   // Vehicle 1 loses thruster 5 completely; vehicle 2 is healthy.
   hov::msg::ThrusterHealth fault;
   fault.vehicle_id(1);

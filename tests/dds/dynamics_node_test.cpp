@@ -46,7 +46,7 @@ TEST(DynamicsNode, NothingWindsUpWhileTheVehicleAppliesASafetyZero) {
   hov::mw::Writer<msg::VehicleStatePubSubType> state_out(participant, "hov/state", "control_writer");
   hov::mw::Writer<msg::AllocationStatusPubSubType> allocation_out(participant, "hov/allocation_status", "control_writer");
   hov::mw::Writer<msg::SpeedCommandPubSubType> command_out(participant, "hov/speed_command", "control_writer");
-  hov::mw::Reader<msg::WrenchPubSubType> wrenches(participant, "hov/wrench", "control_reader", {}, false);
+  hov::mw::Reader<msg::WrenchPubSubType> wrenches(participant, "hov/wrench", hov::mw::queue("control_reader"));
 
   // The same controller in-process, stepped as the node must step it.
   const hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario).with_derived_seeds();

@@ -25,7 +25,7 @@ bool eventually_rejected(R& reader, std::uint64_t count) {
 TEST(Middleware, TypedWriterAndReaderExchangeTheLatestSample) {
   Participant participant(181);
   Writer<msg::WrenchPubSubType> writer(participant, "hov/wrench", "control_writer");
-  Reader<msg::WrenchPubSubType> reader(participant, "hov/wrench", "control_reader");
+  Reader<msg::WrenchPubSubType> reader(participant, "hov/wrench", mailbox("control_reader"));
   msg::Wrench sample;
   sample.vehicle_id(3);
   msg::Wrench got;
@@ -54,8 +54,9 @@ TEST(Middleware, MissedDeadlinesReachTheNode) {
   Participant participant(182);
   std::atomic<std::uint64_t> reported{0};
   Writer<msg::ThrusterCommandPubSubType> writer(participant, "hov/thruster_command", "control_writer");
-  Reader<msg::ThrusterCommandPubSubType> reader(participant, "hov/thruster_command", "control_reader",
-                                                [&](std::uint64_t total) { reported = total; });
+  Reader<msg::ThrusterCommandPubSubType>::Options options;
+  options.on_deadline_missed = [&](std::uint64_t total) { reported = total; };
+  Reader<msg::ThrusterCommandPubSubType> reader(participant, "hov/thruster_command", options);
   msg::ThrusterCommand command;
   command.thrust({0.1, 0.2, 0.3, 0.4, 0.5, 0.6});
   msg::ThrusterCommand got;
@@ -124,7 +125,7 @@ TEST(Middleware, HealthOfManyOtherKeysDoesNotCrowdOutARealFault) {
   // after 10 other (vehicle, thruster) keys, a real fault for this vehicle was silently dropped.
   Participant participant(185);
   Writer<msg::ThrusterHealthPubSubType> writer(participant, "hov/thruster_health", "health_writer");
-  Reader<msg::ThrusterHealthPubSubType> reader(participant, "hov/thruster_health", "health_reader", {}, false);
+  Reader<msg::ThrusterHealthPubSubType> reader(participant, "hov/thruster_health", hov::mw::queue("health_reader"));
   reader.accept_only_vehicle(1);
   for (int i = 0; i < 100 && (writer.matched() == 0 || reader.matched() == 0); ++i) std::this_thread::sleep_for(20ms);
   msg::ThrusterHealth health;

@@ -2,7 +2,7 @@
 // vehicle has finalized, and when a step stays open it says which topics that step lacks.
 //
 // This test publishes the seven step topics and the vehicle's ComponentStatus itself (DDS domains
-// 211 and 212), so it controls what arrives when: the vehicle says "finalized" while the last steps
+// 211, 212 and 215), so it controls what arrives when: the vehicle says "finalized" while the last steps
 // are still to come, as when a secured run on a loaded machine delivers them late (the CI failure
 // of Multihost.SecuredLockstepAOnThreeHosts...: 1915 of 2000 steps joined 1 s after "finalized").
 #include <gtest/gtest.h>
@@ -170,6 +170,27 @@ TEST(Monitor, AStepThatStaysOpenIsNamedWithTheTopicsItLacks) {
             std::string::npos)
       << err;
   EXPECT_EQ(test::read_csv(monitor.dir / "monitor.csv").rows.size(), 19u);  // the complete steps after it too
+  std::filesystem::remove_all(monitor.dir);
+}
+
+TEST(Monitor, StopSamplesOfStepsAlreadyJoinedDoNotKeepItWaiting) {
+  StepPublisher publisher(215);
+  MonitorRun monitor = start_monitor(215, "monitor_stop_samples");
+  ASSERT_TRUE(test::eventually([&] { return publisher.matched(); }, 20s)) << monitor.process->err();
+  for (std::uint64_t k = 0; k < 10; ++k) publisher.step(k);
+  publisher.vehicle_finalized();
+  // The stages still running after the vehicle ended repeat their stop outputs: the wrench and the
+  // thruster command of the last step, every 100 ms. They bring nothing new: the monitor gives up
+  // its grace after the last news (it waited as long as they came, until the launcher's timeout).
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (std::chrono::steady_clock::now() < until && monitor.process->wait_exit(0s) == -1) {
+    publisher.step(9, "hov/state hov/reference hov/current_estimate hov/speed_command hov/allocation_status");
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_EQ(monitor.process->wait_exit(0s), 3) << "still running 5 s after the vehicle ended\n" << monitor.process->err();
+  EXPECT_NE(monitor.process->err().find("10 of 20 steps recorded, 10 missing; step 10 lacks every topic"),
+            std::string::npos)
+      << monitor.process->err();
   std::filesystem::remove_all(monitor.dir);
 }
 

@@ -206,8 +206,7 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
 
   // The authorised-but-not-permitted identity: reading is allowed, writing thruster commands is not.
   hov::mw::Participant restricted(secured(domain, pki / "identities" / "intruder"));
-  hov::mw::Reader<hov::msg::VehicleStatePubSubType> restricted_states(restricted, "hov/state", "monitor_reader", {},
-                                                                      false);
+  hov::mw::Reader<hov::msg::VehicleStatePubSubType> restricted_states(restricted, "hov/state", hov::mw::queue("monitor_reader"));
   hov::msg::VehicleState state;
   std::size_t restricted_read = 0;
   if (!hov::test::eventually(

@@ -269,37 +269,6 @@ constexpr double kTrackingBound = 0.3;        // m: "tracking" = position error 
 constexpr double kTrackingMargin = 0.1;       // m: ... or within this of the undisturbed run's ...
 constexpr std::size_t kTrackingHold = 10;     // ... for this many consecutive states (1 s)
 
-/// ThreadSanitizer makes every process of a stack 5 to 15 times slower. On 2 cores a real-time
-/// stack (7 processes at 10 Hz, twice that with a second stack, plus a 3 kHz flood) then misses
-/// deadlines because of the instrumentation, not of the code: measured under TSan, the flood test
-/// saw one safety stop and did not track again within its hold, two stacks on one domain left the
-/// first with 0.39 m of error against the 0.3 m bound, while each passes alone on an idle machine.
-/// So under TSan the real-time performance checks (tracking bound, recovery time, no zero thrust
-/// after a stray sample) are printed, not asserted; the safety checks (thrust finite and within
-/// [-1, 1], every zero thrust a reported stop, nothing of another incarnation applied, duplicates
-/// reported) stay assertions, and the race reports are what a TSan run is for.
-#if defined(__SANITIZE_THREAD__)
-inline constexpr bool kRealTimeAsserted = false;
-#else
-inline constexpr bool kRealTimeAsserted = true;
-#endif
-
-}  // namespace hov::test
-
-/// EXPECT_TRUE(condition), except in a ThreadSanitizer build (see kRealTimeAsserted), where a
-/// failure is printed instead.
-#define HOV_EXPECT_REAL_TIME(condition)                                                                   \
-  do {                                                                                                    \
-    const bool hov_real_time_ok = (condition);                                                            \
-    if (::hov::test::kRealTimeAsserted) {                                                                 \
-      EXPECT_TRUE(hov_real_time_ok) << #condition;                                                        \
-    } else if (!hov_real_time_ok) {                                                                       \
-      std::printf("ThreadSanitizer build, real-time check not asserted: %s\n", #condition);              \
-    }                                                                                                     \
-  } while (0)
-
-namespace hov::test {
-
 /// Tracking on scenario (a), the scenario of the resilient stack.
 inline const Tracking& scenario_a_tracking() {
   static const Tracking tracking(std::string(HOV_SOURCE_DIR) + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml", kTrackingBound,

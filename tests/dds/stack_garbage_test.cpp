@@ -296,10 +296,9 @@ std::string describe(const std::vector<double>& values) {
 TEST(StackRealtime, GarbageOnEveryInputNeverReachesAThruster) {
   const auto dir = hov::test::temp_dir("stack_garbage");
   hov::mw::Participant observer(kDomain);
-  hov::mw::Reader<msg::VehicleStatePubSubType> states(observer, "hov/state", "monitor_reader", {}, false);
-  hov::mw::Reader<msg::ThrusterCommandPubSubType> commands(observer, "hov/thruster_command", "monitor_reader", {}, false);
-  hov::mw::Reader<msg::ComponentStatusPubSubType> component_status(observer, "hov/component_status", "status_reader", {},
-                                                                   false);
+  hov::mw::Reader<msg::VehicleStatePubSubType> states(observer, "hov/state", hov::mw::queue("monitor_reader"));
+  hov::mw::Reader<msg::ThrusterCommandPubSubType> commands(observer, "hov/thruster_command", hov::mw::queue("monitor_reader"));
+  hov::mw::Reader<msg::ComponentStatusPubSubType> component_status(observer, "hov/component_status", hov::mw::queue("status_reader"));
 
   hov::mw::Participant garbage(kDomain);
   hov::mw::Writer<msg::VehicleStatePubSubType> state_out(garbage, "hov/state", "control_writer");

@@ -38,12 +38,12 @@ class StackObserver {
   /// On another network than the local default (a test host's bridge, a discovery server).
   explicit StackObserver(const mw::ParticipantOptions& network)
       : participant_(network),
-        states_(participant_, "hov/state", "monitor_reader", {}, false),
-        references_(participant_, "hov/reference", "monitor_reader", {}, false),
-        statuses_(participant_, "hov/component_status", "status_reader", {}, false),
-        allocations_(participant_, "hov/allocation_status", "monitor_reader", {}, false),
-        wrenches_(participant_, "hov/wrench", "monitor_reader", {}, false),
-        commands_(participant_, "hov/thruster_command", "monitor_reader", {}, false) {}
+        states_(participant_, "hov/state", hov::mw::queue("monitor_reader")),
+        references_(participant_, "hov/reference", hov::mw::queue("monitor_reader")),
+        statuses_(participant_, "hov/component_status", hov::mw::queue("status_reader")),
+        allocations_(participant_, "hov/allocation_status", hov::mw::queue("monitor_reader")),
+        wrenches_(participant_, "hov/wrench", hov::mw::queue("monitor_reader")),
+        commands_(participant_, "hov/thruster_command", hov::mw::queue("monitor_reader")) {}
 
   void drain() {
     msg::VehicleState state;

@@ -123,7 +123,7 @@ std::unique_ptr<Player> make_player(const std::string& type, mw::Participant& p,
 template <class PubSub>
 class Pacer {
  public:
-  Pacer(mw::Participant& participant, const std::string& topic) : reader_(participant, topic, "monitor_reader", {}, false) {}
+  Pacer(mw::Participant& participant, const std::string& topic) : reader_(participant, topic, mw::queue("monitor_reader")) {}
   bool wait_for(std::uint64_t sequence, Clock::time_point until) {
     while (!mw::stop_requested()) {
       while (reader_.take_next(sample_)) {

@@ -58,8 +58,8 @@ class FaultClient {
   FaultClient(const mw::ParticipantOptions& network, unsigned vehicle_id)
       : participant_(network),
         health_out_(participant_, "hov/thruster_health", "health_writer"),
-        allocation_in_(participant_, "hov/allocation_status", "monitor_reader", {}, false),
-        state_in_(participant_, "hov/state", "monitor_reader", {}, false),
+        allocation_in_(participant_, "hov/allocation_status", mw::queue("monitor_reader")),
+        state_in_(participant_, "hov/state", mw::queue("monitor_reader")),
         vehicle_id_(vehicle_id) {
     allocation_in_.accept_only_vehicle(vehicle_id);
     state_in_.accept_only_vehicle(vehicle_id);

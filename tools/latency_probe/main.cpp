@@ -37,7 +37,7 @@ template <class PubSubType>
 class TracedTopic {
  public:
   TracedTopic(mw::NodeApp& app, mw::Participant& participant, mw::Wakeup& wakeup, const char* topic)
-      : reader_(participant, topic, "monitor_reader", {}, false), topic_(static_cast<trace::Topic>(mw::trace_topic_code(topic))) {
+      : reader_(participant, topic, mw::queue("monitor_reader")), topic_(static_cast<trace::Topic>(mw::trace_topic_code(topic))) {
     reader_.accept_only_vehicle(app.vehicle_id());
     reader_.set_wakeup(&wakeup);
   }
@@ -102,8 +102,7 @@ int main(int argc, char** argv) {
     auto speeds = traced(std::type_identity<msg::SpeedCommandPubSubType>{}, "hov/speed_command");
     auto wrenches = traced(std::type_identity<msg::WrenchPubSubType>{}, "hov/wrench");
     auto commands = traced(std::type_identity<msg::ThrusterCommandPubSubType>{}, "hov/thruster_command");
-    mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", "status_reader", {},
-                                                                false);
+    mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", mw::queue("status_reader"));
     component_status.accept_only_vehicle(app.vehicle_id());
     component_status.set_wakeup(&wakeup);
 

@@ -8,8 +8,9 @@
 // complete (else exit 3). Real time: a step still incomplete when a step `skip_after` later is
 // complete is counted missing and skipped (a killed node, a lost sample).
 // The run ends when the scenario's last step is recorded, when the vehicle has said "finalized" and
-// no sample arrived for `finish_grace` seconds (samples still in flight keep the monitor waiting:
-// a secured run on a loaded machine delivers them up to a second late), or on SIGINT/SIGTERM.
+// no sample filled an open step for `finish_grace` seconds (samples still in flight keep the
+// monitor waiting: a secured run on a loaded machine delivers them up to a second late; repeated
+// and stop samples of steps already joined do not), or on SIGINT/SIGTERM.
 // What was joined is reported, with the number of steps missing, the topics the first open step
 // lacks and the samples DDS reported lost (dropped from a writer's history before this reader
 // acknowledged them: they will never arrive).
@@ -34,14 +35,16 @@ using namespace hov;
 
 using Partial = mw::StepSamples;
 
-/// Takes every queued sample of one topic into the partial records; returns how many it took.
+/// Takes every queued sample of one topic into the partial records; returns how many filled a
+/// topic of an open step that was empty (news; a repeated or stop sample of a step already
+/// joined is not, so the stop outputs of stages still running after the vehicle ended do not
+/// keep the monitor waiting).
 template <class PubSub, class Field>
 std::uint64_t drain(mw::Reader<PubSub>& reader, std::map<std::uint64_t, Partial>& pending, std::uint64_t first_open,
            Field field, mw::NodeStatus& status, const mw::NodeLimits& limits, std::uint64_t max_open) {
   typename PubSub::type sample;
-  std::uint64_t taken = 0;
+  std::uint64_t filled = 0;
   while (reader.take_next(sample)) {
-    ++taken;
     status.sample_in();
     const std::uint64_t k = sample.header().source_sequence();
     if (const char* reason = mw::check_sample(sample, limits)) {  // garbage is no part of the run
@@ -53,9 +56,11 @@ std::uint64_t drain(mw::Reader<PubSub>& reader, std::map<std::uint64_t, Partial>
       continue;
     }
     if (k < first_open) continue;  // a repeated sample of a step already recorded
-    (pending[k].*field) = sample;
+    auto& slot = pending[k].*field;
+    if (!slot) ++filled;
+    slot = sample;
   }
-  return taken;
+  return filled;
 }
 
 }  // namespace
@@ -82,8 +87,7 @@ int main(int argc, char** argv) {
     mw::Wakeup wakeup;
     auto reader = [&](auto tag, const char* topic) {
       using PubSub = typename decltype(tag)::type;
-      auto r = std::make_unique<mw::Reader<PubSub>>(participant, topic, "monitor_reader",
-                                                    typename mw::Reader<PubSub>::DeadlineCallback{}, false);
+      auto r = std::make_unique<mw::Reader<PubSub>>(participant, topic, mw::queue("monitor_reader"));
       r->accept_only_vehicle(app.vehicle_id());
       r->set_wakeup(&wakeup);
       return r;
@@ -98,8 +102,7 @@ int main(int argc, char** argv) {
 
     // The vehicle's last ComponentStatus says "finalized": what has not arrived `finish_grace` after
     // it and after the last sample that did arrive never will.
-    mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", "status_reader", {},
-                                                                false);
+    mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", mw::queue("status_reader"));
     component_status.accept_only_vehicle(app.vehicle_id());
     std::optional<std::chrono::steady_clock::time_point> vehicle_done;
     auto last_arrival = std::chrono::steady_clock::now();
@@ -128,14 +131,14 @@ int main(int argc, char** argv) {
         }
       }
       const auto& limits = app.params().limits;
-      const std::uint64_t taken = drain(*states, pending, next, &Partial::state, status, limits, total) +
+      const std::uint64_t filled = drain(*states, pending, next, &Partial::state, status, limits, total) +
                                   drain(*references, pending, next, &Partial::reference, status, limits, total) +
                                   drain(*estimates, pending, next, &Partial::estimate, status, limits, total) +
                                   drain(*speeds, pending, next, &Partial::speed, status, limits, total) +
                                   drain(*wrenches, pending, next, &Partial::wrench, status, limits, total) +
                                   drain(*commands, pending, next, &Partial::command, status, limits, total) +
                                   drain(*allocations, pending, next, &Partial::allocation, status, limits, total);
-      if (taken > 0) last_arrival = std::chrono::steady_clock::now();
+      if (filled > 0) last_arrival = std::chrono::steady_clock::now();
       while (next < total && !pending.empty()) {
         auto it = pending.begin();
         if (it->first > next) {  // nothing at all of step `next` (real time: skipped by the stack)

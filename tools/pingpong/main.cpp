@@ -60,7 +60,7 @@ int run_pong(const Options& o) {
   mw::Participant participant(o.participant);
   mw::raise_control_thread(o.realtime);
   const double deadline = 2.5 / o.rate;
-  mw::Reader<msg::VehicleStatePubSubType> ping_in(participant, "bench/ping", "control_reader", {}, true, deadline);
+  mw::Reader<msg::VehicleStatePubSubType> ping_in(participant, "bench/ping", mw::mailbox("control_reader", deadline));
   mw::Writer<msg::VehicleStatePubSubType> pong_out(participant, "bench/pong", "control_writer", deadline);
   msg::VehicleState ping, pong;
   fill(pong, o.thrusters);
@@ -94,7 +94,7 @@ int run_ping(const Options& o) {
   const double period = 1.0 / o.rate;
   const double deadline = 2.5 * period;
   mw::Writer<msg::VehicleStatePubSubType> ping_out(participant, "bench/ping", "control_writer", deadline);
-  mw::Reader<msg::VehicleStatePubSubType> pong_in(participant, "bench/pong", "control_reader", {}, true, deadline);
+  mw::Reader<msg::VehicleStatePubSubType> pong_in(participant, "bench/pong", mw::mailbox("control_reader", deadline));
   if (!wait_matched([&] { return ping_out.matched() > 0 && pong_in.matched() > 0; }, o.match_timeout)) {
     spdlog::error("no pong matched within {} s (is hov_pingpong pong running with the same --domain, --rate and transport?)",
                   o.match_timeout);
@@ -133,7 +133,8 @@ int run_ping(const Options& o) {
   ping.header().source_sequence(kEnd);
   ping_out.write(ping);
   out.close();
-  spdlog::info("{} pings answered after the warm-up, {} lost", written, lost);
+  spdlog::info("{} pings answered after the warm-up, {} lost, {} period boundaries skipped (overruns)", written, lost,
+               clock.skipped());
   if (!out) {
     spdlog::error("cannot write {}", o.output);
     return 1;

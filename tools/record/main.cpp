@@ -59,7 +59,7 @@ class TypedChannel : public Channel {
  public:
   TypedChannel(mw::Participant& participant, const std::string& topic, const std::string& profile, int vehicle_id,
                mw::Wakeup& wakeup, record::McapWriter& writer)
-      : reader_(participant, topic, profile, {}, false), topic_(writer, topic) {
+      : reader_(participant, topic, mw::queue(profile)), topic_(writer, topic) {
     if (vehicle_id >= 0) reader_.accept_only_vehicle(static_cast<unsigned>(vehicle_id));
     reader_.set_wakeup(&wakeup);
   }

@@ -115,7 +115,7 @@ int run_list(const mw::ParticipantOptions& network, double wait) {
 template <class PubSub>
 int run_echo(mw::Participant& participant, const std::string& topic, int vehicle_id, bool yaml, long count) {
   mw::Wakeup wakeup;
-  mw::Reader<PubSub> reader(participant, topic, reader_profile(topic), {}, false);
+  mw::Reader<PubSub> reader(participant, topic, mw::queue(reader_profile(topic)));
   if (vehicle_id >= 0) reader.accept_only_vehicle(static_cast<unsigned>(vehicle_id));
   reader.set_wakeup(&wakeup);
   topic::Emitter emitter(yaml);
@@ -140,7 +140,7 @@ template <class PubSub>
 int run_hz(mw::Participant& participant, const std::string& topic, int vehicle_id, double window, double deadline,
            long count) {
   mw::Wakeup wakeup;
-  mw::Reader<PubSub> reader(participant, topic, "monitor_reader", {}, false, deadline);
+  mw::Reader<PubSub> reader(participant, topic, mw::queue("monitor_reader", deadline));
   if (vehicle_id >= 0) reader.accept_only_vehicle(static_cast<unsigned>(vehicle_id));
   reader.set_wakeup(&wakeup);
   typename PubSub::type sample;

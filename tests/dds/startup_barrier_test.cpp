@@ -1,0 +1,61 @@
+// mw::StartupBarrier: the vehicle's wait for the stack before state 0 (DDS domain 213).
+#include "middleware/startup_barrier.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "hov_msgsPubSubTypes.h"
+#include "stack_support.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using namespace hov;
+
+constexpr int kDomain = 213;
+
+void publish_status(mw::Writer<msg::ComponentStatusPubSubType>& writer, unsigned vehicle, const char* component,
+                    const char* state) {
+  msg::ComponentStatus status;
+  status.vehicle_id(vehicle);
+  status.component_name(component);
+  status.lifecycle_state(state);
+  writer.write(status);
+}
+
+TEST(StartupBarrier, PassesOnceEveryComponentIsReadyAndTheEndpointsAreMatched) {
+  mw::Participant participant(kDomain);
+  mw::Writer<msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_writer");
+  mw::StartupBarrier barrier(participant, 1, {"monitor", "recorder"});
+  std::atomic<bool> endpoints{false};
+  std::thread stack([&] {
+    publish_status(statuses, 1, "monitor", "inactive");   // not yet
+    publish_status(statuses, 2, "recorder", "ready");     // another vehicle's recorder: not ours
+    std::this_thread::sleep_for(300ms);
+    publish_status(statuses, 1, "monitor", "ready");
+    publish_status(statuses, 1, "recorder", "active");
+    std::this_thread::sleep_for(300ms);
+    endpoints = true;
+  });
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_TRUE(barrier.wait([&] { return endpoints.load(); }, 30s));
+  // Not before the endpoint condition (set 600 ms in): the barrier waited for it.
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 550ms);
+  EXPECT_EQ(barrier.missing_components(), "");
+  stack.join();
+}
+
+TEST(StartupBarrier, GivesUpAtTheTimeoutAndNamesWhoIsMissing) {
+  mw::Participant participant(kDomain);
+  mw::Writer<msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_writer");
+  mw::StartupBarrier barrier(participant, 1, {"monitor", "recorder"});
+  ASSERT_TRUE(test::eventually([&] { return statuses.matched() > 0; }, 20s));
+  publish_status(statuses, 1, "monitor", "ready");
+  publish_status(statuses, 3, "recorder", "ready");  // another vehicle's
+  EXPECT_FALSE(barrier.wait([] { return true; }, 500ms));
+  EXPECT_EQ(barrier.missing_components(), "recorder");
+}
+
+}  // namespace
