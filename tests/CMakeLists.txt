@@ -64,7 +64,7 @@ set_tests_properties(report_cli PROPERTIES LABELS cli TIMEOUT 300)
 # Command line of the stack's programs (DDS domain 65).
 add_test(NAME node_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/node_cli.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 65)
 set(HOV_NODE_CLI_ENV ${HOV_DDS_TEST_ENV})
-if(HOV_SANITIZE)
+if(HOV_SANITIZE OR HOV_TSAN)  # both runtimes intercept mlockall and report success
   list(APPEND HOV_NODE_CLI_ENV HOV_SANITIZED=1)
 endif()
 set_tests_properties(node_cli PROPERTIES LABELS cli ENVIRONMENT "${HOV_NODE_CLI_ENV}")

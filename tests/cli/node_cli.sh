@@ -97,7 +97,7 @@ if command -v setpriv >/dev/null && command -v prlimit >/dev/null && [ "$(id -u)
     "$bin/hov_reference" --scenario "$scenario" --domain "$domain" --cpu 1023 --fifo 20 --mlockall
   status=$?
   out="$(cat "$tmp/out.txt")"
-  # (AddressSanitizer intercepts mlockall and always succeeds: no memory warning in that build.)
+  # (AddressSanitizer and ThreadSanitizer intercept mlockall and always succeed: no memory warning there.)
   memory_refused=1
   [ "${HOV_SANITIZED:-0}" = 1 ] || grep -qF "cannot lock memory" <<<"$out" || memory_refused=0
   if [ $status -ne 0 ] || ! grep -qF "cannot pin to CPU 1023" <<<"$out" || ! grep -qF "cannot use SCHED_FIFO priority 20" <<<"$out" \

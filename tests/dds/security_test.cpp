@@ -289,7 +289,8 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   for (const auto& [k, o] : observer.observed()) {
     if (!o.zero_thrust) ++states_with_thrust;
   }
-  EXPECT_GT(states_with_thrust, 250u);
+  std::printf("%zu states with thrust\n", states_with_thrust);
+  HOV_EXPECT_REAL_TIME(states_with_thrust > 250u);  // the stack kept controlling through the attacks
   for (const auto& [k, c] : observer.commands()) {
     for (double t : c.thrust()) ASSERT_NE(t, 0.9) << "state " << k;
   }

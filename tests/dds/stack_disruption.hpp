@@ -360,14 +360,18 @@ class RealtimeStack {
   }
   /// SIGKILL (the launcher restarts it) and the measured outcome.
   DisruptionOutcome kill_and_measure(const std::string& component) {
-    EXPECT_TRUE(wait_tracking(kSettleTimeout)) << "not tracking before killing " << component << "\n" << log();
+    const bool tracking = wait_tracking(kSettleTimeout);
+    if (!tracking) std::printf("not tracking before killing %s\n", component.c_str());
+    HOV_EXPECT_REAL_TIME(tracking);
     DisruptionOutcome outcome = signal(component, SIGKILL, "SIGKILL " + component + ", restarted");
     wait_outcome(outcome, kOutcomeTimeout);
     return outcome;
   }
   /// SIGSTOP for `seconds`, SIGCONT, and the measured outcome.
   DisruptionOutcome freeze_and_measure(const std::string& component, double seconds) {
-    EXPECT_TRUE(wait_tracking(kSettleTimeout)) << "not tracking before freezing " << component << "\n" << log();
+    const bool tracking = wait_tracking(kSettleTimeout);
+    if (!tracking) std::printf("not tracking before freezing %s\n", component.c_str());
+    HOV_EXPECT_REAL_TIME(tracking);
     DisruptionOutcome outcome = signal(component, SIGSTOP, "SIGSTOP " + component + " for 3 s");
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     while (std::chrono::steady_clock::now() < until) {

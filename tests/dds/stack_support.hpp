@@ -175,10 +175,15 @@ inline Csv read_csv(const std::filesystem::path& path) {
 /// deadlines because of the instrumentation, not of the code: measured under TSan, the flood test
 /// saw one safety stop and did not track again within its hold, two stacks on one domain left the
 /// first with 0.39 m of error against the 0.3 m bound, while each passes alone on an idle machine.
-/// So under TSan the real-time performance checks (tracking bound, recovery time, no zero thrust
-/// after a stray sample) are printed, not asserted; the safety checks (thrust finite and within
-/// [-1, 1], every zero thrust a reported stop, nothing of another incarnation applied, duplicates
-/// reported) stay assertions, and the race reports are what a TSan run is for.
+/// In the whole TSan suite (2026-12-19) the same held for the chaos run (never tracking within
+/// 120 s at 10 Hz), the restart tests (the vehicle's own deadline expiring before a stage's stop
+/// arrived, tracking not back within the window), the latency tool (fewer than 180 complete
+/// steps of 199) and the security test (fewer states with thrust while under attack).
+/// So under TSan the real-time performance checks (tracking, recovery time, which stage reports a
+/// stop first, no zero thrust after a stray sample, steps complete) are printed, not asserted; the
+/// safety checks (thrust finite and within [-1, 1], zero thrust within two deadlines of a loss and
+/// reported as a stop, nothing of another incarnation applied, duplicates reported, nothing let in
+/// by DDS Security) stay assertions, and the race reports are what a TSan run is for.
 #if defined(__SANITIZE_THREAD__)
 inline constexpr bool kRealTimeAsserted = false;
 #else
