@@ -37,6 +37,9 @@
 
 namespace hov::mw {
 
+template <class PubSub>
+struct TopicSpec;  // middleware/topics.hpp: the table of the system's topics
+
 class MiddlewareError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -210,6 +213,9 @@ class Writer {
   ~Writer() {
     if (writer_ != nullptr) publisher_->delete_datawriter(writer_);
   }
+  /// A writer of `topic` with the table's writer profile (middleware/topics.hpp).
+  Writer(Participant& participant, const TopicSpec<PubSubType>& topic, double deadline_seconds = 0.0)
+      : Writer(participant, topic.name, topic.writer_profile, deadline_seconds) {}
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -283,10 +289,11 @@ struct ReaderMode {
   bool mailbox = true;
   double deadline_seconds = 0.0;  ///< > 0 replaces the profile's requested deadline
 };
-inline ReaderMode mailbox(std::string profile, double deadline_seconds = 0.0) {
+/// (An empty profile, with a TopicSpec: the table's reader profile of that topic.)
+inline ReaderMode mailbox(std::string profile = "", double deadline_seconds = 0.0) {
   return ReaderMode{std::move(profile), true, deadline_seconds};
 }
-inline ReaderMode queue(std::string profile, double deadline_seconds = 0.0) {
+inline ReaderMode queue(std::string profile = "", double deadline_seconds = 0.0) {
   return ReaderMode{std::move(profile), false, deadline_seconds};
 }
 
@@ -325,6 +332,9 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   }
   Reader(Participant& participant, const std::string& topic, const ReaderMode& mode)
       : Reader(participant, topic, options_of(mode)) {}
+  /// A reader of `topic` (middleware/topics.hpp); mode.profile empty: the table's reader profile.
+  Reader(Participant& participant, const TopicSpec<PubSubType>& topic, ReaderMode mode)
+      : Reader(participant, topic.name, with_profile(std::move(mode), topic.reader_profile)) {}
   ~Reader() override {
     if (reader_ != nullptr) {
       reader_->set_listener(nullptr);
@@ -452,6 +462,10 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     if (received_ns != nullptr) *received_ns = latest_received_ns_;
     if (received_steady_ns != nullptr) *received_steady_ns = latest_received_steady_ns_;
     fresh_ = false;
+  }
+  static ReaderMode with_profile(ReaderMode mode, const char* fallback) {
+    if (mode.profile.empty()) mode.profile = fallback;
+    return mode;
   }
   static Options options_of(const ReaderMode& mode) {
     Options options;

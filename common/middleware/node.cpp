@@ -1,4 +1,5 @@
 #include "middleware/node.hpp"
+#include "middleware/topics.hpp"
 
 #include <execinfo.h>
 #include <unistd.h>
@@ -38,7 +39,7 @@ void install_crash_reporter() {
 
 NodeStatus::NodeStatus(Participant& participant, std::string component, unsigned vehicle_id, double status_period,
                        double control_period)
-    : writer_(participant, "hov/component_status", "status_writer"),
+    : writer_(participant, topic::component_status),
       component_(std::move(component)),
       status_period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(status_period))),

@@ -215,22 +215,6 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
   return 0;
 }
 
-std::uint32_t trace_topic_code(const char* topic) {
-  static constexpr std::pair<const char*, std::uint32_t> kCodes[] = {
-      {"hov/state", msg::TRACE_STATE},
-      {"hov/reference", msg::TRACE_REFERENCE},
-      {"hov/current_estimate", msg::TRACE_CURRENT_ESTIMATE},
-      {"hov/speed_command", msg::TRACE_SPEED_COMMAND},
-      {"hov/wrench", msg::TRACE_WRENCH},
-      {"hov/thruster_command", msg::TRACE_THRUSTER_COMMAND},
-      {"hov/allocation_status", msg::TRACE_ALLOCATION_STATUS},
-  };
-  for (const auto& [name, code] : kCodes) {
-    if (std::strcmp(name, topic) == 0) return code;
-  }
-  return msg::TRACE_NONE;
-}
-
 bool take_thruster_health(Reader<msg::ThrusterHealthPubSubType>& reader, ThrusterVector& efficiency, NodeStatus& status,
                           const NodeLimits& limits) {
   bool changed = false;

@@ -29,6 +29,7 @@
 #include "core/config.hpp"
 #include "middleware/dds.hpp"
 #include "middleware/node.hpp"
+#include "middleware/topics.hpp"
 #include "middleware/validation.hpp"
 #include "safety/source_guard.hpp"
 #include "sim/scenario.hpp"
@@ -172,10 +173,6 @@ struct StepStart {
   double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - steady).count(); }
 };
 
-/// The TRACE_* code (idl/hov_msgs.idl) of a control topic name ("hov/state" -> TRACE_STATE);
-/// TRACE_NONE for the others.
-std::uint32_t trace_topic_code(const char* topic);
-
 /// Fills an output's header for the latency trace: the source fields (sequence, simulation time) of
 /// `source`, step_start_ns (the wall clock taken when the step began, before the computation), and
 /// one InputStamp per input used, trigger first (unused slots cleared). Never allocates.
@@ -213,6 +210,10 @@ class Input {
  public:
   using Sample = typename PubSubType::type;
 
+  /// An input of `topic`, read with the table's stage profile (middleware/topics.hpp).
+  Input(NodeApp& app, Participant& participant, NodeStatus& status, const TopicSpec<PubSubType>& topic,
+        InputOptions options = {})
+      : Input(app, participant, status, topic.name, std::move(options)) {}
   Input(NodeApp& app, Participant& participant, NodeStatus& status, const char* topic, InputOptions options = {})
       : status_(status),
         limits_(app.params().limits),

@@ -3,6 +3,7 @@
 #include <thread>
 
 #include "middleware/node.hpp"
+#include "middleware/topics.hpp"
 
 namespace hov::mw {
 
@@ -17,7 +18,7 @@ ReaderOptions<msg::ComponentStatus> status_options(unsigned vehicle_id) {
 }  // namespace
 
 StartupBarrier::StartupBarrier(Participant& participant, unsigned vehicle_id, std::vector<std::string> components)
-    : statuses_(participant, "hov/component_status", status_options(vehicle_id)), components_(std::move(components)) {}
+    : statuses_(participant, topic::component_status.name, status_options(vehicle_id)), components_(std::move(components)) {}
 
 void StartupBarrier::take_statuses() {
   msg::ComponentStatus status;

@@ -5,6 +5,7 @@
 
 #include "core/angles.hpp"
 #include "middleware/convert.hpp"
+#include "middleware/topics.hpp"
 
 namespace hov::mw {
 
@@ -57,13 +58,13 @@ std::string StepSamples::missing_topics() const {
     if (!out.empty()) out += ", ";
     out += topic;
   };
-  add(state.has_value(), "hov/state");
-  add(reference.has_value(), "hov/reference");
-  add(estimate.has_value(), "hov/current_estimate");
-  add(speed.has_value(), "hov/speed_command");
-  add(wrench.has_value(), "hov/wrench");
-  add(command.has_value(), "hov/thruster_command");
-  add(allocation.has_value(), "hov/allocation_status");
+  add(state.has_value(), topic::state.name);
+  add(reference.has_value(), topic::reference.name);
+  add(estimate.has_value(), topic::current_estimate.name);
+  add(speed.has_value(), topic::speed_command.name);
+  add(wrench.has_value(), topic::wrench.name);
+  add(command.has_value(), topic::thruster_command.name);
+  add(allocation.has_value(), topic::allocation_status.name);
   return out;
 }
 

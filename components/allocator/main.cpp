@@ -42,13 +42,13 @@ int main(int argc, char** argv) {
     mw::Wakeup wakeup;
     mw::InputOptions wrench_options;
     wrench_options.wakeup = &wakeup;
-    mw::Input<msg::WrenchPubSubType> wrench_in(app, participant, status, "hov/wrench", wrench_options);
-    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", mw::queue("health_reader"));
+    mw::Input wrench_in(app, participant, status, mw::topic::wrench, wrench_options);
+    mw::Reader health_in(participant, mw::topic::thruster_health, mw::queue());
     health_in.accept_only_vehicle(app.vehicle_id());
     health_in.set_wakeup(&wakeup);
-    mw::Writer<msg::AllocationStatusPubSubType> status_out(participant, "hov/allocation_status", "control_writer",
+    mw::Writer status_out(participant, mw::topic::allocation_status,
                                                            app.deadline());
-    mw::Writer<msg::ThrusterCommandPubSubType> command_out(participant, "hov/thruster_command", "control_writer",
+    mw::Writer command_out(participant, mw::topic::thruster_command,
                                                            app.deadline());
     spdlog::info("{} thrusters, method {}", n, alloc::to_string(scenario.allocator.method));
 

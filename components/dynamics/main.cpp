@@ -42,10 +42,10 @@ int main(int argc, char** argv) {
     dyn::AdaptiveDynamicsController controller;
     controller.configure(scenario.dynamics, nominal_model, scenario.control_period);
 
-    mw::Input<msg::SpeedCommandPubSubType> command_in(app, participant, status, "hov/speed_command");
-    mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
-    mw::Input<msg::AllocationStatusPubSubType> allocation_in(app, participant, status, "hov/allocation_status");
-    mw::Writer<msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer", app.deadline());
+    mw::Input command_in(app, participant, status, mw::topic::speed_command);
+    mw::Input state_in(app, participant, status, mw::topic::state);
+    mw::Input allocation_in(app, participant, status, mw::topic::allocation_status);
+    mw::Writer wrench_out(participant, mw::topic::wrench, app.deadline());
     msg::Wrench wrench;
     wrench.vehicle_id(app.vehicle_id());
     const auto deadline = app.input_deadline();

@@ -41,10 +41,10 @@ int main(int argc, char** argv) {
     controller.configure(scenario.kinematics, scenario.control_period);
     ref::ReferencePreview preview;
 
-    mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
-    mw::Input<msg::ReferencePubSubType> reference_in(app, participant, status, "hov/reference");
-    mw::Input<msg::CurrentEstimatePubSubType> estimate_in(app, participant, status, "hov/current_estimate");
-    mw::Writer<msg::SpeedCommandPubSubType> command_out(participant, "hov/speed_command", "control_writer",
+    mw::Input state_in(app, participant, status, mw::topic::state);
+    mw::Input reference_in(app, participant, status, mw::topic::reference);
+    mw::Input estimate_in(app, participant, status, mw::topic::current_estimate);
+    mw::Writer command_out(participant, mw::topic::speed_command,
                                                         app.deadline());
     msg::SpeedCommand command;
     command.vehicle_id(app.vehicle_id());

@@ -49,17 +49,17 @@ int main(int argc, char** argv) {
                          scenario.control_period);
     ref::ReferencePreview preview;
 
-    mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
-    mw::Input<msg::ReferencePubSubType> reference_in(app, participant, status, "hov/reference");
-    mw::Input<msg::CurrentEstimatePubSubType> estimate_in(app, participant, status, "hov/current_estimate");
-    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", mw::queue("health_reader"));
+    mw::Input state_in(app, participant, status, mw::topic::state);
+    mw::Input reference_in(app, participant, status, mw::topic::reference);
+    mw::Input estimate_in(app, participant, status, mw::topic::current_estimate);
+    mw::Reader health_in(participant, mw::topic::thruster_health, mw::queue());
     health_in.accept_only_vehicle(app.vehicle_id());
-    mw::Writer<msg::ThrusterCommandPubSubType> command_out(participant, "hov/thruster_command", "control_writer",
+    mw::Writer command_out(participant, mw::topic::thruster_command,
                                                            app.deadline());
-    mw::Writer<msg::AllocationStatusPubSubType> allocation_out(participant, "hov/allocation_status", "control_writer",
+    mw::Writer allocation_out(participant, mw::topic::allocation_status,
                                                                app.deadline());
-    mw::Writer<msg::SpeedCommandPubSubType> speed_out(participant, "hov/speed_command", "control_writer", app.deadline());
-    mw::Writer<msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer", app.deadline());
+    mw::Writer speed_out(participant, mw::topic::speed_command, app.deadline());
+    mw::Writer wrench_out(participant, mw::topic::wrench, app.deadline());
 
     ThrusterVector efficiency = ThrusterVector::Ones(n);
     msg::ThrusterCommand command;

@@ -28,8 +28,8 @@ int main(int argc, char** argv) {
     obs::CurrentObserver observer;
     observer.configure(scenario.observer, scenario.control_period);
 
-    mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
-    mw::Writer<msg::CurrentEstimatePubSubType> estimate_out(participant, "hov/current_estimate", "control_writer",
+    mw::Input state_in(app, participant, status, mw::topic::state);
+    mw::Writer estimate_out(participant, mw::topic::current_estimate,
                                                             app.deadline());
     msg::CurrentEstimate estimate;
     estimate.vehicle_id(app.vehicle_id());

@@ -25,8 +25,8 @@ int main(int argc, char** argv) {
     const int points = scenario.preview_points_needed();
     ref::ReferencePreview preview;
 
-    mw::Input<msg::VehicleStatePubSubType> state_in(app, participant, status, "hov/state");
-    mw::Writer<msg::ReferencePubSubType> reference_out(participant, "hov/reference", "control_writer", app.deadline());
+    mw::Input state_in(app, participant, status, mw::topic::state);
+    mw::Writer reference_out(participant, mw::topic::reference, app.deadline());
     msg::Reference reference;
     reference.vehicle_id(app.vehicle_id());
     reference.step_period(scenario.control_period);

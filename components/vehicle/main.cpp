@@ -89,12 +89,12 @@ int main(int argc, char** argv) {
 
     const std::uint64_t incarnation = safety::new_incarnation();
     spdlog::info("incarnation {:016x}", incarnation);
-    mw::Writer<msg::VehicleStatePubSubType> state_out(participant, "hov/state", "control_writer", app.deadline());
-    mw::Writer<msg::ThrusterHealthPubSubType> health_out(participant, "hov/thruster_health", "health_writer");
+    mw::Writer state_out(participant, mw::topic::state, app.deadline());
+    mw::Writer health_out(participant, mw::topic::thruster_health);
     // No command is admitted before state 0 (ceiling 0, and the incarnation nobody knows yet).
     mw::InputOptions command_options;
     command_options.ceiling = 0;
-    mw::Input<msg::ThrusterCommandPubSubType> command_in(app, participant, status, "hov/thruster_command",
+    mw::Input command_in(app, participant, status, mw::topic::thruster_command,
                                                          command_options);
     command_in.require_incarnation(incarnation);
     // Another vehicle with this id: any hov/state of this vehicle id from a writer that is not ours.
@@ -112,13 +112,13 @@ int main(int argc, char** argv) {
       last_foreign_ns = origin.received_ns;
       return "another vehicle's state";
     };
-    mw::Reader<msg::VehicleStatePubSubType> state_watch_in(participant, "hov/state", state_watch);
+    mw::Reader<msg::VehicleStatePubSubType> state_watch_in(participant, mw::topic::state.name, state_watch);
     auto foreign_vehicle = [&]() -> const char* {
       const bool duplicate = foreign_run.load() >= 3 && mw::steady_time_ns() - last_foreign_ns.load() <= foreign_window_ns;
       return duplicate ? "hov/state" : nullptr;
     };
-    mw::Input<msg::AllocationStatusPubSubType> allocation_in(app, participant, status, "hov/allocation_status");
-    mw::Reader<msg::ThrusterHealthPubSubType> health_in(participant, "hov/thruster_health", mw::queue("health_reader"));
+    mw::Input allocation_in(app, participant, status, mw::topic::allocation_status);
+    mw::Reader health_in(participant, mw::topic::thruster_health, mw::queue());
     health_in.accept_only_vehicle(app.vehicle_id());
 
     const bool lockstep = app.mode() == mw::RunMode::lockstep;

@@ -1,4 +1,5 @@
-// mw::StartupBarrier: the vehicle's wait for the stack before state 0 (DDS domain 213).
+// mw::StartupBarrier: the vehicle's wait for the stack before state 0 (DDS domains 213 and 216: ctest
+// runs each test case as its own process, in parallel, and component statuses are transient local).
 #include "middleware/startup_barrier.hpp"
 
 #include <gtest/gtest.h>
@@ -14,7 +15,6 @@ namespace {
 using namespace std::chrono_literals;
 using namespace hov;
 
-constexpr int kDomain = 213;
 
 void publish_status(mw::Writer<msg::ComponentStatusPubSubType>& writer, unsigned vehicle, const char* component,
                     const char* state) {
@@ -26,7 +26,7 @@ void publish_status(mw::Writer<msg::ComponentStatusPubSubType>& writer, unsigned
 }
 
 TEST(StartupBarrier, PassesOnceEveryComponentIsReadyAndTheEndpointsAreMatched) {
-  mw::Participant participant(kDomain);
+  mw::Participant participant(213);
   mw::Writer<msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_writer");
   mw::StartupBarrier barrier(participant, 1, {"monitor", "recorder"});
   std::atomic<bool> endpoints{false};
@@ -48,7 +48,7 @@ TEST(StartupBarrier, PassesOnceEveryComponentIsReadyAndTheEndpointsAreMatched) {
 }
 
 TEST(StartupBarrier, GivesUpAtTheTimeoutAndNamesWhoIsMissing) {
-  mw::Participant participant(kDomain);
+  mw::Participant participant(216);
   mw::Writer<msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_writer");
   mw::StartupBarrier barrier(participant, 1, {"monitor", "recorder"});
   ASSERT_TRUE(test::eventually([&] { return statuses.matched() > 0; }, 20s));

@@ -32,6 +32,7 @@
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
 #include "middleware/participant_cli.hpp"
+#include "middleware/topics.hpp"
 
 namespace {
 
@@ -57,9 +58,9 @@ class FaultClient {
  public:
   FaultClient(const mw::ParticipantOptions& network, unsigned vehicle_id)
       : participant_(network),
-        health_out_(participant_, "hov/thruster_health", "health_writer"),
-        allocation_in_(participant_, "hov/allocation_status", mw::queue("monitor_reader")),
-        state_in_(participant_, "hov/state", mw::queue("monitor_reader")),
+        health_out_(participant_, mw::topic::thruster_health),
+        allocation_in_(participant_, mw::topic::allocation_status, mw::queue(mw::topic::allocation_status.monitor_profile)),
+        state_in_(participant_, mw::topic::state, mw::queue(mw::topic::state.monitor_profile)),
         vehicle_id_(vehicle_id) {
     allocation_in_.accept_only_vehicle(vehicle_id);
     state_in_.accept_only_vehicle(vehicle_id);

@@ -36,8 +36,8 @@ trace::Stamp to_stamp(const msg::InputStamp& s) {
 template <class PubSubType>
 class TracedTopic {
  public:
-  TracedTopic(mw::NodeApp& app, mw::Participant& participant, mw::Wakeup& wakeup, const char* topic)
-      : reader_(participant, topic, mw::queue("monitor_reader")), topic_(static_cast<trace::Topic>(mw::trace_topic_code(topic))) {
+  TracedTopic(mw::NodeApp& app, mw::Participant& participant, mw::Wakeup& wakeup, const mw::TopicSpec<PubSubType>& topic)
+      : reader_(participant, topic, mw::queue(topic.monitor_profile)), topic_(static_cast<trace::Topic>(topic.trace_code)) {
     reader_.accept_only_vehicle(app.vehicle_id());
     reader_.set_wakeup(&wakeup);
   }
@@ -91,18 +91,18 @@ int main(int argc, char** argv) {
     std::ofstream out(output_path);
     if (!out) throw std::runtime_error("cannot write " + output_path);
     mw::Wakeup wakeup;
-    TracedTopic<msg::VehicleStatePubSubType> states(app, participant, wakeup, "hov/state");
+    TracedTopic states(app, participant, wakeup, mw::topic::state);
     // --state-only: the end-to-end latency (state k + 1 carries command k) at the cost of one reader.
-    auto traced = [&](auto tag, const char* topic) {
-      using PubSub = typename decltype(tag)::type;
+    auto traced = [&](const auto& topic) {
+      using PubSub = typename std::decay_t<decltype(topic)>::PubSubType;
       return state_only ? nullptr : std::make_unique<TracedTopic<PubSub>>(app, participant, wakeup, topic);
     };
-    auto references = traced(std::type_identity<msg::ReferencePubSubType>{}, "hov/reference");
-    auto estimates = traced(std::type_identity<msg::CurrentEstimatePubSubType>{}, "hov/current_estimate");
-    auto speeds = traced(std::type_identity<msg::SpeedCommandPubSubType>{}, "hov/speed_command");
-    auto wrenches = traced(std::type_identity<msg::WrenchPubSubType>{}, "hov/wrench");
-    auto commands = traced(std::type_identity<msg::ThrusterCommandPubSubType>{}, "hov/thruster_command");
-    mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", mw::queue("status_reader"));
+    auto references = traced(mw::topic::reference);
+    auto estimates = traced(mw::topic::current_estimate);
+    auto speeds = traced(mw::topic::speed_command);
+    auto wrenches = traced(mw::topic::wrench);
+    auto commands = traced(mw::topic::thruster_command);
+    mw::Reader component_status(participant, mw::topic::component_status, mw::queue());
     component_status.accept_only_vehicle(app.vehicle_id());
     component_status.set_wakeup(&wakeup);
 

@@ -85,24 +85,24 @@ int main(int argc, char** argv) {
     std::unique_ptr<sim::CsvWriter> csv;
     if (!csv_path.empty()) csv = std::make_unique<sim::CsvWriter>(csv_path, scenario.thrusters.size());
     mw::Wakeup wakeup;
-    auto reader = [&](auto tag, const char* topic) {
-      using PubSub = typename decltype(tag)::type;
-      auto r = std::make_unique<mw::Reader<PubSub>>(participant, topic, mw::queue("monitor_reader"));
+    auto reader = [&](const auto& topic) {
+      using PubSub = typename std::decay_t<decltype(topic)>::PubSubType;
+      auto r = std::make_unique<mw::Reader<PubSub>>(participant, topic, mw::queue(topic.monitor_profile));
       r->accept_only_vehicle(app.vehicle_id());
       r->set_wakeup(&wakeup);
       return r;
     };
-    auto states = reader(std::type_identity<msg::VehicleStatePubSubType>{}, "hov/state");
-    auto references = reader(std::type_identity<msg::ReferencePubSubType>{}, "hov/reference");
-    auto estimates = reader(std::type_identity<msg::CurrentEstimatePubSubType>{}, "hov/current_estimate");
-    auto speeds = reader(std::type_identity<msg::SpeedCommandPubSubType>{}, "hov/speed_command");
-    auto wrenches = reader(std::type_identity<msg::WrenchPubSubType>{}, "hov/wrench");
-    auto commands = reader(std::type_identity<msg::ThrusterCommandPubSubType>{}, "hov/thruster_command");
-    auto allocations = reader(std::type_identity<msg::AllocationStatusPubSubType>{}, "hov/allocation_status");
+    auto states = reader(mw::topic::state);
+    auto references = reader(mw::topic::reference);
+    auto estimates = reader(mw::topic::current_estimate);
+    auto speeds = reader(mw::topic::speed_command);
+    auto wrenches = reader(mw::topic::wrench);
+    auto commands = reader(mw::topic::thruster_command);
+    auto allocations = reader(mw::topic::allocation_status);
 
     // The vehicle's last ComponentStatus says "finalized": what has not arrived `finish_grace` after
     // it and after the last sample that did arrive never will.
-    mw::Reader<msg::ComponentStatusPubSubType> component_status(participant, "hov/component_status", mw::queue("status_reader"));
+    mw::Reader component_status(participant, mw::topic::component_status, mw::queue());
     component_status.accept_only_vehicle(app.vehicle_id());
     std::optional<std::chrono::steady_clock::time_point> vehicle_done;
     auto last_arrival = std::chrono::steady_clock::now();

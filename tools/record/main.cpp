@@ -34,15 +34,12 @@
 #include "middleware/participant_cli.hpp"
 #include "middleware/node.hpp"
 #include "middleware/mcap_topic.hpp"
+#include "middleware/topics.hpp"
 #include "record/mcap_writer.hpp"
 
 namespace {
 
 using namespace hov;
-
-const std::vector<std::string> kAllTopics = {"hov/state",          "hov/reference",         "hov/current_estimate",
-                                             "hov/speed_command",  "hov/wrench",            "hov/thruster_command",
-                                             "hov/thruster_health", "hov/allocation_status", "hov/component_status"};
 
 /// One recorded topic: a typed reader in queue mode and its MCAP channel.
 class Channel {
@@ -83,22 +80,12 @@ class TypedChannel : public Channel {
 
 std::unique_ptr<Channel> make_channel(const std::string& topic, mw::Participant& p, int vehicle, mw::Wakeup& w,
                                       record::McapWriter& writer) {
-  const std::string profile = topic == "hov/thruster_health"    ? "health_reader"
-                              : topic == "hov/component_status" ? "status_reader"
-                                                                : "monitor_reader";
-#define HOV_CHANNEL(name, Type) \
-  if (topic == name) return std::make_unique<TypedChannel<msg::Type>>(p, topic, profile, vehicle, w, writer);
-  HOV_CHANNEL("hov/state", VehicleStatePubSubType)
-  HOV_CHANNEL("hov/reference", ReferencePubSubType)
-  HOV_CHANNEL("hov/current_estimate", CurrentEstimatePubSubType)
-  HOV_CHANNEL("hov/speed_command", SpeedCommandPubSubType)
-  HOV_CHANNEL("hov/wrench", WrenchPubSubType)
-  HOV_CHANNEL("hov/thruster_command", ThrusterCommandPubSubType)
-  HOV_CHANNEL("hov/thruster_health", ThrusterHealthPubSubType)
-  HOV_CHANNEL("hov/allocation_status", AllocationStatusPubSubType)
-  HOV_CHANNEL("hov/component_status", ComponentStatusPubSubType)
-#undef HOV_CHANNEL
-  return nullptr;
+  std::unique_ptr<Channel> channel;
+  mw::with_topic(topic, [&](const auto& spec) {
+    using PubSub = typename std::decay_t<decltype(spec)>::PubSubType;
+    channel = std::make_unique<TypedChannel<PubSub>>(p, topic, spec.monitor_profile, vehicle, w, writer);
+  });
+  return channel;
 }
 
 /// FILE's numbered names are DIR/PREFIX n SUFFIX: run.mcap -> run.1.mcap (prefix "run.", suffix
@@ -146,7 +133,8 @@ int main(int argc, char** argv) {
   std::string output, compression = "zstd";
   mw::ParticipantOptions network;
   network.role = mw::ParticipantOptions::Role::super_client;
-  std::vector<std::string> topics = kAllTopics;
+  std::vector<std::string> topics;
+  mw::for_each_topic([&](const auto& spec) { topics.emplace_back(spec.name); });
   int domain = 0, vehicle_id = -1;
   double duration = 0.0, stop_grace = 1.5;
   bool overwrite = false;
@@ -178,8 +166,8 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 1;
   }
   for (const auto& t : topics) {
-    if (std::find(kAllTopics.begin(), kAllTopics.end(), t) == kAllTopics.end()) {
-      std::fprintf(stderr, "error: unknown topic '%s'\n", t.c_str());
+    if (!mw::with_topic(t, [](const auto&) {})) {
+      std::fprintf(stderr, "error: unknown topic '%s' (known: %s)\n", t.c_str(), mw::topic_names().c_str());
       return 1;
     }
   }

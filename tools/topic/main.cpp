@@ -24,6 +24,7 @@
 #include "middleware/dds.hpp"
 #include "middleware/participant_cli.hpp"
 #include "middleware/node.hpp"
+#include "middleware/topics.hpp"
 #include "print.hpp"
 
 namespace {
@@ -34,28 +35,16 @@ using Clock = std::chrono::steady_clock;
 /// Calls f(std::type_identity<PubSubType>{}) for one of the project's topics; false if unknown.
 template <class F>
 bool with_topic(const std::string& topic, F&& f) {
-  using std::type_identity;
-  if (topic == "hov/state") return f(type_identity<msg::VehicleStatePubSubType>{}), true;
-  if (topic == "hov/reference") return f(type_identity<msg::ReferencePubSubType>{}), true;
-  if (topic == "hov/current_estimate") return f(type_identity<msg::CurrentEstimatePubSubType>{}), true;
-  if (topic == "hov/speed_command") return f(type_identity<msg::SpeedCommandPubSubType>{}), true;
-  if (topic == "hov/wrench") return f(type_identity<msg::WrenchPubSubType>{}), true;
-  if (topic == "hov/thruster_command") return f(type_identity<msg::ThrusterCommandPubSubType>{}), true;
-  if (topic == "hov/thruster_health") return f(type_identity<msg::ThrusterHealthPubSubType>{}), true;
-  if (topic == "hov/allocation_status") return f(type_identity<msg::AllocationStatusPubSubType>{}), true;
-  if (topic == "hov/component_status") return f(type_identity<msg::ComponentStatusPubSubType>{}), true;
-  return false;
+  return mw::with_topic(topic, [&](const auto& spec) {
+    f(std::type_identity<typename std::decay_t<decltype(spec)>::PubSubType>{});
+  });
 }
-
-const char* kTopics =
-    "hov/state, hov/reference, hov/current_estimate, hov/speed_command, hov/wrench, hov/thruster_command, "
-    "hov/thruster_health, hov/allocation_status, hov/component_status";
 
 /// Transient-local topics are read with their own profile, so echo shows the current state at once.
 std::string reader_profile(const std::string& topic) {
-  if (topic == "hov/thruster_health") return "health_reader";
-  if (topic == "hov/component_status") return "status_reader";
-  return "monitor_reader";
+  std::string profile = "monitor_reader";
+  mw::with_topic(topic, [&](const auto& spec) { profile = spec.monitor_profile; });
+  return profile;
 }
 
 class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListener {
@@ -201,12 +190,12 @@ int main(int argc, char** argv) {
   auto* list = app.add_subcommand("list", "Topics on the domain, their types, writers and readers");
   list->add_option("--wait", wait, "s to listen for discovery")->check(CLI::Range(0.1, 600.0));
   auto* echo = app.add_subcommand("echo", "Print every sample of TOPIC");
-  echo->add_option("topic", topic, std::string("One of: ") + kTopics)->required();
+  echo->add_option("topic", topic, "One of: " + mw::topic_names())->required();
   echo->add_option("--vehicle-id", vehicle_id, "Only this vehicle's samples");
   echo->add_option("--format", format, "json (one line per sample) or yaml")->check(CLI::IsMember({"json", "yaml"}));
   echo->add_option("--count", count, "Stop after this many samples (0: until Ctrl-C)");
   auto* hz = app.add_subcommand("hz", "Rate, gaps and deadline misses of TOPIC, once a second");
-  hz->add_option("topic", topic, std::string("One of: ") + kTopics)->required();
+  hz->add_option("topic", topic, "One of: " + mw::topic_names())->required();
   hz->add_option("--vehicle-id", vehicle_id, "Only this vehicle's samples");
   hz->add_option("--window", window, "s over which rate and gaps are computed")->check(CLI::Range(0.1, 3600.0));
   hz->add_option("--deadline", deadline, "Requested deadline (s) whose misses are counted")->check(CLI::Range(1e-3, 3600.0));
@@ -228,7 +217,7 @@ int main(int argc, char** argv) {
                  : run_hz<PubSub>(participant, topic, vehicle_id, window, deadline, count);
     });
     if (!known) {
-      std::fprintf(stderr, "error: unknown topic '%s'; the project's topics are: %s\n", topic.c_str(), kTopics);
+      std::fprintf(stderr, "error: unknown topic '%s'; the project's topics are: %s\n", topic.c_str(), mw::topic_names().c_str());
       return 1;
     }
     return rc;
