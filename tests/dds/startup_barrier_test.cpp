@@ -58,4 +58,18 @@ TEST(StartupBarrier, GivesUpAtTheTimeoutAndNamesWhoIsMissing) {
   EXPECT_EQ(barrier.missing_components(), "recorder");
 }
 
+TEST(ReadySettle, ReadyOnlyAfterTheReadersStayedMatchedForTheSettleTime) {
+  mw::ReadySettle settle(std::chrono::seconds(1));
+  const auto t0 = std::chrono::steady_clock::time_point{} + std::chrono::hours(1);
+  EXPECT_FALSE(settle.ready(false, t0));
+  EXPECT_FALSE(settle.ready(true, t0));            // matched now: the writers' side may lag
+  EXPECT_FALSE(settle.ready(true, t0 + 999ms));
+  EXPECT_FALSE(settle.ready(false, t0 + 1500ms));  // a match lost starts the wait again
+  EXPECT_FALSE(settle.ready(true, t0 + 1600ms));
+  EXPECT_FALSE(settle.ready(true, t0 + 2500ms));
+  EXPECT_TRUE(settle.ready(true, t0 + 2600ms));
+  mw::ReadySettle none(std::chrono::seconds(0));
+  EXPECT_TRUE(none.ready(true, t0));
+}
+
 }  // namespace

@@ -22,6 +22,7 @@
 #include <type_traits>
 
 #include "middleware/node_app.hpp"
+#include "middleware/startup_barrier.hpp"
 #include "trace/latency_trace.hpp"
 
 namespace {
@@ -116,6 +117,7 @@ int main(int argc, char** argv) {
     std::uint64_t dropped = 0, seen = wakeup.generation();
     // Every step's six messages, plus the repetitions and zero commands of a disturbed run.
     bool announced_ready = false;
+    mw::ReadySettle ready_settle(std::chrono::seconds(1));  // the writers' side of the match
     auto drain = [&](auto& topic) {
       if (topic) topic->drain(records, dropped);
     };
@@ -134,8 +136,8 @@ int main(int argc, char** argv) {
           vehicle_done = std::chrono::steady_clock::now();
         }
       }
-      if (!announced_ready && states.matched() && matched(references) && matched(estimates) && matched(speeds) &&
-          matched(wrenches) && matched(commands)) {
+      if (!announced_ready && ready_settle.ready(states.matched() && matched(references) && matched(estimates) &&
+                                                 matched(speeds) && matched(wrenches) && matched(commands))) {
         announced_ready = true;  // the vehicle waits for this before its first state
         status.set_state("ready");
         status.publish_now();

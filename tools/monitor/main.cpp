@@ -25,6 +25,7 @@
 #include "core/angles.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
+#include "middleware/startup_barrier.hpp"
 #include "middleware/step_samples.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/csv_writer.hpp"
@@ -70,9 +71,14 @@ int main(int argc, char** argv) {
   std::string csv_path;
   int skip_after = 50;
   double finish_grace = 1.0;
+  double ready_settle_seconds = 1.0;
   app.cli().add_option("--csv", csv_path, "Write the time series (the in-process runner's CSV) to this file");
   app.cli().add_option("--skip-after", skip_after, "Real time: steps after which an incomplete step is skipped")
       ->check(CLI::Range(1, 100000));
+  app.cli()
+      .add_option("--ready-settle", ready_settle_seconds,
+                  "Seconds every reader must stay matched before saying \"ready\" (the writers' side of the match)")
+      ->check(CLI::Range(0.0, 60.0));
   app.cli()
       .add_option("--finish-grace", finish_grace,
                   "Seconds without any sample, after the vehicle has finalized, before the missing steps are given up")
@@ -120,6 +126,8 @@ int main(int argc, char** argv) {
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
     // Ready (every reader matched a writer): the vehicle waits for this before its first state.
     bool announced_ready = false;
+    mw::ReadySettle ready_settle(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(ready_settle_seconds)));
     auto all_matched = [&] {
       return states->matched() > 0 && references->matched() > 0 && estimates->matched() > 0 && speeds->matched() > 0 &&
              wrenches->matched() > 0 && commands->matched() > 0 && allocations->matched() > 0;
@@ -165,7 +173,7 @@ int main(int argc, char** argv) {
         ++next;
       }
       mw::report_inputs(status, *states, *references, *estimates, *speeds, *wrenches, *commands, *allocations);
-      if (!announced_ready && all_matched()) {
+      if (!announced_ready && ready_settle.ready(all_matched())) {
         announced_ready = true;
         status.set_state("ready");
         status.publish_now();

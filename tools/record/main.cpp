@@ -34,6 +34,7 @@
 #include "middleware/participant_cli.hpp"
 #include "middleware/node.hpp"
 #include "middleware/mcap_topic.hpp"
+#include "middleware/startup_barrier.hpp"
 #include "middleware/topics.hpp"
 #include "record/mcap_writer.hpp"
 
@@ -218,11 +219,13 @@ int main(int argc, char** argv) {
     for (const auto& t : topics) channels.push_back(make_channel(t, participant, vehicle_id, wakeup, writer));
     std::fprintf(stderr, "recording %zu topics of domain %d to %s%s\n", channels.size(), domain, path.c_str(),
                  note.c_str());
-    // ComponentStatus "ready" once every channel has matched a writer: a lockstep vehicle whose
-    // config lists the recorder in startup_components waits for it, so no step is missed.
+    // ComponentStatus "ready" once every channel has matched a writer for 1 s (mw::ReadySettle: the
+    // writers' side of the match): a lockstep vehicle whose config lists the recorder in
+    // startup_components waits for it, so no step is missed.
     mw::NodeStatus status(participant, "recorder", vehicle_id >= 0 ? static_cast<unsigned>(vehicle_id) : 1u, 1.0, 0.1);
     status.set_state("inactive");
     bool announced_ready = false;
+    mw::ReadySettle ready_settle(std::chrono::seconds(1));
     const auto start = std::chrono::steady_clock::now();
     std::uint64_t seen = wakeup.generation();
     // On SIGINT/SIGTERM keep recording for stop_grace: components stopped at the same moment (by
@@ -237,7 +240,8 @@ int main(int argc, char** argv) {
       for (auto& c : channels) status.sample_in(c->drain());
       writer.flush_if_due();
       if (!announced_ready) {
-        announced_ready = std::all_of(channels.begin(), channels.end(), [](const auto& c) { return c->matched() > 0; });
+        announced_ready = ready_settle.ready(
+            std::all_of(channels.begin(), channels.end(), [](const auto& c) { return c->matched() > 0; }));
         if (announced_ready) {
           status.set_state("ready");
           status.publish_now();
