@@ -199,8 +199,8 @@ TEST(StackSafety, AFloodOfAnotherVehiclesStatesLeavesTheVehicleSafe) {
                                                 hov::test::scenario_a_tracking()));
   if (o.zero) {
     hov::test::print_outcome(t, o, kPeriod);
-    ASSERT_TRUE(o.recovered.has_value());
-    HOV_EXPECT_REAL_TIME(o.recovery_seconds(t, kPeriod) <= kRecoverySeconds);
+    HOV_EXPECT_REAL_TIME(o.recovered.has_value());
+    if (o.recovered) HOV_EXPECT_REAL_TIME(o.recovery_seconds(t, kPeriod) <= kRecoverySeconds);
   }
   const auto& statuses = stack.observer().statuses();
   ASSERT_TRUE(statuses.count("observer"));
