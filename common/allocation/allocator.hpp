@@ -50,6 +50,8 @@
 //    thrusts. achieved = B_e T, unallocated = tau_bar - achieved.
 //  * A non-finite demand, or one of the wrong size, gives zero thrust, achieved = 0 and the whole
 //    demand as unallocated (NaN entries for the wrong size), delivered_fraction = 0.
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/SVD>
 
@@ -106,6 +108,16 @@ struct AllocatorParams {
 /// Largest |unallocated normalised wrench| component that still counts as delivered; above it the
 /// actuators are saturated and the dynamics controller freezes its integral and adaptation.
 constexpr double kSaturationTolerance = 1e-6;
+/// Some |unallocated| component is above kSaturationTolerance: the demand was not delivered (the
+/// dynamics controller's anti-windup flag: its integral and adaptation freeze). Any range of
+/// doubles (a WrenchVector, a sample's array).
+template <class Values>
+bool is_saturated(const Values& unallocated) {
+  for (double u : unallocated) {
+    if (std::abs(u) > kSaturationTolerance) return true;
+  }
+  return false;
+}
 
 struct AllocationResult {
   ThrusterVector thrust;          ///< normalised thrust per thruster (what is sent)

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/angles.hpp"
+#include "core/latency_stats.hpp"
 
 namespace hov::sim {
 
@@ -107,7 +108,7 @@ const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& stat
   const alloc::AllocationResult allocation = allocator_.allocate(wrench_normalised);
   const double alloc_seconds = seconds_since(alloc_start);
   const double unallocated = allocation.unallocated.size() ? allocation.unallocated.cwiseAbs().maxCoeff() : 0.0;
-  last_saturated_ = unallocated > alloc::kSaturationTolerance;
+  last_saturated_ = alloc::is_saturated(allocation.unallocated);
 
   record_.speed_command = kin_output.speed_command;
   record_.wrench = dyn_output.wrench;
@@ -174,13 +175,9 @@ TimingSummary TimingSummary::of(std::vector<double> seconds) {
   std::sort(seconds.begin(), seconds.end());
   double sum = 0;
   for (double v : seconds) sum += v;
-  auto pct = [&](double q) {
-    const std::size_t i = std::min(seconds.size() - 1, static_cast<std::size_t>(std::ceil(q * seconds.size())) - 1);
-    return seconds[i] * 1e6;
-  };
   s.mean_us = sum / seconds.size() * 1e6;
-  s.p50_us = pct(0.5);
-  s.p99_us = pct(0.99);
+  s.p50_us = nearest_rank(seconds, 50.0) * 1e6;  // the latency tool's percentiles (core/latency_stats.hpp)
+  s.p99_us = nearest_rank(seconds, 99.0) * 1e6;
   s.max_us = seconds.back() * 1e6;
   return s;
 }

@@ -127,10 +127,7 @@ int main(int argc, char** argv) {
         running = !thrust_withheld;
         incarnation = command.header().source_incarnation();
       }
-      bool saturated = false;
-      if (k > 0 && allocation_in.have()) {
-        for (double u : allocation_in.latest().unallocated()) saturated = saturated || std::abs(u) > alloc::kSaturationTolerance;
-      }
+      const bool saturated = k > 0 && allocation_in.have() && alloc::is_saturated(allocation_in.latest().unallocated());
       const dyn::DynamicsOutput& output = controller.step(
           mw::to_eigen(command.speed()), mw::to_eigen(state_in.latest().speed_through_water()), saturated || thrust_withheld);
       status.step_time(start.elapsed());
