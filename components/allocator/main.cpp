@@ -25,6 +25,7 @@
 #include "allocation/allocator.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
+#include "middleware/triggered_loop.hpp"
 
 int main(int argc, char** argv) {
   using namespace hov;
@@ -60,91 +61,78 @@ int main(int argc, char** argv) {
     allocation.vehicle_id(app.vehicle_id());
     allocation.method(alloc::to_string(scenario.allocator.method));
     mw::to_vector(efficiency, allocation.handled_efficiency());
-    const auto deadline = std::chrono::duration_cast<std::chrono::steady_clock::duration>(app.input_deadline());
-    auto wrench_due = std::chrono::steady_clock::now() + deadline;
-    // A stop is repeated every loop period, so the vehicle always holds a recent one (and reports
-    // this stage, not its own command timeout).
-    const auto stop_repeat = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(app.mode() == mw::RunMode::lockstep ? app.deadline() : app.loop_period()));
     msg::ThrusterCommand zero_command = command;
-    std::uint64_t seen = wakeup.generation(), allocations = 0;
-    mw::RepeatGuard repeat;
+    std::uint64_t allocations = 0;
     msg::MessageHeader last_source{};  // of the last wrench taken: the zero command's source
 
-    while (!mw::stop_requested()) {
+    mw::TriggeredStage<msg::WrenchPubSubType> stage;
+    stage.wakeup = &wakeup;  // a fault is acted on at once, not at the next wrench
+    stage.report = [&] {
       mw::report_inputs(status, wrench_in, health_in);
       status.publish_if_due();
-
-      // The fault state told to the allocator: apply every change, then acknowledge it.
-      const bool health_changed = mw::take_thruster_health(health_in, efficiency, status, app.params().limits);
-      if (health_changed) {
-        allocator.set_efficiency(efficiency);
-        mw::to_vector(efficiency, allocation.handled_efficiency());
-        status_out.write(allocation);
-        status.sample_out();
-      }
-
-      if (wrench_in.poll()) {
-        const msg::Wrench& wrench = wrench_in.latest();
-        status.input_back();
-        wrench_due = std::chrono::steady_clock::now() + deadline;
-        if (allocations > 0 && repeat.repeated(wrench.header()) && !health_changed) {
-          status_out.write(allocation);  // a repeated wrench k (lockstep): answer from cache
-          command_out.write(command);
-          status.sample_out(2);
-          continue;
-        }
-        if (mw::is_stop(wrench.header())) {  // a stop from upstream: zero thrust, passed on
-          mw::trace_header(zero_command.header(), wrench.header(), mw::wall_time_ns(), wrench_in);
-          command_out.write(zero_command);
-          status.sample_out();
-          status.safety_stop("a stage upstream stopped the chain: zero thrust");
-          last_source = wrench.header();
-          continue;
-        }
-        const mw::StepStart start;
-        const alloc::AllocationResult& result =
-            allocator.allocate(thrusters.normalise(mw::to_eigen(wrench.tau())));
-        const double seconds = start.elapsed();
-        status.step_time(seconds);
-        status.set_source(wrench.header());
-        ++allocations;
-        // The command first: it is on the critical path (the vehicle); the status k is needed by the
-        // dynamics controller only at step k + 1.
-        mw::trace_header(command.header(), wrench.header(), start.wall_ns, wrench_in);
-        mw::to_vector(result.thrust, command.thrust());
-        command_out.write(command);
-        allocation.header(command.header());
-        mw::to_array(result.achieved, allocation.achieved());
-        mw::to_array(result.unallocated, allocation.unallocated());
-        allocation.thrust_inf_norm(result.thrust_inf_norm);
-        allocation.pinv_inf_norm(result.pinv_inf_norm);
-        allocation.delivered_fraction(result.delivered_fraction);
-        allocation.reallocated(result.reallocated);
-        allocation.method(alloc::to_string(result.method_used));
-        allocation.solve_time(seconds);
-        allocation.solver_fallbacks(allocator.solver_fallbacks());
-        status_out.write(allocation);
-        status.sample_out(2);
-        repeat.done(wrench.header());
-        last_source = wrench.header();
-        status.active();
-        continue;
-      }
-      if (std::chrono::steady_clock::now() >= wrench_due && !wrench_in.have()) {
-        wrench_due = std::chrono::steady_clock::now() + deadline;  // not started yet: thrust is zero anyway
-      } else if (std::chrono::steady_clock::now() >= wrench_due) {
-        // Missed deadline of hov/wrench: zero thrust, repeated every deadline until wrenches return.
-        status.input_missing("hov/wrench missed its deadline: zero thrust");
-        mw::trace_header(zero_command.header(), last_source, mw::wall_time_ns());
-        mw::mark_stop(zero_command.header(), msg::STAGE_ALLOCATOR, wrench_in.trace_code());
+    };
+    // The fault state told to the allocator: apply every change, then acknowledge it.
+    stage.serve = [&] {
+      if (!mw::take_thruster_health(health_in, efficiency, status, app.params().limits)) return false;
+      allocator.set_efficiency(efficiency);
+      mw::to_vector(efficiency, allocation.handled_efficiency());
+      status_out.write(allocation);
+      status.sample_out();
+      return true;
+    };
+    stage.missed_message = "hov/wrench missed its deadline: zero thrust";
+    // A stop is repeated every loop period, so the vehicle always holds a recent one (and reports
+    // this stage, not its own command timeout).
+    stage.stop_repeat = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(app.mode() == mw::RunMode::lockstep ? app.deadline() : app.loop_period()));
+    stage.missed = [&] {
+      mw::trace_header(zero_command.header(), last_source, mw::wall_time_ns());
+      mw::mark_stop(zero_command.header(), msg::STAGE_ALLOCATOR, wrench_in.trace_code());
+      command_out.write(zero_command);
+      status.sample_out();
+      return true;
+    };
+    stage.answer_from_cache = [&] {
+      status_out.write(allocation);
+      command_out.write(command);
+      status.sample_out(2);
+    };
+    stage.step = [&](const msg::Wrench& wrench) {
+      last_source = wrench.header();
+      if (mw::is_stop(wrench.header())) {  // a stop from upstream: zero thrust, passed on
+        mw::trace_header(zero_command.header(), wrench.header(), mw::wall_time_ns(), wrench_in);
         command_out.write(zero_command);
         status.sample_out();
-        wrench_due = std::chrono::steady_clock::now() + stop_repeat;  // every period while wrenches are missing
-        continue;
+        status.safety_stop("a stage upstream stopped the chain: zero thrust");
+        return mw::Answer::uncached;
       }
-      wakeup.wait_until(seen, std::min(wrench_due, std::chrono::steady_clock::now() + mw::kStopCheck));
-    }
+      const mw::StepStart start;
+      const alloc::AllocationResult& result = allocator.allocate(thrusters.normalise(mw::to_eigen(wrench.tau())));
+      const double seconds = start.elapsed();
+      status.step_time(seconds);
+      status.set_source(wrench.header());
+      ++allocations;
+      // The command first: it is on the critical path (the vehicle); the status k is needed by the
+      // dynamics controller only at step k + 1.
+      mw::trace_header(command.header(), wrench.header(), start.wall_ns, wrench_in);
+      mw::to_vector(result.thrust, command.thrust());
+      command_out.write(command);
+      allocation.header(command.header());
+      mw::to_array(result.achieved, allocation.achieved());
+      mw::to_array(result.unallocated, allocation.unallocated());
+      allocation.thrust_inf_norm(result.thrust_inf_norm);
+      allocation.pinv_inf_norm(result.pinv_inf_norm);
+      allocation.delivered_fraction(result.delivered_fraction);
+      allocation.reallocated(result.reallocated);
+      allocation.method(alloc::to_string(result.method_used));
+      allocation.solve_time(seconds);
+      allocation.solver_fallbacks(allocator.solver_fallbacks());
+      status_out.write(allocation);
+      status.sample_out(2);
+      status.active();
+      return mw::Answer::cached;
+    };
+    mw::run_triggered(app, status, wrench_in, stage);
     spdlog::info("stopping: {} wrenches allocated, {} rejected samples, {} deadline misses", allocations,
                  status.rejected_count(), status.deadline_misses());
   });

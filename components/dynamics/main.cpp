@@ -28,6 +28,7 @@
 #include "dynamics/adaptive_controller.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
+#include "middleware/triggered_loop.hpp"
 
 int main(int argc, char** argv) {
   using namespace hov;
@@ -48,15 +49,15 @@ int main(int argc, char** argv) {
     mw::Writer wrench_out(participant, mw::topic::wrench, app.deadline());
     msg::Wrench wrench;
     wrench.vehicle_id(app.vehicle_id());
-    const auto deadline = app.input_deadline();
     const safety::Freshness freshness = app.freshness();
     const bool lockstep = app.mode() == mw::RunMode::lockstep;
-    mw::RepeatGuard repeat;
     bool running = false;  // false: the next step resumes the controller (after a stop or a restart)
-    bool stopping_for_command = false;  // stop wrenches published because speed commands are missing
-    const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(app.loop_period()));
     std::uint64_t incarnation = 0;
 
+    auto publish = [&] {
+      wrench_out.write(wrench);
+      status.sample_out();
+    };
     // A stop wrench deriving from `source` (stage dynamics unless passed on from upstream).
     auto publish_stop = [&](const msg::MessageHeader& source, std::int64_t step_start_ns, std::uint32_t input,
                             const char* why) {
@@ -64,41 +65,34 @@ int main(int argc, char** argv) {
       if (input != msg::TRACE_NONE) mw::mark_stop(wrench.header(), msg::STAGE_DYNAMICS, input);
       wrench.tau({0.0, 0.0, 0.0, 0.0});
       wrench.sliding({0.0, 0.0, 0.0, 0.0});
-      wrench_out.write(wrench);
-      status.sample_out();
+      publish();
       status.safety_stop(why);
       running = false;
     };
 
-    while (!mw::stop_requested()) {
+    mw::TriggeredStage<msg::SpeedCommandPubSubType> stage;
+    stage.report = [&] {
       mw::report_inputs(status, command_in, state_in, allocation_in);
       status.publish_if_due();
-      // While commands are missing the stop is repeated every loop period (lockstep: every deadline).
-      const auto wait = stopping_for_command && !lockstep ? period : deadline;
-      if (!command_in.wait_new(std::chrono::steady_clock::now() + wait)) {
-        if (command_in.have() && !mw::stop_requested()) {  // not before the stack has started, nor when stopping
-          status.input_missing("hov/speed_command missed its deadline: stop wrench (zero thrust downstream)");
-          // From the last command's header: every wrench of this writer derives from the speed
-          // commands, so its sequences never go back (a stop from the newest state, followed by a
-          // lagging command's wrench, made the allocator reject that one as "from the past").
-          publish_stop(command_in.latest().header(), mw::wall_time_ns(), command_in.trace_code(),
-                       "hov/speed_command missed its deadline");
-          stopping_for_command = true;
-        }
-        continue;
-      }
-      stopping_for_command = false;
-      const msg::SpeedCommand& command = command_in.latest();
+    };
+    stage.missed_message = "hov/speed_command missed its deadline: stop wrench (zero thrust downstream)";
+    // While commands are missing the stop is repeated every loop period (lockstep: every deadline).
+    stage.stop_repeat = lockstep ? app.input_deadline()
+                                 : std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(app.loop_period()));
+    stage.missed = [&] {
+      // From the last command's header: every wrench of this writer derives from the speed
+      // commands, so its sequences never go back (a stop from the newest state, followed by a
+      // lagging command's wrench, made the allocator reject that one as "from the past").
+      publish_stop(command_in.latest().header(), mw::wall_time_ns(), command_in.trace_code(),
+                   "hov/speed_command missed its deadline");
+      return true;
+    };
+    stage.answer_from_cache = publish;
+    stage.step = [&](const msg::SpeedCommand& command) {
       const std::uint64_t k = command.header().source_sequence();
-      if (repeat.repeated(command.header())) {
-        wrench_out.write(wrench);  // a repeated speed command k (lockstep): answer from cache
-        status.sample_out();
-        continue;
-      }
       if (mw::is_stop(command.header())) {  // a stop from upstream: passed on, nothing stepped
         publish_stop(command.header(), mw::wall_time_ns(), msg::TRACE_NONE, "the kinematics controller stopped the chain");
-        repeat.done(command.header());
-        continue;
+        return mw::Answer::cached;
       }
       const auto join_until = std::chrono::steady_clock::now() + app.step_wait();
       const bool have_state = state_in.wait_for_sequence(k, join_until);
@@ -115,8 +109,7 @@ int main(int argc, char** argv) {
         publish_stop(command.header(), start.wall_ns,
                      state_at_fault ? state_in.trace_code() : command_in.trace_code(),
                      state_at_fault ? "hov/state stale: stop wrench" : "hov/speed_command stale: stop wrench");
-        repeat.done(command.header());
-        continue;
+        return mw::Answer::cached;
       }
       // The vehicle applied a safety zero over the last period (a stage downstream lost or
       // frozen, or our own stop): nothing the controller commanded acted, so it learns nothing from
@@ -138,11 +131,11 @@ int main(int argc, char** argv) {
       }
       mw::to_array(output.wrench, wrench.tau());
       mw::to_array(output.sliding, wrench.sliding());
-      wrench_out.write(wrench);
-      status.sample_out();
-      repeat.done(command.header());
+      publish();
       status.set_source(command.header());
       status.active();
-    }
+      return mw::Answer::cached;
+    };
+    mw::run_triggered(app, status, command_in, stage);
   });
 }

@@ -27,6 +27,7 @@
 #include "kinematics/kinematics_controller.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
+#include "middleware/triggered_loop.hpp"
 
 int main(int argc, char** argv) {
   using namespace hov;
@@ -44,42 +45,42 @@ int main(int argc, char** argv) {
     mw::Input state_in(app, participant, status, mw::topic::state);
     mw::Input reference_in(app, participant, status, mw::topic::reference);
     mw::Input estimate_in(app, participant, status, mw::topic::current_estimate);
-    mw::Writer command_out(participant, mw::topic::speed_command,
-                                                        app.deadline());
+    mw::Writer command_out(participant, mw::topic::speed_command, app.deadline());
     msg::SpeedCommand command;
     command.vehicle_id(app.vehicle_id());
-    const auto deadline = app.input_deadline();
-    mw::RepeatGuard repeat;
     bool running = false;  // false: the next step starts the MPC from the live speed
     std::uint64_t incarnation = 0;
-    while (!mw::stop_requested()) {
+
+    auto publish = [&] {
+      command_out.write(command);
+      status.sample_out();
+    };
+    // A safety stop for state k: an input the step needs is stale.
+    auto publish_stop = [&](const msg::VehicleState& state, const mw::StaleInput& stale, const mw::StepStart& start) {
+      status.stale(stale.topic, stale.reason);
+      mw::trace_header(command.header(), state.header(), start.wall_ns, state_in);
+      mw::mark_stop(command.header(), msg::STAGE_KINEMATICS, stale.trace_code);
+      command.speed({0.0, 0.0, 0.0, 0.0});
+      command.solver_ok(false);
+      publish();
+      status.safety_stop(stale.trace_code == reference_in.trace_code() ? "hov/reference stale: safety stop published"
+                                                                       : "hov/current_estimate stale: safety stop published");
+      running = false;
+    };
+
+    mw::TriggeredStage<msg::VehicleStatePubSubType> stage;
+    stage.report = [&] {
       mw::report_inputs(status, state_in, reference_in, estimate_in);
       status.publish_if_due();
-      if (!state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
-        if (state_in.have()) status.input_missing("hov/state missed its deadline: nothing published");  // not before the stack has started
-        continue;
-      }
-      const msg::VehicleState& state = state_in.latest();
-      if (repeat.repeated(state.header())) {
-        command_out.write(command);  // the vehicle repeated state k (lockstep): answer from cache
-        status.sample_out();
-        continue;
-      }
+    };
+    stage.missed_message = "hov/state missed its deadline: nothing published";
+    stage.answer_from_cache = publish;
+    stage.step = [&](const msg::VehicleState& state) {
       const mw::StaleInput stale = mw::join_inputs(app, state.header(), reference_in, estimate_in);
       const mw::StepStart start;
       if (stale) {
-        status.stale(stale.topic, stale.reason);
-        mw::trace_header(command.header(), state.header(), start.wall_ns, state_in);
-        mw::mark_stop(command.header(), msg::STAGE_KINEMATICS, stale.trace_code);
-        command.speed({0.0, 0.0, 0.0, 0.0});
-        command.solver_ok(false);
-        command_out.write(command);
-        status.sample_out();
-        status.safety_stop(stale.trace_code == reference_in.trace_code() ? "hov/reference stale: safety stop published"
-                                                                         : "hov/current_estimate stale: safety stop published");
-        repeat.done(state.header());
-        running = false;
-        continue;
+        publish_stop(state, stale, start);
+        return mw::Answer::cached;
       }
       // While the vehicle applies a safety zero (a stage downstream lost), the speed it coasts at
       // is not what the MPC commanded: start again from the live speed until thrust is back.
@@ -104,11 +105,11 @@ int main(int argc, char** argv) {
       command.iterations(output.iterations);
       command.solver_ok(output.solver_ok);
       command.solve_time(seconds);
-      command_out.write(command);
-      status.sample_out();
-      repeat.done(state.header());
+      publish();
       status.set_source(state.header());
       status.active();
-    }
+      return mw::Answer::cached;
+    };
+    mw::run_triggered(app, status, state_in, stage);
   });
 }

@@ -31,6 +31,7 @@
 // a new incarnation, or while the vehicle applies a safety zero (its last plan did not act).
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
+#include "middleware/triggered_loop.hpp"
 #include "nmpc/nmpc_controller.hpp"
 
 int main(int argc, char** argv) {
@@ -82,31 +83,25 @@ int main(int argc, char** argv) {
       wrench_out.write(wrench);
       status.sample_out(4);
     };
-    const auto deadline = app.input_deadline();
-    mw::RepeatGuard repeat;
     bool running = false;  // false: the next step plans from zero thrust
     std::uint64_t incarnation = 0;
-    while (!mw::stop_requested()) {
+
+    mw::TriggeredStage<msg::VehicleStatePubSubType> stage;
+    stage.report = [&] {
       mw::report_inputs(status, state_in, reference_in, estimate_in, health_in);
       status.publish_if_due();
-
-      // The fault state of the model: apply every change, then acknowledge it.
-      const bool health_changed = mw::take_thruster_health(health_in, efficiency, status, app.params().limits);
-      if (health_changed) {
-        mw::to_vector(efficiency, allocation.handled_efficiency());
-        allocation_out.write(allocation);
-        status.sample_out();
-      }
-
-      if (!state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
-        if (state_in.have()) status.input_missing("hov/state missed its deadline: nothing published");
-        continue;
-      }
-      const msg::VehicleState& state = state_in.latest();
-      if (repeat.repeated(state.header()) && !health_changed) {
-        publish_all();  // the vehicle repeated state k (lockstep): answer from cache
-        continue;
-      }
+    };
+    // The fault state of the model: apply every change, then acknowledge it.
+    stage.serve = [&] {
+      if (!mw::take_thruster_health(health_in, efficiency, status, app.params().limits)) return false;
+      mw::to_vector(efficiency, allocation.handled_efficiency());
+      allocation_out.write(allocation);
+      status.sample_out();
+      return true;
+    };
+    stage.missed_message = "hov/state missed its deadline: nothing published";
+    stage.answer_from_cache = publish_all;
+    stage.step = [&](const msg::VehicleState& state) {
       const mw::StaleInput stale = mw::join_inputs(app, state.header(), reference_in, estimate_in);
       const mw::StepStart start;
       if (stale) {
@@ -117,9 +112,8 @@ int main(int argc, char** argv) {
         status.sample_out();
         status.safety_stop(stale.trace_code == reference_in.trace_code() ? "hov/reference stale: zero thrust"
                                                                          : "hov/current_estimate stale: zero thrust");
-        repeat.done(zero_command.header());
         running = false;
-        continue;
+        return mw::Answer::uncached;
       }
       // While the vehicle applies a safety zero, the last plan did not act: plan again from zero.
       const bool thrust_withheld = mw::thrust_withheld(state);
@@ -156,9 +150,10 @@ int main(int argc, char** argv) {
       wrench.header(command.header());
       mw::to_array(output.wrench, wrench.tau());
       publish_all();
-      repeat.done(state.header());
       status.active();
-    }
+      return mw::Answer::cached;
+    };
+    mw::run_triggered(app, status, state_in, stage);
     spdlog::info("stopping: {} solver failures, {} rejected samples, {} deadline misses", controller.failures(),
                  status.rejected_count(), status.deadline_misses());
   });

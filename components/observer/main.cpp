@@ -17,6 +17,7 @@
 // paused) is a gap: resync, not one long period.
 #include "middleware/convert.hpp"
 #include "middleware/node_app.hpp"
+#include "middleware/triggered_loop.hpp"
 #include "observer/current_observer.hpp"
 
 int main(int argc, char** argv) {
@@ -29,57 +30,59 @@ int main(int argc, char** argv) {
     observer.configure(scenario.observer, scenario.control_period);
 
     mw::Input state_in(app, participant, status, mw::topic::state);
-    mw::Writer estimate_out(participant, mw::topic::current_estimate,
-                                                            app.deadline());
+    mw::Writer estimate_out(participant, mw::topic::current_estimate, app.deadline());
     msg::CurrentEstimate estimate;
     estimate.vehicle_id(app.vehicle_id());
-    const auto deadline = app.input_deadline();
-    mw::RepeatGuard repeat;
     bool started = false;
     std::uint64_t incarnation = 0, last_sequence = 0;
-    while (!mw::stop_requested()) {
-      if (state_in.wait_new(std::chrono::steady_clock::now() + deadline)) {
-        const msg::VehicleState& state = state_in.latest();
-        const std::uint64_t k = state.header().source_sequence();
-        if (repeat.repeated(state.header())) {
-          estimate_out.write(estimate);  // the vehicle repeated state k (lockstep): answer from cache
-          status.sample_out();
-          continue;
+
+    // Start, restart and gaps of the vehicle's states (the header comment).
+    auto follow = [&](const msg::MessageHeader& header, const Pose& pose) {
+      const std::uint64_t k = header.source_sequence();
+      if (!started || header.source_incarnation() != incarnation) {
+        if (k == 0) {
+          observer.reset(pose);  // cold: the vehicle starts now (the in-process runner's order)
+        } else {
+          observer.warm_start(pose);  // the vehicle is already moving
+          spdlog::info("joining vehicle incarnation {:016x} at state {}: warm start", header.source_incarnation(), k);
         }
-        const mw::StepStart start;
-        const Pose pose = mw::to_eigen(state.pose());
-        if (!started || state.header().source_incarnation() != incarnation) {
-          if (k == 0) {
-            observer.reset(pose);  // cold: the vehicle starts now (the in-process runner's order)
-          } else {
-            observer.warm_start(pose);  // the vehicle is already moving
-            spdlog::info("joining vehicle incarnation {:016x} at state {}: warm start", state.header().source_incarnation(), k);
-          }
-          started = true;
-          incarnation = state.header().source_incarnation();
-        } else if (k > last_sequence + 1) {
-          observer.resync();
-          spdlog::info("gap of {} states before state {}: estimate kept, pose re-latched", k - last_sequence - 1, k);
-        }
-        last_sequence = k;
-        const Vec3 current = scenario.use_true_current ? mw::to_eigen(state.true_current())
-                                                       : observer.step(pose, mw::to_eigen(state.speed_through_water()));
-        status.step_time(start.elapsed());
-        if (!scenario.use_true_current && observer.warming()) continue;  // no estimate before a measured period
-        mw::trace_header(estimate.header(), state.header(), start.wall_ns, state_in);
-        mw::to_array(current, estimate.current());
-        estimate.kp(observer.kp_now());
-        estimate.ki(observer.ki_now());
-        estimate_out.write(estimate);
-        status.sample_out();
-        repeat.done(state.header());
-        status.set_source(state.header());
-        status.active();
-      } else {
-        if (state_in.have()) status.input_missing("hov/state missed its deadline: no estimate");  // not before the stack has started
+        started = true;
+        incarnation = header.source_incarnation();
+      } else if (k > last_sequence + 1) {
+        observer.resync();
+        spdlog::info("gap of {} states before state {}: estimate kept, pose re-latched", k - last_sequence - 1, k);
       }
+      last_sequence = k;
+    };
+
+    mw::TriggeredStage<msg::VehicleStatePubSubType> stage;
+    stage.report = [&] {
       mw::report_inputs(status, state_in);
       status.publish_if_due();
-    }
+    };
+    stage.missed_message = "hov/state missed its deadline: no estimate";
+    stage.answer_from_cache = [&] {
+      estimate_out.write(estimate);
+      status.sample_out();
+    };
+    stage.step = [&](const msg::VehicleState& state) {
+      const mw::StepStart start;
+      const Pose pose = mw::to_eigen(state.pose());
+      follow(state.header(), pose);
+      const Vec3 current = scenario.use_true_current ? mw::to_eigen(state.true_current())
+                                                     : observer.step(pose, mw::to_eigen(state.speed_through_water()));
+      status.step_time(start.elapsed());
+      if (!scenario.use_true_current && observer.warming()) return mw::Answer::none;  // no estimate before a measured period
+      mw::trace_header(estimate.header(), state.header(), start.wall_ns, state_in);
+      mw::to_array(current, estimate.current());
+      estimate.kp(observer.kp_now());
+      estimate.ki(observer.ki_now());
+      estimate_out.write(estimate);
+      status.sample_out();
+      status.set_source(state.header());
+      status.active();
+      return mw::Answer::cached;
+    };
+    mw::run_triggered(app, status, state_in, stage);
   });
 }
