@@ -86,9 +86,10 @@ foreach(launch_case argv streams ends_stack restart restart_limit restart_always
 endforeach()
 # --- launcher tests ---
 
-# The DDS Security PKI tool (bin/hov_pki, from tools/pki/hov_pki): openssl only, no DDS.
+# The DDS Security PKI tool (bin/hov_pki, from tools/pki/hov_pki) and its policy reader
+# (bin/hov_pki_policy, from tools/pki_policy, which hov_pki runs from its own directory): openssl, no DDS.
 add_test(NAME pki_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pki_test.sh ${CMAKE_BINARY_DIR}/bin/hov_pki ${PROJECT_SOURCE_DIR})
-set_tests_properties(pki_cli PROPERTIES LABELS cli TIMEOUT 300)
+set_tests_properties(pki_cli PROPERTIES LABELS cli TIMEOUT 300 REQUIRED_FILES $<TARGET_FILE:hov_pki_policy>)
 
 # --- interoperability with another DDS implementation ---
 # A Cyclone DDS 0.10 participant built from idl/hov_msgs.idl with Cyclone's own IDL compiler (no

@@ -12,6 +12,8 @@ endforeach()
 
 # hov_pki (tools/pki/hov_pki, a bash script: the DDS Security PKI) is copied to bin/ with the
 # repository's path filled in, for its default policy and governance template (deploy/security/).
+# It reads the policy files with hov_pki_policy (tools/pki_policy, built by the loop above), which
+# it finds next to itself in bin/.
 set(HOV_PKI_REPO_DIR ${PROJECT_SOURCE_DIR})
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/pki/hov_pki ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/hov_pki @ONLY
                FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

@@ -3,11 +3,14 @@
 # the certificates' subjects are the permissions' subject names, verify passes and names a
 # tampered file, a re-run keeps the CA and the keys, --force replaces them, the permissions give
 # each identity what the policy says, `identity` adds a restricted identity, and a bad policy
-# line is an error naming file:line. Everything happens in a temporary directory.
+# is an error naming file, key and line (read by hov_pki_policy, which hov_pki finds next to
+# itself or by $HOV_PKI_POLICY). Everything happens in a temporary directory.
 # Usage: pki_test.sh PATH_TO_hov_pki REPO_ROOT
 set -u
 pki="$1"
 root="$2"
+policy_tool="$(dirname "$pki")/hov_pki_policy"
+unset HOV_PKI_POLICY
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 failures=0
@@ -50,6 +53,39 @@ check "init --help names the default policy of the repository" grep -qF "$policy
 check "tools/pki/hov_pki (source) finds the default policy" grep -qF "$(cd "$root" && pwd)/deploy/security/policy.yaml" \
   <<<"$(bash "$root/tools/pki/hov_pki" init --help)"
 "$pki" frobnicate >/dev/null 2>&1; st=$?; check "unknown command: exit 2" test "$st" = 2
+check "--help names the policy reader" grep -qF 'hov_pki_policy' <<<"$("$pki" --help)"
+
+# --- hov_pki_policy: the policy reader (the system's topics from common/middleware/topics.hpp) ---
+all_topics="hov/state, hov/reference, hov/current_estimate, hov/speed_command, hov/wrench, hov/thruster_command, hov/thruster_health, hov/allocation_status, hov/component_status"
+out="$("$policy_tool" --help)"; st=$?
+check "hov_pki_policy --help: exit 0, usage, the topic table's topics" \
+  test "$st" = 0 -a -n "$(grep '^Usage: hov_pki_policy' <<<"$out")" -a -n "$(grep -F "  $all_topics" <<<"$out")"
+"$policy_tool" >/dev/null 2>&1; st=$?; check "hov_pki_policy without a file: exit 2" test "$st" = 2
+out="$("$policy_tool" "$policy")"; st=$?
+check "hov_pki_policy prints the project's policy: one line per identity, in order" \
+  test "$st" = 0 -a "$(cut -d' ' -f1 <<<"$out" | tr '\n' ' ')" = "${names[*]} "
+check "... NAME LINE TOPIC...: allocator" \
+  test "$(grep '^allocator ' <<<"$out")" = "allocator $(grep -n '^allocator:' "$policy" | cut -d: -f1) hov/thruster_command hov/allocation_status"
+expect_policy_output() {  # NAME EXPECTED_OUTPUT CONTENT: hov_pki_policy accepts it, silently, printing exactly that
+  local f="$tmp/good_$1.yaml" out st
+  printf '%s' "$3" >"$f"
+  out="$("$policy_tool" "$f" 2>"$tmp/stderr")"; st=$?
+  if [ "$st" = 0 ] && [ "$out" = "$2" ] && [ ! -s "$tmp/stderr" ]; then ok "policy ($1) read as: ${out//$'\n'/; }"
+  else bad "policy ($1): exit $st, expected 0, '$2', nothing on stderr; got '$out', stderr: $(cat "$tmp/stderr")"; fi
+}
+expect_policy_output flow $'vehicle 1 hov/state hov/thruster_health\nmonitor 3' \
+  $'vehicle: [hov/state, hov/thruster_health]   # comment\n\nmonitor: []\n'
+# YAML's other spellings of the same list (block style, quotes) and the long form {publish: [...]}.
+expect_policy_output block $'vehicle 1 hov/state hov/thruster_health\nmonitor 4' \
+  $'vehicle:\n  - hov/state\n  - "hov/thruster_health"\nmonitor: []\n'
+expect_policy_output long_form $'vehicle 1 hov/state\nmonitor 2' $'vehicle: {publish: [hov/state]}\nmonitor: {}\n'
+expect_policy_output empty '' $'# nobody\n'
+out="$("$policy_tool" "$root/deploy/security/governance.xml.in" 2>&1)"; st=$?
+check "hov_pki_policy refuses a file that is not a policy (exit 1)" test "$st" = 1
+out="$("$policy_tool" --identity x --publish 'hov/wrench,hov/state,hov/wrench' 2>&1)"; st=$?
+check "hov_pki_policy --identity: the topics once each ($out)" test "$st|$out" = "0|x - hov/wrench hov/state"
+out="$("$policy_tool" --identity x --publish '' 2>&1)"; st=$?
+check "hov_pki_policy --identity --publish '': no topics ($out)" test "$st|$out" = "0|x -"
 
 # --- init (default policy) ---
 out="$("$pki" init "$dir" 2>&1)"; st=$?
@@ -202,6 +238,10 @@ check "intruder subject CN=intruder,OU=pki,O=HOV = its subject_name" \
 check "intruder chains to the CA" chains "$d/cert.pem" "$dir/ca/ca.cert.pem"
 check "list marks intruder" grep -qx 'intruder: \[hov/wrench, hov/component_status\]   # added with hov_pki identity' <<<"$("$pki" list "$dir")"
 ikey="$(sha256sum <"$d/key.pem")"
+out="$("$pki" identity "$dir" intruder --publish hov/wrench,hov/future 2>"$tmp/stderr")"; st=$?
+check "identity with a topic outside the topic table: a warning, exit 0 ($st)" test "$st" = 0 -a \
+  "$(cat "$tmp/stderr")" = "hov_pki: warning: --publish: topic 'hov/future' is not one of the system's topics ($all_topics)"
+check "... and the topic is granted" grep -qx 'hov/future' <<<"$(published "$d/permissions.xml")"
 "$pki" identity "$dir" intruder --publish hov/wrench,hov/state >/dev/null 2>&1
 check "identity again updates the rights, keeps the key" \
   test "$(published "$d/permissions.xml" | tr '\n' ' ')|$(sha256sum <"$d/key.pem")" = "hov/wrench hov/state hov/component_status |$ikey"
@@ -209,12 +249,20 @@ check "identity again updates the rights, keeps the key" \
 check "init keeps the added identity (key and rights)" \
   test "$(published "$d/permissions.xml" | tr '\n' ' ')|$(sha256sum <"$d/key.pem")" = "hov/wrench hov/state hov/component_status |$ikey"
 out="$("$pki" identity "$dir" allocator --publish hov/wrench 2>&1)"; st=$?
-check "identity refuses a name of the policy, naming it (exit $st: $out)" \
-  test "$st" = 1 -a -n "$(grep -F "$dir/policy.yaml:" <<<"$out" | grep allocator)"
+line="$(grep -n '^allocator:' "$policy" | cut -d: -f1)"
+check "identity refuses a name of the policy, naming file, key and line (exit $st: $out)" test "$st" = 1 -a \
+  "$out" = "hov_pki: $dir/policy.yaml: allocator (line $line): 'allocator' is an identity of the policy: change the policy and run hov_pki init"
 out="$("$pki" identity "$tmp/nowhere" x --publish hov/wrench 2>&1)"; st=$?
 check "identity in an uninitialised DIR names the missing file" test "$st" = 1 -a -n "$(grep -F "$tmp/nowhere/ca/ca.key.pem" <<<"$out")"
 out="$("$pki" identity "$dir" x --publish 'hov/wrench,,hov/state' 2>&1)"; st=$?
-check "identity with an empty topic is refused" test "$st" = 1
+check "identity with an empty topic is refused ($out)" test "$st|$out" = "1|hov_pki: --publish: empty topic in 'hov/wrench,,hov/state'"
+out="$("$pki" identity "$dir" x --publish 'hov/wrench,hov state' 2>&1)"; st=$?
+check "identity with a malformed topic is refused ($out)" test "$st|$out" = \
+  "1|hov_pki: --publish: topic 'hov state': expected a topic name (letters, digits, _ and /, e.g. hov/state)"
+out="$("$pki" identity "$dir" 1x --publish hov/wrench 2>&1)"; st=$?
+check "identity with a bad name is refused ($out)" test "$st|$out" = \
+  "1|hov_pki: identity name '1x': expected a letter, then letters, digits, _ or - (at most 63)"
+check "... and nothing was made for them" test ! -e "$dir/identities/x" -a ! -e "$dir/identities/1x"
 
 # --- verify names a tampered file ---
 out="$("$pki" verify "$dir" 2>&1)"; st=$?
@@ -253,27 +301,76 @@ check "--force: the added identity is regenerated too" chains "$dir/identities/i
 out="$("$pki" verify "$dir" 2>&1)"; st=$?
 check "verify after --force passes" test "$st" = 0
 
-# --- a bad policy is an error naming file:line, and changes nothing ---
-expect_policy_error() {  # NAME LINE PATTERN CONTENT
-  local f="$tmp/bad_$1.yaml" out st
-  printf '%s' "$4" >"$f"
+# --- an identity of the extra identities that is in the policy now leaves the extras ---
+{ cat "$policy"; printf 'intruder: [hov/wrench]\n'; } >"$tmp/policy_intruder.yaml"
+out="$("$pki" init "$dir" --policy "$tmp/policy_intruder.yaml" 2>"$tmp/stderr")"; st=$?
+check "init with a policy that has an added identity: exit 0 ($st), a warning naming both files, keys and lines" test "$st" = 0 -a \
+  "$(cat "$tmp/stderr")" = "hov_pki: warning: $dir/extra_identities.yaml: intruder (line 2): identity 'intruder' is in the policy now ($tmp/policy_intruder.yaml: intruder (line $(wc -l <"$tmp/policy_intruder.yaml"))); its entry here is dropped"
+check "... intruder is the policy's now" grep -qx 'intruder: \[hov/wrench, hov/component_status\]' <<<"$("$pki" list "$dir")"
+
+# --- hov_pki finds hov_pki_policy next to itself, or by $HOV_PKI_POLICY ---
+mkdir -p "$tmp/lonely"
+cp "$pki" "$tmp/lonely/hov_pki"
+out="$("$tmp/lonely/hov_pki" init "$tmp/fresh" 2>&1)"; st=$?
+check "without hov_pki_policy next to it, init says where it looked and how to build it (exit $st)" test "$st" = 1 -a \
+  "$out" = "hov_pki: $tmp/lonely/hov_pki_policy: not found: hov_pki reads its policy files with this program (build it: ninja -C BUILD hov_pki_policy, which puts it next to BUILD/bin/hov_pki), or set HOV_PKI_POLICY to its path"
+check "... and creates nothing" test ! -e "$tmp/fresh"
+out="$(HOV_PKI_POLICY="$tmp/lonely/none" "$tmp/lonely/hov_pki" list "$dir" 2>&1)"; st=$?
+check "HOV_PKI_POLICY naming no program is an error naming it" test "$st|$out" = \
+  "1|hov_pki: HOV_PKI_POLICY=$tmp/lonely/none: not an executable file (it names hov_pki_policy, the policy reader)"
+check "HOV_PKI_POLICY names the program" test "$(HOV_PKI_POLICY="$policy_tool" "$tmp/lonely/hov_pki" list "$dir" 2>&1)" = "$("$pki" list "$dir")"
+check "HOV_PKI_POLICY for the script in the source tree" \
+  test "$(HOV_PKI_POLICY="$policy_tool" bash "$root/tools/pki/hov_pki" list "$dir" 2>&1)" = "$("$pki" list "$dir")"
+check "verify needs no policy reader" "$tmp/lonely/hov_pki" verify "$dir" >/dev/null
+
+# --- a bad policy is an error naming file, key and line, and changes nothing ---
+expect_policy_error() {  # NAME EXPECTED_STDERR CONTENT: @F@ in EXPECTED_STDERR is the policy file
+  local f="$tmp/bad_$1.yaml" out st expected
+  printf '%s' "$3" >"$f"
+  expected="${2//@F@/$f}"
   out="$("$pki" init "$tmp/fresh" --policy "$f" 2>&1)"; st=$?
-  if [ "$st" = 1 ] && grep -qF -- "$f:$2:" <<<"$out" && grep -qF -- "$3" <<<"$out" && [ ! -e "$tmp/fresh" ]; then
+  if [ "$st" = 1 ] && [ "$out" = "$expected" ] && [ ! -e "$tmp/fresh" ]; then
     ok "bad policy ($1): $out"
   else
-    bad "bad policy ($1): exit $st, expected 1 with '$f:$2:' and '$3', nothing created: $out"
+    bad "bad policy ($1): exit $st, expected 1 with exactly '$expected', nothing created; got: $out"
   fi
 }
-expect_policy_error indented 3 "expected 'name: [topic, ...]'" $'# c\nvehicle: [hov/state]\n  reference: [hov/reference]\n'
-expect_policy_error no_list 2 "expected 'name: [topic, ...]'" $'\nvehicle: hov/state\n'
-expect_policy_error nested 1 "expected 'name: [topic, ...]'" $'vehicle:\n  - hov/state\n'
-expect_policy_error quoted 1 "topic '\"hov/state\"'" $'vehicle: ["hov/state"]\n'
-expect_policy_error empty_item 1 "empty topic" $'vehicle: [hov/state, , hov/wrench]\n'
-expect_policy_error duplicate 3 "already defined at line 1" $'vehicle: [hov/state]\nreference: []\nvehicle: [hov/wrench]\n'
-expect_policy_error bad_name 1 "identity name '1st'" $'1st: [hov/state]\n'
-expect_policy_error unclosed 2 "expected 'name: [topic, ...]'" $'vehicle: []\nreference: [hov/reference\n'
+expect_policy_error indented "hov_pki: @F@: line 3: YAML syntax error: end of map not found" \
+  $'# c\nvehicle: [hov/state]\n  reference: [hov/reference]\n'
+expect_policy_error unclosed "hov_pki: @F@: line 3: YAML syntax error: end of sequence flow not found" \
+  $'vehicle: []\nreference: [hov/reference\n'
+expect_policy_error not_a_mapping "hov_pki: @F@: <top level> (line 1): expected a mapping, one identity per line: name: [topic, ...]" \
+  $'- vehicle: [hov/state]\n'
+expect_policy_error unknown_key "hov_pki: @F@: vehicle.subscribe (line 2): unknown key; known keys here: publish" \
+  $'reference: [hov/reference]\nvehicle: {publish: [hov/state], subscribe: [hov/wrench]}\n'
+expect_policy_error wrong_type "hov_pki: @F@: vehicle (line 2): expected the list of topics it may publish, [topic, ...], got 'hov/state'" \
+  $'\nvehicle: hov/state\n'
+expect_policy_error wrong_type_long "hov_pki: @F@: vehicle.publish (line 1): expected the list of topics it may publish, [topic, ...], got 'hov/state'" \
+  $'vehicle: {publish: hov/state}\n'
+expect_policy_error wrong_type_item "hov_pki: @F@: vehicle[1] (line 3): expected a topic name, got a list or mapping" \
+  $'vehicle:\n  - hov/state\n  - [hov/wrench]\n'
+expect_policy_error no_value "hov_pki: @F@: vehicle (line 1): no list of topics; write 'vehicle: []' for an identity that publishes only its status" \
+  $'vehicle:\nreference: []\n'
+expect_policy_error empty_item "hov_pki: @F@: vehicle[1] (line 1): empty topic in the list" $'vehicle: [hov/state, , hov/wrench]\n'
+expect_policy_error bad_topic "hov_pki: @F@: vehicle[0] (line 1): topic 'hov state': expected a topic name (letters, digits, _ and /, e.g. hov/state)" \
+  $'vehicle: ["hov state"]\n'
+expect_policy_error topic_twice "hov_pki: @F@: vehicle[2] (line 1): topic 'hov/state' listed twice" \
+  $'vehicle: [hov/state, hov/wrench, hov/state]\n'
+expect_policy_error duplicate "hov_pki: @F@: vehicle (line 3): identity 'vehicle' is already defined at line 1" \
+  $'vehicle: [hov/state]\nreference: []\nvehicle: [hov/wrench]\n'
+expect_policy_error bad_name "hov_pki: @F@: 1st (line 1): identity name '1st': expected a letter, then letters, digits, _ or - (at most 63)" \
+  $'1st: [hov/state]\n'
+expect_policy_error empty "hov_pki: @F@: no identities" $'# nobody\n'
+# An unknown topic is a warning (most likely a typo); the warnings come before an error.
+expect_policy_error warning_then_error $'hov_pki: warning: @F@: vehicle[0] (line 1): topic \'hov/stat\' is not one of the system\'s topics ('"$all_topics"$')\nhov_pki: @F@: vehicle (line 2): identity \'vehicle\' is already defined at line 1' \
+  $'vehicle: [hov/stat]\nvehicle: []\n'
+printf 'vehicle: [hov/state, hov/stat]\n' >"$tmp/typo.yaml"
+out="$("$pki" init "$tmp/typo" --policy "$tmp/typo.yaml" 2>"$tmp/stderr")"; st=$?
+check "a policy with a topic outside the topic table: exit 0 ($st), one warning naming file, key and line" test "$st" = 0 -a \
+  "$(cat "$tmp/stderr")" = "hov_pki: warning: $tmp/typo.yaml: vehicle[1] (line 1): topic 'hov/stat' is not one of the system's topics ($all_topics)"
+check "... and the topic is granted" grep -qx 'hov/stat' <<<"$(published "$tmp/typo/identities/vehicle/permissions.xml")"
 out="$("$pki" init "$tmp/fresh" --policy "$tmp/absent.yaml" 2>&1)"; st=$?
-check "a missing policy file is named" test "$st" = 1 -a -n "$(grep -F "$tmp/absent.yaml" <<<"$out")"
+check "a missing policy file is named ($out)" test "$st|$out" = "1|hov_pki: $tmp/absent.yaml: cannot open file (no such file)"
 mkdir -p "$tmp/with space"
 out="$("$pki" init "$tmp/with space/a b" 2>&1)"; st=$?
 check "a directory name unfit for a certificate is refused" test "$st" = 1 -a -n "$(grep -F "a b" <<<"$out")"
