@@ -14,6 +14,9 @@ foreach(test_source ${HOV_UNIT_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
   target_link_libraries(${test_name} PRIVATE hov_core hov_test_support GTest::gtest_main)
+  if(test_name MATCHES "^launch_")  # the launcher's library (tools/CMakeLists.txt)
+    target_link_libraries(${test_name} PRIVATE hov_launch_lib)
+  endif()
   if(GLPK_LIBRARY AND GLPK_INCLUDE_DIR)
     target_include_directories(${test_name} PRIVATE ${GLPK_INCLUDE_DIR})
     target_link_libraries(${test_name} PRIVATE ${GLPK_LIBRARY})
@@ -74,11 +77,12 @@ add_test(NAME record_no_overwrite
 set_tests_properties(record_no_overwrite PROPERTIES LABELS cli ENVIRONMENT "${HOV_DDS_TEST_ENV}" TIMEOUT 120)
 
 # --- launcher tests ---
-# hov_launch with fake components (tests/cli/launch_fixtures/fake_node.sh): one case per behaviour,
-# each in its own temporary directory (safe under ctest -j).
+# The library (stack files, commands, hosts, discovery, security, systemd units) is tested by
+# tests/unit/launch_test.cpp; here hov_launch itself, with fake components
+# (tests/cli/launch_fixtures/fake_node.sh): supervision and one dry run and --emit-systemd run, one
+# case per behaviour, each in its own temporary directory (safe under ctest -j).
 foreach(launch_case argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal
-                    escaped_helper bad_stack missing_program start_failure dry_run hosts_dry_run ssh_dry_run
-                    discovery_dry_run discovery_run security_dry_run multihost_errors netns_run emit_systemd)
+                    escaped_helper start_failure dry_run discovery_run netns_run emit_systemd)
   add_test(NAME launch_${launch_case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/launch_test.sh $<TARGET_FILE:hov_launch> ${PROJECT_SOURCE_DIR}
                    ${launch_case})

@@ -1,11 +1,26 @@
-# Command-line tools. Each tools/<name>/main.cpp becomes the program hov_<name>.
+# Command-line tools. Each tools/<name>/main.cpp becomes the program hov_<name>, with the other
+# .cpp files of its directory; for the tools in HOV_TOOL_LIBRARIES those are instead the static
+# library hov_<name>_lib (include directory tools/<name>), which the unit tests link too:
+# hov_launch_lib (stack files, placement, discovery, security, systemd units, supervision;
+# tests/unit/launch_test.cpp). The other tools stay one program each.
+set(HOV_TOOL_LIBRARIES launch)
 file(GLOB HOV_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(tool_dir ${HOV_TOOL_DIRS})
   if(IS_DIRECTORY ${tool_dir} AND EXISTS ${tool_dir}/main.cpp)
     get_filename_component(tool_name ${tool_dir} NAME)
     file(GLOB tool_sources CONFIGURE_DEPENDS ${tool_dir}/*.cpp)
+    if(tool_name IN_LIST HOV_TOOL_LIBRARIES)
+      list(REMOVE_ITEM tool_sources ${tool_dir}/main.cpp)
+      add_library(hov_${tool_name}_lib STATIC ${tool_sources})
+      target_include_directories(hov_${tool_name}_lib PUBLIC ${tool_dir})
+      target_link_libraries(hov_${tool_name}_lib PUBLIC hov_core)
+      set(tool_sources ${tool_dir}/main.cpp)
+    endif()
     add_executable(hov_${tool_name} ${tool_sources})
     target_link_libraries(hov_${tool_name} PRIVATE hov_core hov_middleware CLI11::CLI11)
+    if(tool_name IN_LIST HOV_TOOL_LIBRARIES)
+      target_link_libraries(hov_${tool_name} PRIVATE hov_${tool_name}_lib)
+    endif()
     target_compile_definitions(hov_${tool_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()

@@ -19,9 +19,9 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
-#include <sstream>
 
 #include "core/config.hpp"
+#include "dry_run.hpp"
 #include "placement.hpp"
 #include "reading.hpp"
 #include "security.hpp"
@@ -32,46 +32,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-using hov::launch::ComponentSpec;
 using hov::launch::Stack;
-
-std::string known_names(const Stack& stack) {
-  std::string out;
-  for (const auto& c : stack.components) out += (out.empty() ? "" : ", ") + c.name;
-  return out;
-}
-
-[[noreturn]] void unknown_component(const Stack& stack, const std::string& option, const std::string& name) {
-  throw hov::ConfigError(stack.components_where + ": " + option + " names '" + name +
-                         "', which is not a component of this stack (components: " + known_names(stack) + ")");
-}
-
-std::string describe_policy(const ComponentSpec& c) {
-  std::ostringstream out;
-  out << "restart " << hov::launch::to_string(c.restart);
-  if (c.restart != hov::launch::Restart::never) {
-    out << ", max_restarts " << c.max_restarts << ", restart_delay " << c.restart_delay << " s";
-  }
-  if (c.ends_stack) out << ", ends_stack";
-  if (c.finish == hov::launch::Finish::wait) out << ", finish wait";
-  return out.str();
-}
-
-void print_dry_run(const Stack& stack, bool only) {
-  std::cout << "# stack " << stack.name << " (" << stack.file.string() << "): domain " << stack.domain << ", mode "
-            << stack.mode << ", vehicle_id " << stack.vehicle_id << ", log_level " << stack.log_level << "\n";
-  if (stack.has_hosts()) {
-    for (const auto& h : stack.hosts) std::cout << "# host " << h.name << ": " << hov::launch::describe_host(h) << "\n";
-  }
-  for (const auto& c : stack.components) {
-    if (!c.selected) {
-      std::cout << "# " << c.name << ": not started (" << (only ? "not in --only" : "enabled: false") << ")\n";
-      continue;
-    }
-    if (stack.has_hosts()) std::cout << "# " << c.name << " on " << c.host << "\n";
-    std::cout << "# " << c.name << ": " << describe_policy(c) << "\n" << hov::launch::shell_join(stack.command(c)) << "\n";
-  }
-}
 
 /// The dry run checks what a real launch would read: every selected component that is one of the
 /// project's programs taking --check (accepts_check) runs with its command line plus --check (the scenario, its config
@@ -127,26 +88,7 @@ int write_units(const Stack& stack, const fs::path& dir) {
     std::cerr << "error: --emit-systemd: " << e.what() << "\n";
     return 1;
   }
-  for (const auto& h : written) {
-    for (const auto& f : h.files) std::cout << "wrote " << f.string() << "\n";
-  }
-  // One install command per computer: the directories of the hosts on this computer go together.
-  std::vector<std::string> computers;
-  for (const auto& h : written) {
-    if (std::find(computers.begin(), computers.end(), h.computer) == computers.end()) computers.push_back(h.computer);
-  }
-  std::cout << "# to install, as root on each computer (an ssh host's: copy its directory there first):\n";
-  for (const auto& computer : computers) {
-    std::string hosts, sources;
-    for (const auto& h : written) {
-      if (h.computer != computer) continue;
-      hosts += (hosts.empty() ? "" : ", ") + h.host;
-      sources += hov::launch::shell_quote(h.dir.string()) + "/hov-* ";
-    }
-    std::cout << "#   " << computer << " (" << hosts << "): cp " << sources
-              << "/etc/systemd/system/ && systemctl daemon-reload && systemctl enable --now " << written.front().target
-              << "\n";
-  }
+  std::cout << hov::launch::emitted_text(written);
   return 0;
 }
 
@@ -232,27 +174,9 @@ int main(int argc, char** argv) {
     if (vehicle_id) stack.vehicle_id = *vehicle_id;
     if (!log_level.empty()) stack.log_level = log_level;
     if (!scenario.empty()) stack.scenario = std::filesystem::absolute(scenario);
-    if (!only.empty()) {
-      for (auto& c : stack.components) c.selected = c.server.has_value();  // discovery servers always run
-      for (const auto& name : only) {
-        ComponentSpec* c = stack.find(name);
-        if (!c) unknown_component(stack, "--only", name);
-        c->selected = true;
-      }
-    }
-    for (const auto& a : extra_args) {
-      const std::size_t eq = a.find('=');
-      if (eq == std::string::npos || eq == 0) {
-        std::cerr << "error: --arg " << a << ": expected NAME=ARG, e.g. --arg monitor=--csv=out.csv\n";
-        return 1;
-      }
-      ComponentSpec* c = stack.find(a.substr(0, eq));
-      if (!c) unknown_component(stack, "--arg", a.substr(0, eq));
-      c->args.push_back(a.substr(eq + 1));
-    }
-    bool any = false;
-    for (const auto& c : stack.components) any = any || (c.selected && !c.server);
-    if (!any) throw hov::ConfigError(stack.components_where + ": no component is enabled");
+    if (!only.empty()) hov::launch::select_only(stack, only);
+    hov::launch::append_args(stack, extra_args);
+    hov::launch::require_selected(stack);
     hov::launch::apply_security(stack, security.empty() ? std::nullopt : std::optional<fs::path>(security));
   } catch (const hov::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -273,7 +197,7 @@ int main(int argc, char** argv) {
   }
 
   if (dry_run) {
-    print_dry_run(stack, !only.empty());
+    std::cout << hov::launch::dry_run_text(stack, !only.empty());
     return check_components(stack) == 0 ? 0 : 1;
   }
   if (emit) return write_units(stack, systemd_dir);

@@ -157,6 +157,48 @@ Stack load_stack(const fs::path& file) {
 
 namespace {
 
+std::string known_names(const Stack& stack) {
+  std::string out;
+  for (const auto& c : stack.components) out += (out.empty() ? "" : ", ") + c.name;
+  return out;
+}
+
+[[noreturn]] void unknown_component(const Stack& stack, const std::string& option, const std::string& name) {
+  throw ConfigError(stack.components_where + ": " + option + " names '" + name +
+                    "', which is not a component of this stack (components: " + known_names(stack) + ")");
+}
+
+}  // namespace
+
+void select_only(Stack& stack, const std::vector<std::string>& names) {
+  for (auto& c : stack.components) c.selected = c.server.has_value();  // discovery servers always run
+  for (const auto& name : names) {
+    ComponentSpec* c = stack.find(name);
+    if (!c) unknown_component(stack, "--only", name);
+    c->selected = true;
+  }
+}
+
+void append_args(Stack& stack, const std::vector<std::string>& name_args) {
+  for (const auto& a : name_args) {
+    const std::size_t eq = a.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw ConfigError("--arg " + a + ": expected NAME=ARG, e.g. --arg monitor=--csv=out.csv");
+    }
+    ComponentSpec* c = stack.find(a.substr(0, eq));
+    if (!c) unknown_component(stack, "--arg", a.substr(0, eq));
+    c->args.push_back(a.substr(eq + 1));
+  }
+}
+
+void require_selected(const Stack& stack) {
+  bool any = false;
+  for (const auto& c : stack.components) any = any || (c.selected && !c.server);
+  if (!any) throw ConfigError(stack.components_where + ": no component is enabled");
+}
+
+namespace {
+
 bool executable_file(const fs::path& p) {
   std::error_code ec;
   return fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;

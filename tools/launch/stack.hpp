@@ -3,7 +3,8 @@
 // make one run, with which arguments, and how the launcher supervises them. Reading is strict
 // (core/config.hpp): every error is a hov::ConfigError naming the file, the key and the line.
 // Multi-host additions (hosts, discovery servers, security): placement.hpp, discovery.hpp,
-// security.hpp; systemd units: systemd.hpp.
+// security.hpp; systemd units: systemd.hpp; the dry run's text: dry_run.hpp. All of tools/launch but
+// main.cpp is the library hov_launch_lib (tests/unit/launch_test.cpp).
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -103,6 +104,17 @@ struct Stack {
 
 /// Reads and checks a stack file. Throws hov::ConfigError.
 Stack load_stack(const std::filesystem::path& file);
+
+/// The launcher's --only NAME,...: only the named components are selected (enabled: false or
+/// not), and the discovery servers, which always run. Throws hov::ConfigError naming
+/// `components` for a name that is not a component of the stack.
+void select_only(Stack& stack, const std::vector<std::string>& names);
+/// The launcher's --arg NAME=ARG, in order: ARG appended to component NAME's args. Throws
+/// hov::ConfigError for an argument without NAME= or naming no component.
+void append_args(Stack& stack, const std::vector<std::string>& name_args);
+/// Throws hov::ConfigError naming `components` when no component other than a discovery server
+/// is selected.
+void require_selected(const Stack& stack);
 
 /// A program that cannot be found or executed, or a host that is not there (a missing network
 /// namespace); the launcher exits 2 on it.

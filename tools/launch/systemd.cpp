@@ -143,6 +143,30 @@ std::string systemd_exec_quote(const std::string& word) {
   return unit_quote(word, true);
 }
 
+std::string emitted_text(const std::vector<HostUnits>& written) {
+  std::ostringstream out;
+  for (const auto& h : written) {
+    for (const auto& f : h.files) out << "wrote " << f.string() << "\n";
+  }
+  std::vector<std::string> computers;
+  for (const auto& h : written) {
+    if (std::find(computers.begin(), computers.end(), h.computer) == computers.end()) computers.push_back(h.computer);
+  }
+  out << "# to install, as root on each computer (an ssh host's: copy its directory there first):\n";
+  for (const auto& computer : computers) {
+    std::string hosts, sources;
+    for (const auto& h : written) {
+      if (h.computer != computer) continue;
+      hosts += (hosts.empty() ? "" : ", ") + h.host;
+      sources += shell_quote(h.dir.string()) + "/hov-* ";
+    }
+    out << "#   " << computer << " (" << hosts << "): cp " << sources
+        << "/etc/systemd/system/ && systemctl daemon-reload && systemctl enable --now " << written.front().target
+        << "\n";
+  }
+  return out.str();
+}
+
 std::vector<HostUnits> emit_systemd(const Stack& stack, const fs::path& dir) {
   if (!valid_file_name(stack.name)) {
     throw ConfigError(stack.name_where + ": the stack name '" + stack.name +

@@ -28,6 +28,10 @@ struct HostUnits {
 /// a file cannot be written.
 std::vector<HostUnits> emit_systemd(const Stack& stack, const std::filesystem::path& dir);
 
+/// What the launcher prints after writing the units: "wrote FILE" for every file, then one
+/// install command per computer (the directories of the hosts on this computer go together).
+std::string emitted_text(const std::vector<HostUnits>& written);
+
 /// One ExecStart= word, quoted for systemd when it needs it (% and $ escaped as %% and $$).
 std::string systemd_exec_quote(const std::string& word);
 
