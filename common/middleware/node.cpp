@@ -49,6 +49,7 @@ NodeStatus::NodeStatus(Participant& participant, std::string component, unsigned
       last_stale_log_(last_reject_log_) {
   status_.vehicle_id(vehicle_id);
   status_.component_name(component_);
+  lifecycle_.configured();
 }
 
 void NodeStatus::rejected(const char* topic, const char* reason, std::uint64_t sequence, std::uint64_t count) {
@@ -84,7 +85,7 @@ void NodeStatus::stale(const char* topic, const char* reason) {
 void NodeStatus::safety_stop(const char* why) {
   if (stop_requested()) return;
   ++safety_stops_;
-  state_ = "inactive";
+  lifecycle_.safe_stop();
   if (!stopping_) spdlog::warn("safety stop: {}", why);
   stopping_ = true;
 }
@@ -92,7 +93,7 @@ void NodeStatus::safety_stop(const char* why) {
 void NodeStatus::input_missing(const char* what) {
   if (stop_requested()) return;  // a wait cut short by SIGTERM is no missed deadline
   ++deadline_misses_;
-  state_ = "inactive";
+  lifecycle_.safe_stop();
   if (!missing_) spdlog::warn("{} ({} deadline misses so far)", what, deadline_misses_);
   missing_ = true;
 }
@@ -100,14 +101,17 @@ void NodeStatus::input_missing(const char* what) {
 void NodeStatus::input_back() {
   if (missing_) spdlog::info("inputs back after {} deadline misses", deadline_misses_);
   missing_ = false;
-  if (!stopping_) state_ = "active";
 }
 
 void NodeStatus::active() {
   input_back();
   if (stopping_) spdlog::info("safety stop over after {} stop outputs: active", safety_stops_);
   stopping_ = false;
-  state_ = "active";
+  lifecycle_.active();
+}
+
+void NodeStatus::ready() {
+  if (lifecycle_.ready()) publish_now();
 }
 
 void NodeStatus::step_time(double seconds) {
@@ -120,7 +124,7 @@ void NodeStatus::step_time(double seconds) {
 void NodeStatus::publish_now() {
   last_status_ = std::chrono::steady_clock::now();
   status_.header(source_);
-  status_.lifecycle_state(state_);
+  status_.lifecycle_state(lifecycle_.state());
   status_.samples_in(samples_in_);
   status_.samples_out(samples_out_);
   status_.samples_rejected(rejected_);
@@ -138,7 +142,7 @@ void NodeStatus::publish_now() {
 }
 
 void NodeStatus::publish_final(double timeout_s) {
-  state_ = "finalized";
+  lifecycle_.finalize();
   publish_now();
   writer_.get()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<long double>(timeout_s)));
 }

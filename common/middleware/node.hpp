@@ -10,6 +10,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/lifecycle.hpp"
 
 namespace hov::mw {
 
@@ -27,13 +28,17 @@ class NodeStatus {
   void sample_in(std::uint64_t n = 1) { samples_in_ += n; }
   void sample_out(std::uint64_t n = 1) { samples_out_ += n; }
   void deadline_missed() { ++deadline_misses_; }
-  /// An input the node needs did not arrive within its deadline: counts a miss, marks the node
-  /// inactive and logs `what` on the first miss of an episode.
+  /// An input the node needs did not arrive within its deadline: counts a miss, the node goes to
+  /// safe_stop, and `what` is logged on the first miss of an episode.
   void input_missing(const char* what);
-  /// Inputs are back: logged if an episode of misses ends (active again unless in a safety stop).
+  /// Inputs are back: ends an episode of misses (logged). The node stays where it is until its
+  /// next normal output (active()) or stop (safety_stop()).
   void input_back();
   /// A normal output was published: ends an episode of misses or of safety stops (logged), active.
   void active();
+  /// A passive reader (monitor, recorder, latency probe): its readers have matched and settled
+  /// (inactive -> ready, published at once: the vehicle's start-up barrier waits for it).
+  void ready();
   bool inputs_missing() const { return missing_; }
   /// Counts `count` rejected samples of `topic` and logs why (the last one's reason) at most once a second.
   void rejected(const char* topic, const char* reason, std::uint64_t sequence, std::uint64_t count = 1);
@@ -46,7 +51,7 @@ class NodeStatus {
     overruns_ = total;
   }
   std::uint64_t overruns() const { return overruns_; }
-  void set_state(const char* lifecycle_state) { state_ = lifecycle_state; }
+  msg::LifecycleState lifecycle_state() const { return lifecycle_.state(); }
   void set_source(const msg::MessageHeader& header) { source_ = header; }
   /// Totals over the node's readers, reported as they are.
   void set_input_totals(std::uint64_t superseded, std::uint64_t other_vehicle) {
@@ -70,8 +75,11 @@ class NodeStatus {
   /// Publishes ComponentStatus if the status period has passed since the last one.
   void publish_if_due();
   void publish_now();
-  /// Publishes the final status ("finalized") and waits up to `timeout_s` for readers to acknowledge it.
+  /// Publishes the final status (finalized, or error when the node ends on an error) and waits up
+  /// to `timeout_s` for readers to acknowledge it.
   void publish_final(double timeout_s = 1.0);
+  /// The node ends on an error (an exception): the final status says error.
+  void error() { lifecycle_.error(); }
 
   std::uint64_t rejected_count() const { return rejected_; }
   std::uint64_t deadline_misses() const { return deadline_misses_; }
@@ -81,7 +89,7 @@ class NodeStatus {
   msg::ComponentStatus status_;
   msg::MessageHeader source_{};
   std::string component_;
-  const char* state_ = "active";
+  Lifecycle lifecycle_;
   bool missing_ = false;
   std::chrono::steady_clock::duration status_period_;
   double control_period_;

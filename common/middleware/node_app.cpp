@@ -206,7 +206,13 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
     spdlog::info("vehicle {}, domain {}, {} mode, scenario {}, control period {} s, loop period {} s, deadline {} s",
                  params_.vehicle_id, domain_, to_string(mode_), scenario_.name, scenario_.control_period, loop_period(),
                  deadline());
-    body(participant, status);
+    try {
+      body(participant, status);
+    } catch (...) {
+      status.error();  // the last status says error
+      status.publish_final();
+      throw;
+    }
     status.publish_final();
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -211,10 +211,10 @@ class Input {
   using Sample = typename PubSubType::type;
 
   /// An input of `topic`, read with the table's stage profile (middleware/topics.hpp).
-  Input(NodeApp& app, Participant& participant, NodeStatus& status, const TopicSpec<PubSubType>& topic,
+  Input(const NodeApp& app, Participant& participant, NodeStatus& status, const TopicSpec<PubSubType>& topic,
         InputOptions options = {})
       : Input(app, participant, status, topic.name, std::move(options)) {}
-  Input(NodeApp& app, Participant& participant, NodeStatus& status, const char* topic, InputOptions options = {})
+  Input(const NodeApp& app, Participant& participant, NodeStatus& status, const char* topic, InputOptions options = {})
       : status_(status),
         limits_(app.params().limits),
         topic_(topic),
@@ -286,7 +286,7 @@ class Input {
   Reader<PubSubType>& reader() { return reader_; }
 
  private:
-  typename Reader<PubSubType>::Options reader_options(NodeApp& app, const InputOptions& options) {
+  typename Reader<PubSubType>::Options reader_options(const NodeApp& app, const InputOptions& options) {
     typename Reader<PubSubType>::Options o;
     o.profile = options.profile;
     o.deadline_seconds = app.deadline();

@@ -23,7 +23,7 @@ StartupBarrier::StartupBarrier(Participant& participant, unsigned vehicle_id, st
 void StartupBarrier::take_statuses() {
   msg::ComponentStatus status;
   while (statuses_.take_next(status)) {
-    if (status.lifecycle_state() == "ready" || status.lifecycle_state() == "active") {
+    if (status.lifecycle_state() == msg::LIFECYCLE_READY || status.lifecycle_state() == msg::LIFECYCLE_ACTIVE) {
       ready_.insert(status.component_name().to_string());
     }
   }

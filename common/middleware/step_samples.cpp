@@ -3,11 +3,25 @@
 #include <cmath>
 #include <limits>
 
+#include "allocation/allocator.hpp"
 #include "core/angles.hpp"
 #include "middleware/convert.hpp"
 #include "middleware/topics.hpp"
 
 namespace hov::mw {
+
+namespace {
+/// The record's allocation method from a sample's name: the allocator's own names and the NMPC's
+/// ("nmpc", as sim::ClosedLoop records it); a name neither knows is "unknown".
+const char* method_name(const std::string& name) {
+  if (name == "nmpc") return "nmpc";
+  try {
+    return alloc::to_string(alloc::method_from_string(name));
+  } catch (const std::invalid_argument&) {
+    return "unknown";
+  }
+}
+}  // namespace
 
 sim::StepRecord StepSamples::to_record() const {
   constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
@@ -30,9 +44,13 @@ sim::StepRecord StepSamples::to_record() const {
     r.kinematics_seconds = speed->solve_time();
     r.mpc_cost = speed->cost();
     r.kinematics_solver_ok = speed->solver_ok();
+    r.reference_speed = to_eigen(speed->reference_speed());
+    r.kinematics_iterations = static_cast<int>(speed->iterations());
   } else {
     r.kinematics_seconds = r.mpc_cost = kMissing;
+    r.reference_speed = BodySpeed::Constant(kMissing);
   }
+  r.sliding = wrench ? BodySpeed(to_eigen(wrench->sliding())) : BodySpeed::Constant(kMissing);
   if (allocation) {
     r.thrust_inf_norm = allocation->thrust_inf_norm();
     double unallocated = 0.0;
@@ -41,10 +59,86 @@ sim::StepRecord StepSamples::to_record() const {
     r.reallocated = allocation->reallocated();
     r.allocation_seconds = allocation->solve_time();
     r.allocator_fallbacks = allocation->solver_fallbacks();
+    r.achieved = to_eigen(allocation->achieved());
+    r.unallocated = to_eigen(allocation->unallocated());
+    r.pinv_inf_norm = allocation->pinv_inf_norm();
+    r.delivered_fraction = allocation->delivered_fraction();
+    r.allocation_method = method_name(allocation->method().to_string());
   } else {
     r.thrust_inf_norm = r.unallocated_norm = r.allocation_seconds = kMissing;
+    r.pinv_inf_norm = r.delivered_fraction = kMissing;
+    r.achieved = r.unallocated = Vec4::Constant(kMissing);
+    r.allocation_method = "";
   }
   return r;
+}
+
+StepSamples StepSamples::from_record(const sim::StepRecord& r, const RecordContext& context) {
+  msg::MessageHeader h;
+  h.source_sequence(r.sequence);
+  h.source_time(r.time);
+  h.publish_time_ns(static_cast<long long>(std::llround(r.time * 1e9)));
+  StepSamples out;
+
+  msg::VehicleState& s = out.state.emplace();
+  s.vehicle_id(context.vehicle_id);
+  s.header(h);
+  to_array(r.pose, s.pose());
+  to_array(r.speed_over_ground, s.speed_over_ground());
+  to_array(r.speed_through_water, s.speed_through_water());
+  to_vector(context.thrust_applied.size() ? context.thrust_applied : ThrusterVector::Zero(r.thrust.size()),
+            s.thrust_applied());
+  to_array(r.current, s.true_current());
+  to_vector(r.efficiency, s.true_efficiency());
+
+  msg::Reference& ref = out.reference.emplace();
+  ref.vehicle_id(context.vehicle_id);
+  ref.header(h);
+  ref.step_period(context.control_period);
+  if (context.preview != nullptr) to_message(*context.preview, ref);
+
+  msg::CurrentEstimate& e = out.estimate.emplace();
+  e.vehicle_id(context.vehicle_id);
+  e.header(h);
+  to_array(r.current_estimate, e.current());
+  e.kp(context.kp);
+  e.ki(context.ki);
+
+  msg::SpeedCommand& c = out.speed.emplace();
+  c.vehicle_id(context.vehicle_id);
+  c.header(h);
+  to_array(r.speed_command, c.speed());
+  to_array(r.reference_speed, c.reference_speed());
+  c.cost(r.mpc_cost);
+  c.iterations(static_cast<std::int32_t>(r.kinematics_iterations));
+  c.solver_ok(r.kinematics_solver_ok);
+  c.solve_time(r.kinematics_seconds);
+
+  msg::Wrench& w = out.wrench.emplace();
+  w.vehicle_id(context.vehicle_id);
+  w.header(h);
+  to_array(r.wrench, w.tau());
+  to_array(r.sliding, w.sliding());
+
+  msg::AllocationStatus& a = out.allocation.emplace();
+  a.vehicle_id(context.vehicle_id);
+  a.header(h);
+  to_array(r.achieved, a.achieved());
+  to_array(r.unallocated, a.unallocated());
+  a.thrust_inf_norm(r.thrust_inf_norm);
+  a.pinv_inf_norm(r.pinv_inf_norm);
+  a.delivered_fraction(r.delivered_fraction);
+  a.reallocated(r.reallocated);
+  a.method(r.allocation_method);
+  to_vector(context.handled_efficiency, a.handled_efficiency());
+  a.solve_time(r.allocation_seconds);
+  a.solver_fallbacks(r.allocator_fallbacks);
+
+  msg::ThrusterCommand& cmd = out.command.emplace();
+  cmd.vehicle_id(context.vehicle_id);
+  cmd.header(h);
+  to_vector(r.thrust, cmd.thrust());
+  return out;
 }
 
 }  // namespace hov::mw

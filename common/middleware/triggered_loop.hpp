@@ -18,7 +18,7 @@
 //     - else: stage.step, which publishes and says whether its outputs answer a repeat
 //
 // `due` is one input deadline (NodeApp::input_deadline: the deadline in real time, lockstep_timeout
-// in lockstep) after the last trigger sample or miss. Waits are cut into kStopCheck slices, so a
+// in lockstep) after the end of the last step (or answer from cache), or after the last miss. Waits are cut into kStopCheck slices, so a
 // stop request ends the loop within 100 ms and a wait it cut short is no missed deadline.
 // The hooks are std::function built once before the loop; calling them never allocates.
 #include <algorithm>
@@ -96,15 +96,17 @@ void run_triggered(const NodeApp& app, NodeStatus& status, Input<PubSubType>& tr
       if (stage.missed && stage.missed()) due = Clock::now() + stop_repeat;
       continue;
     }
-    due = Clock::now() + deadline;
     status.input_back();
     const auto& sample = trigger.latest();
     if (repeat.repeated(sample.header()) && !changed) {
       stage.answer_from_cache();
-      continue;
+    } else {
+      changed = false;
+      if (stage.step(sample) == Answer::cached) repeat.done(sample.header());
     }
-    changed = false;
-    if (stage.step(sample) == Answer::cached) repeat.done(sample.header());
+    // From the end of the step: a step that waited for its other inputs (the join, up to
+    // lockstep_timeout in lockstep) does not use up the wait for the next trigger.
+    due = Clock::now() + deadline;
   }
 }
 

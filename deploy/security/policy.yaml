@@ -1,5 +1,6 @@
-# Who may publish what, under DDS Security (read by tools/pki/hov_pki; see README.md here).
-# One line per identity, exactly `name: [topic, topic, ...]` (a flat list, nothing nested or quoted).
+# Who may publish what, under DDS Security (read by hov_pki_policy for hov_pki; see README.md here).
+# One key per identity: `name: [topic, ...]` (or `name: {publish: [topic, ...]}`); the topics are
+# checked against the project's topic table (common/middleware/topics.hpp).
 # Each identity gets its own certificate and signed permissions (build/bin/hov_pki init DIR).
 # Every identity may also publish hov/component_status and subscribe to every hov/* topic;
 # whatever is not listed here is denied.

@@ -18,6 +18,7 @@
 #include "allocation/thruster_geometry.hpp"
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/topics.hpp"
 #include "sim/scenario.hpp"
 #include "stack_support.hpp"
 
@@ -83,9 +84,9 @@ TEST(AllocatorNode, CommandsEqualTheLibraryGarbageIsDroppedAndSilenceGivesZeroTh
                                        "--mode", "realtime", "--log-level", "warn"});
   ASSERT_TRUE(node.running());
   Participant participant(domain);
-  Writer<hov::msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer");
-  Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, "hov/thruster_command", hov::mw::queue("control_reader"));
-  Reader<hov::msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", hov::mw::mailbox("status_reader"));
+  Writer<hov::msg::WrenchPubSubType> wrench_out(participant, hov::mw::topic::wrench);
+  Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, hov::mw::topic::thruster_command, hov::mw::queue());
+  Reader<hov::msg::ComponentStatusPubSubType> statuses(participant, hov::mw::topic::component_status, hov::mw::mailbox());
   // The same allocation in-process, for comparison.
   const hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario).with_derived_seeds();
   const auto& thrusters = scenario.thrusters;
@@ -202,9 +203,9 @@ TEST(AllocatorNode, TwoVehiclesOnOneDomainDoNotAffectEachOther) {
   ASSERT_TRUE(vehicle1.running());
   ASSERT_TRUE(vehicle2.running());
   Participant participant(domain);
-  Writer<hov::msg::WrenchPubSubType> wrench_out(participant, "hov/wrench", "control_writer");
-  Writer<hov::msg::ThrusterHealthPubSubType> health_out(participant, "hov/thruster_health", "health_writer");
-  Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, "hov/thruster_command", hov::mw::queue("control_reader"));
+  Writer<hov::msg::WrenchPubSubType> wrench_out(participant, hov::mw::topic::wrench);
+  Writer<hov::msg::ThrusterHealthPubSubType> health_out(participant, hov::mw::topic::thruster_health);
+  Reader<hov::msg::ThrusterCommandPubSubType> commands(participant, hov::mw::topic::thruster_command, hov::mw::queue());
   // Vehicle 1 loses thruster 5 completely; vehicle 2 is healthy.
   hov::msg::ThrusterHealth fault;
   fault.vehicle_id(1);

@@ -14,6 +14,7 @@
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/convert.hpp"
 #include "middleware/dds.hpp"
+#include "middleware/topics.hpp"
 #include "sim/scenario.hpp"
 #include "stack_support.hpp"
 
@@ -43,10 +44,10 @@ TEST(DynamicsNode, NothingWindsUpWhileTheVehicleAppliesASafetyZero) {
                                dir / "stdout.txt", dir / "stderr.txt");
   ASSERT_TRUE(node.running());
   hov::mw::Participant participant(domain);
-  hov::mw::Writer<msg::VehicleStatePubSubType> state_out(participant, "hov/state", "control_writer");
-  hov::mw::Writer<msg::AllocationStatusPubSubType> allocation_out(participant, "hov/allocation_status", "control_writer");
-  hov::mw::Writer<msg::SpeedCommandPubSubType> command_out(participant, "hov/speed_command", "control_writer");
-  hov::mw::Reader<msg::WrenchPubSubType> wrenches(participant, "hov/wrench", hov::mw::queue("control_reader"));
+  hov::mw::Writer<msg::VehicleStatePubSubType> state_out(participant, hov::mw::topic::state);
+  hov::mw::Writer<msg::AllocationStatusPubSubType> allocation_out(participant, hov::mw::topic::allocation_status);
+  hov::mw::Writer<msg::SpeedCommandPubSubType> command_out(participant, hov::mw::topic::speed_command);
+  hov::mw::Reader<msg::WrenchPubSubType> wrenches(participant, hov::mw::topic::wrench, hov::mw::queue());
 
   // The same controller in-process, stepped as the node must step it.
   const hov::sim::Scenario scenario = hov::sim::Scenario::load(kScenario).with_derived_seeds();

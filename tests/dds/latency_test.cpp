@@ -38,7 +38,7 @@ TEST(LatencyHotPath, TraceWriteAndTakeDoNotAllocateAndKeepTheTrace) {
   options.domain = 122;
   options.profile = "hov_participant_shm";
   mw::Participant participant(options);
-  mw::Writer<msg::VehicleStatePubSubType> writer(participant, "hov/state", "control_writer", 1.0);
+  mw::Writer<msg::VehicleStatePubSubType> writer(participant, hov::mw::topic::state, 1.0);
   mw::Reader<msg::VehicleStatePubSubType> reader(participant, "hov/state", hov::mw::mailbox("control_reader", 1.0));
   ASSERT_TRUE(wait_until([&] { return writer.matched() > 0 && reader.matched() > 0; }));
 

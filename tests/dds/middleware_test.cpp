@@ -10,6 +10,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/topics.hpp"
 
 namespace hov::mw {
 namespace {
@@ -24,8 +25,8 @@ bool eventually_rejected(R& reader, std::uint64_t count) {
 
 TEST(Middleware, TypedWriterAndReaderExchangeTheLatestSample) {
   Participant participant(181);
-  Writer<msg::WrenchPubSubType> writer(participant, "hov/wrench", "control_writer");
-  Reader<msg::WrenchPubSubType> reader(participant, "hov/wrench", mailbox("control_reader"));
+  Writer<msg::WrenchPubSubType> writer(participant, hov::mw::topic::wrench);
+  Reader<msg::WrenchPubSubType> reader(participant, hov::mw::topic::wrench, mailbox());
   msg::Wrench sample;
   sample.vehicle_id(3);
   msg::Wrench got;
@@ -53,7 +54,7 @@ TEST(Middleware, TypedWriterAndReaderExchangeTheLatestSample) {
 TEST(Middleware, MissedDeadlinesReachTheNode) {
   Participant participant(182);
   std::atomic<std::uint64_t> reported{0};
-  Writer<msg::ThrusterCommandPubSubType> writer(participant, "hov/thruster_command", "control_writer");
+  Writer<msg::ThrusterCommandPubSubType> writer(participant, hov::mw::topic::thruster_command);
   Reader<msg::ThrusterCommandPubSubType>::Options options;
   options.on_deadline_missed = [&](std::uint64_t total) { reported = total; };
   Reader<msg::ThrusterCommandPubSubType> reader(participant, "hov/thruster_command", options);
@@ -91,7 +92,7 @@ TEST(Middleware, AnInvalidSampleNeverPushesAValidOneOutOfTheMailbox) {
   // validated only what it took, so a burst of garbage after a valid command replaced it (the
   // vehicle then timed out and applied zero thrust).
   Participant participant(184);
-  Writer<msg::ThrusterCommandPubSubType> writer(participant, "hov/thruster_command", "control_writer");
+  Writer<msg::ThrusterCommandPubSubType> writer(participant, hov::mw::topic::thruster_command);
   Reader<msg::ThrusterCommandPubSubType>::Options options;
   options.vehicle_id = 1;
   options.admission = [](const msg::ThrusterCommand& c, const SampleOrigin&) -> const char* {
@@ -124,8 +125,8 @@ TEST(Middleware, HealthOfManyOtherKeysDoesNotCrowdOutARealFault) {
   // Bug: the profiles set no resource limits, so Fast DDS kept at most 10 instances per reader:
   // after 10 other (vehicle, thruster) keys, a real fault for this vehicle was silently dropped.
   Participant participant(185);
-  Writer<msg::ThrusterHealthPubSubType> writer(participant, "hov/thruster_health", "health_writer");
-  Reader<msg::ThrusterHealthPubSubType> reader(participant, "hov/thruster_health", hov::mw::queue("health_reader"));
+  Writer<msg::ThrusterHealthPubSubType> writer(participant, hov::mw::topic::thruster_health);
+  Reader<msg::ThrusterHealthPubSubType> reader(participant, hov::mw::topic::thruster_health, hov::mw::queue());
   reader.accept_only_vehicle(1);
   for (int i = 0; i < 100 && (writer.matched() == 0 || reader.matched() == 0); ++i) std::this_thread::sleep_for(20ms);
   msg::ThrusterHealth health;

@@ -1,8 +1,8 @@
 // hov_monitor at the end of a lockstep run: it keeps joining while samples still arrive after the
 // vehicle has finalized, and when a step stays open it says which topics that step lacks.
 //
-// This test publishes the seven step topics and the vehicle's ComponentStatus itself (DDS domains
-// 211, 212 and 215), so it controls what arrives when: the vehicle says "finalized" while the last steps
+// These tests publish the seven step topics and the vehicle's ComponentStatus themselves (DDS domains
+// 211, 212, 215 and 217), so they control what arrives when: the vehicle says "finalized" while the last steps
 // are still to come, as when a secured run on a loaded machine delivers them late (the CI failure
 // of Multihost.SecuredLockstepAOnThreeHosts...: 1915 of 2000 steps joined 1 s after "finalized").
 #include <gtest/gtest.h>
@@ -14,6 +14,8 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/lifecycle.hpp"
+#include "middleware/topics.hpp"
 #include "stack_support.hpp"
 
 namespace {
@@ -32,14 +34,14 @@ class StepPublisher {
  public:
   explicit StepPublisher(int domain)
       : participant_(domain),
-        state_(participant_, "hov/state", "control_writer"),
-        reference_(participant_, "hov/reference", "control_writer"),
-        estimate_(participant_, "hov/current_estimate", "control_writer"),
-        speed_(participant_, "hov/speed_command", "control_writer"),
-        wrench_(participant_, "hov/wrench", "control_writer"),
-        command_(participant_, "hov/thruster_command", "control_writer"),
-        allocation_(participant_, "hov/allocation_status", "control_writer"),
-        status_(participant_, "hov/component_status", "status_writer") {}
+        state_(participant_, hov::mw::topic::state),
+        reference_(participant_, hov::mw::topic::reference),
+        estimate_(participant_, hov::mw::topic::current_estimate),
+        speed_(participant_, hov::mw::topic::speed_command),
+        wrench_(participant_, hov::mw::topic::wrench),
+        command_(participant_, hov::mw::topic::thruster_command),
+        allocation_(participant_, hov::mw::topic::allocation_status),
+        status_(participant_, hov::mw::topic::component_status) {}
 
   bool matched() const {
     return state_.matched() > 0 && reference_.matched() > 0 && estimate_.matched() > 0 && speed_.matched() > 0 &&
@@ -98,7 +100,7 @@ class StepPublisher {
     msg::ComponentStatus s;
     s.vehicle_id(kVehicle);
     s.component_name("vehicle");
-    s.lifecycle_state("finalized");
+    s.lifecycle_state(msg::LIFECYCLE_FINALIZED);
     status_.write(s);
   }
 
@@ -191,6 +193,46 @@ TEST(Monitor, StopSamplesOfStepsAlreadyJoinedDoNotKeepItWaiting) {
   EXPECT_NE(monitor.process->err().find("10 of 20 steps recorded, 10 missing; step 10 lacks every topic"),
             std::string::npos)
       << monitor.process->err();
+  std::filesystem::remove_all(monitor.dir);
+}
+
+}  // namespace
+
+namespace {
+
+// The monitor's lifecycle as the vehicle's start-up barrier reads it (DDS domain 217): inactive
+// while its readers have no writers, ready once all seven have matched and settled. It used to say
+// "active" in its first periodic status, 1 s after start, whatever had matched, so the barrier
+// passed before the monitor could see step 0 (the lifecycle of common/middleware/lifecycle.hpp).
+TEST(Monitor, SaysInactiveUntilItsReadersHaveMatchedThenReady) {
+  constexpr int kDomain = 217;
+  mw::Participant watcher(kDomain);
+  mw::Reader<msg::ComponentStatusPubSubType> statuses(watcher, mw::topic::component_status, mw::queue());
+  MonitorRun monitor = start_monitor(kDomain, "monitor_lifecycle");
+  std::vector<msg::LifecycleState> seen;
+  auto collect = [&] {
+    msg::ComponentStatus s;
+    while (statuses.take_next(s)) {
+      if (s.component_name() == "monitor") seen.push_back(s.lifecycle_state());
+    }
+  };
+  // No writer of any step topic for 3.5 s: three periodic statuses or more, every one inactive.
+  const auto quiet_until = std::chrono::steady_clock::now() + 3500ms;
+  while (std::chrono::steady_clock::now() < quiet_until) {
+    collect();
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_GE(seen.size(), 2u) << monitor.process->err();
+  for (msg::LifecycleState state : seen) EXPECT_EQ(state, msg::LIFECYCLE_INACTIVE) << mw::to_string(state);
+  // The step topics' writers appear: ready (published at once, not at the next status period).
+  StepPublisher publisher(kDomain);
+  EXPECT_TRUE(test::eventually(
+      [&] {
+        collect();
+        return !seen.empty() && seen.back() == msg::LIFECYCLE_READY;
+      },
+      20s))
+      << (seen.empty() ? "none" : mw::to_string(seen.back())) << "\n" << monitor.process->err();
   std::filesystem::remove_all(monitor.dir);
 }
 

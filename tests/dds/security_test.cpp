@@ -20,6 +20,7 @@
 #include "hov_msgsPubSubTypes.h"
 #include "lockstep_compare.hpp"
 #include "middleware/dds.hpp"
+#include "middleware/topics.hpp"
 #include "stack_observer.hpp"
 
 namespace {
@@ -107,10 +108,10 @@ class Intruder {
  public:
   explicit Intruder(const hov::mw::ParticipantOptions& network)
       : participant_(network),
-        health_(participant_, "hov/thruster_health", "health_writer"),
-        commands_(participant_, "hov/thruster_command", "control_writer"),
-        stray_states_(participant_, "hov/state", "control_writer"),
-        stray_wrenches_(participant_, "hov/wrench", "control_writer"),
+        health_(participant_, hov::mw::topic::thruster_health),
+        commands_(participant_, hov::mw::topic::thruster_command),
+        stray_states_(participant_, hov::mw::topic::state),
+        stray_wrenches_(participant_, hov::mw::topic::wrench),
         states_(participant_, "hov/state", own_states_ignored()) {}
 
   /// Publishes its samples for the state sequence `k` (as if it were the allocator and the tool).
@@ -221,7 +222,7 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   }
   std::string refusal;
   try {
-    hov::mw::Writer<hov::msg::ThrusterCommandPubSubType> refused(restricted, "hov/thruster_command", "control_writer");
+    hov::mw::Writer<hov::msg::ThrusterCommandPubSubType> refused(restricted, hov::mw::topic::thruster_command);
   } catch (const hov::mw::MiddlewareError& e) {
     refusal = e.what();
   }
@@ -229,7 +230,7 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   std::printf("unpermitted writer: %s\n", refusal.c_str());
   // What security does not stop: a permitted identity's stray sample (one wrench 5000 periods
   // ahead, issue 12). The allocator's SourceGuard rejects it (another writer for this vehicle id).
-  hov::mw::Writer<hov::msg::WrenchPubSubType> permitted(restricted, "hov/wrench", "control_writer");
+  hov::mw::Writer<hov::msg::WrenchPubSubType> permitted(restricted, hov::mw::topic::wrench);
   ASSERT_TRUE(hov::test::eventually([&] { return permitted.matched() >= 2; }, 20s)) << "allocator and observer";
   {
     observer.drain();

@@ -19,6 +19,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/topics.hpp"
 #include "sim/closed_loop.hpp"
 #include "stack_observer.hpp"
 #include "stack_support.hpp"
@@ -223,9 +224,9 @@ class StrayPublisher {
  public:
   explicit StrayPublisher(int domain)
       : participant_(domain),
-        state_(participant_, "hov/state", "control_writer"),
-        wrench_(participant_, "hov/wrench", "control_writer"),
-        command_(participant_, "hov/thruster_command", "control_writer") {}
+        state_(participant_, hov::mw::topic::state),
+        wrench_(participant_, hov::mw::topic::wrench),
+        command_(participant_, hov::mw::topic::thruster_command) {}
 
   /// Waits (up to 5 s) until the stack's readers of these topics have matched our writers.
   void wait_matched(int readers) {

@@ -26,6 +26,8 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/topics.hpp"
+#include "middleware/lifecycle.hpp"
 #include "stack_support.hpp"
 
 namespace {
@@ -298,17 +300,17 @@ TEST(StackRealtime, GarbageOnEveryInputNeverReachesAThruster) {
   hov::mw::Participant observer(kDomain);
   hov::mw::Reader<msg::VehicleStatePubSubType> states(observer, "hov/state", hov::mw::queue("monitor_reader"));
   hov::mw::Reader<msg::ThrusterCommandPubSubType> commands(observer, "hov/thruster_command", hov::mw::queue("monitor_reader"));
-  hov::mw::Reader<msg::ComponentStatusPubSubType> component_status(observer, "hov/component_status", hov::mw::queue("status_reader"));
+  hov::mw::Reader<msg::ComponentStatusPubSubType> component_status(observer, hov::mw::topic::component_status, hov::mw::queue());
 
   hov::mw::Participant garbage(kDomain);
-  hov::mw::Writer<msg::VehicleStatePubSubType> state_out(garbage, "hov/state", "control_writer");
-  hov::mw::Writer<msg::ReferencePubSubType> reference_out(garbage, "hov/reference", "control_writer");
-  hov::mw::Writer<msg::CurrentEstimatePubSubType> estimate_out(garbage, "hov/current_estimate", "control_writer");
-  hov::mw::Writer<msg::SpeedCommandPubSubType> speed_out(garbage, "hov/speed_command", "control_writer");
-  hov::mw::Writer<msg::WrenchPubSubType> wrench_out(garbage, "hov/wrench", "control_writer");
-  hov::mw::Writer<msg::ThrusterCommandPubSubType> command_out(garbage, "hov/thruster_command", "control_writer");
-  hov::mw::Writer<msg::AllocationStatusPubSubType> allocation_out(garbage, "hov/allocation_status", "control_writer");
-  hov::mw::Writer<msg::ThrusterHealthPubSubType> health_out(garbage, "hov/thruster_health", "health_writer");
+  hov::mw::Writer<msg::VehicleStatePubSubType> state_out(garbage, hov::mw::topic::state);
+  hov::mw::Writer<msg::ReferencePubSubType> reference_out(garbage, hov::mw::topic::reference);
+  hov::mw::Writer<msg::CurrentEstimatePubSubType> estimate_out(garbage, hov::mw::topic::current_estimate);
+  hov::mw::Writer<msg::SpeedCommandPubSubType> speed_out(garbage, hov::mw::topic::speed_command);
+  hov::mw::Writer<msg::WrenchPubSubType> wrench_out(garbage, hov::mw::topic::wrench);
+  hov::mw::Writer<msg::ThrusterCommandPubSubType> command_out(garbage, hov::mw::topic::thruster_command);
+  hov::mw::Writer<msg::AllocationStatusPubSubType> allocation_out(garbage, hov::mw::topic::allocation_status);
+  hov::mw::Writer<msg::ThrusterHealthPubSubType> health_out(garbage, hov::mw::topic::thruster_health);
   const auto garbage_prefix = garbage.get()->guid().guidPrefix;
 
   // What the test saw of the stack (samples written by the garbage participant excluded).
@@ -461,7 +463,7 @@ TEST(StackRealtime, GarbageOnEveryInputNeverReachesAThruster) {
                 static_cast<unsigned long long>(s.samples_rejected()),
                 static_cast<unsigned long long>(s.samples_other_vehicle()),
                 static_cast<unsigned long long>(s.samples_superseded()),
-                static_cast<unsigned long long>(s.deadline_misses()), s.lifecycle_state().c_str());
+                static_cast<unsigned long long>(s.deadline_misses()), hov::mw::to_string(s.lifecycle_state()));
   }
   // Every one of these reads at least one topic that carried garbage of vehicle 7.
   for (const char* name : {"vehicle", "observer", "reference", "kinematics", "dynamics", "allocator", "monitor"}) {

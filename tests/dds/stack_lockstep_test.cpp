@@ -9,6 +9,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/topics.hpp"
 #include "lockstep_compare.hpp"
 
 namespace {
@@ -57,7 +58,7 @@ TEST(StackLockstep, TwoVehiclesOnOneDomainAFaultOnOneChangesNothingOnTheOther) {
   // Vehicle 1 loses its tunnel thruster 5 completely, before its stack starts (transient local:
   // its nodes learn it when they join). Vehicle 2 is told nothing.
   hov::mw::Participant participant(64);
-  hov::mw::Writer<hov::msg::ThrusterHealthPubSubType> health(participant, "hov/thruster_health", "health_writer");
+  hov::mw::Writer<hov::msg::ThrusterHealthPubSubType> health(participant, hov::mw::topic::thruster_health);
   hov::msg::ThrusterHealth fault;
   fault.vehicle_id(1);
   fault.thruster(4);

@@ -12,6 +12,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/lifecycle.hpp"
 #include "stack_observer.hpp"
 
 namespace {
@@ -26,7 +27,7 @@ constexpr double kDeadlinePeriods = 2.5;  // deploy/config/*.yaml
 std::string describe(const std::map<std::string, hov::msg::ComponentStatus>& statuses) {
   std::string out;
   for (const auto& [name, s] : statuses) {
-    out += name + ": " + s.lifecycle_state().to_string() + ", in " + std::to_string(s.samples_in()) + ", out " +
+    out += name + ": " + std::string(hov::mw::to_string(s.lifecycle_state())) + ", in " + std::to_string(s.samples_in()) + ", out " +
            std::to_string(s.samples_out()) + ", rejected " + std::to_string(s.samples_rejected()) + ", misses " +
            std::to_string(s.deadline_misses()) + "\n";
   }

@@ -1,6 +1,7 @@
 // mw::StartupBarrier: the vehicle's wait for the stack before state 0 (DDS domains 213 and 216: ctest
 // runs each test case as its own process, in parallel, and component statuses are transient local).
 #include "middleware/startup_barrier.hpp"
+#include "middleware/topics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,7 +18,7 @@ using namespace hov;
 
 
 void publish_status(mw::Writer<msg::ComponentStatusPubSubType>& writer, unsigned vehicle, const char* component,
-                    const char* state) {
+                    msg::LifecycleState state) {
   msg::ComponentStatus status;
   status.vehicle_id(vehicle);
   status.component_name(component);
@@ -27,15 +28,15 @@ void publish_status(mw::Writer<msg::ComponentStatusPubSubType>& writer, unsigned
 
 TEST(StartupBarrier, PassesOnceEveryComponentIsReadyAndTheEndpointsAreMatched) {
   mw::Participant participant(213);
-  mw::Writer<msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_writer");
+  mw::Writer<msg::ComponentStatusPubSubType> statuses(participant, hov::mw::topic::component_status);
   mw::StartupBarrier barrier(participant, 1, {"monitor", "recorder"});
   std::atomic<bool> endpoints{false};
   std::thread stack([&] {
-    publish_status(statuses, 1, "monitor", "inactive");   // not yet
-    publish_status(statuses, 2, "recorder", "ready");     // another vehicle's recorder: not ours
+    publish_status(statuses, 1, "monitor", msg::LIFECYCLE_INACTIVE);   // not yet
+    publish_status(statuses, 2, "recorder", msg::LIFECYCLE_READY);     // another vehicle's recorder: not ours
     std::this_thread::sleep_for(300ms);
-    publish_status(statuses, 1, "monitor", "ready");
-    publish_status(statuses, 1, "recorder", "active");
+    publish_status(statuses, 1, "monitor", msg::LIFECYCLE_READY);
+    publish_status(statuses, 1, "recorder", msg::LIFECYCLE_ACTIVE);
     std::this_thread::sleep_for(300ms);
     endpoints = true;
   });
@@ -49,11 +50,11 @@ TEST(StartupBarrier, PassesOnceEveryComponentIsReadyAndTheEndpointsAreMatched) {
 
 TEST(StartupBarrier, GivesUpAtTheTimeoutAndNamesWhoIsMissing) {
   mw::Participant participant(216);
-  mw::Writer<msg::ComponentStatusPubSubType> statuses(participant, "hov/component_status", "status_writer");
+  mw::Writer<msg::ComponentStatusPubSubType> statuses(participant, hov::mw::topic::component_status);
   mw::StartupBarrier barrier(participant, 1, {"monitor", "recorder"});
   ASSERT_TRUE(test::eventually([&] { return statuses.matched() > 0; }, 20s));
-  publish_status(statuses, 1, "monitor", "ready");
-  publish_status(statuses, 3, "recorder", "ready");  // another vehicle's
+  publish_status(statuses, 1, "monitor", msg::LIFECYCLE_READY);
+  publish_status(statuses, 3, "recorder", msg::LIFECYCLE_READY);  // another vehicle's
   EXPECT_FALSE(barrier.wait([] { return true; }, 500ms));
   EXPECT_EQ(barrier.missing_components(), "recorder");
 }

@@ -9,6 +9,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/topics.hpp"
 #include "stack_support.hpp"
 
 namespace {
@@ -18,7 +19,7 @@ const std::string kTopic = std::string(HOV_BIN_DIR) + "/hov_topic";
 
 class Publisher {
  public:
-  Publisher() : participant_(69), writer_(participant_, "hov/wrench", "control_writer") {
+  Publisher() : participant_(69), writer_(participant_, hov::mw::topic::wrench) {
     thread_ = std::thread([this] {
       std::uint64_t k = 0;
       while (!stop_) {

@@ -337,10 +337,8 @@ void write_histogram(const Setup& s, const std::vector<trace::Figure>& figures, 
   }
 }
 
-}  // namespace
-
-int run_main(int argc, char** argv) {
-  Options o;
+/// The command line into `o`: -1 to go on, else the exit code (--help: 0, a bad option: its code).
+int parse_options(int argc, char** argv, Options& o) {
   CLI::App app("Latency harness: runs the stack in real time with a ping-pong baseline and reports, from the "
                "message headers' trace, end-to-end, per-hop, compute, wait and jitter percentiles.",
                "hov_latency");
@@ -377,7 +375,11 @@ int run_main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  return -1;
+}
 
+/// The run's paths and placement; the output directory made.
+Setup make_setup(Options& o) {
   Setup s;
   s.bin = fs::canonical("/proc/self/exe").parent_path();
   s.source = HOV_SOURCE_DIR;
@@ -395,20 +397,20 @@ int run_main(int argc, char** argv) {
   s.cpu = parse_placement(o.placement);
   s.hosts = o.transport == "hosts";
   s.profile = o.transport == "shm" ? "hov_participant_shm" : "hov_participant";
-  sim::Scenario scenario;
-  try {
-    scenario = sim::Scenario::load(o.scenario);
-  } catch (const std::exception& e) {
-    fail(e.what());
-  }
+  return s;
+}
+
+/// --transport hosts: the two test hosts (removed by clean_up()); --load: stress-ng on both CPUs.
+void prepare_machine(const Options& o, const Setup& s) {
   if (s.hosts && geteuid() != 0) fail("--transport hosts makes network namespaces: run as root");
   const std::string netns_script = (s.source / "deploy/netns/test_hosts.sh").string();
-  const std::string subnet = "10.77." + std::to_string(o.subnet);
-  install_interrupt_handler();
+  const std::string hosts_log = (s.out / "hosts.log").string();
   if (s.hosts) {
-    g_cleanups.push_back([&] { run({"bash", netns_script, "down", o.netns_prefix}, (s.out / "hosts.log").string()); });
-    if (run({"bash", netns_script, "up", "2", o.netns_prefix, subnet}, (s.out / "hosts.log").string()) != 0) {
-      fail("cannot make the test hosts: see " + (s.out / "hosts.log").string(), 2);
+    g_cleanups.push_back([netns_script, prefix = o.netns_prefix, hosts_log] {
+      run({"bash", netns_script, "down", prefix}, hosts_log);
+    });
+    if (run({"bash", netns_script, "up", "2", o.netns_prefix, "10.77." + std::to_string(o.subnet)}, hosts_log) != 0) {
+      fail("cannot make the test hosts: see " + hosts_log, 2);
     }
   }
   if (o.load) {
@@ -416,79 +418,95 @@ int run_main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     if (wait_for(load, std::chrono::milliseconds(0)) >= 0) fail("stress-ng did not start (tools/setup.sh installs it)", 2);
   }
+}
 
-  std::vector<trace::Figure> baseline_figures;
-  std::size_t baseline_lost = 0;
-  if (o.baseline != "off") {
-    Baseline b = run_baseline(o, s);
-    baseline_lost = b.lost;
-    baseline_figures.push_back(trace::make_figure(trace::FigureKind::hop, "ping-pong one-way", std::move(b.forward)));
-    baseline_figures.push_back(trace::make_figure(trace::FigureKind::hop, "ping-pong reply", std::move(b.back)));
-    baseline_figures.push_back(trace::make_figure(trace::FigureKind::wait, "ping-pong pong", std::move(b.wake)));
-  }
+/// The ping-pong baseline's figures (one-way first: the reference of every hop's ratio).
+struct BaselineResult {
+  std::vector<trace::Figure> figures;
+  std::size_t lost = 0;
+};
+BaselineResult measure_baseline(const Options& o, const Setup& s) {
+  BaselineResult result;
+  Baseline b = run_baseline(o, s);
+  result.lost = b.lost;
+  result.figures.push_back(trace::make_figure(trace::FigureKind::hop, "ping-pong one-way", std::move(b.forward)));
+  result.figures.push_back(trace::make_figure(trace::FigureKind::hop, "ping-pong reply", std::move(b.back)));
+  result.figures.push_back(trace::make_figure(trace::FigureKind::wait, "ping-pong pong", std::move(b.wake)));
+  return result;
+}
+
+/// The stack's run (hov_launch on the generated stack file) and what its trace says.
+struct StackResult {
   std::vector<trace::Figure> figures;
   std::map<std::string, double> cpu_share;
   std::vector<ComponentRow> components;
   std::uint64_t states = 0, commands_back = 0;
   std::size_t gaps = 0;
-  if (o.baseline != "only") {
-    const double steps = std::ceil((o.warmup + o.duration) * o.rate);
-    const double sim_duration = steps * scenario.control_period;
-    const fs::path stack = write_stack(o, s, sim_duration);
-    std::cout << "stack: " << o.rate << " Hz, " << o.transport << ", placement " << o.placement
-              << (o.fifo ? ", SCHED_FIFO " + std::to_string(o.fifo) : "") << (o.load ? ", both CPUs loaded" : "") << ", "
-              << steps << " steps (" << o.warmup << " s warm-up)..." << std::endl;
-    const pid_t launch = spawn_guarded({(s.bin / "hov_launch").string(), stack.string()}, (s.out / "launch.log").string());
-    CpuUsage cpu(o.domain);
-    const auto start = std::chrono::steady_clock::now();
-    const auto limit = start + std::chrono::duration<double>(o.warmup + o.duration + 120.0);
-    int rc = -1, last_report = -1;
-    while ((rc = wait_for(launch, std::chrono::milliseconds(500))) < 0) {
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      if (elapsed > o.warmup + 2.0) cpu.sample();  // after the start-up and the warm-up
-      if (static_cast<int>(elapsed / 10.0) != last_report) {
-        last_report = static_cast<int>(elapsed / 10.0);
-        std::cout << "  " << static_cast<int>(elapsed) << " s of about " << static_cast<int>(o.warmup + o.duration + 5.0)
-                  << " s" << std::endl;
-      }
-      if (interrupted()) {
-        stop(launch, std::chrono::milliseconds(15000));
-        fail("interrupted", 130);
-      }
-      if (std::chrono::steady_clock::now() > limit) {
-        stop(launch, std::chrono::milliseconds(15000));
-        fail("the stack did not finish in time: see " + (s.out / "launch.log").string(), 2);
-      }
-    }
-    cpu_share = cpu.shares();
-    if (rc != 0) {
-      fail("the stack failed (hov_launch exit " + std::to_string(rc) + "): see " + (s.out / "launch.log").string(), 2);
-    }
-    std::vector<trace::TraceRecord> records;
-    try {
-      records = trace::read_trace_csv((s.out / "trace.csv").string());
-    } catch (const std::exception& e) {
-      fail(e.what(), 2);
-    }
-    trace::AnalysisOptions analysis;
-    analysis.warmup_steps = static_cast<std::uint64_t>(std::llround(o.warmup * o.rate));
-    analysis.loop_period = 1.0 / o.rate;
-    figures = trace::analyse(records, analysis);
-    std::set<std::uint64_t> state_seqs;
-    for (const auto& r : records) {
-      if (r.topic == trace::Topic::state && r.sequence >= analysis.warmup_steps) state_seqs.insert(r.sequence);
-    }
-    states = state_seqs.size();
-    for (const auto& f : figures) {
-      if (f.kind == trace::FigureKind::end_to_end) commands_back = f.samples_us.size();
-    }
-    gaps = trace::deadline_gaps(records, analysis, o.deadline_periods / o.rate);
-    components = read_components(s.out / "components.csv");
-  }
-  clean_up();
+};
 
-  // Report.
-  const trace::Figure* one_way = baseline_figures.empty() ? nullptr : &baseline_figures.front();
+/// Runs the stack to its end (progress every 10 s, CPU shares sampled after the warm-up) and
+/// analyses its trace.
+StackResult measure_stack(const Options& o, const Setup& s, const sim::Scenario& scenario) {
+  StackResult result;
+  const double steps = std::ceil((o.warmup + o.duration) * o.rate);
+  const double sim_duration = steps * scenario.control_period;
+  const fs::path stack = write_stack(o, s, sim_duration);
+  std::cout << "stack: " << o.rate << " Hz, " << o.transport << ", placement " << o.placement
+            << (o.fifo ? ", SCHED_FIFO " + std::to_string(o.fifo) : "") << (o.load ? ", both CPUs loaded" : "") << ", "
+            << steps << " steps (" << o.warmup << " s warm-up)..." << std::endl;
+  const pid_t launch = spawn_guarded({(s.bin / "hov_launch").string(), stack.string()}, (s.out / "launch.log").string());
+  CpuUsage cpu(o.domain);
+  const auto start = std::chrono::steady_clock::now();
+  const auto limit = start + std::chrono::duration<double>(o.warmup + o.duration + 120.0);
+  int rc = -1, last_report = -1;
+  while ((rc = wait_for(launch, std::chrono::milliseconds(500))) < 0) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (elapsed > o.warmup + 2.0) cpu.sample();  // after the start-up and the warm-up
+    if (static_cast<int>(elapsed / 10.0) != last_report) {
+      last_report = static_cast<int>(elapsed / 10.0);
+      std::cout << "  " << static_cast<int>(elapsed) << " s of about " << static_cast<int>(o.warmup + o.duration + 5.0)
+                << " s" << std::endl;
+    }
+    if (interrupted()) {
+      stop(launch, std::chrono::milliseconds(15000));
+      fail("interrupted", 130);
+    }
+    if (std::chrono::steady_clock::now() > limit) {
+      stop(launch, std::chrono::milliseconds(15000));
+      fail("the stack did not finish in time: see " + (s.out / "launch.log").string(), 2);
+    }
+  }
+  result.cpu_share = cpu.shares();
+  if (rc != 0) {
+    fail("the stack failed (hov_launch exit " + std::to_string(rc) + "): see " + (s.out / "launch.log").string(), 2);
+  }
+  std::vector<trace::TraceRecord> records;
+  try {
+    records = trace::read_trace_csv((s.out / "trace.csv").string());
+  } catch (const std::exception& e) {
+    fail(e.what(), 2);
+  }
+  trace::AnalysisOptions analysis;
+  analysis.warmup_steps = static_cast<std::uint64_t>(std::llround(o.warmup * o.rate));
+  analysis.loop_period = 1.0 / o.rate;
+  result.figures = trace::analyse(records, analysis);
+  std::set<std::uint64_t> state_seqs;
+  for (const auto& r : records) {
+    if (r.topic == trace::Topic::state && r.sequence >= analysis.warmup_steps) state_seqs.insert(r.sequence);
+  }
+  result.states = state_seqs.size();
+  for (const auto& f : result.figures) {
+    if (f.kind == trace::FigureKind::end_to_end) result.commands_back = f.samples_us.size();
+  }
+  result.gaps = trace::deadline_gaps(records, analysis, o.deadline_periods / o.rate);
+  result.components = read_components(s.out / "components.csv");
+  return result;
+}
+
+/// The table on stdout: every figure (with its ratio to the baseline's one-way p50), the steps
+/// measured, and each component's counters and CPU share.
+void print_report(const Options& o, const Setup& s, const BaselineResult& baseline, const StackResult& stack) {
+  const trace::Figure* one_way = baseline.figures.empty() ? nullptr : &baseline.figures.front();
   std::printf("\n%-34s %8s %9s %9s %9s %9s %9s  %s\n", "figure (us)", "n", "p50", "p90", "p99", "p99.9", "max",
               one_way ? "p50 / ping-pong one-way p50" : "");
   auto row = [&](const trace::Figure& f) {
@@ -501,73 +519,97 @@ int run_main(int argc, char** argv) {
     }
     std::printf("\n");
   };
-  for (const auto& f : baseline_figures) row(f);
-  if (!baseline_figures.empty()) std::printf("(baseline: %zu pings not answered within their period, left out)\n", baseline_lost);
-  for (const auto& f : figures) row(f);
-  if (o.baseline != "only") {
-    const auto expected = static_cast<unsigned long long>(std::llround(o.duration * o.rate));
-    std::printf("\nsteps measured: %llu states of %llu, %llu thruster commands back at the vehicle; gaps over the "
-                "deadline (%.1f periods) in the stages' outputs: %zu\n",
-                static_cast<unsigned long long>(states), expected, static_cast<unsigned long long>(commands_back),
-                o.deadline_periods, gaps);
-    if (states + states / 20 < expected) {
-      std::printf("warning: fewer states than the run had: see %s (the probe reports dropped records)\n",
-                  (s.out / "launch.log").c_str());
-    }
-    std::printf("%-14s %10s %10s %10s %14s %10s\n", "component", "deadline", "overruns", "superseded", "step max (us)", "CPU %");
-    for (const auto& c : components) {
-      const auto share = cpu_share.find(c.name);
-      std::printf("%-14s %10llu %10llu %10llu %14.1f %10.1f\n", c.name.c_str(), static_cast<unsigned long long>(c.deadline_misses),
-                  static_cast<unsigned long long>(c.overruns), static_cast<unsigned long long>(c.superseded),
-                  1e6 * c.step_time_max, share == cpu_share.end() ? 0.0 : 100.0 * share->second);
-    }
-    std::printf("(deadline misses: each component's count in its last status before the vehicle's final one)\n");
+  for (const auto& f : baseline.figures) row(f);
+  if (!baseline.figures.empty()) std::printf("(baseline: %zu pings not answered within their period, left out)\n", baseline.lost);
+  for (const auto& f : stack.figures) row(f);
+  if (o.baseline == "only") return;
+  const auto expected = static_cast<unsigned long long>(std::llround(o.duration * o.rate));
+  std::printf("\nsteps measured: %llu states of %llu, %llu thruster commands back at the vehicle; gaps over the "
+              "deadline (%.1f periods) in the stages' outputs: %zu\n",
+              static_cast<unsigned long long>(stack.states), expected, static_cast<unsigned long long>(stack.commands_back),
+              o.deadline_periods, stack.gaps);
+  if (stack.states + stack.states / 20 < expected) {
+    std::printf("warning: fewer states than the run had: see %s (the probe reports dropped records)\n",
+                (s.out / "launch.log").c_str());
   }
+  std::printf("%-14s %10s %10s %10s %14s %10s\n", "component", "deadline", "overruns", "superseded", "step max (us)", "CPU %");
+  for (const auto& c : stack.components) {
+    const auto share = stack.cpu_share.find(c.name);
+    std::printf("%-14s %10llu %10llu %10llu %14.1f %10.1f\n", c.name.c_str(), static_cast<unsigned long long>(c.deadline_misses),
+                static_cast<unsigned long long>(c.overruns), static_cast<unsigned long long>(c.superseded),
+                1e6 * c.step_time_max, share == stack.cpu_share.end() ? 0.0 : 100.0 * share->second);
+  }
+  std::printf("(deadline misses: each component's count in its last status before the vehicle's final one)\n");
+}
 
-  // Files.
-  {
-    std::ofstream csv(s.out / "samples.csv");
-    csv << "kind,figure,value_us\n";
-    for (const auto* list : {&baseline_figures, &figures}) {
-      for (const auto& f : *list) {
-        for (double v : f.samples_us) csv << trace::to_string(f.kind) << ",\"" << f.name << "\"," << v << "\n";
-      }
+/// samples.csv: every sample of every figure (kind, figure, value in us).
+void write_samples(const Setup& s, const BaselineResult& baseline, const StackResult& stack) {
+  std::ofstream csv(s.out / "samples.csv");
+  csv << "kind,figure,value_us\n";
+  for (const auto* list : {&baseline.figures, &stack.figures}) {
+    for (const auto& f : *list) {
+      for (double v : f.samples_us) csv << trace::to_string(f.kind) << ",\"" << f.name << "\"," << v << "\n";
     }
   }
-  {
-    std::ofstream j(s.out / "summary.json");
-    j << "{\n  \"rate_hz\": " << o.rate << ",\n  \"duration_s\": " << o.duration << ",\n  \"warmup_s\": " << o.warmup
-      << ",\n  \"transport\": \"" << o.transport << "\",\n  \"placement\": \"" << json_escape(o.placement)
-      << "\",\n  \"fifo\": " << o.fifo << ",\n  \"mlockall\": " << (o.mlockall ? "true" : "false")
-      << ",\n  \"load\": " << (o.load ? "true" : "false") << ",\n  \"scenario\": \"" << json_escape(o.scenario)
-      << "\",\n  \"states\": " << states << ",\n  \"commands_back\": " << commands_back << ",\n  \"deadline_gaps\": " << gaps
-      << ",\n  \"baseline_lost\": " << baseline_lost
-      << ",\n  \"figures\": [";
-    bool first = true;
-    for (const auto* list : {&baseline_figures, &figures}) {
-      for (const auto& f : *list) {
-        j << (first ? "\n" : ",\n") << "    {\"kind\": \"" << trace::to_string(f.kind) << "\", \"name\": \"" << json_escape(f.name)
-          << "\", \"count\": " << f.summary.count << ", \"p50_us\": " << f.summary.p50 << ", \"p90_us\": " << f.summary.p90
-          << ", \"p99_us\": " << f.summary.p99 << ", \"p999_us\": " << f.summary.p999 << ", \"max_us\": " << f.summary.max
-          << ", \"mean_us\": " << f.summary.mean;
-        if (one_way && f.kind == trace::FigureKind::hop && &f != one_way && one_way->summary.p50 > 0.0) {
-          j << ", \"p50_over_baseline\": " << f.summary.p50 / one_way->summary.p50;
-        }
-        j << "}";
-        first = false;
+}
+
+/// summary.json: the options, the counts, every figure's percentiles and each component's counters.
+void write_summary(const Options& o, const Setup& s, const BaselineResult& baseline, const StackResult& stack) {
+  const trace::Figure* one_way = baseline.figures.empty() ? nullptr : &baseline.figures.front();
+  std::ofstream j(s.out / "summary.json");
+  j << "{\n  \"rate_hz\": " << o.rate << ",\n  \"duration_s\": " << o.duration << ",\n  \"warmup_s\": " << o.warmup
+    << ",\n  \"transport\": \"" << o.transport << "\",\n  \"placement\": \"" << json_escape(o.placement)
+    << "\",\n  \"fifo\": " << o.fifo << ",\n  \"mlockall\": " << (o.mlockall ? "true" : "false")
+    << ",\n  \"load\": " << (o.load ? "true" : "false") << ",\n  \"scenario\": \"" << json_escape(o.scenario)
+    << "\",\n  \"states\": " << stack.states << ",\n  \"commands_back\": " << stack.commands_back
+    << ",\n  \"deadline_gaps\": " << stack.gaps << ",\n  \"baseline_lost\": " << baseline.lost << ",\n  \"figures\": [";
+  bool first = true;
+  for (const auto* list : {&baseline.figures, &stack.figures}) {
+    for (const auto& f : *list) {
+      j << (first ? "\n" : ",\n") << "    {\"kind\": \"" << trace::to_string(f.kind) << "\", \"name\": \"" << json_escape(f.name)
+        << "\", \"count\": " << f.summary.count << ", \"p50_us\": " << f.summary.p50 << ", \"p90_us\": " << f.summary.p90
+        << ", \"p99_us\": " << f.summary.p99 << ", \"p999_us\": " << f.summary.p999 << ", \"max_us\": " << f.summary.max
+        << ", \"mean_us\": " << f.summary.mean;
+      if (one_way && f.kind == trace::FigureKind::hop && &f != one_way && one_way->summary.p50 > 0.0) {
+        j << ", \"p50_over_baseline\": " << f.summary.p50 / one_way->summary.p50;
       }
+      j << "}";
+      first = false;
     }
-    j << "\n  ],\n  \"components\": [";
-    for (std::size_t i = 0; i < components.size(); ++i) {
-      const auto& c = components[i];
-      const auto share = cpu_share.find(c.name);
-      j << (i ? ",\n" : "\n") << "    {\"name\": \"" << c.name << "\", \"deadline_misses\": " << c.deadline_misses
-        << ", \"overruns\": " << c.overruns << ", \"superseded\": " << c.superseded << ", \"step_time_max_s\": " << c.step_time_max
-        << ", \"cpu_share\": " << (share == cpu_share.end() ? 0.0 : share->second) << "}";
-    }
-    j << "\n  ]\n}\n";
   }
-  write_histogram(s, figures, one_way);
+  j << "\n  ],\n  \"components\": [";
+  for (std::size_t i = 0; i < stack.components.size(); ++i) {
+    const auto& c = stack.components[i];
+    const auto share = stack.cpu_share.find(c.name);
+    j << (i ? ",\n" : "\n") << "    {\"name\": \"" << c.name << "\", \"deadline_misses\": " << c.deadline_misses
+      << ", \"overruns\": " << c.overruns << ", \"superseded\": " << c.superseded << ", \"step_time_max_s\": " << c.step_time_max
+      << ", \"cpu_share\": " << (share == stack.cpu_share.end() ? 0.0 : share->second) << "}";
+  }
+  j << "\n  ]\n}\n";
+}
+
+}  // namespace
+
+int run_main(int argc, char** argv) {
+  Options o;
+  if (const int rc = parse_options(argc, argv, o); rc >= 0) return rc;
+  const Setup s = make_setup(o);
+  sim::Scenario scenario;
+  try {
+    scenario = sim::Scenario::load(o.scenario);
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
+  install_interrupt_handler();
+  prepare_machine(o, s);
+  const BaselineResult baseline = o.baseline != "off" ? measure_baseline(o, s) : BaselineResult{};
+  const StackResult stack = o.baseline != "only" ? measure_stack(o, s, scenario) : StackResult{};
+  clean_up();
+
+  print_report(o, s, baseline, stack);
+  write_samples(s, baseline, stack);
+  write_summary(o, s, baseline, stack);
+  write_histogram(s, stack.figures, baseline.figures.empty() ? nullptr : &baseline.figures.front());
   std::string written;
   for (const char* name : {"summary.json", "samples.csv", "histogram.png", "pingpong.csv", "trace.csv", "components.csv", "stack.yaml"}) {
     if (fs::exists(s.out / name)) written += std::string(written.empty() ? "" : ",") + name;

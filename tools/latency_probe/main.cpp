@@ -132,15 +132,14 @@ int main(int argc, char** argv) {
       drain(commands);
       while (component_status.take_next(component)) {
         statuses.push_back(component);  // about one a second per component
-        if (component.component_name() == "vehicle" && component.lifecycle_state() == "finalized" && !vehicle_done) {
+        if (component.component_name() == "vehicle" && component.lifecycle_state() == msg::LIFECYCLE_FINALIZED && !vehicle_done) {
           vehicle_done = std::chrono::steady_clock::now();
         }
       }
       if (!announced_ready && ready_settle.ready(states.matched() && matched(references) && matched(estimates) &&
                                                  matched(speeds) && matched(wrenches) && matched(commands))) {
         announced_ready = true;  // the vehicle waits for this before its first state
-        status.set_state("ready");
-        status.publish_now();
+        status.ready();
       }
       status.publish_if_due();
       wakeup.wait_until(seen, std::chrono::steady_clock::now() + mw::kStopCheck);
@@ -156,7 +155,7 @@ int main(int argc, char** argv) {
     // part of the run.
     std::map<std::string, msg::ComponentStatus> last_status;
     for (const auto& c : statuses) {
-      const bool vehicle_final = c.component_name() == "vehicle" && c.lifecycle_state() == "finalized";
+      const bool vehicle_final = c.component_name() == "vehicle" && c.lifecycle_state() == msg::LIFECYCLE_FINALIZED;
       if (c.header().publish_time_ns() <= last_state_ns || vehicle_final) last_status[c.component_name().to_string()] = c;
     }
     if (!components_path.empty()) {
@@ -164,7 +163,7 @@ int main(int argc, char** argv) {
       c << "component,state,samples_in,samples_out,rejected,superseded,deadline_misses,overruns,step_time_mean_s,"
            "step_time_max_s\n";
       for (const auto& [name, s] : last_status) {
-        c << name << ',' << s.lifecycle_state().to_string() << ',' << s.samples_in() << ',' << s.samples_out() << ','
+        c << name << ',' << mw::to_string(s.lifecycle_state()) << ',' << s.samples_in() << ',' << s.samples_out() << ','
           << s.samples_rejected() << ',' << s.samples_superseded() << ',' << s.deadline_misses() << ',' << s.overruns()
           << ',' << s.step_time_mean() << ',' << s.step_time_max() << '\n';
       }

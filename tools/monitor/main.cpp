@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
     };
     while (next < total && !mw::stop_requested() && !given_up()) {
       while (component_status.take_next(component)) {
-        if (component.component_name() == "vehicle" && component.lifecycle_state() == "finalized" && !vehicle_done) {
+        if (component.component_name() == "vehicle" && component.lifecycle_state() == msg::LIFECYCLE_FINALIZED && !vehicle_done) {
           vehicle_done = std::chrono::steady_clock::now();
         }
       }
@@ -175,8 +175,7 @@ int main(int argc, char** argv) {
       mw::report_inputs(status, *states, *references, *estimates, *speeds, *wrenches, *commands, *allocations);
       if (!announced_ready && ready_settle.ready(all_matched())) {
         announced_ready = true;
-        status.set_state("ready");
-        status.publish_now();
+        status.ready();
       }
       status.publish_if_due();
       wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));

@@ -223,7 +223,6 @@ int main(int argc, char** argv) {
     // writers' side of the match): a lockstep vehicle whose config lists the recorder in
     // startup_components waits for it, so no step is missed.
     mw::NodeStatus status(participant, "recorder", vehicle_id >= 0 ? static_cast<unsigned>(vehicle_id) : 1u, 1.0, 0.1);
-    status.set_state("inactive");
     bool announced_ready = false;
     mw::ReadySettle ready_settle(std::chrono::seconds(1));
     const auto start = std::chrono::steady_clock::now();
@@ -242,10 +241,7 @@ int main(int argc, char** argv) {
       if (!announced_ready) {
         announced_ready = ready_settle.ready(
             std::all_of(channels.begin(), channels.end(), [](const auto& c) { return c->matched() > 0; }));
-        if (announced_ready) {
-          status.set_state("ready");
-          status.publish_now();
-        }
+        if (announced_ready) status.ready();
       }
       status.publish_if_due();
       wakeup.wait_until(seen, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));

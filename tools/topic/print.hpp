@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "hov_msgs.h"
+#include "middleware/lifecycle.hpp"
 
 namespace hov::topic {
 
@@ -222,7 +223,7 @@ inline void emit(Emitter& e, const msg::ComponentStatus& s) {
   e.field("vehicle_id", s.vehicle_id());
   e.field("component_name", s.component_name().to_string());
   emit(e, s.header());
-  e.field("lifecycle_state", s.lifecycle_state().to_string());
+  e.field("lifecycle_state", mw::to_string(s.lifecycle_state()));
   e.field("samples_in", static_cast<unsigned long long>(s.samples_in()));
   e.field("samples_out", static_cast<unsigned long long>(s.samples_out()));
   e.field("samples_rejected", static_cast<unsigned long long>(s.samples_rejected()));
