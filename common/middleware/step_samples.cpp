@@ -79,10 +79,15 @@ StepSamples StepSamples::from_record(const sim::StepRecord& r, const RecordConte
   h.source_time(r.time);
   h.publish_time_ns(static_cast<long long>(std::llround(r.time * 1e9)));
   StepSamples out;
+  // Each sample: vehicle id and header, then its own fields.
+  auto keyed = [&](auto& slot) -> auto& {
+    auto& sample = slot.emplace();
+    sample.vehicle_id(context.vehicle_id);
+    sample.header(h);
+    return sample;
+  };
 
-  msg::VehicleState& s = out.state.emplace();
-  s.vehicle_id(context.vehicle_id);
-  s.header(h);
+  msg::VehicleState& s = keyed(out.state);
   to_array(r.pose, s.pose());
   to_array(r.speed_over_ground, s.speed_over_ground());
   to_array(r.speed_through_water, s.speed_through_water());
@@ -91,22 +96,16 @@ StepSamples StepSamples::from_record(const sim::StepRecord& r, const RecordConte
   to_array(r.current, s.true_current());
   to_vector(r.efficiency, s.true_efficiency());
 
-  msg::Reference& ref = out.reference.emplace();
-  ref.vehicle_id(context.vehicle_id);
-  ref.header(h);
+  msg::Reference& ref = keyed(out.reference);
   ref.step_period(context.control_period);
   if (context.preview != nullptr) to_message(*context.preview, ref);
 
-  msg::CurrentEstimate& e = out.estimate.emplace();
-  e.vehicle_id(context.vehicle_id);
-  e.header(h);
+  msg::CurrentEstimate& e = keyed(out.estimate);
   to_array(r.current_estimate, e.current());
   e.kp(context.kp);
   e.ki(context.ki);
 
-  msg::SpeedCommand& c = out.speed.emplace();
-  c.vehicle_id(context.vehicle_id);
-  c.header(h);
+  msg::SpeedCommand& c = keyed(out.speed);
   to_array(r.speed_command, c.speed());
   to_array(r.reference_speed, c.reference_speed());
   c.cost(r.mpc_cost);
@@ -114,15 +113,11 @@ StepSamples StepSamples::from_record(const sim::StepRecord& r, const RecordConte
   c.solver_ok(r.kinematics_solver_ok);
   c.solve_time(r.kinematics_seconds);
 
-  msg::Wrench& w = out.wrench.emplace();
-  w.vehicle_id(context.vehicle_id);
-  w.header(h);
+  msg::Wrench& w = keyed(out.wrench);
   to_array(r.wrench, w.tau());
   to_array(r.sliding, w.sliding());
 
-  msg::AllocationStatus& a = out.allocation.emplace();
-  a.vehicle_id(context.vehicle_id);
-  a.header(h);
+  msg::AllocationStatus& a = keyed(out.allocation);
   to_array(r.achieved, a.achieved());
   to_array(r.unallocated, a.unallocated());
   a.thrust_inf_norm(r.thrust_inf_norm);
@@ -134,9 +129,7 @@ StepSamples StepSamples::from_record(const sim::StepRecord& r, const RecordConte
   a.solve_time(r.allocation_seconds);
   a.solver_fallbacks(r.allocator_fallbacks);
 
-  msg::ThrusterCommand& cmd = out.command.emplace();
-  cmd.vehicle_id(context.vehicle_id);
-  cmd.header(h);
+  msg::ThrusterCommand& cmd = keyed(out.command);
   to_vector(r.thrust, cmd.thrust());
   return out;
 }
