@@ -1,0 +1,226 @@
+#include "fdi/thruster_diagnosis.hpp"
+
+#include <boost/math/distributions/normal.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace hov::fdi {
+
+namespace {
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("thruster diagnosis: " + what);
+}
+}  // namespace
+
+void DiagnosisParams::validate() const {
+  require(forgetting > 0.5 && forgetting < 1.0, "forgetting must be in (0.5, 1), got " + std::to_string(forgetting));
+  require(prior_std > 0.0 && prior_std <= 10.0, "prior_std must be in (0, 10]");
+  require(bias_prior_std > 0.0 && bias_prior_std <= 1e9, "bias_prior_std must be in (0, 1e9]");
+  require(residual_smoothing > 0.0 && residual_smoothing <= 1.0, "residual_smoothing must be in (0, 1]");
+  require(residual_std.allFinite() && (residual_std.array() > 0.0).all(), "residual_std must be positive");
+  require(thrust_noise >= 0.0 && thrust_noise <= 1.0, "thrust_noise must be in [0, 1]");
+  require(model_uncertainty >= 0.0 && model_uncertainty <= 1.0, "model_uncertainty must be in [0, 1]");
+  require(min_loss > 0.0 && min_loss < 1.0, "min_loss must be in (0, 1)");
+  require(max_std > 0.0 && max_std <= 1.0, "max_std must be in (0, 1]");
+  require(false_alarms_per_hour > 0.0 && false_alarms_per_hour <= 3600.0, "false_alarms_per_hour must be in (0, 3600]");
+  require(confirm_time >= 0.0 && confirm_time <= 600.0, "confirm_time must be in [0, 600] s");
+  require(report_step > 0.0 && report_step <= 1.0, "report_step must be in (0, 1]");
+}
+
+const char* to_string(ThrusterVerdict verdict) {
+  switch (verdict) {
+    case ThrusterVerdict::healthy: return "healthy";
+    case ThrusterVerdict::faulty: return "faulty";
+    case ThrusterVerdict::unknown: return "unknown";
+  }
+  return "invalid";
+}
+
+void ThrusterDiagnoser::configure(const DiagnosisParams& params, const vehicle::VehicleParams& nominal,
+                                  const alloc::EffectivenessMatrix& effectiveness_si, double period) {
+  params.validate();
+  require(effectiveness_si.rows() == 4, "the effectiveness must have 4 rows (X Y Z N), got " +
+                                            std::to_string(effectiveness_si.rows()));
+  require(effectiveness_si.cols() >= 1 && effectiveness_si.cols() <= kMaxThrusters, "1 to 16 thrusters");
+  require(effectiveness_si.allFinite(), "the effectiveness must be finite");
+  require(std::isfinite(period) && period > 0.0 && period <= 10.0, "the period must be in (0, 10] s");
+  params_ = params;
+  model_.configure(nominal);
+  b_ = effectiveness_si;
+  period_ = period;
+  n_ = static_cast<int>(b_.cols());
+  p_ = n_ + 4;
+
+  // z_alarm = Phi^-1(1 - alpha), alpha = a / (m n), m = 3600 / (N_eff T_s) decisions an hour.
+  const double memory_seconds = period / (1.0 - params.forgetting);
+  const double decisions_per_hour = std::max(1.0, 3600.0 / memory_seconds);
+  const double alpha = std::min(0.5, params.false_alarms_per_hour / (decisions_per_hour * n_));
+  z_alarm_ = boost::math::quantile(boost::math::complement(boost::math::normal(), alpha));
+  confirm_steps_ = std::max(1, static_cast<int>(std::ceil(params.confirm_time / period - 1e-9)));
+
+  prior_information_ = Eigen::MatrixXd::Zero(p_, p_);
+  prior_vector_ = Eigen::VectorXd::Zero(p_);
+  for (int i = 0; i < n_; ++i) {
+    prior_information_(i, i) = 1.0 / (params.prior_std * params.prior_std);
+    prior_vector_(i) = prior_information_(i, i) * 1.0;  // R_0 theta_0, theta_0 = 1 for e
+  }
+  for (int j = 0; j < 4; ++j) prior_information_(n_ + j, n_ + j) = 1.0 / (params.bias_prior_std * params.bias_prior_std);
+  information_ = prior_information_;
+  information_vector_ = prior_vector_;
+  psi_ = Eigen::MatrixXd::Zero(4, p_);
+  h_ = Eigen::MatrixXd::Zero(p_, p_);
+  theta_ = Eigen::VectorXd::Zero(p_);
+  unconstrained_ = Eigen::VectorXd::Zero(p_);
+  g_ = Eigen::VectorXd::Zero(p_);
+  unit_ = Eigen::VectorXd::Zero(p_);
+  column_ = Eigen::VectorXd::Zero(p_);
+  // 0 <= e_i <= 1 as A_in theta >= b_in: rows e_i >= 0 and -e_i >= -1.
+  a_in_ = Eigen::MatrixXd::Zero(2 * n_, p_);
+  b_in_ = Eigen::VectorXd::Zero(2 * n_);
+  for (int i = 0; i < n_; ++i) {
+    a_in_(2 * i, i) = 1.0;
+    a_in_(2 * i + 1, i) = -1.0;
+    b_in_(2 * i + 1) = -1.0;
+  }
+  a_eq_ = Eigen::MatrixXd::Zero(0, p_);
+  b_eq_ = Eigen::VectorXd::Zero(0);
+  factor_ = Eigen::LDLT<Eigen::MatrixXd>(p_);
+  qp_.configure(p_, 0, 2 * n_);
+  reset();
+}
+
+void ThrusterDiagnoser::reset() {
+  information_ = prior_information_;
+  information_vector_ = prior_vector_;
+  theta_.setZero();
+  theta_.head(n_).setOnes();
+  variance_factor_ = 1.0;
+  bias_.setZero();
+  for (int i = 0; i < kMaxThrusters; ++i) {
+    thrusters_[static_cast<std::size_t>(i)] = ThrusterDiagnosis{};
+    suspect_steps_[static_cast<std::size_t>(i)] = 0;
+    recover_steps_[static_cast<std::size_t>(i)] = 0;
+  }
+  steps_ = skipped_ = solver_failures_ = 0;
+}
+
+bool ThrusterDiagnoser::step(const DiagnosisInput& input) {
+  for (int i = 0; i < n_; ++i) thrusters_[static_cast<std::size_t>(i)].changed = false;
+  if (input.thrust.size() != n_ || !input.thrust.allFinite() || !input.speed_before.allFinite() ||
+      !input.speed_after.allFinite()) {
+    ++skipped_;
+    return false;
+  }
+  // y_k = M (nu_r,k+1 - nu_r,k) / T_s + (n(nu_r,k) + n(nu_r,k+1)) / 2.
+  const vehicle::ParameterVector& nominal = model_.parameters();
+  const Wrench inertial = model_.mass_matrix() * (input.speed_after - input.speed_before) / period_;
+  const Wrench velocity = 0.5 * (model_.velocity_wrench(nominal, input.speed_before) +
+                                 model_.velocity_wrench(nominal, input.speed_after));
+  const Wrench y = inertial + velocity;
+  if (!y.allFinite()) {
+    ++skipped_;
+    return false;
+  }
+  // Psi_k = [B diag(T_k)  I_4].
+  for (int i = 0; i < n_; ++i) psi_.col(i) = b_.col(i) * input.thrust(i);
+  psi_.rightCols(4).setIdentity();
+
+  // R_k = lambda R + (1 - lambda) R_0 + Psi' W Psi;  r_k likewise.
+  const double lambda = params_.forgetting;
+  information_ *= lambda;
+  information_ += (1.0 - lambda) * prior_information_;
+  information_vector_ *= lambda;
+  information_vector_ += (1.0 - lambda) * prior_vector_;
+  // W_k: the noise model's variance of y_j this period (header: floor, thrust noise, model error).
+  for (int j = 0; j < 4; ++j) {
+    double thrust_force2 = 0.0;
+    for (int i = 0; i < n_; ++i) thrust_force2 += psi_(j, i) * psi_(j, i);
+    noise_var_(j) = params_.residual_std(j) * params_.residual_std(j) +
+                    params_.thrust_noise * params_.thrust_noise * thrust_force2 +
+                    params_.model_uncertainty * params_.model_uncertainty *
+                        (inertial(j) * inertial(j) + velocity(j) * velocity(j));
+  }
+  for (int j = 0; j < 4; ++j) {
+    const double w = 1.0 / noise_var_(j);
+    for (int c = 0; c < p_; ++c) {
+      const double wc = w * psi_(j, c);
+      if (wc == 0.0) continue;
+      for (int r = 0; r < p_; ++r) information_(r, c) += wc * psi_(j, r);
+      information_vector_(c) += wc * y(j);
+    }
+  }
+
+  // theta_hat: the box-constrained minimiser of 1/2 (theta - R^-1 r)' R (theta - R^-1 r),
+  // i.e. 1/2 theta' R theta - r' theta.
+  factor_.compute(information_);
+  unconstrained_ = factor_.solve(information_vector_);
+  h_ = information_;
+  g_ = -information_vector_;
+  theta_ = unconstrained_;
+  const qp::QpResult result = qp_.solve(h_, g_, a_eq_, b_eq_, a_in_, b_in_, theta_);
+  if (result.status != qp::QpStatus::kOptimal || !theta_.allFinite()) {
+    ++solver_failures_;
+    theta_ = unconstrained_;
+    for (int i = 0; i < n_; ++i) theta_(i) = std::clamp(theta_(i), 0.0, 1.0);
+  }
+  bias_ = theta_.tail(4);
+  // Variance factor from the whitened a-posteriori residuals (loops: no temporaries).
+  const double beta = params_.residual_smoothing;
+  double whitened = 0.0;
+  for (int j = 0; j < 4; ++j) {
+    double residual = y(j);
+    for (int c = 0; c < p_; ++c) residual -= psi_(j, c) * theta_(c);
+    whitened += residual * residual / noise_var_(j);
+  }
+  variance_factor_ = std::max(1.0, (1.0 - beta) * variance_factor_ + beta * whitened / 4.0);
+  ++steps_;
+  decide(period_);
+  return true;
+}
+
+void ThrusterDiagnoser::decide(double /*period*/) {
+  for (int i = 0; i < n_; ++i) {
+    ThrusterDiagnosis& t = thrusters_[static_cast<std::size_t>(i)];
+    int& suspect = suspect_steps_[static_cast<std::size_t>(i)];
+    int& recover = recover_steps_[static_cast<std::size_t>(i)];
+    // sigma_i = sqrt([R^-1]_ii).
+    unit_.setZero();
+    unit_(i) = 1.0;
+    column_ = factor_.solve(unit_);
+    t.std = std::sqrt(variance_factor_ * std::max(0.0, column_(i)));
+    t.efficiency = theta_(i);
+    const double column_norm2 = b_.col(i).squaredNorm();
+    t.stuck_force = column_norm2 > 0.0 ? b_.col(i).dot(bias_) / column_norm2 : 0.0;
+
+    const double loss = 1.0 - t.efficiency;
+    const bool known = t.std <= params_.max_std;
+    const bool suspicious = known && loss >= params_.min_loss && loss >= z_alarm_ * t.std;
+    const bool recovered = known && loss < 0.5 * params_.min_loss;
+    suspect = suspicious ? suspect + 1 : 0;
+    recover = recovered ? recover + 1 : 0;
+
+    const ThrusterVerdict before = t.verdict;
+    const double reported_before = t.reported;
+    if (t.verdict == ThrusterVerdict::faulty) {
+      if (recover >= confirm_steps_) {
+        t.verdict = ThrusterVerdict::healthy;
+        t.reported = 1.0;
+      } else if (suspicious && std::abs(t.efficiency - t.reported) >= params_.report_step) {
+        t.reported = t.efficiency;
+      }
+    } else if (suspect >= confirm_steps_) {
+      t.verdict = ThrusterVerdict::faulty;
+      t.reported = t.efficiency;
+    } else if (!known) {
+      t.verdict = ThrusterVerdict::unknown;
+    } else if (!suspicious) {
+      t.verdict = ThrusterVerdict::healthy;
+    }
+    t.changed = t.verdict != before || t.reported != reported_before;
+  }
+}
+
+}  // namespace hov::fdi

@@ -1,0 +1,169 @@
+#pragma once
+// Thruster fault detection and isolation from the vehicle's motion (issue 17): each thruster's
+// efficiency estimated online from what a vehicle has, the speed through the water, the thrust it
+// told its thrusters and the nominal model, with a statistical decision and the knowledge of when
+// it cannot tell. The paper assumes the fault "has been determined by some known fault diagnosis
+// method"; this is that method. No middleware; configure() may allocate and throw, step() never
+// allocates, never throws and is deterministic.
+//
+// Observation (one control period k -> k+1, thrust T_k held over it; eq. 22, 26, 33)
+// -----------------------------------------------------------------------------------
+// The 4-DOF dynamics in the speed through the water nu_r, with the thrusters' true efficiencies
+// e = [e_1 .. e_n] (1 healthy, 0 failed):
+//     M nu_r' + n(nu_r) = B diag(T) e + d(t),      n(nu_r) = C_RB(nu_r) nu_r - f(nu_r),
+// B the thruster effectiveness in SI (N and N m per unit normalised thrust), T the normalised
+// thrust told to the thrusters (hov/state thrust_applied: after the vehicle's safety rules, before
+// the thrusters' physics), d(t) what the nominal model does not explain (model error, the inertial
+// acceleration of a time-varying current, a stuck thruster's constant force). Integrating over
+// the period with the trapezoid rule gives the linear regression
+//     y_k = M (nu_r,k+1 - nu_r,k) / T_s + (n(nu_r,k) + n(nu_r,k+1)) / 2  =  Psi_k theta + v_k,
+//     Psi_k = [ B diag(T_k)   I_4 ],        theta = [ e ; d ]   (n + 4 parameters),
+// where d is modelled as slowly varying (a bias per DOF) and v_k as zero-mean noise (the thrust
+// disturbance, the discretisation). A thruster loss scales its column b_i T_k,i, so it is seen
+// only while T_k,i varies: a loss is told apart from a current change (or a model error) because
+// d enters every period with the same unit regressor whatever the thrust, while e_i enters in
+// proportion to the thrust thruster i was told. A constant thrust is indistinguishable from a
+// bias, which the information matrix below says (the thruster is then "unknown").
+//
+// Estimator: regularised recursive weighted least squares with forgetting
+// -------------------------------------------------------------------------
+// With W_k = diag(1 / q_k,j) the noise model's inverse variances, fixed by the data of the
+// period and not by the residuals (so that a fault's residuals never down-weight the data that
+// show it),
+//     q_k,j = s_j^2 + rho_T^2 sum_i (B_ji T_k,i)^2 + rho_M^2 ((M dnu / T_s)_j^2 + n_bar_j^2)
+// (s_j: residual_std, a floor; rho_T: thrust_noise, the relative disturbance of each thruster's
+// force; rho_M: model_uncertainty, a relative error of the nominal inertia and damping, which also
+// covers the trapezoid's error in fast transients: a heading step's periods weigh less), the
+// forgetting factor lambda and a prior theta_0 = [1 .. 1; 0 0 0 0] of information R_0:
+//     R_k = lambda R_k-1 + (1 - lambda) R_0 + Psi_k' W_k Psi_k
+//     r_k = lambda r_k-1 + (1 - lambda) R_0 theta_0 + Psi_k' W_k y_k
+//     theta_hat_k = argmin 1/2 (theta - R_k^-1 r_k)' R_k (theta - R_k^-1 r_k)   s.t. 0 <= e <= 1
+// (R_k stays positive definite: the prior is forgotten into, not away from, so an unexcited
+// thruster drifts back to "healthy, unknown" instead of to an arbitrary value.) The box-
+// constrained step is solved exactly with qp::DenseQpSolver. Memory: N_eff = 1 / (1 - lambda)
+// periods (lambda = 0.99 at 10 Hz: 10 s).
+// Uncertainty: Cov(theta_hat) ~ c R_k^-1, with c >= 1 the variance factor: the running mean of
+// the whitened a-posteriori residuals' squares, c <- (1 - beta) c + beta |W^1/2 (y_k - Psi_k
+// theta_hat_k)|^2 / 4, floored at 1 (the noise model is a lower bound: the thrust disturbance and
+// model errors make it larger, and a fault's transient larger still, which then makes a diagnosis
+// wait rather than hurry). The standard error of e_i is sigma_i = sqrt(c [R_k^-1]_ii). sigma_i is
+// large when thruster i has not
+// been excited over the memory, and also when its column is collinear with others' (or with the
+// bias) over the window: [R^-1]_ii is the inverse of what is left of its information once every
+// other parameter is fitted (a Schur complement). Both give "unknown" (sigma_i > max_std), never
+// a guess.
+//
+// Decision (per thruster, with hysteresis)
+// ----------------------------------------
+//   loss_i = 1 - e_hat_i,   z_i = loss_i / sigma_i
+//   suspect  when loss_i >= min_loss and z_i >= z_alarm and sigma_i <= max_std
+//   faulty   after suspect for confirm_time without a break; reported efficiency = e_hat_i
+//            (re-reported when it moves by report_step or more: the allocator is not flapped)
+//   healthy  again after loss_i < min_loss / 2 for confirm_time
+//   unknown  while sigma_i > max_std (a faulty thruster stays faulty while unknown: a diagnosis
+//            is withdrawn only on evidence)
+// Threshold from a stated false-alarm rate: under H0 (e_i = 1) z_i is approximately standard
+// normal, and the estimates are correlated over about N_eff periods, so an hour holds about
+// m = 3600 / (N_eff T_s) independent decisions per thruster. With false_alarms_per_hour = a for
+// the whole vehicle (n thrusters), each decision may err with alpha = a / (m n):
+//     z_alarm = Phi^-1(1 - alpha)       (one-sided; e.g. a = 0.01, N_eff T_s = 10 s, n = 6: alpha = 4.6e-6, z_alarm = 4.43)
+// plus the min_loss margin, which guards against model errors the noise model does not cover.
+// Stuck thrusters (the fault tool's `stuck`): a thruster that gives a constant force whatever it
+// is told has no response to T_i, so e_hat_i -> 0 and it is diagnosed as failed (the allocator
+// gives a stuck thruster weight 0 too); its constant force b_i s_i goes into the bias d, and
+// s_hat_i = b_i' d_hat / |b_i|^2 (the part of the bias along its column) is reported with it.
+#include <Eigen/Dense>
+
+#include <cstdint>
+
+#include "allocation/thruster_geometry.hpp"
+#include "core/types.hpp"
+#include "qp/dense_qp.hpp"
+#include "vehicle/hydrodynamics.hpp"
+
+namespace hov::fdi {
+
+struct DiagnosisParams {
+  double forgetting = 0.99;             ///< lambda, (0, 1): memory 1 / (1 - lambda) periods
+  double prior_std = 0.5;               ///< std of the prior e_i = 1 (regularisation)
+  double bias_prior_std = 1e4;          ///< std of the prior d = 0 (N, N m): effectively free
+  double residual_smoothing = 0.02;     ///< beta of the variance factor's running mean
+  Vec4 residual_std = Vec4::Constant(2.0);  ///< the noise model's floor: std of y per DOF (N, N, N, N m)
+  double thrust_noise = 0.1;            ///< relative std of each thruster's force (the thrust disturbance)
+  double model_uncertainty = 0.05;      ///< relative std of the nominal model's inertial and velocity terms
+  double min_loss = 0.15;               ///< smallest loss 1 - e diagnosed
+  double max_std = 0.1;                 ///< above this standard error of e_i: unknown
+  double false_alarms_per_hour = 0.01;  ///< for the whole vehicle: sets z_alarm (header)
+  double confirm_time = 1.0;            ///< s a suspicion (or a recovery) must last
+  double report_step = 0.05;            ///< a diagnosed efficiency is re-reported when it moves this much
+  /// Throws std::invalid_argument naming the parameter when one is outside its range.
+  void validate() const;
+};
+
+enum class ThrusterVerdict { healthy, faulty, unknown };
+const char* to_string(ThrusterVerdict verdict);
+
+struct ThrusterDiagnosis {
+  ThrusterVerdict verdict = ThrusterVerdict::unknown;
+  double efficiency = 1.0;        ///< e_hat_i in [0, 1]
+  double std = 1.0;               ///< sigma_i
+  double reported = 1.0;          ///< the efficiency last reported (1 until a fault is diagnosed)
+  double stuck_force = 0.0;       ///< s_hat_i: normalised thrust its column explains in the bias
+  bool changed = false;           ///< the last step changed what is to be reported (verdict or reported)
+};
+
+/// One period's data: state k and state k + 1 of the vehicle and the thrust told over it.
+struct DiagnosisInput {
+  BodySpeed speed_before = BodySpeed::Zero();  ///< nu_r at state k (m/s, rad/s)
+  BodySpeed speed_after = BodySpeed::Zero();   ///< nu_r at state k + 1
+  ThrusterVector thrust;                       ///< normalised thrust told over the period
+};
+
+class ThrusterDiagnoser {
+ public:
+  /// `nominal`: the model the vehicle file gives (not the truth); `effectiveness_si`: B (4 x n);
+  /// `period`: T_s (s). Throws std::invalid_argument on bad parameters or sizes.
+  void configure(const DiagnosisParams& params, const vehicle::VehicleParams& nominal,
+                 const alloc::EffectivenessMatrix& effectiveness_si, double period);
+  /// Back to the prior (all healthy, unknown), as at configure().
+  void reset();
+  /// One period. A non-finite or wrongly sized input is skipped (returns false, counted in
+  /// skipped()); the estimates are unchanged. Never allocates, never throws.
+  bool step(const DiagnosisInput& input);
+
+  int num_thrusters() const { return n_; }
+  const ThrusterDiagnosis& thruster(int i) const { return thrusters_[static_cast<std::size_t>(i)]; }
+  /// d_hat (N, N m): what the model does not explain.
+  const Vec4& bias() const { return bias_; }
+  double z_alarm() const { return z_alarm_; }
+  std::uint64_t steps() const { return steps_; }
+  std::uint64_t skipped() const { return skipped_; }
+  /// The estimator's QP failed (kept the unconstrained estimate clipped to the box).
+  std::uint64_t solver_failures() const { return solver_failures_; }
+
+ private:
+  void decide(double period);
+
+  DiagnosisParams params_;
+  vehicle::HydrodynamicModel model_;
+  alloc::EffectivenessMatrix b_;
+  double period_ = 0.1;
+  int n_ = 0, p_ = 0;  // thrusters, parameters (n + 4)
+  double z_alarm_ = 0.0;
+  int confirm_steps_ = 1;
+  // Estimator (sizes fixed at configure).
+  Eigen::MatrixXd information_, prior_information_, psi_, h_, a_in_;
+  Eigen::VectorXd information_vector_, prior_vector_, theta_, unconstrained_, g_, b_in_, unit_, column_;
+  Eigen::MatrixXd a_eq_;
+  Eigen::VectorXd b_eq_;
+  Eigen::LDLT<Eigen::MatrixXd> factor_;
+  qp::DenseQpSolver qp_;
+  double variance_factor_ = 1.0;  // c
+  Vec4 noise_var_ = Vec4::Ones();
+  Vec4 bias_ = Vec4::Zero();
+  std::array<ThrusterDiagnosis, kMaxThrusters> thrusters_{};
+  std::array<int, kMaxThrusters> suspect_steps_{}, recover_steps_{};
+  std::uint64_t steps_ = 0, skipped_ = 0, solver_failures_ = 0;
+};
+
+}  // namespace hov::fdi

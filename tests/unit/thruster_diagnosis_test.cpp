@@ -1,0 +1,238 @@
+// Thruster fault detection and isolation from the motion (common/fdi/thruster_diagnosis.hpp):
+// (HOV_FDI_TRACE=1 prints the diagnosis every 2 s of each run: a tuning aid.)
+// the diagnoser fed from the in-process closed loop (sim::ClosedLoop) with the faults silent, so
+// that nothing tells the allocator and the diagnosis is all there is. Detection, isolation, the
+// estimated efficiency, no false alarm with the 10 % thrust disturbance, "unknown" when a thruster
+// is not excited, bad input skipped, and the algorithm contract (no allocation in step,
+// deterministic, parameters checked).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "fdi/thruster_diagnosis.hpp"
+#include "sim/closed_loop.hpp"
+
+namespace hov::fdi {
+namespace {
+
+sim::Scenario scenario_named(const std::string& name) {
+  return sim::Scenario::load(std::string(HOV_SOURCE_DIR) + "/deploy/scenarios/" + name + ".yaml");
+}
+
+/// What a run of the diagnoser beside a closed loop gave.
+struct DiagnosedRun {
+  std::vector<double> first_faulty;     ///< per thruster: the time it was first faulty (-1: never)
+  std::vector<double> efficiency_end;   ///< e_hat at the end
+  std::vector<double> std_end;          ///< sigma at the end
+  std::vector<ThrusterVerdict> verdict_end;
+  double fault_time = -1.0;
+};
+
+/// Runs `scenario` in process with every fault made silent and feeds the diagnoser each period:
+/// (nu_r of state k, nu_r of state k + 1, the thrust commanded from state k).
+DiagnosedRun diagnose(sim::Scenario scenario, const DiagnosisParams& params = {}) {
+  for (sim::FaultEvent& event : scenario.faults) event.reported = false;
+  sim::ClosedLoop loop;
+  loop.configure(scenario);
+  ThrusterDiagnoser diagnoser;
+  diagnoser.configure(params, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  const int n = scenario.thrusters.size();
+  DiagnosedRun run;
+  run.first_faulty.assign(static_cast<std::size_t>(n), -1.0);
+  run.fault_time = scenario.first_fault_time();
+  BodySpeed before = BodySpeed::Zero();
+  ThrusterVector thrust = ThrusterVector::Zero(n);
+  bool first = true;
+  while (!loop.done()) {
+    const sim::StepRecord& record = loop.step();
+    if (!first) {
+      DiagnosisInput input;
+      input.speed_before = before;
+      input.speed_after = record.speed_through_water;
+      input.thrust = thrust;
+      EXPECT_TRUE(diagnoser.step(input));
+      if (std::getenv("HOV_FDI_TRACE") != nullptr && (static_cast<long>(std::llround(record.time * 10)) % 20 == 0 || (record.time > 49.5 && record.time < 51.5))) {
+        std::printf("t %6.1f eff %.2f %.2f bias %.0f %.0f %.0f %.0f", record.time, record.efficiency(0), record.efficiency(1),
+                    diagnoser.bias()(0), diagnoser.bias()(1), diagnoser.bias()(2), diagnoser.bias()(3));
+        for (int i = 0; i < n; ++i) {
+          std::printf(" | T%d %.3f +- %.3f %s thr %.2f", i + 1, diagnoser.thruster(i).efficiency, diagnoser.thruster(i).std,
+                      to_string(diagnoser.thruster(i).verdict), thrust(i));
+        }
+        std::printf("\n");
+      }
+      for (int i = 0; i < n; ++i) {
+        if (diagnoser.thruster(i).verdict == ThrusterVerdict::faulty && run.first_faulty[static_cast<std::size_t>(i)] < 0.0) {
+          run.first_faulty[static_cast<std::size_t>(i)] = record.time;
+        }
+      }
+    }
+    first = false;
+    before = record.speed_through_water;
+    thrust = record.thrust;
+  }
+  for (int i = 0; i < n; ++i) {
+    run.efficiency_end.push_back(diagnoser.thruster(i).efficiency);
+    run.std_end.push_back(diagnoser.thruster(i).std);
+    run.verdict_end.push_back(diagnoser.thruster(i).verdict);
+  }
+  return run;
+}
+
+std::string describe(const DiagnosedRun& run) {
+  std::string out;
+  for (std::size_t i = 0; i < run.first_faulty.size(); ++i) {
+    char line[160];  // not std::string + to_string(): GCC 12's -Wrestrict false positive
+    std::snprintf(line, sizeof line, "T%zu: faulty at %.1f s, e %.3f +- %.3f %s\n", i + 1, run.first_faulty[i],
+                  run.efficiency_end[i], run.std_end[i], to_string(run.verdict_end[i]));
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace
+
+// The paper's fault, silent: thrusters 1 and 2 lose 40 % at 50 s of scenario (a). Both are found,
+// within 5 s, no other thruster is ever diagnosed, and the estimates end within 0.05 of 0.6 and 1.
+TEST(ThrusterDiagnosis, FindsThePapersSilentFaultOnTheRightThrustersWithinSeconds) {
+  const DiagnosedRun run = diagnose(scenario_named("a_qpso_mpc_hybrid"));
+  ASSERT_EQ(run.fault_time, 50.0);
+  for (int i : {0, 1}) {
+    EXPECT_GE(run.first_faulty[static_cast<std::size_t>(i)], run.fault_time) << describe(run);
+    EXPECT_LE(run.first_faulty[static_cast<std::size_t>(i)], run.fault_time + 5.0) << describe(run);
+    EXPECT_NEAR(run.efficiency_end[static_cast<std::size_t>(i)], 0.6, 0.05) << describe(run);
+    EXPECT_EQ(run.verdict_end[static_cast<std::size_t>(i)], ThrusterVerdict::faulty) << describe(run);
+  }
+  for (std::size_t i = 2; i < run.first_faulty.size(); ++i) {
+    EXPECT_EQ(run.first_faulty[i], -1.0) << describe(run);
+    EXPECT_NEAR(run.efficiency_end[i], 1.0, 0.05) << describe(run);
+  }
+}
+
+// No fault, the thrust disturbed by 10 % (scenario h's plant without its fault): 200 s without a
+// single diagnosis.
+TEST(ThrusterDiagnosis, NoFalseAlarmWithTheTenPercentThrustDisturbance) {
+  sim::Scenario scenario = scenario_named("h_thrust_disturbance_10");
+  scenario.faults.clear();
+  const DiagnosedRun run = diagnose(scenario);
+  for (double t : run.first_faulty) EXPECT_EQ(t, -1.0) << describe(run);
+}
+
+// Two thrusters always told the same thrust have collinear columns over any window: the motion
+// says what they give together, not each. In scenario (a) the allocator commands thrusters 3 and
+// 4 identically (the vertical pair), so both are unknown (standard error above max_std) and never
+// diagnosed, while thrusters 5 and 6 are known healthy.
+TEST(ThrusterDiagnosis, ThrustersWithCollinearColumnsAreUnknownNotGuessed) {
+  const sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
+  const DiagnosisParams params;
+  ThrusterDiagnoser diagnoser;
+  diagnoser.configure(params, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  sim::ClosedLoop loop;
+  loop.configure(scenario);
+  const sim::StepRecord& first = loop.step();
+  BodySpeed before = first.speed_through_water;
+  ThrusterVector thrust = first.thrust;
+  double largest_difference = 0.0, largest_thrust = 0.0;
+  for (int k = 0; k < 450; ++k) {  // to 45 s, before the fault
+    const sim::StepRecord& record = loop.step();
+    DiagnosisInput input;
+    input.speed_before = before;
+    input.speed_after = record.speed_through_water;
+    input.thrust = thrust;
+    ASSERT_TRUE(diagnoser.step(input));
+    EXPECT_NE(diagnoser.thruster(2).verdict, ThrusterVerdict::faulty);
+    largest_difference = std::max(largest_difference, std::abs(thrust(2) - thrust(3)));
+    largest_thrust = std::max(largest_thrust, std::abs(thrust(2)));
+    before = record.speed_through_water;
+    thrust = record.thrust;
+  }
+  ASSERT_LT(largest_difference, 1e-9) << "thrusters 3 and 4 were told different thrusts";
+  ASSERT_GT(largest_thrust, 0.1) << "thrusters 3 and 4 were never told to push";
+  for (int i : {2, 3}) {
+    EXPECT_EQ(diagnoser.thruster(i).verdict, ThrusterVerdict::unknown);
+    EXPECT_GT(diagnoser.thruster(i).std, params.max_std);
+  }
+  for (int i : {4, 5}) {
+    EXPECT_EQ(diagnoser.thruster(i).verdict, ThrusterVerdict::healthy);
+    EXPECT_LT(diagnoser.thruster(i).std, params.max_std);
+  }
+}
+
+// Non-finite and wrongly sized input is skipped and counted; the estimate does not move.
+TEST(ThrusterDiagnosis, BadInputIsSkippedAndChangesNothing) {
+  const sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
+  ThrusterDiagnoser diagnoser;
+  diagnoser.configure({}, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  DiagnosisInput input;
+  input.thrust = ThrusterVector::Zero(6);
+  input.speed_after(0) = std::nan("");
+  EXPECT_FALSE(diagnoser.step(input));
+  input.speed_after(0) = 0.0;
+  input.thrust = ThrusterVector::Zero(5);
+  EXPECT_FALSE(diagnoser.step(input));
+  input.thrust = ThrusterVector::Constant(6, std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(diagnoser.step(input));
+  EXPECT_EQ(diagnoser.skipped(), 3u);
+  EXPECT_EQ(diagnoser.steps(), 0u);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(diagnoser.thruster(i).efficiency, 1.0);
+}
+
+// The algorithm contract: step never allocates, and two diagnosers fed the same data agree bit
+// for bit.
+TEST(ThrusterDiagnosis, StepNeverAllocatesAndIsDeterministic) {
+  const sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
+  ThrusterDiagnoser a, b;
+  a.configure({}, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  b.configure({}, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  sim::ClosedLoop loop;
+  loop.configure(scenario);
+  std::vector<DiagnosisInput> inputs;
+  BodySpeed before = loop.step().speed_through_water;
+  for (int k = 0; k < 300; ++k) {
+    const sim::StepRecord& record = loop.step();
+    DiagnosisInput input;
+    input.speed_before = before;
+    input.speed_after = record.speed_through_water;
+    input.thrust = record.thrust;
+    inputs.push_back(input);
+    before = record.speed_through_water;
+  }
+  std::size_t allocations = 0;
+  {
+    test::AllocationScope scope;
+    for (const DiagnosisInput& input : inputs) a.step(input);
+    allocations = scope.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  for (const DiagnosisInput& input : inputs) b.step(input);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(a.thruster(i).efficiency, b.thruster(i).efficiency);
+    EXPECT_EQ(a.thruster(i).std, b.thruster(i).std);
+  }
+  EXPECT_EQ(a.bias(), b.bias());
+}
+
+// Parameters outside their ranges are refused at configure, naming the parameter; the alarm
+// threshold follows the stated false-alarm rate (header: a = 0.01/h, N_eff T = 10 s, 6 thrusters).
+TEST(ThrusterDiagnosis, ParametersAreCheckedAndTheThresholdFollowsTheFalseAlarmRate) {
+  const sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
+  ThrusterDiagnoser diagnoser;
+  DiagnosisParams bad;
+  bad.forgetting = 1.0;
+  try {
+    diagnoser.configure(bad, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+    FAIL() << "forgetting 1 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("forgetting"), std::string::npos) << e.what();
+  }
+  diagnoser.configure({}, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  // alpha = 0.01 / (360 * 6) = 4.63e-6: z = 4.43.
+  EXPECT_NEAR(diagnoser.z_alarm(), 4.43, 0.01);
+}
+
+}  // namespace hov::fdi
