@@ -30,6 +30,27 @@ void DiagnosisParams::validate() const {
   require(report_step > 0.0 && report_step <= 1.0, "report_step must be in (0, 1]");
 }
 
+DiagnosisParams DiagnosisParams::from_yaml(const ConfigNode& node) {
+  DiagnosisParams p;
+  p.forgetting = node.get_double("forgetting", p.forgetting, 0.5, 0.99999);
+  p.prior_std = node.get_double("prior_std", p.prior_std, 1e-3, 10.0);
+  p.bias_prior_std = node.get_double("bias_prior_std", p.bias_prior_std, 1e-3, 1e9);
+  p.residual_smoothing = node.get_double("residual_smoothing", p.residual_smoothing, 1e-4, 1.0);
+  const std::vector<double> floor =
+      node.get_doubles("residual_std", {p.residual_std(0), p.residual_std(1), p.residual_std(2), p.residual_std(3)}, 4,
+                       1e-6, 1e6);
+  for (int j = 0; j < 4; ++j) p.residual_std(j) = floor[static_cast<std::size_t>(j)];
+  p.thrust_noise = node.get_double("thrust_noise", p.thrust_noise, 0.0, 1.0);
+  p.model_uncertainty = node.get_double("model_uncertainty", p.model_uncertainty, 0.0, 1.0);
+  p.min_loss = node.get_double("min_loss", p.min_loss, 0.01, 0.99);
+  p.max_std = node.get_double("max_std", p.max_std, 1e-3, 1.0);
+  p.false_alarms_per_hour = node.get_double("false_alarms_per_hour", p.false_alarms_per_hour, 1e-9, 3600.0);
+  p.confirm_time = node.get_double("confirm_time", p.confirm_time, 0.0, 600.0);
+  p.report_step = node.get_double("report_step", p.report_step, 1e-3, 1.0);
+  p.validate();
+  return p;
+}
+
 const char* to_string(ThrusterVerdict verdict) {
   switch (verdict) {
     case ThrusterVerdict::healthy: return "healthy";

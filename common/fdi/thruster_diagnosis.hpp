@@ -77,6 +77,7 @@
 #include <cstdint>
 
 #include "allocation/thruster_geometry.hpp"
+#include "core/config.hpp"
 #include "core/types.hpp"
 #include "qp/dense_qp.hpp"
 #include "vehicle/hydrodynamics.hpp"
@@ -98,6 +99,9 @@ struct DiagnosisParams {
   double report_step = 0.05;            ///< a diagnosed efficiency is re-reported when it moves this much
   /// Throws std::invalid_argument naming the parameter when one is outside its range.
   void validate() const;
+  /// The keys above (defaults for absent ones), each checked against its range with the file, key
+  /// and line in the error (hov::ConfigError); `enabled` is the caller's key.
+  static DiagnosisParams from_yaml(const ConfigNode& node);
 };
 
 enum class ThrusterVerdict { healthy, faulty, unknown };

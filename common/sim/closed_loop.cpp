@@ -34,7 +34,13 @@ void ClosedLoop::configure(const Scenario& scenario) {
   }
   const int n = scenario_.thrusters.size();
   faults_.configure(scenario_.faults, n);
-  allocator_.set_efficiency(faults_.allocation_weights());
+  if (scenario_.diagnosis_enabled) {
+    diagnoser_.configure(scenario_.diagnosis, scenario_.nominal_vehicle(), scenario_.thrusters.effectiveness, dt);
+  }
+  diagnosed_ = ThrusterVector::Ones(n);
+  handled_ = faults_.allocation_weights();
+  handled_changed_ = false;
+  allocator_.set_efficiency(handled_);
   vehicle_.set_efficiency(faults_.efficiency());
   vehicle_.reset(scenario_.initial_pose, scenario_.initial_speed_through_water, current_.velocity());
   observer_.reset(scenario_.initial_pose);
@@ -45,6 +51,7 @@ void ClosedLoop::configure(const Scenario& scenario) {
   record_ = StepRecord{};
   record_.thrust = ThrusterVector::Zero(n);
   record_.efficiency = faults_.efficiency();
+  if (scenario_.diagnosis_enabled) record_.diagnosed = diagnosed_;
 }
 
 const StepRecord& ClosedLoop::step() {
@@ -52,7 +59,14 @@ const StepRecord& ClosedLoop::step() {
   const vehicle::VehicleState& state = vehicle_.state();
   const double t = state.time;  // start + k T (exact multiples: the heading steps land on their step)
   if (faults_.advance(t) > 0) vehicle_.set_efficiency(faults_.efficiency());
-  if (faults_.reported_changed()) allocator_.set_efficiency(faults_.allocation_weights());
+  // What the allocator handles: the reported faults and the detector's diagnoses of the last
+  // period (the stack's order: the detector's health of state k reaches the allocator before
+  // wrench k).
+  if (faults_.reported_changed() || handled_changed_) {
+    handled_ = faults_.allocation_weights().cwiseMin(diagnosed_);
+    allocator_.set_efficiency(handled_);
+    handled_changed_ = false;
+  }
 
   // Observer (eq. 32): pose and speed through the water -> inertial current estimate.
   const Vec3 estimate = scenario_.use_true_current ? current_.velocity()
@@ -78,6 +92,22 @@ const StepRecord& ClosedLoop::step() {
   vehicle_.step(thrust, current_.velocity(), dt);
   current_.step(dt);
   const vehicle::VehicleState& next = vehicle_.state();
+  // The detector: the period's speeds through the water and the thrust told (record_ holds state k).
+  if (scenario_.diagnosis_enabled) {
+    fdi::DiagnosisInput input;
+    input.speed_before = record_.speed_through_water;
+    input.speed_after = next.speed_through_water;
+    input.thrust = thrust;
+    if (diagnoser_.step(input)) {
+      for (int i = 0; i < diagnoser_.num_thrusters(); ++i) {
+        const fdi::ThrusterDiagnosis& d = diagnoser_.thruster(i);
+        if (!d.changed) continue;
+        diagnosed_(i) = d.verdict == fdi::ThrusterVerdict::faulty ? d.reported : 1.0;
+        handled_changed_ = true;
+      }
+    }
+    record_.diagnosed = diagnosed_;
+  }
   if (!diverged_ && !(next.pose.allFinite() && next.speed_through_water.allFinite() && next.speed_over_ground.allFinite())) {
     diverged_ = true;
     diverged_step_ = steps_done_;
@@ -142,7 +172,7 @@ const ThrusterVector& ClosedLoop::step_nmpc(const vehicle::VehicleState& state, 
   input.pose = state.pose;
   input.speed_through_water = state.speed_through_water;
   input.current_estimate = estimate;
-  input.efficiency = faults_.allocation_weights();
+  input.efficiency = handled_;
   input.preview = &preview_;
   const auto start = std::chrono::steady_clock::now();
   const nmpc::NmpcOutput& output = nmpc_.step(input);
@@ -254,6 +284,21 @@ void MetricsAccumulator::add(const StepRecord& r) {
   metrics_.allocator_fallbacks = r.allocator_fallbacks;
   kinematics_times_.push_back(r.kinematics_seconds);
   allocation_times_.push_back(r.allocation_seconds);
+  if (scenario_.diagnosis_enabled && r.diagnosed.size() == r.efficiency.size()) {
+    metrics_.diagnosis = true;
+    const double faulted_below = 1.0 - scenario_.diagnosis.min_loss;
+    for (int i = 0; i < r.diagnosed.size(); ++i) {
+      const bool diagnosed = r.diagnosed(i) < 1.0;
+      const bool was_diagnosed = last_diagnosed_.size() == r.diagnosed.size() && last_diagnosed_(i) < 1.0;
+      const bool faulted = r.efficiency(i) < faulted_below;
+      if (diagnosed && !was_diagnosed && !faulted) ++metrics_.false_diagnoses;
+      if (diagnosed && faulted && metrics_.diagnosis_delay < 0.0 && scenario_.first_fault_time() >= 0.0) {
+        metrics_.diagnosis_delay = r.time + dt_ - scenario_.first_fault_time();  // the diagnosis of this step's period
+      }
+    }
+    last_diagnosed_ = r.diagnosed;
+    last_efficiency_ = r.efficiency;
+  }
 }
 
 Metrics MetricsAccumulator::finish() const {
@@ -264,6 +309,15 @@ Metrics MetricsAccumulator::finish() const {
   for (std::size_t i = 0; i < windows_.size(); ++i) m.windows.emplace_back(scenario_.settle_windows[i], windows_[i].summary());
   m.kinematics_time = TimingSummary::of(kinematics_times_);
   m.allocation_time = TimingSummary::of(allocation_times_);
+  if (m.diagnosis && last_diagnosed_.size() == last_efficiency_.size()) {
+    m.diagnosis_isolated = true;
+    m.diagnosis_efficiency_error = 0.0;
+    for (int i = 0; i < last_diagnosed_.size(); ++i) {
+      const bool faulted = last_efficiency_(i) < 1.0 - scenario_.diagnosis.min_loss;
+      if ((last_diagnosed_(i) < 1.0) != faulted) m.diagnosis_isolated = false;
+      m.diagnosis_efficiency_error = std::max(m.diagnosis_efficiency_error, std::abs(last_diagnosed_(i) - last_efficiency_(i)));
+    }
+  }
   const double fault_time = scenario_.first_fault_time();
   if (fault_time >= 0 && after_.n > 0 && !last_sample_outside_band_) {
     m.settled_after_fault = true;
@@ -325,6 +379,16 @@ std::string format_metrics(const Scenario& scenario, const Metrics& m) {
     } else {
       field("settle after fault (< 0.1 m) (s)", "%s", "never");
     }
+  }
+  if (m.diagnosis) {
+    if (m.diagnosis_delay >= 0.0) {
+      field("fault diagnosed after (s)", "%.1f", m.diagnosis_delay);
+    } else {
+      field("fault diagnosed after (s)", "%s", scenario.first_fault_time() >= 0 ? "never" : "-");
+    }
+    field("right thrusters diagnosed (end)", "%s", m.diagnosis_isolated ? "yes" : "no");
+    field("diagnosed efficiency error (end)", "%.3f", m.diagnosis_efficiency_error);
+    field("false diagnoses", "%d", m.false_diagnoses);
   }
   field("exact MPC solver failures", "%d", m.kinematics_solver_failures);
   field("allocator LP fallbacks", "%llu", static_cast<unsigned long long>(m.allocator_fallbacks));

@@ -48,6 +48,9 @@ struct StepRecord {
   const char* allocation_method = "";
   bool kinematics_solver_ok = true;  ///< false: the exact QP failed and the command was held
   std::uint64_t allocator_fallbacks = 0;  ///< allocator solver fallbacks so far (cumulative)
+  /// The fault detector's diagnosis after this step's period (scenario diagnosis.enabled): per
+  /// thruster the efficiency it reports (1 unless diagnosed faulty); empty without a detector.
+  ThrusterVector diagnosed;
 };
 
 class ClosedLoop {
@@ -70,8 +73,11 @@ class ClosedLoop {
   /// The reference preview and the observer of the last step (for recordings of a run).
   const ref::ReferencePreview& preview() const { return preview_; }
   const obs::CurrentObserver& observer() const { return observer_; }
-  /// The fault state told to the allocator (silent faults excluded).
-  const ThrusterVector& reported_efficiency() const { return faults_.allocation_weights(); }
+  /// The fault state the allocator (or the NMPC) handles: the reported faults (silent ones
+  /// excluded) and, with a detector, its diagnoses (the lower of the two per thruster).
+  const ThrusterVector& reported_efficiency() const { return handled_; }
+  /// The fault detector (configured when the scenario's diagnosis is enabled).
+  const fdi::ThrusterDiagnoser& diagnoser() const { return diagnoser_; }
 
  private:
   /// The controller's part of step(): fills the commands of record_ and returns the thrust.
@@ -90,6 +96,9 @@ class ClosedLoop {
   alloc::Allocator allocator_;
   nmpc::NmpcController nmpc_;  // configured only for controller.type nmpc
   FaultState faults_;  ///< the schedule's faults, as the vehicle node keeps them
+  fdi::ThrusterDiagnoser diagnoser_;  // scenario diagnosis.enabled only
+  ThrusterVector diagnosed_, handled_;
+  bool handled_changed_ = false;  // diagnosed_ changed in the last step: tell the allocator
   bool last_saturated_ = false;
   int total_steps_ = 0;
   int steps_done_ = 0;
@@ -132,6 +141,17 @@ struct Metrics {
   bool settled_after_fault = false;
   int kinematics_solver_failures = 0;   ///< steps whose exact QP failed (command held)
   std::uint64_t allocator_fallbacks = 0;  ///< allocations where the LP failed and a fallback was used
+  /// With the fault detector (scenario diagnosis.enabled). A thruster is "faulted" when its true
+  /// efficiency is below 1 - diagnosis.min_loss, "diagnosed" when the detector reports it below 1.
+  bool diagnosis = false;
+  /// s from the first fault to the first step a faulted thruster is diagnosed (-1: never, or no fault)
+  double diagnosis_delay = -1.0;
+  /// at the end, the diagnosed thrusters are exactly the faulted ones
+  bool diagnosis_isolated = false;
+  /// at the end, max over thrusters of |reported - true efficiency|
+  double diagnosis_efficiency_error = 0.0;
+  /// times a thruster that was not faulted became diagnosed (false alarms)
+  int false_diagnoses = 0;
 };
 
 class MetricsAccumulator {
@@ -155,6 +175,7 @@ class MetricsAccumulator {
   BodySpeed previous_speed_ = BodySpeed::Zero();
   bool have_previous_speed_ = false;
   double last_time_outside_band_ = -1;
+  ThrusterVector last_diagnosed_, last_efficiency_;
   bool last_sample_outside_band_ = false;
   double dt_;
 };

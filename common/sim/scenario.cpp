@@ -108,6 +108,12 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
       controller->finish();
     }
   }
+  if (auto diagnosis = node.optional_child("diagnosis")) {
+    if (!diagnosis->is_map()) diagnosis->fail("", "expected a mapping: enabled and the detector's parameters");
+    s.diagnosis_enabled = diagnosis->get_bool("enabled", true);
+    s.diagnosis = fdi::DiagnosisParams::from_yaml(*diagnosis);
+    diagnosis->finish();
+  }
   if (auto metrics = node.optional_child("metrics")) {
     if (!metrics->is_map()) metrics->fail("", "expected a mapping");
     if (auto windows = metrics->optional_child("settle_windows")) {

@@ -10,6 +10,7 @@
 #include "core/config.hpp"
 #include "dynamics/adaptive_controller.hpp"
 #include "environment/ocean_current.hpp"
+#include "fdi/thruster_diagnosis.hpp"
 #include "kinematics/kinematics_controller.hpp"
 #include "nmpc/nmpc_controller.hpp"
 #include "observer/current_observer.hpp"
@@ -66,6 +67,10 @@ struct Scenario {
   ControllerType controller = ControllerType::kCascade;  ///< key controller.type: cascade | nmpc
   nmpc::NmpcParams nmpc;           ///< the rest of the controller section when it is nmpc
   std::vector<TimeWindow> settle_windows;  ///< windows whose RMS error the metrics report
+  /// The thruster fault detector in the loop (key diagnosis: {enabled, parameters}): its
+  /// diagnoses are told to the allocator (or the NMPC) with the reported faults.
+  bool diagnosis_enabled = false;
+  fdi::DiagnosisParams diagnosis;
   double first_fault_time() const { return faults.empty() ? -1.0 : faults.front().time; }
   /// Number of control steps of the run (duration / control period, rounded).
   int total_steps() const;

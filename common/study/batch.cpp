@@ -110,6 +110,12 @@ std::vector<NamedMetric> named_metrics(const sim::Metrics& m, const sim::Scenari
   add("settle_time_after_fault", settled ? std::optional<double>(m.settle_time_after_fault) : std::nullopt);
   add("kinematics_solver_failures", m.kinematics_solver_failures);
   add("allocator_fallbacks", static_cast<double>(m.allocator_fallbacks));
+  if (m.diagnosis) {
+    add("diagnosis.delay", m.diagnosis_delay >= 0.0 ? std::optional<double>(m.diagnosis_delay) : std::nullopt);
+    add("diagnosis.isolated", m.diagnosis_isolated ? 1.0 : 0.0);
+    add("diagnosis.efficiency_error", m.diagnosis_efficiency_error);
+    add("diagnosis.false_alarms", static_cast<double>(m.false_diagnoses));
+  }
   auto timing = [&](const std::string& prefix, const sim::TimingSummary& t) {
     add(prefix + ".mean_us", t.mean_us);
     add(prefix + ".p50_us", t.p50_us);

@@ -236,3 +236,62 @@ TEST(ThrusterDiagnosis, ParametersAreCheckedAndTheThresholdFollowsTheFalseAlarmR
 }
 
 }  // namespace hov::fdi
+
+namespace hov::fdi {
+
+// The closed loop with the paper's fault silent: the detector in the loop (its diagnosis handled by
+// the allocator) against no detector (the adaptive controller alone) and against the fault told
+// (the oracle, scenario a). The detector must close most of the gap in the RMS position error after
+// the fault, find the right thrusters, and report their efficiency within 0.05 at the end.
+TEST(ThrusterDiagnosis, InTheLoopTheDetectorClosesMostOfTheGapToTheToldFault) {
+  auto run = [](const std::string& name) {
+    const sim::Scenario scenario = scenario_named(name);
+    sim::ClosedLoop loop;
+    loop.configure(scenario);
+    sim::MetricsAccumulator metrics(scenario);
+    while (!loop.done()) metrics.add(loop.step());
+    return metrics.finish();
+  };
+  const sim::Metrics detected = run("k_silent_fault_detected");
+  const sim::Metrics undetected = run("k_silent_fault_undetected");
+  const sim::Metrics told = run("a_qpso_mpc_hybrid");
+  std::printf("RMS position error after the fault: detector %.4f m, none %.4f m, told %.4f m; diagnosed after %.1f s\n",
+              detected.after_fault.rms_position, undetected.after_fault.rms_position, told.after_fault.rms_position,
+              detected.diagnosis_delay);
+  ASSERT_TRUE(detected.diagnosis);
+  EXPECT_FALSE(undetected.diagnosis);
+  EXPECT_GE(detected.diagnosis_delay, 0.0);
+  EXPECT_LE(detected.diagnosis_delay, 3.0);
+  EXPECT_TRUE(detected.diagnosis_isolated);
+  EXPECT_LE(detected.diagnosis_efficiency_error, 0.05);
+  EXPECT_EQ(detected.false_diagnoses, 0);
+  const double gap = undetected.after_fault.rms_position - told.after_fault.rms_position;
+  const double closed = undetected.after_fault.rms_position - detected.after_fault.rms_position;
+  EXPECT_GT(gap, 0.0);
+  EXPECT_GE(closed, 0.5 * gap) << "closed " << closed << " of " << gap << " m";
+}
+
+}  // namespace hov::fdi
+
+namespace hov::fdi {
+
+// The scenario's diagnosis section: each number checked against its range with the file, key and
+// line; an unknown key is an error too (the scenario finishes the section).
+TEST(ThrusterDiagnosis, TheScenarioSectionIsCheckedWithFileKeyAndLine) {
+  try {
+    (void)DiagnosisParams::from_yaml(ConfigNode::load_string("enabled: true\nforgetting: 2\n", "scenario.yaml"));
+    FAIL() << "forgetting 2 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("scenario.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("forgetting (line 2)"), std::string::npos) << e.what();
+  }
+  const DiagnosisParams p = DiagnosisParams::from_yaml(ConfigNode::load_string("min_loss: 0.2\nresidual_std: [1, 2, 3, 4]\n", "s.yaml"));
+  EXPECT_EQ(p.min_loss, 0.2);
+  EXPECT_EQ(p.residual_std, Vec4(1, 2, 3, 4));
+  EXPECT_EQ(p.forgetting, DiagnosisParams{}.forgetting);
+  sim::Scenario scenario = scenario_named("k_silent_fault_detected");
+  EXPECT_TRUE(scenario.diagnosis_enabled);
+  EXPECT_FALSE(scenario_named("a_qpso_mpc_hybrid").diagnosis_enabled);
+}
+
+}  // namespace hov::fdi
