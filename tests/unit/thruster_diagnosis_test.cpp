@@ -295,3 +295,52 @@ TEST(ThrusterDiagnosis, TheScenarioSectionIsCheckedWithFileKeyAndLine) {
 }
 
 }  // namespace hov::fdi
+
+namespace hov::fdi {
+
+// A stuck thruster (the fault tool's `stuck`) gives a constant force whatever it is told. Open
+// loop, every thruster told a sinusoid of its own frequency (so that each is excited and none is
+// collinear with another), thruster 3 stuck at +0.3 from 20 s: within 10 s it is diagnosed failed (e -> 0, the
+// allocator gives a stuck thruster weight 0 too) and the part of the bias along its column says
+// the force it is stuck at; no other thruster is diagnosed.
+TEST(ThrusterDiagnosis, AStuckThrusterIsDiagnosedFailedWithItsStuckForce) {
+  const sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
+  const int n = scenario.thrusters.size();
+  vehicle::VehicleSimulator simulator;
+  simulator.configure(scenario.vehicle, scenario.thrusters.effectiveness, scenario.simulator);
+  simulator.reset(Pose::Zero(), BodySpeed::Zero(), Vec3::Zero());
+  ThrusterDiagnoser diagnoser;
+  diagnoser.configure({}, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  const double dt = scenario.control_period;
+  constexpr int kStuck = 2;
+  constexpr double kStuckAt = 0.3;
+  double first_faulty = -1.0;
+  for (int k = 0; k < 600; ++k) {
+    const double t = k * dt;
+    ThrusterVector told(n), applied(n);
+    for (int i = 0; i < n; ++i) told(i) = 0.5 * std::sin(2.0 * M_PI * t / (4.0 + 1.7 * i) + i);
+    applied = told;
+    if (t >= 20.0) applied(kStuck) = kStuckAt;
+    DiagnosisInput input;
+    input.speed_before = simulator.state().speed_through_water;
+    simulator.step(applied, Vec3::Zero(), dt);
+    input.speed_after = simulator.state().speed_through_water;
+    input.thrust = told;
+    ASSERT_TRUE(diagnoser.step(input));
+    for (int i = 0; i < n; ++i) {
+      const ThrusterVerdict v = diagnoser.thruster(i).verdict;
+      if (i != kStuck) {
+        ASSERT_NE(v, ThrusterVerdict::faulty) << "thruster " << i + 1 << " at " << t << " s";
+      } else if (v == ThrusterVerdict::faulty && first_faulty < 0.0) {
+        first_faulty = t + dt;
+      }
+    }
+  }
+  EXPECT_GE(first_faulty, 20.0);
+  EXPECT_LE(first_faulty, 30.0);  // 25.7 s when written (a stuck force first reads as bias)
+  EXPECT_EQ(diagnoser.thruster(kStuck).verdict, ThrusterVerdict::faulty);
+  EXPECT_LT(diagnoser.thruster(kStuck).reported, 0.1);
+  EXPECT_NEAR(diagnoser.thruster(kStuck).stuck_force, kStuckAt, 0.05);
+}
+
+}  // namespace hov::fdi
