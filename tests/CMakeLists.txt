@@ -44,7 +44,7 @@ foreach(test_source ${HOV_DDS_TESTS})
   target_link_libraries(${test_name} PRIVATE hov_core hov_test_support)
   add_dependencies(${test_name} hov_allocator hov_vehicle hov_reference hov_observer hov_kinematics hov_dynamics
                    hov_monitor hov_launch hov_fault hov_topic hov_record hov_bag hov_latency hov_latency_probe hov_pingpong
-                   hov_pki_policy)
+                   hov_pki_policy hov_fdi)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds ENVIRONMENT "${HOV_DDS_TEST_ENV}")
 endforeach()
 

@@ -54,6 +54,16 @@ inline void from_message(const msg::Reference& in, ref::ReferencePreview& previe
 }
 
 /// A validated hov/thruster_health sample as the fault it announces.
+/// "operator", "scenario", "detector" (hov_topic, hov_fault list); "invalid" outside the enum.
+inline const char* to_string(msg::HealthSource source) {
+  switch (source) {
+    case msg::HEALTH_OPERATOR: return "operator";
+    case msg::HEALTH_SCENARIO: return "scenario";
+    case msg::HEALTH_DETECTOR: return "detector";
+  }
+  return "invalid";
+}
+
 inline sim::ThrusterFault to_fault(const msg::ThrusterHealth& health) {
   sim::ThrusterFault fault;
   fault.thruster = static_cast<int>(health.thruster());

@@ -103,6 +103,10 @@ const char* check_sample(const msg::ThrusterHealth& health, const NodeLimits& li
   if (health.stuck() && (!std::isfinite(health.stuck_value()) || std::abs(health.stuck_value()) > 1.0)) {
     return "stuck value outside [-1, 1]";
   }
+  if (health.source() != msg::HEALTH_OPERATOR && health.source() != msg::HEALTH_SCENARIO &&
+      health.source() != msg::HEALTH_DETECTOR) {
+    return "unknown source";
+  }
   return nullptr;
 }
 

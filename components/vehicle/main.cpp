@@ -5,10 +5,12 @@
 //   writes  hov/state             VehicleState     pose (m, rad), nu and nu_r (m/s, rad/s),   control_writer, one per period
 //                                                  thrust applied, true current (m/s)
 //   writes  hov/thruster_health   ThrusterHealth   the scenario's faults as they fall due      health_writer (transient local)
+//                                                  (source scenario)
 //   reads   hov/thruster_command  ThrusterCommand  normalised thrust in [-1, 1]                control_reader
-//   reads   hov/thruster_health   ThrusterHealth   faults from the fault tool (physical:       health_reader
+//   reads   hov/thruster_health   ThrusterHealth   faults from the fault tool (source operator:  health_reader
 //                                                  efficiency, stuck; silent ones too), republished
-//                                                  on its own writer as the fault state of record
+//                                                  on its own writer as the fault state of record;
+//                                                  a detector's diagnosis is not physics: ignored
 //   reads   hov/allocation_status AllocationStatus handled fault state (lockstep acknowledgement) control_reader
 //   writes  hov/component_status  ComponentStatus  counters, step times                        status_writer, every status_period
 // Lockstep: publish state k, wait for thruster command k (re-publishing state k every
@@ -209,6 +211,7 @@ class VehicleNode {
         health_.efficiency(fault.efficiency);
         health_.stuck(false);
         health_.silent(fault.silent);
+        health_.source(msg::HEALTH_SCENARIO);
         health_out_.write(health_);
         status_.sample_out();
         spdlog::info("t = {} s: thruster {} efficiency {}{}", t, i + 1, fault.efficiency, fault.silent ? " (silent)" : "");
@@ -222,6 +225,9 @@ class VehicleNode {
         status_.rejected("hov/thruster_health", reason, external.header().source_sequence());
         continue;
       }
+      // Only an operator's injection is physics: the scenario's faults are the vehicle's own, and a
+      // detector's diagnosis is what the motion suggests, for the allocator, never applied here.
+      if (external.source() != msg::HEALTH_OPERATOR) continue;
       if (faults_.inject(mw::to_fault(external))) {
         simulator_.set_efficiency(faults_.efficiency());
         spdlog::info("thruster {}: efficiency {}{}{}", external.thruster() + 1, external.efficiency(),
@@ -327,8 +333,10 @@ class VehicleNode {
                                       : "no fresh thruster command within the deadline: zero thrust");
     }
     state_.header().stop(msg::SafetyStop{});
-    faults_.apply_stuck(thrust_);
+    // thrust_applied is what the thrusters were told (a vehicle knows that, not what they gave):
+    // a stuck thruster's thrust is physics, applied after (the fault detector must find it).
     mw::to_vector(thrust_, state_.thrust_applied());
+    faults_.apply_stuck(thrust_);
     const double dt = scenario_.control_period;
     simulator_.step(thrust_, current_.velocity(), dt);
     current_.step(dt);

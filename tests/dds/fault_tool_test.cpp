@@ -9,6 +9,7 @@
 
 #include "allocation/allocator.hpp"
 #include "middleware/convert.hpp"
+#include "middleware/topics.hpp"
 #include "sim/scenario.hpp"
 #include "stack_observer.hpp"
 
@@ -122,6 +123,31 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
   observer.drain();
   ASSERT_FALSE(observer.allocations().empty());
   EXPECT_EQ(observer.allocations().back().handled_efficiency()[5], 1.0);
+
+  // A detector's diagnosis (source detector, thruster 3 at 0.5): the allocator handles it, the
+  // vehicle does not apply it (a diagnosis is what the motion suggests, not physics: before the
+  // source field the vehicle applied every health sample), and hov_fault list says who told it.
+  {
+    hov::mw::Participant detector(domain);
+    hov::mw::Writer<hov::msg::ThrusterHealthPubSubType> diagnosis(detector, hov::mw::topic::thruster_health);
+    ASSERT_TRUE(hov::test::eventually([&] { return diagnosis.matched() >= 2; }, 20s));  // the vehicle, the allocator
+    hov::msg::ThrusterHealth h;
+    h.vehicle_id(1);
+    h.thruster(2);
+    h.efficiency(0.5);
+    h.source(hov::msg::HEALTH_DETECTOR);
+    diagnosis.write(h);
+    ASSERT_TRUE(hov::test::eventually(
+        [&] {
+          observer.drain();
+          return !observer.allocations().empty() && observer.allocations().back().handled_efficiency()[2] == 0.5;
+        },
+        20s));
+    ToolRun list = fault_tool(dir, {"--domain", d, "list"});
+    ASSERT_EQ(list.status, 0) << list.err;
+    EXPECT_TRUE(std::regex_search(list.out, std::regex("\\n3 +0\\.500 +1\\.000 +detector 0\\.500   fault\\n"))) << list.out;
+    EXPECT_EQ(launch.err().find("thruster 3: efficiency 0.5"), std::string::npos) << "the vehicle applied a diagnosis";
+  }
 
   // Clear: the allocator handles a healthy vehicle again ...
   ToolRun clear = fault_tool(dir, {"--domain", d, "clear", "--all"});

@@ -70,6 +70,11 @@ TEST(Validation, ThrusterCommandAndHealthChecks) {
   h.stuck(true);
   h.stuck_value(-2.0);
   EXPECT_STREQ(mw::check_sample(h, limits()), "stuck value outside [-1, 1]");
+  h.stuck(false);
+  h.source(static_cast<msg::HealthSource>(7));  // CDR carries any 32-bit value
+  EXPECT_STREQ(mw::check_sample(h, limits()), "unknown source");
+  h.source(msg::HEALTH_DETECTOR);
+  EXPECT_EQ(mw::check_sample(h, limits()), nullptr);
 }
 
 TEST(Validation, WrenchReferenceAndStatusChecks) {

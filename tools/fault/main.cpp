@@ -24,12 +24,14 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <thread>
 
 #include "core/config.hpp"
 #include "hov_msgsPubSubTypes.h"
+#include "middleware/convert.hpp"
 #include "middleware/dds.hpp"
 #include "middleware/participant_cli.hpp"
 #include "middleware/topics.hpp"
@@ -61,9 +63,11 @@ class FaultClient {
         health_out_(participant_, mw::topic::thruster_health),
         allocation_in_(participant_, mw::topic::allocation_status, mw::queue(mw::topic::allocation_status.monitor_profile)),
         state_in_(participant_, mw::topic::state, mw::queue(mw::topic::state.monitor_profile)),
+        health_in_(participant_, mw::topic::thruster_health, mw::queue()),
         vehicle_id_(vehicle_id) {
     allocation_in_.accept_only_vehicle(vehicle_id);
     state_in_.accept_only_vehicle(vehicle_id);
+    health_in_.accept_only_vehicle(vehicle_id);
   }
 
   /// Takes what arrived on the status topics; keeps the latest of each.
@@ -72,6 +76,8 @@ class FaultClient {
     while (allocation_in_.take_next(a)) allocation_ = a;
     msg::VehicleState s;
     while (state_in_.take_next(s)) state_ = s;
+    msg::ThrusterHealth h;
+    while (health_in_.take_next(h)) last_told_[h.thruster()] = h;
   }
   /// Waits for the allocator to be heard (its status tells the thruster count).
   bool wait_for_allocator(Clock::time_point until) {
@@ -85,6 +91,12 @@ class FaultClient {
   int thrusters() const { return allocation_ ? static_cast<int>(allocation_->handled_efficiency().size()) : 0; }
   const std::optional<msg::AllocationStatus>& allocation() const { return allocation_; }
   const std::optional<msg::VehicleState>& state() const { return state_; }
+  /// The last hov/thruster_health sample of each thruster (from any writer: the vehicle's fault
+  /// state of record, this or another fault tool, the detector).
+  const msg::ThrusterHealth* last_told(int thruster) const {
+    const auto it = last_told_.find(static_cast<unsigned>(thruster));
+    return it == last_told_.end() ? nullptr : &it->second;
+  }
 
   void publish(const FaultCommand& c) {
     msg::ThrusterHealth h;
@@ -94,6 +106,7 @@ class FaultClient {
     h.stuck(c.stuck);
     h.stuck_value(c.stuck_value);
     h.silent(c.silent);
+    h.source(msg::HEALTH_OPERATOR);
     for (int t : c.thrusters) {
       h.thruster(static_cast<unsigned>(t));
       health_out_.write(h);
@@ -131,6 +144,8 @@ class FaultClient {
   mw::Writer<msg::ThrusterHealthPubSubType> health_out_;
   mw::Reader<msg::AllocationStatusPubSubType> allocation_in_;
   mw::Reader<msg::VehicleStatePubSubType> state_in_;
+  mw::Reader<msg::ThrusterHealthPubSubType> health_in_;
+  std::map<unsigned, msg::ThrusterHealth> last_told_;
   unsigned vehicle_id_;
   std::optional<msg::AllocationStatus> allocation_;
   std::optional<msg::VehicleState> state_;
@@ -221,7 +236,7 @@ std::vector<FaultEventSpec> load_schedule(const std::string& path) {
 
 void print_list(const FaultClient& client) {
   const int n = client.thrusters();
-  std::printf("%-9s %18s %20s\n", "thruster", "handled (allocator)", "applied (vehicle)");
+  std::printf("%-9s %18s %20s   %s\n", "thruster", "handled (allocator)", "applied (vehicle)", "last told by");
   for (int i = 0; i < n; ++i) {
     const auto u = static_cast<std::size_t>(i);
     const double handled = client.allocation()->handled_efficiency()[u];
@@ -229,8 +244,13 @@ void print_list(const FaultClient& client) {
     if (client.state() && u < client.state()->true_efficiency().size()) {
       std::snprintf(applied, sizeof applied, "%.3f", client.state()->true_efficiency()[u]);
     }
-    std::printf("%-9d %18.3f %20s%s\n", i + 1, handled, applied,
-                handled == 1.0 && (std::string(applied) == "1.000" || std::string(applied) == "-") ? "" : "   fault");
+    char told[64] = "-";
+    if (const msg::ThrusterHealth* h = client.last_told(i)) {
+      std::snprintf(told, sizeof told, "%s %.3f%s%s", mw::to_string(h->source()), h->efficiency(), h->stuck() ? " stuck" : "",
+                    h->silent() ? " (silent)" : "");
+    }
+    const bool fault = !(handled == 1.0 && (std::string(applied) == "1.000" || std::string(applied) == "-"));
+    std::printf("%-9d %18.3f %20s   %s%s\n", i + 1, handled, applied, told, fault ? "   fault" : "");
   }
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "hov_msgs.h"
+#include "middleware/convert.hpp"
 #include "middleware/lifecycle.hpp"
 
 namespace hov::topic {
@@ -202,6 +203,7 @@ inline void emit(Emitter& e, const msg::ThrusterHealth& h) {
   e.field("stuck", h.stuck());
   e.field("stuck_value", h.stuck_value());
   e.field("silent", h.silent());
+  e.field("source", mw::to_string(h.source()));
 }
 
 inline void emit(Emitter& e, const msg::AllocationStatus& a) {
