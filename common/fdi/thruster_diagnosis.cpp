@@ -108,9 +108,11 @@ void ThrusterDiagnoser::configure(const DiagnosisParams& params, const vehicle::
   }
   a_eq_ = Eigen::MatrixXd::Zero(0, p_);
   b_eq_ = Eigen::VectorXd::Zero(0);
-  factor_ = Eigen::LDLT<Eigen::MatrixXd>(p_);
   qp_.configure(p_, 0, 2 * n_);
   reset();
+  // Sizes the factorisation's storage now (step() then factorises in place). Not by assigning
+  // LDLT(p): that copies its uninitialised status (UBSan: an invalid ComputationInfo).
+  factor_.compute(information_);
 }
 
 void ThrusterDiagnoser::reset() {
