@@ -16,18 +16,8 @@ using namespace std::chrono_literals;
 const std::string kSource = HOV_SOURCE_DIR;
 const std::string kBin = HOV_BIN_DIR;
 
-struct ToolRun {
-  int status;
-  std::string out, err;
-};
-
-ToolRun fault_tool(const std::filesystem::path& dir, std::vector<std::string> args) {
-  static int count = 0;
-  const auto out = dir / ("fault" + std::to_string(count) + ".out"), err = dir / ("fault" + std::to_string(count) + ".err");
-  ++count;
-  hov::test::ChildProcess tool(kBin + "/hov_fault", std::move(args), out, err);
-  const int status = tool.wait_exit(60s);
-  return {status, tool.out(), tool.err()};
+hov::test::ToolRun fault_tool(const std::filesystem::path& dir, std::vector<std::string> args) {
+  return hov::test::run_tool(kBin + "/hov_fault", dir, std::move(args));
 }
 
 TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
@@ -53,7 +43,7 @@ TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
   ASSERT_FALSE(observer.allocations().empty());
   for (double w : observer.allocations().back().handled_efficiency()) ASSERT_EQ(w, 1.0);
 
-  ToolRun silent = fault_tool(dir, {"--domain", d, "set", "1,2", "0.6", "--silent"});
+  hov::test::ToolRun silent = fault_tool(dir, {"--domain", d, "set", "1,2", "0.6", "--silent"});
   ASSERT_EQ(silent.status, 0) << silent.err;
   observer.drain();
   const std::uint64_t injected = observer.latest_sequence();
@@ -79,7 +69,7 @@ TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
   EXPECT_NEAR(handled[1], 0.6, 0.15);
   for (std::size_t i = 2; i < handled.size(); ++i) EXPECT_EQ(handled[i], 1.0) << "thruster " << i + 1;
 
-  ToolRun list = fault_tool(dir, {"--domain", d, "list"});
+  hov::test::ToolRun list = fault_tool(dir, {"--domain", d, "list"});
   ASSERT_EQ(list.status, 0) << list.err;
   EXPECT_TRUE(std::regex_search(list.out, std::regex("\\n1 +0\\.[0-9]+ +\\S+ +detector 0\\.[0-9]+   fault\\n"))) << list.out;
   EXPECT_EQ(launch.wait_exit(120s), 0) << launch.err();

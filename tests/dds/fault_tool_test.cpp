@@ -20,18 +20,8 @@ const std::string kSource = HOV_SOURCE_DIR;
 const std::string kBin = HOV_BIN_DIR;
 const std::string kScenario = kSource + "/deploy/scenarios/a0_no_scheduled_fault.yaml";
 
-struct ToolRun {
-  int status;
-  std::string out, err;
-};
-
-ToolRun fault_tool(const std::filesystem::path& dir, std::vector<std::string> args) {
-  static int count = 0;
-  const auto out = dir / ("fault" + std::to_string(count) + ".out"), err = dir / ("fault" + std::to_string(count) + ".err");
-  ++count;
-  hov::test::ChildProcess tool(kBin + "/hov_fault", std::move(args), out, err);
-  const int status = tool.wait_exit(60s);
-  return {status, tool.out(), tool.err()};
+hov::test::ToolRun fault_tool(const std::filesystem::path& dir, std::vector<std::string> args) {
+  return hov::test::run_tool(kBin + "/hov_fault", dir, std::move(args));
 }
 
 /// The position errors of the states in [from, to).
@@ -68,7 +58,7 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
   ASSERT_TRUE(wait_state(50)) << launch.err();
 
   // Refusals: nothing is published, exit 1 and a message naming the problem; no allocator: exit 3.
-  ToolRun bad = fault_tool(dir, {"--domain", d, "set", "9", "0.5"});
+  hov::test::ToolRun bad = fault_tool(dir, {"--domain", d, "set", "9", "0.5"});
   EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.err.find("unknown thruster 9: the vehicle has 6"), std::string::npos) << bad.err;
   bad = fault_tool(dir, {"--domain", d, "set", "1", "1.5"});
@@ -81,7 +71,7 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
   // The paper's fault: thrusters 1 and 2 lose 40 %.
   observer.drain();
   const std::uint64_t fault_sequence = observer.latest_sequence();
-  ToolRun set = fault_tool(dir, {"--domain", d, "--timeout", "5", "set", "1,2", "0.6"});
+  hov::test::ToolRun set = fault_tool(dir, {"--domain", d, "--timeout", "5", "set", "1,2", "0.6"});
   ASSERT_EQ(set.status, 0) << set.err;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(set.out, m, std::regex("acknowledged in ([0-9.]+) ms"))) << set.out;
@@ -111,13 +101,13 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
     f << "events:\n  - {time: " << now + 0.5 << ", action: fail, thrusters: [5]}\n  - {time: " << now + 1.5
       << ", action: clear, thrusters: [5]}\n";
   }
-  ToolRun scheduled = fault_tool(dir, {"--domain", d, "schedule", schedule.string()});
+  hov::test::ToolRun scheduled = fault_tool(dir, {"--domain", d, "schedule", schedule.string()});
   ASSERT_EQ(scheduled.status, 0) << scheduled.err;
   EXPECT_NE(scheduled.out.find("thruster 5 efficiency 0.000"), std::string::npos) << scheduled.out;
   EXPECT_NE(scheduled.out.find("thruster 5 efficiency 1.000"), std::string::npos) << scheduled.out;
 
   // A silent fault: the vehicle applies it, the allocator is not told (its handled state stays 1).
-  ToolRun silent = fault_tool(dir, {"--domain", d, "fail", "6", "--silent"});
+  hov::test::ToolRun silent = fault_tool(dir, {"--domain", d, "fail", "6", "--silent"});
   ASSERT_EQ(silent.status, 0) << silent.err;
   EXPECT_NE(silent.out.find("thruster 6 efficiency 0.000 (silent)"), std::string::npos) << silent.out;
   observer.drain();
@@ -143,14 +133,14 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
           return !observer.allocations().empty() && observer.allocations().back().handled_efficiency()[2] == 0.5;
         },
         20s));
-    ToolRun list = fault_tool(dir, {"--domain", d, "list"});
+    hov::test::ToolRun list = fault_tool(dir, {"--domain", d, "list"});
     ASSERT_EQ(list.status, 0) << list.err;
     EXPECT_TRUE(std::regex_search(list.out, std::regex("\\n3 +0\\.500 +1\\.000 +detector 0\\.500   fault\\n"))) << list.out;
     EXPECT_EQ(launch.err().find("thruster 3: efficiency 0.5"), std::string::npos) << "the vehicle applied a diagnosis";
   }
 
   // Clear: the allocator handles a healthy vehicle again ...
-  ToolRun clear = fault_tool(dir, {"--domain", d, "clear", "--all"});
+  hov::test::ToolRun clear = fault_tool(dir, {"--domain", d, "clear", "--all"});
   ASSERT_EQ(clear.status, 0) << clear.err;
   observer.drain();
   const std::uint64_t clear_sequence = observer.latest_sequence();

@@ -190,6 +190,22 @@ inline constexpr bool kRealTimeAsserted = false;
 inline constexpr bool kRealTimeAsserted = true;
 #endif
 
+/// A command-line tool run to its end: exit status and what it printed.
+struct ToolRun {
+  int status;
+  std::string out, err;
+};
+/// Runs `program` with `args` until it exits (at most `timeout`), its stdout and stderr in numbered
+/// files of `dir` (program name + run count, so the runs of one test stay apart).
+inline ToolRun run_tool(const std::string& program, const std::filesystem::path& dir, std::vector<std::string> args,
+                        std::chrono::seconds timeout = std::chrono::seconds(60)) {
+  static int count = 0;
+  const std::string stem = std::filesystem::path(program).filename().string() + std::to_string(count++);
+  ChildProcess tool(program, std::move(args), dir / (stem + ".out"), dir / (stem + ".err"));
+  const int status = tool.wait_exit(timeout);
+  return {status, tool.out(), tool.err()};
+}
+
 }  // namespace hov::test
 
 /// EXPECT_TRUE(condition), except in a ThreadSanitizer build (see kRealTimeAsserted), where a
