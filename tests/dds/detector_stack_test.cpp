@@ -71,7 +71,7 @@ TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
 
   hov::test::ToolRun list = fault_tool(dir, {"--domain", d, "list"});
   ASSERT_EQ(list.status, 0) << list.err;
-  EXPECT_TRUE(std::regex_search(list.out, std::regex("\\n1 +0\\.[0-9]+ +\\S+ +detector 0\\.[0-9]+   fault\\n"))) << list.out;
+  EXPECT_TRUE(std::regex_search(list.out, std::regex("\\n1 +0\\.[0-9]+ +\\S+ +[^\\n]*detector 0\\.[0-9]+[^\\n]*   fault\\n"))) << list.out;
   EXPECT_EQ(launch.wait_exit(120s), 0) << launch.err();
   const std::string log = launch.err();
   // The detector said so; the vehicle applied only the operator's fault.

@@ -135,7 +135,7 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
         20s));
     hov::test::ToolRun list = fault_tool(dir, {"--domain", d, "list"});
     ASSERT_EQ(list.status, 0) << list.err;
-    EXPECT_TRUE(std::regex_search(list.out, std::regex("\\n3 +0\\.500 +1\\.000 +detector 0\\.500   fault\\n"))) << list.out;
+    EXPECT_TRUE(std::regex_search(list.out, std::regex("\\n3 +0\\.500 +1\\.000 +[^\\n]*detector 0\\.500[^\\n]*   fault\\n"))) << list.out;
     EXPECT_EQ(launch.err().find("thruster 3: efficiency 0.5"), std::string::npos) << "the vehicle applied a diagnosis";
   }
 

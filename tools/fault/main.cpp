@@ -77,7 +77,7 @@ class FaultClient {
     msg::VehicleState s;
     while (state_in_.take_next(s)) state_ = s;
     msg::ThrusterHealth h;
-    while (health_in_.take_next(h)) last_told_[h.thruster()] = h;
+    while (health_in_.take_next(h)) last_told_[{h.thruster(), static_cast<int>(h.source())}] = h;
   }
   /// Waits for the allocator to be heard (its status tells the thruster count).
   bool wait_for_allocator(Clock::time_point until) {
@@ -91,11 +91,19 @@ class FaultClient {
   int thrusters() const { return allocation_ ? static_cast<int>(allocation_->handled_efficiency().size()) : 0; }
   const std::optional<msg::AllocationStatus>& allocation() const { return allocation_; }
   const std::optional<msg::VehicleState>& state() const { return state_; }
-  /// The last hov/thruster_health sample of each thruster (from any writer: the vehicle's fault
-  /// state of record, this or another fault tool, the detector).
-  const msg::ThrusterHealth* last_told(int thruster) const {
-    const auto it = last_told_.find(static_cast<unsigned>(thruster));
-    return it == last_told_.end() ? nullptr : &it->second;
+  /// What each source last told of `thruster` ("operator 0.600 (silent), detector 0.672"; "-" if
+  /// nothing): one sample per source, since samples of different writers (the vehicle's fault state
+  /// of record, a fault tool, the detector) arrive in no defined order.
+  std::string told(int thruster) const {
+    std::string out;
+    for (const auto& [key, h] : last_told_) {
+      if (key.first != static_cast<unsigned>(thruster)) continue;
+      char text[64];
+      std::snprintf(text, sizeof text, "%s%s %.3f%s%s", out.empty() ? "" : ", ", mw::to_string(h.source()), h.efficiency(),
+                    h.stuck() ? " stuck" : "", h.silent() ? " (silent)" : "");
+      out += text;
+    }
+    return out.empty() ? "-" : out;
   }
 
   void publish(const FaultCommand& c) {
@@ -145,7 +153,7 @@ class FaultClient {
   mw::Reader<msg::AllocationStatusPubSubType> allocation_in_;
   mw::Reader<msg::VehicleStatePubSubType> state_in_;
   mw::Reader<msg::ThrusterHealthPubSubType> health_in_;
-  std::map<unsigned, msg::ThrusterHealth> last_told_;
+  std::map<std::pair<unsigned, int>, msg::ThrusterHealth> last_told_;  // (thruster, source)
   unsigned vehicle_id_;
   std::optional<msg::AllocationStatus> allocation_;
   std::optional<msg::VehicleState> state_;
@@ -236,7 +244,7 @@ std::vector<FaultEventSpec> load_schedule(const std::string& path) {
 
 void print_list(const FaultClient& client) {
   const int n = client.thrusters();
-  std::printf("%-9s %18s %20s   %s\n", "thruster", "handled (allocator)", "applied (vehicle)", "last told by");
+  std::printf("%-9s %18s %20s   %s\n", "thruster", "handled (allocator)", "applied (vehicle)", "told by (each source's last)");
   for (int i = 0; i < n; ++i) {
     const auto u = static_cast<std::size_t>(i);
     const double handled = client.allocation()->handled_efficiency()[u];
@@ -244,13 +252,9 @@ void print_list(const FaultClient& client) {
     if (client.state() && u < client.state()->true_efficiency().size()) {
       std::snprintf(applied, sizeof applied, "%.3f", client.state()->true_efficiency()[u]);
     }
-    char told[64] = "-";
-    if (const msg::ThrusterHealth* h = client.last_told(i)) {
-      std::snprintf(told, sizeof told, "%s %.3f%s%s", mw::to_string(h->source()), h->efficiency(), h->stuck() ? " stuck" : "",
-                    h->silent() ? " (silent)" : "");
-    }
+    const std::string told = client.told(i);
     const bool fault = !(handled == 1.0 && (std::string(applied) == "1.000" || std::string(applied) == "-"));
-    std::printf("%-9d %18.3f %20s   %s%s\n", i + 1, handled, applied, told, fault ? "   fault" : "");
+    std::printf("%-9d %18.3f %20s   %s%s\n", i + 1, handled, applied, told.c_str(), fault ? "   fault" : "");
   }
 }
 
@@ -325,9 +329,10 @@ int main(int argc, char** argv) {
     }
     const int n = client.thrusters();
     if (*list) {
-      // Give the vehicle's state a moment to arrive too.
+      // Give the vehicle's state and the health writers' history (transient local, delivered once
+      // each writer is matched) the same half second to arrive.
       const auto until = Clock::now() + std::chrono::milliseconds(500);
-      while (!client.state() && Clock::now() < until) {
+      while (Clock::now() < until) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
         client.drain();
       }
