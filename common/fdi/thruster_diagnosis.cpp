@@ -92,7 +92,6 @@ void ThrusterDiagnoser::configure(const DiagnosisParams& params, const vehicle::
   information_ = prior_information_;
   information_vector_ = prior_vector_;
   psi_ = Eigen::MatrixXd::Zero(4, p_);
-  h_ = Eigen::MatrixXd::Zero(p_, p_);
   theta_ = Eigen::VectorXd::Zero(p_);
   unconstrained_ = Eigen::VectorXd::Zero(p_);
   g_ = Eigen::VectorXd::Zero(p_);
@@ -180,10 +179,9 @@ bool ThrusterDiagnoser::step(const DiagnosisInput& input) {
   // i.e. 1/2 theta' R theta - r' theta.
   factor_.compute(information_);
   unconstrained_ = factor_.solve(information_vector_);
-  h_ = information_;
   g_ = -information_vector_;
   theta_ = unconstrained_;
-  const qp::QpResult result = qp_.solve(h_, g_, a_eq_, b_eq_, a_in_, b_in_, theta_);
+  const qp::QpResult result = qp_.solve(information_, g_, a_eq_, b_eq_, a_in_, b_in_, theta_);
   if (result.status != qp::QpStatus::kOptimal || !theta_.allFinite()) {
     ++solver_failures_;
     theta_ = unconstrained_;
@@ -200,11 +198,11 @@ bool ThrusterDiagnoser::step(const DiagnosisInput& input) {
   }
   variance_factor_ = std::max(1.0, (1.0 - beta) * variance_factor_ + beta * whitened / 4.0);
   ++steps_;
-  decide(period_);
+  decide();
   return true;
 }
 
-void ThrusterDiagnoser::decide(double /*period*/) {
+void ThrusterDiagnoser::decide() {
   for (int i = 0; i < n_; ++i) {
     ThrusterDiagnosis& t = thrusters_[static_cast<std::size_t>(i)];
     int& suspect = suspect_steps_[static_cast<std::size_t>(i)];

@@ -146,7 +146,7 @@ class ThrusterDiagnoser {
   std::uint64_t solver_failures() const { return solver_failures_; }
 
  private:
-  void decide(double period);
+  void decide();
 
   DiagnosisParams params_;
   vehicle::HydrodynamicModel model_;
@@ -156,7 +156,7 @@ class ThrusterDiagnoser {
   double z_alarm_ = 0.0;
   int confirm_steps_ = 1;
   // Estimator (sizes fixed at configure).
-  Eigen::MatrixXd information_, prior_information_, psi_, h_, a_in_;
+  Eigen::MatrixXd information_, prior_information_, psi_, a_in_;
   Eigen::VectorXd information_vector_, prior_vector_, theta_, unconstrained_, g_, b_in_, unit_, column_;
   Eigen::MatrixXd a_eq_;
   Eigen::VectorXd b_eq_;
