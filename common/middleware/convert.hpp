@@ -64,6 +64,15 @@ inline const char* to_string(msg::HealthSource source) {
   return "invalid";
 }
 
+inline const char* to_string(msg::ThrusterVerdict verdict) {
+  switch (verdict) {
+    case msg::VERDICT_UNKNOWN: return "unknown";
+    case msg::VERDICT_HEALTHY: return "healthy";
+    case msg::VERDICT_FAULTY: return "faulty";
+  }
+  return "invalid";
+}
+
 inline sim::ThrusterFault to_fault(const msg::ThrusterHealth& health) {
   sim::ThrusterFault fault;
   fault.thruster = static_cast<int>(health.thruster());

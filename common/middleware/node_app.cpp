@@ -1,7 +1,6 @@
 #include "middleware/node_app.hpp"
 
 #include "middleware/participant_cli.hpp"
-#include "sim/fault_state.hpp"
 
 #include <sched.h>
 #include <sys/mman.h>
@@ -219,28 +218,6 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
     return 2;
   }
   return 0;
-}
-
-bool take_thruster_health(Reader<msg::ThrusterHealthPubSubType>& reader, ThrusterVector& efficiency, NodeStatus& status,
-                          const NodeLimits& limits) {
-  bool changed = false;
-  msg::ThrusterHealth health;
-  while (reader.take_next(health)) {
-    status.sample_in();
-    if (const char* reason = check_sample(health, limits)) {
-      status.rejected("hov/thruster_health", reason, health.header().source_sequence());
-      continue;
-    }
-    if (health.silent()) continue;
-    const double weight = sim::allocation_weight(health.efficiency(), health.stuck());
-    if (efficiency(health.thruster()) != weight) {
-      spdlog::info("thruster {}: efficiency {} -> {}{}", health.thruster() + 1, efficiency(health.thruster()), weight,
-                   health.stuck() ? " (stuck: not allocated)" : "");
-      efficiency(health.thruster()) = weight;
-      changed = true;
-    }
-  }
-  return changed;
 }
 
 }  // namespace hov::mw

@@ -392,13 +392,6 @@ StaleInput join_inputs(const NodeApp& app, const msg::MessageHeader& state, Firs
   return first_stale(state, app.mode() == RunMode::lockstep, first, have_first, second, have_second, app.freshness());
 }
 
-/// Takes every queued hov/thruster_health sample into the fault state a stage handles (the
-/// allocator's weights, the NMPC's model): invalid samples are rejected and counted, silent faults
-/// are the vehicle's alone (ignored), a stuck thruster gets weight 0. True if `efficiency` changed
-/// (the caller applies it, then acknowledges it on hov/allocation_status). Never allocates.
-bool take_thruster_health(Reader<msg::ThrusterHealthPubSubType>& reader, ThrusterVector& efficiency, NodeStatus& status,
-                          const NodeLimits& limits);
-
 /// Lockstep re-publication: the vehicle repeats state k when its command has not come back; a node
 /// whose algorithm has state answers a repeated sequence from its cached output instead of stepping.
 class RepeatGuard {

@@ -64,11 +64,13 @@ sim::StepRecord StepSamples::to_record() const {
     r.pinv_inf_norm = allocation->pinv_inf_norm();
     r.delivered_fraction = allocation->delivered_fraction();
     r.allocation_method = method_name(allocation->method().to_string());
+    r.diagnosed = to_thrusters(allocation->diagnosed_efficiency());  // what the allocator handles of the detector's
   } else {
     r.thrust_inf_norm = r.unallocated_norm = r.allocation_seconds = kMissing;
     r.pinv_inf_norm = r.delivered_fraction = kMissing;
     r.achieved = r.unallocated = Vec4::Constant(kMissing);
     r.allocation_method = "";
+    r.diagnosed = ThrusterVector::Constant(r.efficiency.size(), kMissing);
   }
   return r;
 }
@@ -126,6 +128,11 @@ StepSamples StepSamples::from_record(const sim::StepRecord& r, const RecordConte
   a.reallocated(r.reallocated);
   a.method(r.allocation_method);
   to_vector(context.handled_efficiency, a.handled_efficiency());
+  to_vector(context.reported_efficiency, a.reported_efficiency());
+  // Without a detector the record has no diagnosis: the allocator's is then "none" (1).
+  to_vector(r.diagnosed.size() == context.handled_efficiency.size() ? r.diagnosed
+                                                                     : ThrusterVector::Ones(context.handled_efficiency.size()),
+            a.diagnosed_efficiency());
   a.solve_time(r.allocation_seconds);
   a.solver_fallbacks(r.allocator_fallbacks);
 

@@ -37,6 +37,7 @@ struct StepSamples {
     const ref::ReferencePreview* preview = nullptr;  ///< the step's preview (points[0]: the record's reference)
     double kp = 0.0, ki = 0.0;                         ///< the observer's gains now
     ThrusterVector handled_efficiency;                 ///< the fault state the allocator handles
+    ThrusterVector reported_efficiency;                ///< what it was told (the scenario's reported faults)
     ThrusterVector thrust_applied;                     ///< over the period that ended in the state (the last step's)
   };
   /// The samples the stack would have published for `record` (header: source_sequence = the

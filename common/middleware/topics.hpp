@@ -12,7 +12,9 @@
 //   hov/speed_command      SpeedCommand      kinematics           control_writer / control_reader  TRACE_SPEED_COMMAND
 //   hov/wrench             Wrench            dynamics             control_writer / control_reader  TRACE_WRENCH
 //   hov/thruster_command   ThrusterCommand   allocator, nmpc      control_writer / control_reader  TRACE_THRUSTER_COMMAND
-//   hov/thruster_health    ThrusterHealth    vehicle, hov_fault   health_writer / health_reader    -
+//   hov/thruster_health    ThrusterHealth    vehicle, hov_fault,  health_writer / health_reader    -
+//                                            fdi
+//   hov/diagnosis          FaultDiagnosis    fdi                  control_writer / control_reader  -
 //   hov/allocation_status  AllocationStatus  allocator, nmpc      control_writer / control_reader  TRACE_ALLOCATION_STATUS
 //   hov/component_status   ComponentStatus   every component      status_writer / status_reader    -
 // A tool that must see every sample (recorder, monitor, topic tool) reads the control topics with
@@ -57,7 +59,9 @@ inline constexpr TopicSpec<msg::ThrusterCommandPubSubType> thruster_command{
 inline constexpr TopicSpec<msg::AllocationStatusPubSubType> allocation_status{
     "hov/allocation_status", "control_writer", "control_reader", "monitor_reader", msg::TRACE_ALLOCATION_STATUS, "allocator, nmpc"};
 inline constexpr TopicSpec<msg::ThrusterHealthPubSubType> thruster_health{
-    "hov/thruster_health", "health_writer", "health_reader", "health_reader", msg::TRACE_NONE, "vehicle, hov_fault"};
+    "hov/thruster_health", "health_writer", "health_reader", "health_reader", msg::TRACE_NONE, "vehicle, hov_fault, fdi"};
+inline constexpr TopicSpec<msg::FaultDiagnosisPubSubType> diagnosis{
+    "hov/diagnosis", "control_writer", "control_reader", "monitor_reader", msg::TRACE_NONE, "fdi"};
 inline constexpr TopicSpec<msg::ComponentStatusPubSubType> component_status{
     "hov/component_status", "status_writer", "status_reader", "status_reader", msg::TRACE_NONE, "every component"};
 // clang-format on
@@ -73,6 +77,7 @@ void for_each_topic(F&& f) {
   f(topic::wrench);
   f(topic::thruster_command);
   f(topic::thruster_health);
+  f(topic::diagnosis);
   f(topic::allocation_status);
   f(topic::component_status);
 }

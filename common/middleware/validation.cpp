@@ -23,6 +23,13 @@ bool pose_ok(const std::array<double, 4>& pose, const NodeLimits& limits) {
   return std::isfinite(pose[3]) && std::abs(pose[3]) <= 1e6;
 }
 
+bool all_efficiencies(const std::vector<double>& values) {
+  for (double e : values) {
+    if (!std::isfinite(e) || e < 0.0 || e > 1.0) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 const char* check_header(const msg::MessageHeader& header, const NodeLimits& limits) {
@@ -41,6 +48,11 @@ const char* check_sample(const msg::VehicleState& state, const NodeLimits& limit
     return "speed through the water not finite or out of range";
   }
   if (!all_within(state.true_current(), limits.max_speed)) return "current not finite or out of range";
+  // What the thrusters were told: a command's thrust (validated in [-1, 1]) or zero.
+  if (limits.num_thrusters > 0 && static_cast<int>(state.thrust_applied().size()) != limits.num_thrusters) {
+    return "wrong number of thrusters in thrust_applied";
+  }
+  if (!all_within(state.thrust_applied(), 1.0)) return "thrust_applied not finite or outside [-1, 1]";
   return nullptr;
 }
 
@@ -87,10 +99,30 @@ const char* check_sample(const msg::AllocationStatus& status, const NodeLimits& 
   if (!all_within(status.unallocated(), 1e6) || !all_within(status.achieved(), 1e6)) {
     return "allocation status not finite or out of range";
   }
-  if (static_cast<int>(status.handled_efficiency().size()) != limits.num_thrusters) return "wrong number of thrusters";
-  for (double w : status.handled_efficiency()) {
-    if (!std::isfinite(w) || w < 0.0 || w > 1.0) return "handled efficiency outside [0, 1]";
+  for (const auto* efficiencies : {&status.handled_efficiency(), &status.reported_efficiency(), &status.diagnosed_efficiency()}) {
+    if (static_cast<int>(efficiencies->size()) != limits.num_thrusters) return "wrong number of thrusters";
+    if (!all_efficiencies(*efficiencies)) return "handled, reported or diagnosed efficiency outside [0, 1]";
   }
+  return nullptr;
+}
+
+const char* check_sample(const msg::FaultDiagnosis& diagnosis, const NodeLimits& limits) {
+  if (const char* e = check_header(diagnosis.header(), limits)) return e;
+  const auto n = static_cast<std::size_t>(limits.num_thrusters);
+  if (diagnosis.estimated_efficiency().size() != n || diagnosis.standard_error().size() != n ||
+      diagnosis.verdict().size() != n || diagnosis.diagnosed_efficiency().size() != n) {
+    return "wrong number of thrusters";
+  }
+  if (!all_efficiencies(diagnosis.estimated_efficiency()) || !all_efficiencies(diagnosis.diagnosed_efficiency())) {
+    return "estimated or diagnosed efficiency outside [0, 1]";
+  }
+  for (double s : diagnosis.standard_error()) {
+    if (!std::isfinite(s) || s < 0.0) return "standard error not finite or negative";
+  }
+  for (msg::ThrusterVerdict v : diagnosis.verdict()) {
+    if (v != msg::VERDICT_UNKNOWN && v != msg::VERDICT_HEALTHY && v != msg::VERDICT_FAULTY) return "unknown verdict";
+  }
+  if (!all_within(diagnosis.bias(), limits.max_wrench)) return "bias not finite or out of range";
   return nullptr;
 }
 

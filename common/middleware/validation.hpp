@@ -27,5 +27,6 @@ const char* check_sample(const msg::Wrench& wrench, const NodeLimits& limits);
 const char* check_sample(const msg::ThrusterCommand& command, const NodeLimits& limits);
 const char* check_sample(const msg::AllocationStatus& status, const NodeLimits& limits);
 const char* check_sample(const msg::ThrusterHealth& health, const NodeLimits& limits);
+const char* check_sample(const msg::FaultDiagnosis& diagnosis, const NodeLimits& limits);
 
 }  // namespace hov::mw

@@ -3,18 +3,26 @@
 // Topics (QoS profiles of deploy/qos/hov_profiles.xml; deadline = deadline_periods x control period):
 //   reads   hov/wrench            Wrench           [X Y Z N] (N, N m)                 control_reader
 //   reads   hov/thruster_health   ThrusterHealth   efficiency 0..1 per thruster       health_reader (reliable, transient local)
+//   reads   hov/diagnosis         FaultDiagnosis   the fault detector's diagnosed     control_reader, one per state
+//                                                  efficiency 0..1 per thruster
 //   writes  hov/allocation_status AllocationStatus normalised wrench achieved /        control_writer, one per wrench, and one
 //                                                  unallocated, handled fault state     whenever the handled fault state changes
+//                                                  (handled = min(reported, diagnosed))
 //   writes  hov/thruster_command  ThrusterCommand  normalised thrust in [-1, 1], or   control_writer, one per wrench
 //                                                  a safety stop (header.stop, zero thrust)
 //   writes  hov/component_status  ComponentStatus  counters, step times               status_writer, every status_period
 // Rate: driven by hov/wrench (one command per wrench, same source_sequence). The command is written
 // before the status: it is on the critical path to the vehicle, while the dynamics controller needs
 // status k only at step k + 1 (a change of the handled fault state has its own status, at once).
-// Thruster health: every change is applied at once (re-allocation with the new weights) and
-// acknowledged by an AllocationStatus whose handled_efficiency is the new fault state; the vehicle
-// waits for that acknowledgement in lockstep mode. A stuck thruster is not allocated (weight 0).
-// Silent faults are the vehicle's alone and are ignored here.
+// Thruster health and diagnoses (mw::HandledFaults): every change is applied at once (re-allocation
+// with the new weights) and acknowledged by an AllocationStatus whose handled_efficiency is the new
+// fault state, reported_efficiency what it was told (the vehicle waits for that acknowledgement in
+// lockstep mode) and diagnosed_efficiency the detector's diagnosis (a restarted detector resumes
+// from it). A stuck thruster is not allocated (weight 0). Silent faults are the vehicle's alone
+// and are ignored here. With the detector in the loop (scenario diagnosis.enabled), lockstep joins
+// the diagnosis of state k before allocating wrench k (the in-process runner's order); a
+// diagnosis missing within lockstep_timeout is counted and the last one stands. In real time the
+// latest diagnosis is applied when it arrives, and a detector that dies leaves its last standing.
 // Safety: a wrench that is non-finite, beyond limits.max_wrench, for another vehicle, from a second
 // writer while the followed one is alive, from the past or ahead of time is dropped and counted
 // (mw::Input), and never reaches a thruster; health with an unknown thruster or an efficiency
@@ -24,6 +32,7 @@
 // wrenches return; then allocation resumes. The vehicle reports either stop in hov/state.thrust_stop.
 #include "allocation/allocator.hpp"
 #include "middleware/convert.hpp"
+#include "middleware/handled_faults.hpp"
 #include "middleware/node_app.hpp"
 #include "middleware/triggered_loop.hpp"
 
@@ -47,20 +56,22 @@ int main(int argc, char** argv) {
     mw::Reader health_in(participant, mw::topic::thruster_health, mw::queue());
     health_in.accept_only_vehicle(app.vehicle_id());
     health_in.set_wakeup(&wakeup);
+    mw::Input diagnosis_in(app, participant, status, mw::topic::diagnosis, wrench_options);
+    const bool join_diagnosis = app.mode() == mw::RunMode::lockstep && scenario.diagnosis_enabled;
     mw::Writer status_out(participant, mw::topic::allocation_status,
                                                            app.deadline());
     mw::Writer command_out(participant, mw::topic::thruster_command,
                                                            app.deadline());
     spdlog::info("{} thrusters, method {}", n, alloc::to_string(scenario.allocator.method));
 
-    ThrusterVector efficiency = ThrusterVector::Ones(n);
+    mw::HandledFaults faults(n);
     msg::ThrusterCommand command;
     command.vehicle_id(app.vehicle_id());
     command.thrust(std::vector<double>(static_cast<std::size_t>(n), 0.0));
     msg::AllocationStatus allocation;
     allocation.vehicle_id(app.vehicle_id());
     allocation.method(alloc::to_string(scenario.allocator.method));
-    mw::to_vector(efficiency, allocation.handled_efficiency());
+    faults.to_status(allocation);
     msg::ThrusterCommand zero_command = command;
     std::uint64_t allocations = 0;
     msg::MessageHeader last_source{};  // of the last wrench taken: the zero command's source
@@ -68,16 +79,22 @@ int main(int argc, char** argv) {
     mw::TriggeredStage<msg::WrenchPubSubType> stage;
     stage.wakeup = &wakeup;  // a fault is acted on at once, not at the next wrench
     stage.report = [&] {
-      mw::report_inputs(status, wrench_in, health_in);
+      mw::report_inputs(status, wrench_in, health_in, diagnosis_in);
       status.publish_if_due();
     };
-    // The fault state told to the allocator: apply every change, then acknowledge it.
-    stage.serve = [&] {
-      if (!mw::take_thruster_health(health_in, efficiency, status, app.params().limits)) return false;
-      allocator.set_efficiency(efficiency);
-      mw::to_vector(efficiency, allocation.handled_efficiency());
+    // The fault state told to the allocator and diagnosed: apply every change, then acknowledge it.
+    auto apply_faults = [&] {
+      allocator.set_efficiency(faults.handled());
+      faults.to_status(allocation);
       status_out.write(allocation);
       status.sample_out();
+    };
+    auto take_diagnosis = [&] { return diagnosis_in.poll() && faults.take_diagnosis(diagnosis_in.latest()); };
+    stage.serve = [&] {
+      const bool told = faults.take_health(health_in, status, app.params().limits);
+      const bool diagnosed = !join_diagnosis && take_diagnosis();  // lockstep: joined with its wrench
+      if (!told && !diagnosed) return false;
+      apply_faults();
       return true;
     };
     stage.missed_message = "hov/wrench missed its deadline: zero thrust";
@@ -105,6 +122,14 @@ int main(int argc, char** argv) {
         status.sample_out();
         status.safety_stop("a stage upstream stopped the chain: zero thrust");
         return mw::Answer::uncached;
+      }
+      if (join_diagnosis) {  // the detector's diagnosis of state k, before wrench k is allocated
+        const std::uint64_t k = wrench.header().source_sequence();
+        if (diagnosis_in.wait_for_sequence(k, std::chrono::steady_clock::now() + app.step_wait())) {
+          if (faults.take_diagnosis(diagnosis_in.latest())) apply_faults();
+        } else {
+          status.input_missing("no diagnosis of the state within lockstep_timeout: the last one stands");
+        }
       }
       const mw::StepStart start;
       const alloc::AllocationResult& result = allocator.allocate(thrusters.normalise(mw::to_eigen(wrench.tau())));

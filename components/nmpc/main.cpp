@@ -30,6 +30,7 @@
 // Restart, recovery: the plan starts from zero thrust on the first state, and again after a stop,
 // a new incarnation, or while the vehicle applies a safety zero (its last plan did not act).
 #include "middleware/convert.hpp"
+#include "middleware/handled_faults.hpp"
 #include "middleware/node_app.hpp"
 #include "middleware/triggered_loop.hpp"
 #include "nmpc/nmpc_controller.hpp"
@@ -62,7 +63,7 @@ int main(int argc, char** argv) {
     mw::Writer speed_out(participant, mw::topic::speed_command, app.deadline());
     mw::Writer wrench_out(participant, mw::topic::wrench, app.deadline());
 
-    ThrusterVector efficiency = ThrusterVector::Ones(n);
+    mw::HandledFaults faults(n);  // the fault detector's health samples too; no hov/diagnosis join (cascade only)
     msg::ThrusterCommand command;
     command.vehicle_id(app.vehicle_id());
     command.thrust(std::vector<double>(static_cast<std::size_t>(n), 0.0));
@@ -71,7 +72,7 @@ int main(int argc, char** argv) {
     allocation.vehicle_id(app.vehicle_id());
     allocation.method("nmpc");
     allocation.delivered_fraction(1.0);
-    mw::to_vector(efficiency, allocation.handled_efficiency());
+    faults.to_status(allocation);
     msg::SpeedCommand speed;
     speed.vehicle_id(app.vehicle_id());
     msg::Wrench wrench;
@@ -93,8 +94,8 @@ int main(int argc, char** argv) {
     };
     // The fault state of the model: apply every change, then acknowledge it.
     stage.serve = [&] {
-      if (!mw::take_thruster_health(health_in, efficiency, status, app.params().limits)) return false;
-      mw::to_vector(efficiency, allocation.handled_efficiency());
+      if (!faults.take_health(health_in, status, app.params().limits)) return false;
+      faults.to_status(allocation);
       allocation_out.write(allocation);
       status.sample_out();
       return true;
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
       input.pose = mw::to_eigen(state.pose());
       input.speed_through_water = mw::to_eigen(state.speed_through_water());
       input.current_estimate = mw::to_eigen(estimate_in.latest().current());
-      input.efficiency = efficiency;
+      input.efficiency = faults.handled();
       input.preview = &preview;
       mw::from_message(reference_in.latest(), preview);  // at least Np + 1 points: checked at the boundary
       const nmpc::NmpcOutput& output = controller.step(input);

@@ -242,10 +242,10 @@ class VehicleNode {
       const auto until = std::chrono::steady_clock::now() + app_.lockstep_timeout();
       bool acknowledged = false;
       while (!acknowledged && allocation_in_.wait_new(until)) {
-        const auto& handled = allocation_in_.latest().handled_efficiency();
+        const auto& reported = allocation_in_.latest().reported_efficiency();  // a diagnosis may be lower
         acknowledged = true;
         for (int i = 0; i < n_; ++i) {
-          acknowledged = acknowledged && handled[static_cast<std::size_t>(i)] == faults_.allocation_weights()(i);
+          acknowledged = acknowledged && reported[static_cast<std::size_t>(i)] == faults_.allocation_weights()(i);
         }
       }
       if (!acknowledged) status_.input_missing("the allocator did not acknowledge the fault state in time");

@@ -3,7 +3,7 @@
 vehicle_id: 1
 status_period: 1.0       # s between ComponentStatus samples
 deadline_periods: 2.5    # deadline of hov/wrench = 2.5 control periods; missed: zero thrust
-lockstep_timeout: 10.0   # s (unused by this node: it is driven by hov/wrench)
+lockstep_timeout: 10.0   # s lockstep with the fault detector: wait this long for the diagnosis of the wrench's state
 limits:
   max_wrench: 1.0e7      # N, N m: larger demands are rejected as garbage
 freshness_periods: 2        # an input must derive from a state at most 2 periods older than the newest seen

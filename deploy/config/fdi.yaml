@@ -8,3 +8,4 @@ join_periods: 0.5        # real time: wait up to 0.5 periods for the other input
 freshness_periods: 2        # an input must derive from a state at most 2 periods older than the newest seen
 source_timeout_periods: 2.5 # a followed writer silent this long is gone: another may take over (a restart)
 sequence_slack: 10          # sequences an input may run ahead of what its source's rate allows
+resume_timeout: 5.0         # s a detector started mid-run waits for the allocator's status (what it resumes from)

@@ -14,6 +14,6 @@ allocator: [hov/thruster_command, hov/allocation_status]   # thrust allocation: 
 monitor: []                                  # hov_monitor only reads (and reports its own status)
 recorder: []                                 # hov_record only reads
 fault_tool: [hov/thruster_health]            # hov_fault injects thruster faults at run time
-detector: [hov/thruster_health]              # hov_fdi, the fault detector (the stacks run it as component fdi, identity detector)
+detector: [hov/thruster_health, hov/diagnosis]   # hov_fdi, the fault detector: its diagnosis each period, and the faults it finds as health (the stacks run it as component fdi, identity detector)
 topic_tool: []                               # hov_topic (list, echo, hz) only reads
 player: [hov/state, hov/reference, hov/current_estimate, hov/speed_command, hov/wrench]   # hov_bag play re-publishes recorded topics

@@ -43,5 +43,5 @@ components:
     restart_delay: 1.0
   - name: vehicle
     program: hov_vehicle
-    config: ../config/vehicle.yaml
+    config: ../config/vehicle_detector.yaml
     ends_stack: true

@@ -56,7 +56,7 @@ check "tools/pki/hov_pki (source) finds the default policy" grep -qF "$(cd "$roo
 check "--help names the policy reader" grep -qF 'hov_pki_policy' <<<"$("$pki" --help)"
 
 # --- hov_pki_policy: the policy reader (the system's topics from common/middleware/topics.hpp) ---
-all_topics="hov/state, hov/reference, hov/current_estimate, hov/speed_command, hov/wrench, hov/thruster_command, hov/thruster_health, hov/allocation_status, hov/component_status"
+all_topics="hov/state, hov/reference, hov/current_estimate, hov/speed_command, hov/wrench, hov/thruster_command, hov/thruster_health, hov/diagnosis, hov/allocation_status, hov/component_status"
 out="$("$policy_tool" --help)"; st=$?
 check "hov_pki_policy --help: exit 0, usage, the topic table's topics" \
   test "$st" = 0 -a -n "$(grep '^Usage: hov_pki_policy' <<<"$out")" -a -n "$(grep -F "  $all_topics" <<<"$out")"

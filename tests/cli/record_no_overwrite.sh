@@ -33,7 +33,7 @@ mkdir "$dir"
 record "$tmp/r1.log" -o "$dir/run.mcap"; st=$?
 check "first run exits 0 (status $st)" test $st -eq 0
 check "first run wrote run.mcap, a valid recording" valid "$dir/run.mcap"
-check "first run names run.mcap on stderr" grep -qxF "recording 9 topics of domain $domain to $dir/run.mcap" "$tmp/r1.log"
+check "first run names run.mcap on stderr" grep -qxF "recording 10 topics of domain $domain to $dir/run.mcap" "$tmp/r1.log"
 first="$(sum "$dir/run.mcap")"
 
 # 2. Again with the same -o (different topics, so an overwrite would change the bytes): run.1.mcap.

@@ -2,12 +2,17 @@
 // without its scheduled fault, with hov_fdi; own DDS domain 218): the paper's fault injected at
 // run time and silent (`hov_fault set 1,2 0.6 --silent`: the vehicle applies it and tells nobody)
 // is found from the motion, and the allocator's handled efficiency follows, on the right thrusters
-// only; the vehicle never applies the diagnosis, and `hov_fault list` says who told what.
+// only; the vehicle never applies the diagnosis, and `hov_fault list` says who told what. And a
+// detector frozen, then killed and restarted by the launcher (domain 220): the allocator keeps
+// the diagnosis throughout, and the restarted detector resumes it from the allocator's status.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <regex>
 
+#include <signal.h>
+
+#include "stack_disruption.hpp"
 #include "stack_observer.hpp"
 
 namespace {
@@ -20,24 +25,39 @@ hov::test::ToolRun fault_tool(const std::filesystem::path& dir, std::vector<std:
   return hov::test::run_tool(kBin + "/hov_fault", dir, std::move(args));
 }
 
-TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
-  const int domain = 218;
-  const std::string d = std::to_string(domain);
-  const auto dir = hov::test::temp_dir("detector_stack");
-  hov::test::StackObserver observer(domain);
-  hov::test::ChildProcess launch(kBin + "/hov_launch",
-                                 {kSource + "/deploy/stacks/detector_realtime.yaml", "--domain", d, "--log-level", "info",
-                                  "--arg", "vehicle=--duration=60", "--arg", "monitor=--duration=60"},
-                                 dir / "stdout.txt", dir / "stderr.txt");
-  ASSERT_TRUE(launch.running());
-  auto wait_for = [&](const std::function<bool()>& condition, std::chrono::seconds timeout) {
+/// deploy/stacks/detector_realtime.yaml on `domain` for `seconds` of vehicle time, watched.
+struct DetectorStackRun {
+  DetectorStackRun(int domain, const std::filesystem::path& dir, const std::string& seconds)
+      : observer(domain),
+        launch(kBin + "/hov_launch",
+               {kSource + "/deploy/stacks/detector_realtime.yaml", "--domain", std::to_string(domain), "--log-level", "info",
+                "--arg", "vehicle=--duration=" + seconds, "--arg", "monitor=--duration=" + seconds},
+               dir / "stdout.txt", dir / "stderr.txt") {}
+  /// Until `condition` holds on what the observer has seen (false after `timeout`: a safety net).
+  bool wait_for(const std::function<bool()>& condition, std::chrono::seconds timeout) {
     return hov::test::eventually(
         [&] {
           observer.drain();
           return condition();
         },
         timeout);
-  };
+  }
+  /// The allocator's latest handled efficiency of thruster i (0-based).
+  double handled(std::size_t i) const { return observer.allocations().back().handled_efficiency()[i]; }
+
+  hov::test::StackObserver observer;
+  hov::test::ChildProcess launch;
+};
+
+TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
+  const int domain = 218;
+  const std::string d = std::to_string(domain);
+  const auto dir = hov::test::temp_dir("detector_stack");
+  DetectorStackRun run(domain, dir, "60");
+  auto& observer = run.observer;
+  auto& launch = run.launch;
+  auto wait_for = [&](const std::function<bool()>& condition, std::chrono::seconds timeout) { return run.wait_for(condition, timeout); };
+  ASSERT_TRUE(launch.running());
   ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= 100; }, 120s)) << launch.err();
   // Fault-free so far: the detector told the allocator nothing.
   ASSERT_FALSE(observer.allocations().empty());
@@ -78,6 +98,61 @@ TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
   EXPECT_NE(log.find("fdi        | "), std::string::npos);
   EXPECT_NE(log.find("thruster 1 faulty"), std::string::npos) << log;
   EXPECT_EQ(log.find("thruster 3 faulty"), std::string::npos) << log;
+  std::filesystem::remove_all(dir);
+}
+
+// Frozen (SIGSTOP 3 s), then killed (SIGKILL) after its diagnosis: the allocator never handles
+// thrusters 1 and 2 as healthy again (the diagnosis stands while the detector is down), the
+// restarted detector resumes both as faulty from the allocator's status, goes on diagnosing, and
+// no other thruster is ever diagnosed.
+TEST(DetectorStack, AFrozenOrKilledDetectorLeavesItsDiagnosisAndARestartedOneResumesIt) {
+  const int domain = 220;
+  const std::string d = std::to_string(domain);
+  const auto dir = hov::test::temp_dir("detector_restart");
+  DetectorStackRun run(domain, dir, "70");
+  auto& observer = run.observer;
+  auto& launch = run.launch;
+  auto wait_for = [&](const std::function<bool()>& condition, std::chrono::seconds timeout) { return run.wait_for(condition, timeout); };
+  auto handled = [&](std::size_t i) { return run.handled(i); };
+  ASSERT_TRUE(launch.running());
+  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= 100; }, 120s)) << launch.err();
+  hov::test::ToolRun silent = fault_tool(dir, {"--domain", d, "set", "1,2", "0.6", "--silent"});
+  ASSERT_EQ(silent.status, 0) << silent.err;
+  ASSERT_TRUE(wait_for([&] { return handled(0) < 1.0 && handled(1) < 1.0; }, 60s)) << launch.err();
+  const std::size_t diagnosed_at = observer.allocations().size() - 1;
+  const std::uint64_t diagnosed = observer.latest_sequence();
+
+  const pid_t first = hov::test::current_pid(launch.err(), "fdi");
+  ASSERT_GT(first, 0) << launch.err();
+  ASSERT_EQ(kill(first, SIGSTOP), 0);
+  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= diagnosed + 30; }, 60s));
+  ASSERT_EQ(kill(first, SIGCONT), 0);
+  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= diagnosed + 60; }, 60s));
+  ASSERT_EQ(kill(first, SIGKILL), 0);
+  ASSERT_TRUE(wait_for([&] { return hov::test::started_pids(launch.err(), "fdi").size() >= 2; }, 60s)) << launch.err();
+  const std::uint64_t restarted = observer.latest_sequence();
+  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= restarted + 100; }, 120s));
+
+  std::size_t checked = 0;
+  for (std::size_t k = diagnosed_at; k < observer.allocations().size(); ++k) {
+    const auto& a = observer.allocations()[k];
+    ASSERT_LT(a.handled_efficiency()[0], 1.0) << "status " << k << ", state " << a.header().source_sequence();
+    ASSERT_LT(a.handled_efficiency()[1], 1.0) << "status " << k << ", state " << a.header().source_sequence();
+    for (std::size_t i = 2; i < a.handled_efficiency().size(); ++i) ASSERT_EQ(a.handled_efficiency()[i], 1.0);
+    ++checked;
+  }
+  std::printf("%zu allocation statuses from the diagnosis (state %llu) through the freeze and the restart (state %llu): "
+              "thrusters 1 and 2 handled at %.3f and %.3f at the end\n",
+              checked, static_cast<unsigned long long>(diagnosed), static_cast<unsigned long long>(restarted), handled(0), handled(1));
+  EXPECT_GT(checked, 150u);
+  EXPECT_NEAR(handled(0), 0.6, 0.15);
+  EXPECT_NEAR(handled(1), 0.6, 0.15);
+  EXPECT_EQ(launch.wait_exit(120s), 0) << launch.err();
+  const std::string log = launch.err();
+  EXPECT_NE(log.find("thruster 1 resumed as faulty"), std::string::npos) << log;
+  EXPECT_NE(log.find("thruster 2 resumed as faulty"), std::string::npos) << log;
+  EXPECT_EQ(log.find("thruster 3 resumed"), std::string::npos) << log;
+  EXPECT_EQ(log.find("healthy again"), std::string::npos) << log;
   std::filesystem::remove_all(dir);
 }
 

@@ -2,7 +2,8 @@
 // monitor, started by hov_launch): the same trajectory as the in-process runner, every CSV value
 // equal at every step, and the same metrics table. And two vehicles' stacks on one DDS domain: a
 // fault injected on one changes nothing on the other. The NMPC stack (deploy/stacks/nmpc_i_lockstep.yaml)
-// likewise. Own DDS domain ids (60, 64, 188).
+// likewise, and the stack with the fault detector (deploy/stacks/detector_lockstep.yaml). Own DDS
+// domain ids (60, 64, 188, 219).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -50,6 +51,14 @@ TEST(StackLockstep, PaperScenarioAOverDdsEqualsTheInProcessRun) {
 TEST(StackLockstep, NmpcScenarioIOverDdsEqualsTheInProcessRun) {
   expect_stack_equals_in_process(kSource + "/deploy/stacks/nmpc_i_lockstep.yaml", kSource + "/deploy/scenarios/i_nmpc.yaml",
                                  "188", "lockstep_nmpc");
+}
+
+// The fault detector in the loop (issue 17; deploy/stacks/detector_lockstep.yaml): the paper's
+// fault silent, found by hov_fdi, whose diagnosis of state k the allocator joins before wrench k:
+// the in-process order, so the diagnosis metrics of the table are equal too.
+TEST(StackLockstep, DetectorScenarioKOverDdsEqualsTheInProcessRun) {
+  expect_stack_equals_in_process(kSource + "/deploy/stacks/detector_lockstep.yaml",
+                                 kSource + "/deploy/scenarios/k_silent_fault_detected.yaml", "219", "lockstep_detector");
 }
 
 TEST(StackLockstep, TwoVehiclesOnOneDomainAFaultOnOneChangesNothingOnTheOther) {

@@ -52,6 +52,12 @@ void expect_same_record(const sim::StepRecord& a, const sim::StepRecord& b) {
   EXPECT_STREQ(a.allocation_method, b.allocation_method);
   EXPECT_EQ(a.kinematics_solver_ok, b.kinematics_solver_ok);
   EXPECT_EQ(a.allocator_fallbacks, b.allocator_fallbacks);
+  // Without a detector the record has no diagnosis, and the allocator's status says "none" (1).
+  if (b.diagnosed.size() == 0) {
+    EXPECT_TRUE((a.diagnosed.array() == 1.0).all()) << a.diagnosed.transpose();
+  } else {
+    EXPECT_EQ(a.diagnosed, b.diagnosed);
+  }
 }
 
 // Runs `steps` steps of the scenario (from `from` on) and round-trips each record.
@@ -66,12 +72,16 @@ void round_trip(const std::string& name, int from, int steps) {
     mw::StepSamples::RecordContext context;
     context.control_period = scenario.control_period;
     context.preview = &loop.preview();
-    context.handled_efficiency = loop.reported_efficiency();
+    context.handled_efficiency = loop.handled_efficiency();
+    context.reported_efficiency = loop.reported_efficiency();
     const mw::StepSamples samples = mw::StepSamples::from_record(record, context);
     ASSERT_TRUE(samples.complete());
     EXPECT_EQ(samples.missing_topics(), "");
     expect_same_record(samples.to_record(), record);
     reallocated += record.reallocated ? 1 : 0;
+  }
+  if (name == "k_silent_fault_detected") {
+    EXPECT_LT(loop.handled_efficiency()(0), 1.0) << "the window should cover the diagnosis";
   }
   if (name == "a_qpso_mpc_hybrid") {
     EXPECT_GT(reallocated, 0) << "the window should cover re-allocated steps";
@@ -84,6 +94,12 @@ void round_trip(const std::string& name, int from, int steps) {
 // hybrid allocator re-allocates: methods, achieved and unallocated wrenches, fallbacks all vary.
 TEST(StepSamples, EveryFieldOfACascadeRecordSurvivesTheTripThroughTheSamples) {
   round_trip("a_qpso_mpc_hybrid", 400, 400);
+}
+
+// The fault detector in the loop (issue 17): the silent paper fault at 50 s found a couple of
+// seconds later; the diagnosis the allocator handles goes through its status.
+TEST(StepSamples, TheDiagnosisOfADetectorRecordSurvivesTheTripThroughTheSamples) {
+  round_trip("k_silent_fault_detected", 480, 200);
 }
 
 // The NMPC's records (method "nmpc", no pseudo-inverse, SQP iterations).

@@ -22,6 +22,7 @@
 #include <memory>
 #include <optional>
 #include <thread>
+#include <type_traits>
 #include <algorithm>
 #include <cstring>
 #include <limits>
@@ -30,6 +31,7 @@
 #include "middleware/dds.hpp"
 #include "middleware/mcap_topic.hpp"
 #include "middleware/participant_cli.hpp"
+#include "middleware/topics.hpp"
 #include "middleware/node.hpp"
 #include "record/mcap_reader.hpp"
 
@@ -104,19 +106,12 @@ class TypedPlayer : public Player {
 };
 
 std::unique_ptr<Player> make_player(const std::string& type, mw::Participant& p, const std::string& topic) {
-#define HOV_PLAYER(Type, profile) \
-  if (type == "hov::msg::" #Type) return std::make_unique<TypedPlayer<msg::Type##PubSubType>>(p, topic, profile);
-  HOV_PLAYER(VehicleState, "control_writer")
-  HOV_PLAYER(Reference, "control_writer")
-  HOV_PLAYER(CurrentEstimate, "control_writer")
-  HOV_PLAYER(SpeedCommand, "control_writer")
-  HOV_PLAYER(Wrench, "control_writer")
-  HOV_PLAYER(ThrusterCommand, "control_writer")
-  HOV_PLAYER(ThrusterHealth, "health_writer")
-  HOV_PLAYER(AllocationStatus, "control_writer")
-  HOV_PLAYER(ComponentStatus, "status_writer")
-#undef HOV_PLAYER
-  return nullptr;
+  std::unique_ptr<Player> player;
+  mw::for_each_topic([&](const auto& spec) {  // the recorded schema's type, with its topic's writer profile
+    using PubSub = typename std::decay_t<decltype(spec)>::PubSubType;
+    if (!player && type == PubSub().getName()) player = std::make_unique<TypedPlayer<PubSub>>(p, topic, spec.writer_profile);
+  });
+  return player;
 }
 
 /// The latest source_sequence seen on the pacing topic.

@@ -10,7 +10,7 @@
 // THRUSTERS are 1-based, as in the paper ("1,2" or "1 2"). The tool learns the vehicle's thrusters
 // from the allocator's hov/allocation_status, publishes hov/thruster_health (reliable, transient
 // local, one instance per thruster), and waits for the acknowledgement: an AllocationStatus whose
-// handled_efficiency shows the new state (a stuck thruster is handled as 0), or, for a silent fault
+// reported_efficiency shows the new state (a stuck thruster is handled as 0), or, for a silent fault
 // (applied by the vehicle only, not reported to the allocator), a VehicleState whose
 // true_efficiency shows it. Exit 0 when acknowledged; 1 on a bad command line or schedule file, an
 // unknown thruster or a value out of range (nothing is published); 3 when no allocator answers or
@@ -131,7 +131,8 @@ class FaultClient {
       // ... and the allocator handles the reported ones (a stuck thruster as 0).
       if (c.silent) continue;
       const double handled = c.stuck ? 0.0 : c.efficiency;
-      if (!allocation_ || i >= allocation_->handled_efficiency().size() || allocation_->handled_efficiency()[i] != handled) {
+      // (what it was told: a diagnosis of the detector may hold it lower)
+      if (!allocation_ || i >= allocation_->reported_efficiency().size() || allocation_->reported_efficiency()[i] != handled) {
         return false;
       }
     }

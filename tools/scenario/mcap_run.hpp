@@ -32,7 +32,8 @@ class McapRun {
     context.preview = &loop.preview();
     context.kp = loop.observer().kp_now();
     context.ki = loop.observer().ki_now();
-    context.handled_efficiency = loop.reported_efficiency();
+    context.handled_efficiency = loop.handled_efficiency();
+    context.reported_efficiency = loop.reported_efficiency();
     context.thrust_applied = previous_thrust_.size() ? previous_thrust_ : ThrusterVector::Zero(n_);
     const mw::StepSamples samples = mw::StepSamples::from_record(r, context);
     previous_thrust_ = r.thrust;

@@ -43,6 +43,11 @@ class Emitter {
   void field(const char* key, const std::array<double, N>& v) {
     field(key, std::vector<double>(v.begin(), v.end()));
   }
+  void field(const char* key, const std::vector<std::string>& v) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + v[i] + "\"";
+    scalar(key, s + "]");
+  }
   void field(const char* key, const std::vector<double>& v) {
     std::string s = "[";
     for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + number(v[i]);
@@ -206,6 +211,20 @@ inline void emit(Emitter& e, const msg::ThrusterHealth& h) {
   e.field("source", mw::to_string(h.source()));
 }
 
+inline void emit(Emitter& e, const msg::FaultDiagnosis& d) {
+  e.field("vehicle_id", d.vehicle_id());
+  emit(e, d.header());
+  e.field("estimated_efficiency", d.estimated_efficiency());
+  e.field("standard_error", d.standard_error());
+  std::vector<std::string> verdicts;
+  for (msg::ThrusterVerdict v : d.verdict()) verdicts.emplace_back(mw::to_string(v));
+  e.field("verdict", verdicts);
+  e.field("diagnosed_efficiency", d.diagnosed_efficiency());
+  e.field("bias", d.bias());
+  e.field("periods", static_cast<unsigned long long>(d.periods()));
+  e.field("skipped", static_cast<unsigned long long>(d.skipped()));
+}
+
 inline void emit(Emitter& e, const msg::AllocationStatus& a) {
   e.field("vehicle_id", a.vehicle_id());
   emit(e, a.header());
@@ -217,6 +236,8 @@ inline void emit(Emitter& e, const msg::AllocationStatus& a) {
   e.field("reallocated", a.reallocated());
   e.field("method", a.method().to_string());
   e.field("handled_efficiency", a.handled_efficiency());
+  e.field("reported_efficiency", a.reported_efficiency());
+  e.field("diagnosed_efficiency", a.diagnosed_efficiency());
   e.field("solve_time", a.solve_time());
   e.field("solver_fallbacks", static_cast<unsigned long long>(a.solver_fallbacks()));
 }

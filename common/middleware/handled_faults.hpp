@@ -1,0 +1,48 @@
+#pragma once
+// The fault state a stage handles (the allocator's weights, the NMPC's model), from its two kinds
+// of source (issue 17):
+//   reported  what it is told on hov/thruster_health by the scenario (the vehicle) and the operator
+//             (hov_fault): the latest sample per thruster; a silent fault is the vehicle's alone
+//             (ignored), a stuck thruster gets weight 0;
+//   diagnosed what the fault detector (hov_fdi) diagnoses: its hov/diagnosis of every period, and
+//             its hov/thruster_health samples (source detector) for the thrusters it found faulty
+//             or healthy again, which a stage restarted while the detector is down still gets.
+//   handled = min(reported, diagnosed) per thruster: a diagnosis is withdrawn by the detector on
+//             evidence, not by an operator's "healthy" (nor a reported fault by a diagnosis).
+// The same rule as the in-process runner (sim::ClosedLoop). A detector health sample older than the
+// last diagnosis taken (same vehicle incarnation, lower sequence: the two topics' samples arrive in
+// no defined order) is not applied over it. Never allocates after construction.
+#include "core/types.hpp"
+#include "hov_msgsPubSubTypes.h"
+#include "middleware/dds.hpp"
+#include "middleware/node.hpp"
+#include "middleware/validation.hpp"
+
+namespace hov::mw {
+
+class HandledFaults {
+ public:
+  explicit HandledFaults(int thrusters);
+
+  /// Takes every queued hov/thruster_health sample: invalid ones are rejected and counted in
+  /// `status`. True if handled() changed (the caller applies it, then acknowledges it on
+  /// hov/allocation_status).
+  bool take_health(Reader<msg::ThrusterHealthPubSubType>& reader, NodeStatus& status, const NodeLimits& limits);
+  /// A detector's diagnosis (validated by the caller's mw::Input). True if handled() changed.
+  bool take_diagnosis(const msg::FaultDiagnosis& diagnosis);
+
+  const ThrusterVector& handled() const { return handled_; }
+  const ThrusterVector& reported() const { return reported_; }
+  const ThrusterVector& diagnosed() const { return diagnosed_; }
+  /// handled_, reported_ and diagnosed_efficiency of an allocation status.
+  void to_status(msg::AllocationStatus& status) const;
+
+ private:
+  bool update();
+
+  ThrusterVector reported_, diagnosed_, handled_;
+  bool have_diagnosis_ = false;
+  std::uint64_t diagnosis_incarnation_ = 0, diagnosis_sequence_ = 0;
+};
+
+}  // namespace hov::mw
