@@ -24,7 +24,7 @@ const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers
 const types = {
   "hov/state": "VehicleState", "hov/reference": "Reference", "hov/current_estimate": "CurrentEstimate",
   "hov/speed_command": "SpeedCommand", "hov/wrench": "Wrench", "hov/thruster_command": "ThrusterCommand",
-  "hov/thruster_health": "ThrusterHealth", "hov/allocation_status": "AllocationStatus",
+  "hov/thruster_health": "ThrusterHealth", "hov/diagnosis": "FaultDiagnosis", "hov/allocation_status": "AllocationStatus",
   "hov/component_status": "ComponentStatus",
 };
 const decoders = new Map();
