@@ -83,12 +83,10 @@ void ThrusterDiagnoser::configure(const DiagnosisParams& params, const vehicle::
   confirm_steps_ = std::max(1, static_cast<int>(std::ceil(params.confirm_time / period - 1e-9)));
 
   prior_information_ = Eigen::MatrixXd::Zero(p_, p_);
-  prior_vector_ = Eigen::VectorXd::Zero(p_);
-  for (int i = 0; i < n_; ++i) {
-    prior_information_(i, i) = 1.0 / (params.prior_std * params.prior_std);
-    prior_vector_(i) = prior_information_(i, i) * 1.0;  // R_0 theta_0, theta_0 = 1 for e
-  }
+  for (int i = 0; i < n_; ++i) prior_information_(i, i) = 1.0 / (params.prior_std * params.prior_std);
   for (int j = 0; j < 4; ++j) prior_information_(n_ + j, n_ + j) = 1.0 / (params.bias_prior_std * params.bias_prior_std);
+  prior_mean_ = Eigen::VectorXd::Zero(p_);    // theta_0 (reset(): 1 for e, 0 for d)
+  prior_vector_ = Eigen::VectorXd::Zero(p_);  // R_0 theta_0
   information_ = prior_information_;
   information_vector_ = prior_vector_;
   psi_ = Eigen::MatrixXd::Zero(4, p_);
@@ -115,6 +113,9 @@ void ThrusterDiagnoser::configure(const DiagnosisParams& params, const vehicle::
 }
 
 void ThrusterDiagnoser::reset() {
+  prior_mean_.setZero();
+  prior_mean_.head(n_).setOnes();
+  prior_vector_ = prior_information_.diagonal().cwiseProduct(prior_mean_);  // R_0 is diagonal
   information_ = prior_information_;
   information_vector_ = prior_vector_;
   theta_.setZero();
@@ -125,8 +126,58 @@ void ThrusterDiagnoser::reset() {
     thrusters_[static_cast<std::size_t>(i)] = ThrusterDiagnosis{};
     suspect_steps_[static_cast<std::size_t>(i)] = 0;
     recover_steps_[static_cast<std::size_t>(i)] = 0;
+    renewed_[static_cast<std::size_t>(i)] = false;
   }
-  steps_ = skipped_ = solver_failures_ = 0;
+  steps_ = skipped_ = solver_failures_ = renewals_ = 0;
+}
+
+void ThrusterDiagnoser::set_prior_mean(int i, double mean) {
+  // R_k = R_0 + the data's part at every k (the prior is forgotten into at the rate it is
+  // forgotten: lambda R_0 + (1 - lambda) R_0), and r_k = R_0 theta_0 + the data's part likewise,
+  // so moving theta_0,i moves r_k by R_0,ii times the change, exactly.
+  const double shift = prior_information_(i, i) * (mean - prior_mean_(i));
+  prior_mean_(i) = mean;
+  prior_vector_(i) += shift;
+  information_vector_(i) += shift;
+}
+
+void ThrusterDiagnoser::resume(int thruster, double efficiency) {
+  if (thruster < 0 || thruster >= n_ || !std::isfinite(efficiency)) return;
+  const double e = std::clamp(efficiency, 0.0, 1.0);
+  set_prior_mean(thruster, e);
+  theta_(thruster) = e;
+  ThrusterDiagnosis& t = thrusters_[static_cast<std::size_t>(thruster)];
+  t.verdict = ThrusterVerdict::faulty;
+  t.efficiency = e;
+  t.reported = e;
+  t.changed = false;  // what it was published as: nothing new to report
+  suspect_steps_[static_cast<std::size_t>(thruster)] = 0;
+  recover_steps_[static_cast<std::size_t>(thruster)] = 0;
+  renewed_[static_cast<std::size_t>(thruster)] = true;  // its evidence starts now
+}
+
+void ThrusterDiagnoser::forget_evidence(int i) {
+  // The data's part S = R - R_0, s = r - R_0 theta_0 (R_0 diagonal) with e_i profiled out, i.e.
+  // its Schur complement: S <- S - S u u' S / S_ii, s <- s - S u s_i / S_ii (u the unit vector of
+  // e_i). Row and column i of S and entry i of s become 0; what the old data say of the other
+  // parameters, with e_i free, is kept.
+  const double sii = information_(i, i) - prior_information_(i, i);
+  if (!(sii > 0.0)) return;
+  const double si = information_vector_(i) - prior_vector_(i);
+  for (int r = 0; r < p_; ++r) column_(r) = information_(r, i) - (r == i ? prior_information_(i, i) : 0.0);
+  for (int c = 0; c < p_; ++c) {
+    const double scaled = column_(c) / sii;
+    for (int r = 0; r < p_; ++r) information_(r, c) -= column_(r) * scaled;
+    information_vector_(c) -= scaled * si;
+  }
+  // Exact zeros in row and column i (the subtraction leaves rounding there): R_ii = R_0,ii.
+  for (int k = 0; k < p_; ++k) {
+    if (k == i) continue;
+    information_(i, k) = information_(k, i) = 0.0;
+  }
+  information_(i, i) = prior_information_(i, i);
+  information_vector_(i) = prior_vector_(i);
+  ++renewals_;
 }
 
 bool ThrusterDiagnoser::step(const DiagnosisInput& input) {
@@ -139,8 +190,8 @@ bool ThrusterDiagnoser::step(const DiagnosisInput& input) {
   // y_k = M (nu_r,k+1 - nu_r,k) / T_s + (n(nu_r,k) + n(nu_r,k+1)) / 2.
   const vehicle::ParameterVector& nominal = model_.parameters();
   const Wrench inertial = model_.mass_matrix() * (input.speed_after - input.speed_before) / period_;
-  const Wrench velocity = 0.5 * (model_.velocity_wrench(nominal, input.speed_before) +
-                                 model_.velocity_wrench(nominal, input.speed_after));
+  const Wrench velocity_before = model_.velocity_wrench(nominal, input.speed_before);
+  const Wrench velocity = 0.5 * (velocity_before + model_.velocity_wrench(nominal, input.speed_after));
   const Wrench y = inertial + velocity;
   if (!y.allFinite()) {
     ++skipped_;
@@ -157,13 +208,19 @@ bool ThrusterDiagnoser::step(const DiagnosisInput& input) {
   information_vector_ *= lambda;
   information_vector_ += (1.0 - lambda) * prior_vector_;
   // W_k: the noise model's variance of y_j this period (header: floor, thrust noise, model error).
+  // Only what is known before the period enters (state k, the thrust told): a variance that
+  // depended on y would weight the data by their own noise (a bias toward small |y|).
   for (int j = 0; j < 4; ++j) {
-    double thrust_force2 = 0.0;
-    for (int i = 0; i < n_; ++i) thrust_force2 += psi_(j, i) * psi_(j, i);
+    double thrust_force2 = 0.0, thrust_force = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      thrust_force2 += psi_(j, i) * psi_(j, i);
+      thrust_force += psi_(j, i);
+    }
+    const double inertial_expected = thrust_force - velocity_before(j);  // M nu' of a healthy vehicle
     noise_var_(j) = params_.residual_std(j) * params_.residual_std(j) +
                     params_.thrust_noise * params_.thrust_noise * thrust_force2 +
                     params_.model_uncertainty * params_.model_uncertainty *
-                        (inertial(j) * inertial(j) + velocity(j) * velocity(j));
+                        (inertial_expected * inertial_expected + velocity_before(j) * velocity_before(j));
   }
   for (int j = 0; j < 4; ++j) {
     const double w = 1.0 / noise_var_(j);
@@ -222,6 +279,8 @@ void ThrusterDiagnoser::decide() {
     const bool recovered = known && loss < 0.5 * params_.min_loss;
     suspect = suspicious ? suspect + 1 : 0;
     recover = recovered ? recover + 1 : 0;
+    bool& renewed = renewed_[static_cast<std::size_t>(i)];
+    if (recovered) renewed = false;  // an episode ends when the thruster reads healthy again
 
     const ThrusterVerdict before = t.verdict;
     const double reported_before = t.reported;
@@ -232,6 +291,13 @@ void ThrusterDiagnoser::decide() {
       } else if (suspicious && std::abs(t.efficiency - t.reported) >= params_.report_step) {
         t.reported = t.efficiency;
       }
+    } else if (suspicious && !renewed) {
+      // A change suspected: the efficiency may have jumped, so the evidence from before it (the
+      // whole memory, mostly "healthy") is dropped for this thruster and the decision is made on
+      // the data from now on (header: "A jump").
+      forget_evidence(i);
+      renewed = true;
+      suspect = 0;
     } else if (suspect >= confirm_steps_) {
       t.verdict = ThrusterVerdict::faulty;
       t.reported = t.efficiency;
@@ -240,6 +306,11 @@ void ThrusterDiagnoser::decide() {
     } else if (!suspicious) {
       t.verdict = ThrusterVerdict::healthy;
     }
+    // The prior follows the diagnosis: a faulty thruster's is its reported efficiency (with no
+    // new evidence its estimate stays at the diagnosis instead of drifting back to 1), any
+    // other's is 1.
+    const double prior = t.verdict == ThrusterVerdict::faulty ? t.reported : 1.0;
+    if (prior_mean_(i) != prior) set_prior_mean(i, prior);
     t.changed = t.verdict != before || t.reported != reported_before;
   }
 }

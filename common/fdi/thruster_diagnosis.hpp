@@ -27,19 +27,24 @@
 //
 // Estimator: regularised recursive weighted least squares with forgetting
 // -------------------------------------------------------------------------
-// With W_k = diag(1 / q_k,j) the noise model's inverse variances, fixed by the data of the
-// period and not by the residuals (so that a fault's residuals never down-weight the data that
-// show it),
-//     q_k,j = s_j^2 + rho_T^2 sum_i (B_ji T_k,i)^2 + rho_M^2 ((M dnu / T_s)_j^2 + n_bar_j^2)
+// With W_k = diag(1 / q_k,j) the noise model's inverse variances, fixed by what is known before
+// the period (state k and the thrust told), neither by the residuals (so that a fault's residuals
+// never down-weight the data that show it) nor by y_k itself (weights that grow with |y_k|'s own
+// noise would bias the fit toward small |y|, i.e. toward low efficiencies),
+//     q_k,j = s_j^2 + rho_T^2 sum_i (B_ji T_k,i)^2 + rho_M^2 ((sum_i B_ji T_k,i - n_j(nu_r,k))^2 + n_j(nu_r,k)^2)
 // (s_j: residual_std, a floor; rho_T: thrust_noise, the relative disturbance of each thruster's
-// force; rho_M: model_uncertainty, a relative error of the nominal inertia and damping, which also
-// covers the trapezoid's error in fast transients: a heading step's periods weigh less), the
-// forgetting factor lambda and a prior theta_0 = [1 .. 1; 0 0 0 0] of information R_0:
+// force; rho_M: model_uncertainty, a relative error of the nominal inertia and damping, applied to
+// the inertial force a healthy vehicle would have, B T_k - n(nu_r,k), and to the velocity terms;
+// it also covers the trapezoid's error in fast transients: a heading step's periods weigh less),
+// the forgetting factor lambda and a prior theta_0 = [1 .. 1; 0 0 0 0] of information R_0
+// (diagonal; theta_0,i follows the diagnosis, below "The prior follows the diagnosis"):
 //     R_k = lambda R_k-1 + (1 - lambda) R_0 + Psi_k' W_k Psi_k
 //     r_k = lambda r_k-1 + (1 - lambda) R_0 theta_0 + Psi_k' W_k y_k
 //     theta_hat_k = argmin 1/2 (theta - R_k^-1 r_k)' R_k (theta - R_k^-1 r_k)   s.t. 0 <= e <= 1
 // (R_k stays positive definite: the prior is forgotten into, not away from, so an unexcited
-// thruster drifts back to "healthy, unknown" instead of to an arbitrary value.) The box-
+// thruster drifts back to its prior, "unknown", instead of to an arbitrary value. By induction
+// R_k = R_0 + S_k and r_k = R_0 theta_0 + s_k, S_k and s_k the forgotten data alone, so a change of
+// theta_0 moves r_k by R_0 times the change, exactly, at any k.) The box-
 // constrained step is solved exactly with qp::DenseQpSolver. Memory: N_eff = 1 / (1 - lambda)
 // periods (lambda = 0.99 at 10 Hz: 10 s).
 // Uncertainty: Cov(theta_hat) ~ c R_k^-1, with c >= 1 the variance factor: the running mean of
@@ -57,11 +62,30 @@
 // ----------------------------------------
 //   loss_i = 1 - e_hat_i,   z_i = loss_i / sigma_i
 //   suspect  when loss_i >= min_loss and z_i >= z_alarm and sigma_i <= max_std
+//   renew    on the first suspicion of an episode (a thruster not faulty): its old evidence is
+//            dropped (below, "A jump") and the suspicion must be found again on the new data
 //   faulty   after suspect for confirm_time without a break; reported efficiency = e_hat_i
-//            (re-reported when it moves by report_step or more: the allocator is not flapped)
-//   healthy  again after loss_i < min_loss / 2 for confirm_time
+//            (re-reported while suspect when it moves by report_step or more: the allocator is
+//            not flapped, and the report is within report_step of the estimate)
+//   healthy  again after loss_i < min_loss / 2 for confirm_time (the episode ends: the next
+//            suspicion renews again)
 //   unknown  while sigma_i > max_std (a faulty thruster stays faulty while unknown: a diagnosis
 //            is withdrawn only on evidence)
+// The prior follows the diagnosis: theta_0,i = the reported efficiency while thruster i is faulty,
+// 1 otherwise (moved exactly, as resume() does). A failed thruster the allocator then stops using
+// is no longer excited, so its estimate drifts to theta_0,i: to its diagnosis, not back to 1.
+// A jump: a fault changes e_i at one instant, but the estimator's memory (N_eff periods) holds the
+// data from before it, so the estimate would move only as fast as the memory is forgotten (63 %
+// of the way after N_eff periods), the old and new data would be fitted by one compromise, and
+// the bias and the other thrusters would absorb the misfit (false alarms on the healthy
+// thrusters of the same DOF). Renewing drops e_i's old evidence: with S = R_k - R_0 and
+// s = r_k - R_0 theta_0 the data's part and u the unit vector of e_i,
+//     S <- S - S u u' S / S_ii,   s <- s - S u s_i / S_ii
+// (e_i profiled out of the data's quadratic form, its Schur complement: row and column i become 0,
+// what the data say of the other parameters with e_i free is kept). Then sigma_i is the prior's
+// until new data come, and e_hat_i is estimated from the data after the suspicion alone. A healthy
+// thruster suspected by chance is renewed too, and the new data clear it; a renewal alone never
+// makes an alarm, it makes the next decision stand on fresh data.
 // Threshold from a stated false-alarm rate: under H0 (e_i = 1) z_i is approximately standard
 // normal, and the estimates are correlated over about N_eff periods, so an hour holds about
 // m = 3600 / (N_eff T_s) independent decisions per thruster. With false_alarms_per_hour = a for
@@ -96,7 +120,7 @@ struct DiagnosisParams {
   double max_std = 0.1;                 ///< above this standard error of e_i: unknown
   double false_alarms_per_hour = 0.01;  ///< for the whole vehicle: sets z_alarm (header)
   double confirm_time = 1.0;            ///< s a suspicion (or a recovery) must last
-  double report_step = 0.05;            ///< a diagnosed efficiency is re-reported when it moves this much
+  double report_step = 0.02;            ///< a diagnosed efficiency is re-reported when it moves this much
   /// Throws std::invalid_argument naming the parameter when one is outside its range.
   void validate() const;
   /// The keys above (defaults for absent ones), each checked against its range with the file, key
@@ -131,6 +155,14 @@ class ThrusterDiagnoser {
                  const alloc::EffectivenessMatrix& effectiveness_si, double period);
   /// Back to the prior (all healthy, unknown), as at configure().
   void reset();
+  /// Resumes a diagnosis published before (a restarted detector, issue 17): after configure() or
+  /// reset() and before any step(), thruster `thruster` (0-based) starts faulty with reported =
+  /// efficiency, and the estimator's prior for its efficiency is that value instead of 1 (header:
+  /// theta_0,i = efficiency), so its estimate starts there and an unexcited thruster drifts back to
+  /// it, not to 1. The prior returns to 1 when the thruster is found healthy again. `efficiency` is
+  /// clamped to [0, 1]; an out-of-range thruster or a non-finite efficiency is ignored. Never
+  /// throws, never allocates.
+  void resume(int thruster, double efficiency);
   /// One period. A non-finite or wrongly sized input is skipped (returns false, counted in
   /// skipped()); the estimates are unchanged. Never allocates, never throws.
   bool step(const DiagnosisInput& input);
@@ -144,9 +176,13 @@ class ThrusterDiagnoser {
   std::uint64_t skipped() const { return skipped_; }
   /// The estimator's QP failed (kept the unconstrained estimate clipped to the box).
   std::uint64_t solver_failures() const { return solver_failures_; }
+  /// Times a suspected thruster's old evidence was dropped (header: "A jump").
+  std::uint64_t renewals() const { return renewals_; }
 
  private:
   void decide();
+  /// Drops what the data so far say of e_i (header: "A jump"); the prior stays.
+  void forget_evidence(int i);
 
   DiagnosisParams params_;
   vehicle::HydrodynamicModel model_;
@@ -157,7 +193,9 @@ class ThrusterDiagnoser {
   int confirm_steps_ = 1;
   // Estimator (sizes fixed at configure).
   Eigen::MatrixXd information_, prior_information_, psi_, a_in_;
-  Eigen::VectorXd information_vector_, prior_vector_, theta_, unconstrained_, g_, b_in_, unit_, column_;
+  Eigen::VectorXd information_vector_, prior_vector_, prior_mean_, theta_, unconstrained_, g_, b_in_, unit_, column_;
+  /// Sets theta_0,i (prior_mean_) to `mean`, keeping r_k = R_0 theta_0 + the data's part exact.
+  void set_prior_mean(int i, double mean);
   Eigen::MatrixXd a_eq_;
   Eigen::VectorXd b_eq_;
   Eigen::LDLT<Eigen::MatrixXd> factor_;
@@ -167,7 +205,8 @@ class ThrusterDiagnoser {
   Vec4 bias_ = Vec4::Zero();
   std::array<ThrusterDiagnosis, kMaxThrusters> thrusters_{};
   std::array<int, kMaxThrusters> suspect_steps_{}, recover_steps_{};
-  std::uint64_t steps_ = 0, skipped_ = 0, solver_failures_ = 0;
+  std::array<bool, kMaxThrusters> renewed_{};  // evidence dropped in this episode of suspicion
+  std::uint64_t steps_ = 0, skipped_ = 0, solver_failures_ = 0, renewals_ = 0;
 };
 
 }  // namespace hov::fdi

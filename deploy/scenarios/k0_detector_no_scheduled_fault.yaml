@@ -45,5 +45,6 @@ diagnosis:                                   # the fault detector (common/fdi/th
   max_std: 0.1                               # above this standard error: unknown
   false_alarms_per_hour: 0.01                # whole vehicle: the alarm threshold (z = 4.43)
   confirm_time: 1.0                          # s a suspicion or a recovery must last
+  report_step: 0.02                          # a diagnosed efficiency is re-reported when it moves this much
   thrust_noise: 0.1                          # relative disturbance of each thruster's force
   model_uncertainty: 0.05                    # relative error of the nominal inertia and damping

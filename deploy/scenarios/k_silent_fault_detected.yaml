@@ -1,8 +1,8 @@
 # Issue 17: scenario (a) with the paper's fault (thrusters 1 and 2 lose 40 % at 50 s) silent, so
 # that nothing tells the allocator; the fault detector in the loop diagnoses it from the motion and
 # its diagnosis is what the allocator handles. Compare k_silent_fault_undetected (no detector) and
-# a_qpso_mpc_hybrid (the fault told: the oracle). In process (hov_scenario, hov_batch) for now:
-# the detector stage of the distributed stack (hov_fdi) is still to come (issue 17).
+# a_qpso_mpc_hybrid (the fault told: the oracle). In process (hov_scenario, hov_batch) or with the
+# detector stage hov_fdi on the stack; over 30 seeds: deploy/study/diagnosis.yaml.
 name: k_silent_fault_detected
 description: "scenario (a) with the paper fault silent (nobody tells the allocator) and the fault detector in the loop"
 duration: 200.0
@@ -49,5 +49,6 @@ diagnosis:                                   # the fault detector (common/fdi/th
   max_std: 0.1                               # above this standard error: unknown
   false_alarms_per_hour: 0.01                # whole vehicle: the alarm threshold (z = 4.43)
   confirm_time: 1.0                          # s a suspicion or a recovery must last
+  report_step: 0.02                          # a diagnosed efficiency is re-reported when it moves this much
   thrust_noise: 0.1                          # relative disturbance of each thruster's force
   model_uncertainty: 0.05                    # relative error of the nominal inertia and damping

@@ -7,11 +7,13 @@
 // deterministic, parameters checked).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -28,6 +30,10 @@ sim::Scenario scenario_named(const std::string& name) {
 /// What a run of the diagnoser beside a closed loop gave.
 struct DiagnosedRun {
   std::vector<double> first_faulty;     ///< per thruster: the time it was first faulty (-1: never)
+  std::vector<double> first_healthy;    ///< per thruster: the time it was first healthy (-1: never)
+  std::vector<bool> faulty_after_healthy;  ///< faulty again after it was first healthy
+  std::vector<int> steps_not_faulty;    ///< steps whose verdict was not faulty
+  std::vector<double> reported_min, reported_max;  ///< over the steps it was faulty
   std::vector<double> efficiency_end;   ///< e_hat at the end
   std::vector<double> std_end;          ///< sigma at the end
   std::vector<ThrusterVerdict> verdict_end;
@@ -35,16 +41,25 @@ struct DiagnosedRun {
 };
 
 /// Runs `scenario` in process with every fault made silent and feeds the diagnoser each period:
-/// (nu_r of state k, nu_r of state k + 1, the thrust commanded from state k).
-DiagnosedRun diagnose(sim::Scenario scenario, const DiagnosisParams& params = {}) {
+/// (nu_r of state k, nu_r of state k + 1, the thrust commanded from state k). `resumed`: thrusters
+/// the diagnoser resumes as faulty (resume()) before its first step.
+DiagnosedRun diagnose(sim::Scenario scenario, const DiagnosisParams& params = {},
+                      const std::vector<std::pair<int, double>>& resumed = {}) {
   for (sim::FaultEvent& event : scenario.faults) event.reported = false;
   sim::ClosedLoop loop;
   loop.configure(scenario);
   ThrusterDiagnoser diagnoser;
   diagnoser.configure(params, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  for (const auto& [thruster, efficiency] : resumed) diagnoser.resume(thruster, efficiency);
   const int n = scenario.thrusters.size();
+  const auto size = static_cast<std::size_t>(n);
   DiagnosedRun run;
-  run.first_faulty.assign(static_cast<std::size_t>(n), -1.0);
+  run.first_faulty.assign(size, -1.0);
+  run.first_healthy.assign(size, -1.0);
+  run.faulty_after_healthy.assign(size, false);
+  run.steps_not_faulty.assign(size, 0);
+  run.reported_min.assign(size, 2.0);
+  run.reported_max.assign(size, -1.0);
   run.fault_time = scenario.first_fault_time();
   BodySpeed before = BodySpeed::Zero();
   ThrusterVector thrust = ThrusterVector::Zero(n);
@@ -67,9 +82,17 @@ DiagnosedRun diagnose(sim::Scenario scenario, const DiagnosisParams& params = {}
         std::printf("\n");
       }
       for (int i = 0; i < n; ++i) {
-        if (diagnoser.thruster(i).verdict == ThrusterVerdict::faulty && run.first_faulty[static_cast<std::size_t>(i)] < 0.0) {
-          run.first_faulty[static_cast<std::size_t>(i)] = record.time;
+        const auto u = static_cast<std::size_t>(i);
+        const ThrusterDiagnosis& d = diagnoser.thruster(i);
+        if (d.verdict == ThrusterVerdict::faulty) {
+          if (run.first_faulty[u] < 0.0) run.first_faulty[u] = record.time;
+          if (run.first_healthy[u] >= 0.0) run.faulty_after_healthy[u] = true;
+          run.reported_min[u] = std::min(run.reported_min[u], d.reported);
+          run.reported_max[u] = std::max(run.reported_max[u], d.reported);
+        } else {
+          ++run.steps_not_faulty[u];
         }
+        if (d.verdict == ThrusterVerdict::healthy && run.first_healthy[u] < 0.0) run.first_healthy[u] = record.time;
       }
     }
     first = false;
@@ -101,6 +124,7 @@ std::string describe(const DiagnosedRun& run) {
 // within 5 s, no other thruster is ever diagnosed, and the estimates end within 0.05 of 0.6 and 1.
 TEST(ThrusterDiagnosis, FindsThePapersSilentFaultOnTheRightThrustersWithinSeconds) {
   const DiagnosedRun run = diagnose(scenario_named("a_qpso_mpc_hybrid"));
+  std::printf("%s", describe(run).c_str());
   ASSERT_EQ(run.fault_time, 50.0);
   for (int i : {0, 1}) {
     EXPECT_GE(run.first_faulty[static_cast<std::size_t>(i)], run.fault_time) << describe(run);
@@ -183,7 +207,8 @@ TEST(ThrusterDiagnosis, BadInputIsSkippedAndChangesNothing) {
 }
 
 // The algorithm contract: step never allocates, and two diagnosers fed the same data agree bit
-// for bit.
+// for bit. 60 s of scenario (a): through its fault at 50 s, so the renewal of a suspected
+// thruster, the diagnosis and the prior that follows it are in the allocation-free part too.
 TEST(ThrusterDiagnosis, StepNeverAllocatesAndIsDeterministic) {
   const sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
   ThrusterDiagnoser a, b;
@@ -192,15 +217,18 @@ TEST(ThrusterDiagnosis, StepNeverAllocatesAndIsDeterministic) {
   sim::ClosedLoop loop;
   loop.configure(scenario);
   std::vector<DiagnosisInput> inputs;
-  BodySpeed before = loop.step().speed_through_water;
-  for (int k = 0; k < 300; ++k) {
+  const sim::StepRecord& first = loop.step();
+  BodySpeed before = first.speed_through_water;
+  ThrusterVector thrust = first.thrust;  // told over the period from `before`
+  for (int k = 0; k < 600; ++k) {
     const sim::StepRecord& record = loop.step();
     DiagnosisInput input;
     input.speed_before = before;
     input.speed_after = record.speed_through_water;
-    input.thrust = record.thrust;
+    input.thrust = thrust;
     inputs.push_back(input);
     before = record.speed_through_water;
+    thrust = record.thrust;
   }
   std::size_t allocations = 0;
   {
@@ -209,6 +237,8 @@ TEST(ThrusterDiagnosis, StepNeverAllocatesAndIsDeterministic) {
     allocations = scope.count();
   }
   EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(a.renewals(), 0u);
+  EXPECT_EQ(a.thruster(0).verdict, ThrusterVerdict::faulty);
   for (const DiagnosisInput& input : inputs) b.step(input);
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(a.thruster(i).efficiency, b.thruster(i).efficiency);
@@ -336,11 +366,77 @@ TEST(ThrusterDiagnosis, AStuckThrusterIsDiagnosedFailedWithItsStuckForce) {
       }
     }
   }
+  std::printf("stuck at 20 s: diagnosed at %.1f s, e %.3f, stuck force %.3f\n", first_faulty,
+              diagnoser.thruster(kStuck).efficiency, diagnoser.thruster(kStuck).stuck_force);
   EXPECT_GE(first_faulty, 20.0);
-  EXPECT_LE(first_faulty, 30.0);  // 25.7 s when written (a stuck force first reads as bias)
+  EXPECT_LE(first_faulty, 30.0);  // 28.5 s (25.7 s before the renewal of a suspected thruster; a stuck force first reads as bias)
   EXPECT_EQ(diagnoser.thruster(kStuck).verdict, ThrusterVerdict::faulty);
   EXPECT_LT(diagnoser.thruster(kStuck).reported, 0.1);
   EXPECT_NEAR(diagnoser.thruster(kStuck).stuck_force, kStuckAt, 0.05);
+}
+
+}  // namespace hov::fdi
+
+namespace hov::fdi {
+
+// resume() (a restarted detector resuming the diagnosis it published): the thruster is faulty at
+// once with the efficiency given, clamped to [0, 1]; a thruster out of range or a non-finite
+// efficiency is ignored; nothing throws.
+TEST(ThrusterDiagnosis, ResumeStartsFaultyAtTheGivenEfficiencyAndIgnoresBadArguments) {
+  const sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
+  ThrusterDiagnoser diagnoser;
+  diagnoser.configure({}, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  EXPECT_NO_THROW(diagnoser.resume(-1, 0.5));
+  EXPECT_NO_THROW(diagnoser.resume(6, 0.5));
+  EXPECT_NO_THROW(diagnoser.resume(1, std::nan("")));
+  for (int i = 0; i < 6; ++i) EXPECT_NE(diagnoser.thruster(i).verdict, ThrusterVerdict::faulty) << i;
+  diagnoser.resume(0, 0.6);
+  diagnoser.resume(2, 1.7);
+  diagnoser.resume(3, -0.3);
+  EXPECT_EQ(diagnoser.thruster(0).verdict, ThrusterVerdict::faulty);
+  EXPECT_EQ(diagnoser.thruster(0).reported, 0.6);
+  EXPECT_EQ(diagnoser.thruster(0).efficiency, 0.6);
+  EXPECT_EQ(diagnoser.thruster(2).reported, 1.0);
+  EXPECT_EQ(diagnoser.thruster(3).reported, 0.0);
+  // reset() forgets it: back to the prior of configure().
+  diagnoser.reset();
+  EXPECT_NE(diagnoser.thruster(0).verdict, ThrusterVerdict::faulty);
+  EXPECT_EQ(diagnoser.thruster(0).reported, 1.0);
+}
+
+// A restarted detector resumes thrusters 1 and 2 as faulty at 0.6 (what it had published). While
+// the true fault persists (the paper's fault from t = 0, silent), they stay faulty all run, the
+// report within 0.05 of 0.6; where the thrusters are in fact healthy, they are found healthy again
+// once excited, no sooner than confirm_time, and stay healthy. Exact MPC (fast; the detector sees
+// only motion and thrust).
+TEST(ThrusterDiagnosis, AResumedDiagnosisStandsWhileTheFaultPersistsAndIsWithdrawnWhenHealthy) {
+  sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
+  scenario.kinematics.type = kin::KinematicsType::kQpMpc;
+  const DiagnosisParams params;
+  const std::vector<std::pair<int, double>> resumed{{0, 0.6}, {1, 0.6}};
+
+  sim::Scenario persisting = scenario;
+  persisting.faults.front().time = 0.0;  // thrusters 1 and 2 at 0.6 from the start
+  const DiagnosedRun faulty = diagnose(persisting, params, resumed);
+  for (std::size_t i : {0u, 1u}) {
+    EXPECT_EQ(faulty.steps_not_faulty[i], 0) << describe(faulty);
+    EXPECT_GE(faulty.reported_min[i], 0.55) << describe(faulty);
+    EXPECT_LE(faulty.reported_max[i], 0.65) << describe(faulty);
+    EXPECT_NEAR(faulty.efficiency_end[i], 0.6, 0.05) << describe(faulty);
+  }
+  for (std::size_t i = 2; i < faulty.first_faulty.size(); ++i) EXPECT_EQ(faulty.first_faulty[i], -1.0) << describe(faulty);
+
+  sim::Scenario healthy = scenario;
+  healthy.faults.clear();
+  const DiagnosedRun recovered = diagnose(healthy, params, resumed);
+  std::printf("resumed at 0.6: healthy again at %.1f s (thruster 1) and %.1f s (thruster 2)\n",
+              recovered.first_healthy[0], recovered.first_healthy[1]);
+  for (std::size_t i : {0u, 1u}) {
+    EXPECT_GE(recovered.first_healthy[i], params.confirm_time - 1e-9) << describe(recovered);
+    EXPECT_LE(recovered.first_healthy[i], 20.0) << describe(recovered);
+    EXPECT_FALSE(recovered.faulty_after_healthy[i]) << describe(recovered);
+    EXPECT_EQ(recovered.verdict_end[i], ThrusterVerdict::healthy) << describe(recovered);
+  }
 }
 
 }  // namespace hov::fdi
