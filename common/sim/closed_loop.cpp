@@ -296,6 +296,11 @@ void MetricsAccumulator::add(const StepRecord& r) {
         metrics_.diagnosis_delay = r.time + dt_ - scenario_.first_fault_time();  // the diagnosis of this step's period
       }
     }
+    const double fault_time = scenario_.first_fault_time();
+    if (fault_time >= 0.0 && r.time >= fault_time + Metrics::kDiagnosisConvergenceTime - 1e-9) {
+      const double error = (r.diagnosed - r.efficiency).cwiseAbs().maxCoeff();
+      metrics_.diagnosis_efficiency_error_converged = std::max(metrics_.diagnosis_efficiency_error_converged, error);
+    }
     last_diagnosed_ = r.diagnosed;
     last_efficiency_ = r.efficiency;
   }
@@ -388,6 +393,9 @@ std::string format_metrics(const Scenario& scenario, const Metrics& m) {
     }
     field("right thrusters diagnosed (end)", "%s", m.diagnosis_isolated ? "yes" : "no");
     field("diagnosed efficiency error (end)", "%.3f", m.diagnosis_efficiency_error);
+    if (m.diagnosis_efficiency_error_converged >= 0.0) {
+      field("efficiency error after 10 s (max)", "%.3f", m.diagnosis_efficiency_error_converged);
+    }
     field("false diagnoses", "%d", m.false_diagnoses);
   }
   field("exact MPC solver failures", "%d", m.kinematics_solver_failures);

@@ -150,6 +150,12 @@ struct Metrics {
   bool diagnosis_isolated = false;
   /// at the end, max over thrusters of |reported - true efficiency|
   double diagnosis_efficiency_error = 0.0;
+  /// After convergence: the max over thrusters and over every step from the first fault +
+  /// kDiagnosisConvergenceTime to the end of |diagnosed - true efficiency|, the diagnosed efficiency
+  /// being what the detector reports (StepRecord::diagnosed: what the allocator handles); -1 when
+  /// the run has no fault or ends before that time.
+  static constexpr double kDiagnosisConvergenceTime = 10.0;
+  double diagnosis_efficiency_error_converged = -1.0;
   /// times a thruster that was not faulted became diagnosed (false alarms)
   int false_diagnoses = 0;
 };

@@ -69,9 +69,10 @@ class ObserverMetrics {
 
 }  // namespace
 
-bool metric_lower_is_better(const std::string&) {
-  // Every metric of the table is an error, a violation count, a thrust, a time or a cost.
-  return true;
+bool metric_lower_is_better(const std::string& name) {
+  // Every metric of the table is an error, a violation count, a thrust, a time or a cost, but for
+  // the detector's yes/no metrics (1: the fault was found, the right thrusters).
+  return !(name == "diagnosis.detected" || name == "diagnosis.isolated");
 }
 
 bool metric_deterministic(const std::string& name) {
@@ -111,10 +112,21 @@ std::vector<NamedMetric> named_metrics(const sim::Metrics& m, const sim::Scenari
   add("kinematics_solver_failures", m.kinematics_solver_failures);
   add("allocator_fallbacks", static_cast<double>(m.allocator_fallbacks));
   if (m.diagnosis) {
+    const bool fault = scenario.first_fault_time() >= 0.0;
+    // delay: undefined for a run whose fault is never diagnosed; detected (1/0) counts those runs.
     add("diagnosis.delay", m.diagnosis_delay >= 0.0 ? std::optional<double>(m.diagnosis_delay) : std::nullopt);
+    add("diagnosis.detected", fault ? std::optional<double>(m.diagnosis_delay >= 0.0 ? 1.0 : 0.0) : std::nullopt);
     add("diagnosis.isolated", m.diagnosis_isolated ? 1.0 : 0.0);
     add("diagnosis.efficiency_error", m.diagnosis_efficiency_error);
+    add("diagnosis.efficiency_error_after_10s",
+        m.diagnosis_efficiency_error_converged >= 0.0 ? std::optional<double>(m.diagnosis_efficiency_error_converged)
+                                                      : std::nullopt);
     add("diagnosis.false_alarms", static_cast<double>(m.false_diagnoses));
+    // Per hour of fault-free running: the runs without a fault (a run with one is not fault-free
+    // after it, and its false alarms are counted above).
+    add("diagnosis.false_alarms_per_hour",
+        !fault && scenario.duration > 0.0 ? std::optional<double>(m.false_diagnoses * 3600.0 / scenario.duration)
+                                          : std::nullopt);
   }
   auto timing = [&](const std::string& prefix, const sim::TimingSummary& t) {
     add(prefix + ".mean_us", t.mean_us);
@@ -410,6 +422,64 @@ Aggregate aggregate(const Study& study, const std::vector<RunRecord>& records) {
   return result;
 }
 
+std::vector<DiagnosisRow> diagnosis_rows(const Aggregate& aggregate) {
+  std::vector<DiagnosisRow> rows;
+  // The count of 1s of a 0/1 metric over its runs (its mean times n, exact for n < 2^52).
+  auto ones = [](const Summary* s) { return s ? static_cast<int>(std::llround(s->mean * s->n)) : 0; };
+  for (const Aggregate::Row& row : aggregate.rows) {
+    const Summary* isolated = aggregate.summary(row.label, "diagnosis.isolated");
+    if (!isolated || isolated->n == 0) continue;  // no detector in these runs
+    auto summary = [&](const char* name) {
+      const Summary* s = aggregate.summary(row.label, name);
+      return s ? *s : Summary{};
+    };
+    DiagnosisRow d;
+    d.label = row.label;
+    d.runs = isolated->n;
+    const Summary detected = summary("diagnosis.detected");
+    d.with_fault = detected.n;
+    d.detected = ones(&detected);
+    d.delay = summary("diagnosis.delay");
+    d.isolated = ones(isolated);
+    d.error_after_10s = summary("diagnosis.efficiency_error_after_10s");
+    const Summary false_alarms = summary("diagnosis.false_alarms");
+    d.false_alarms = ones(&false_alarms);
+    d.false_alarms_per_hour = summary("diagnosis.false_alarms_per_hour");
+    rows.push_back(d);
+  }
+  return rows;
+}
+
+std::string format_diagnosis_table(const std::vector<DiagnosisRow>& rows) {
+  if (rows.empty()) return "";
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-28s %5s %15s %9s %9s %20s %12s\n", "detector", "runs", "delay p50/p95 s",
+                "detected", "isolated", "eff err >10s p50/max", "false /h");
+  out += line;
+  for (const DiagnosisRow& d : rows) {
+    char delay[32] = "-", detected[32] = "-", error[32] = "-", alarms[32];
+    if (d.delay.n > 0) std::snprintf(delay, sizeof delay, "%.1f / %.1f", d.delay.median, d.delay.p95);
+    if (d.with_fault > 0) std::snprintf(detected, sizeof detected, "%d/%d", d.detected, d.with_fault);
+    if (d.error_after_10s.n > 0) {
+      std::snprintf(error, sizeof error, "%.3f / %.3f", d.error_after_10s.median, d.error_after_10s.max);
+    }
+    if (d.false_alarms_per_hour.n > 0) {
+      std::snprintf(alarms, sizeof alarms, "%.2f", d.false_alarms_per_hour.mean);
+    } else {
+      std::snprintf(alarms, sizeof alarms, "(%d)", d.false_alarms);  // runs with a fault: a count
+    }
+    const double isolated_percent = d.runs > 0 ? 100.0 * d.isolated / d.runs : 0.0;
+    std::snprintf(line, sizeof line, "%-28s %5d %15s %9s %8.0f%% %20s %12s\n", d.label.c_str(), d.runs, delay,
+                  detected, isolated_percent, error, alarms);
+    out += line;
+  }
+  out += "(delay over the detected runs; isolated: the diagnosed thrusters at the end are the faulted ones; eff err: "
+         "max |diagnosed - true efficiency| from the fault + 10 s on; false /h: per hour of the fault-free runs, "
+         "(n): false diagnoses in the runs with a fault)\n";
+  return out;
+}
+
 void write_aggregate(const Aggregate& aggregate, const fs::path& out) {
   auto open = [](const fs::path& path) {
     std::ofstream file(path);
@@ -419,12 +489,12 @@ void write_aggregate(const Aggregate& aggregate, const fs::path& out) {
   char line[512];
   {
     std::ofstream file = open(out / "summary.csv");
-    file << "label,metric,n,mean,stddev,ci95_low,ci95_high,min,max,deterministic\n";
+    file << "label,metric,n,mean,stddev,ci95_low,ci95_high,min,max,median,p95,deterministic\n";
     for (const auto& row : aggregate.rows) {
       for (const auto& [named, s] : row.metrics) {
-        std::snprintf(line, sizeof line, "%s,%s,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", row.label.c_str(),
-                      named.name.c_str(), s.n, s.mean, s.stddev, s.ci95_low, s.ci95_high, s.min, s.max,
-                      named.deterministic ? 1 : 0);
+        std::snprintf(line, sizeof line, "%s,%s,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n",
+                      row.label.c_str(), named.name.c_str(), s.n, s.mean, s.stddev, s.ci95_low, s.ci95_high, s.min,
+                      s.max, s.median, s.p95, named.deterministic ? 1 : 0);
         file << line;
       }
     }

@@ -33,7 +33,7 @@ std::vector<NamedMetric> named_metrics(const sim::Metrics& metrics, const sim::S
 
 /// The version of what a record holds (its metrics): a record of another version is run again on
 /// resume (the later line of a run wins when the file is read), so a batch never mixes metric sets.
-inline constexpr int kRecordVersion = 2;
+inline constexpr int kRecordVersion = 3;  // 3: diagnosis.detected, .efficiency_error_after_10s, .false_alarms_per_hour
 
 /// What a finished run leaves: its identity, whether it completed, and its metrics.
 struct RunRecord {
@@ -123,7 +123,26 @@ Aggregate aggregate(const Study& study, const std::vector<RunRecord>& records);
 std::vector<std::pair<std::uint64_t, double>> values_by_seed(const std::vector<RunRecord>& records,
                                                              const std::string& label, const std::string& metric);
 
-/// Writes <out>/summary.csv (label, metric, n, mean, sd, ci low, ci high, min, max) and
+/// The fault detector's figures of one run label (issue 17), read off the aggregate's diagnosis.*
+/// metrics: what "over 30 seeds" says of detection, isolation, convergence and false alarms.
+struct DiagnosisRow {
+  std::string label;
+  int runs = 0;                   ///< ok runs with the detector
+  int with_fault = 0, detected = 0;  ///< runs with a scheduled fault; of those, diagnosed
+  Summary delay;                  ///< s, over the detected runs only (a missed fault has no delay)
+  int isolated = 0;               ///< runs whose diagnosed thrusters at the end are the faulted ones
+  Summary error_after_10s;        ///< diagnosis.efficiency_error_after_10s (runs with a fault)
+  int false_alarms = 0;           ///< over all runs
+  Summary false_alarms_per_hour;  ///< the fault-free runs only
+};
+
+/// One row per run label whose runs had the detector, in the aggregate's order.
+std::vector<DiagnosisRow> diagnosis_rows(const Aggregate& aggregate);
+
+/// The rows as the text table hov_batch prints (empty for no rows).
+std::string format_diagnosis_table(const std::vector<DiagnosisRow>& rows);
+
+/// Writes <out>/summary.csv (label, metric, n, mean, sd, ci low, ci high, min, max, median, p95) and
 /// <out>/comparisons.csv.
 void write_aggregate(const Aggregate& aggregate, const std::filesystem::path& out);
 

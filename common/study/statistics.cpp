@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/latency_stats.hpp"
+
 namespace hov::study {
 
 double student_t_quantile(double p, int dof) {
@@ -31,6 +33,10 @@ Summary summarise(std::span<const double> values) {
     s.max = std::max(s.max, v);
   }
   s.mean = sum / s.n;
+  std::vector<double> sorted(values.begin(), values.end());
+  std::sort(sorted.begin(), sorted.end());
+  s.median = nearest_rank(sorted, 50.0);
+  s.p95 = nearest_rank(sorted, 95.0);
   s.ci95_low = s.ci95_high = s.mean;
   if (s.n < 2) return s;
   double squares = 0.0;

@@ -7,7 +7,9 @@
 //    Student-t quantile (Boost.Math): the seeds are independent draws of the method's random
 //    streams, so the t interval is the textbook one for an unknown variance. n = 1 gives s = 0 and
 //    the interval [m, m] with `interval_defined` false (a deterministic run: one seed says all).
-//  * min and max.
+//  * min and max, the median and the 95th percentile, both nearest-rank (core/latency_stats.hpp:
+//    the smallest value with at least p % of the values at or below it, always one of the values;
+//    the median of an even count is the lower middle value, not the mean of the two).
 // A paired comparison of methods A and B over the same seeds uses the differences
 // d_i = x_{B,i} - x_{A,i} (same seed, so the common part of the randomness cancels): the mean
 // difference with its t interval as above, and how many seeds each method wins (strictly better by
@@ -24,6 +26,7 @@ struct Summary {
   double mean = 0.0, stddev = 0.0;
   double ci95_low = 0.0, ci95_high = 0.0;
   double min = 0.0, max = 0.0;
+  double median = 0.0, p95 = 0.0;  ///< nearest rank
   bool interval_defined = false;  ///< n >= 2
 };
 

@@ -6,7 +6,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "study/batch.hpp"
 #include "study/claims.hpp"
@@ -31,6 +34,21 @@ TEST(Statistics, SummaryOfOneToFiveIsTheHandComputedOne) {
   EXPECT_DOUBLE_EQ(s.min, 1.0);
   EXPECT_DOUBLE_EQ(s.max, 5.0);
   EXPECT_TRUE(s.interval_defined);
+}
+
+TEST(Statistics, MedianAndP95AreNearestRank) {
+  // Nearest rank (core/latency_stats.hpp): rank ceil(p / 100 n), always one of the values.
+  const Summary five = summarise(std::vector<double>{3, 1, 5, 2, 4});
+  EXPECT_DOUBLE_EQ(five.median, 3.0);  // rank 3 of 5
+  EXPECT_DOUBLE_EQ(five.p95, 5.0);     // rank ceil(4.75) = 5
+  const Summary four = summarise(std::vector<double>{4, 1, 3, 2});
+  EXPECT_DOUBLE_EQ(four.median, 2.0);  // rank 2 of 4: the lower middle value, not 2.5
+  std::vector<double> thirty;
+  for (int i = 30; i >= 1; --i) thirty.push_back(i);
+  const Summary s30 = summarise(thirty);
+  EXPECT_DOUBLE_EQ(s30.median, 15.0);  // rank 15
+  EXPECT_DOUBLE_EQ(s30.p95, 29.0);     // rank ceil(28.5) = 29
+  EXPECT_DOUBLE_EQ(summarise(std::vector<double>{0.25}).p95, 0.25);
 }
 
 TEST(Statistics, TQuantilesMatchTheTables) {
@@ -312,6 +330,105 @@ TEST_F(StudyFolder, ASeriesCutShortIsReadToItsLastCompleteRow) {
     EXPECT_NE(std::string(e.what()).find("line 2, column x"), std::string::npos) << e.what();
   }
   EXPECT_THROW(read_csv_series(dir_, "dir"), std::runtime_error);
+}
+
+// The detector's metrics (issue 17) from a hand-made run: a fault on thruster 1 (to 0.6) at 1 s,
+// diagnosed at 0.5 from 2 s, 0.62 from 5 s, 0.57 from 15 s, and thruster 2 falsely diagnosed at
+// 0.7 for one step at 16 s. The efficiency error after 10 s is the largest over the steps from
+// 11 s on (the false alarm's 0.3), not the 0.1 before; the run has a fault, so no false alarms per
+// hour; the same run without the fault has no delay or detection, and 2 false alarms in 20 s
+// (thruster 1's diagnosis is one there too).
+TEST(DiagnosisMetrics, DelayDetectionErrorAfterTenSecondsAndFalseAlarmsPerHour) {
+  sim::Scenario scenario = sim::Scenario::load(std::string(HOV_SOURCE_DIR) + "/deploy/scenarios/k_silent_fault_detected.yaml");
+  scenario.duration = 20.0;
+  scenario.faults = {sim::FaultEvent{1.0, {0.6, 1, 1, 1, 1, 1}, false}};
+  scenario.settle_windows.clear();
+  auto run = [](const sim::Scenario& s) {
+    sim::MetricsAccumulator metrics(s);
+    for (int k = 0; k < 200; ++k) {
+      sim::StepRecord r;
+      r.time = k * 0.1;
+      r.efficiency = ThrusterVector::Ones(6);
+      if (!s.faults.empty() && r.time >= 1.0 - 1e-9) r.efficiency(0) = 0.6;
+      r.diagnosed = ThrusterVector::Ones(6);
+      if (r.time >= 2.0 - 1e-9) r.diagnosed(0) = r.time < 5.0 - 1e-9 ? 0.5 : r.time < 15.0 - 1e-9 ? 0.62 : 0.57;
+      if (std::abs(r.time - 16.0) < 1e-9) r.diagnosed(1) = 0.7;
+      metrics.add(r);
+    }
+    return metrics.finish();
+  };
+  auto value = [](const std::vector<NamedMetric>& named, const std::string& name) {
+    for (const NamedMetric& m : named) {
+      if (m.name == name) return m.value;
+    }
+    ADD_FAILURE() << "no metric " << name;
+    return std::optional<double>();
+  };
+  const sim::Metrics with_fault = run(scenario);
+  EXPECT_NEAR(with_fault.diagnosis_delay, 1.0, 1e-9);  // first handled at the step of 2.0 s
+  EXPECT_NEAR(with_fault.diagnosis_efficiency_error_converged, 0.3, 1e-12);
+  EXPECT_EQ(with_fault.false_diagnoses, 1);
+  const std::vector<NamedMetric> named = named_metrics(with_fault, scenario);
+  EXPECT_EQ(value(named, "diagnosis.detected"), std::optional<double>(1.0));
+  EXPECT_NEAR(*value(named, "diagnosis.efficiency_error_after_10s"), 0.3, 1e-12);
+  EXPECT_FALSE(value(named, "diagnosis.false_alarms_per_hour").has_value());
+  EXPECT_FALSE(metric_lower_is_better("diagnosis.detected"));
+  EXPECT_FALSE(metric_lower_is_better("diagnosis.isolated"));
+  EXPECT_TRUE(metric_lower_is_better("diagnosis.delay"));
+  EXPECT_NE(sim::format_metrics(scenario, with_fault).find("efficiency error after 10 s (max)       0.300"),
+            std::string::npos)
+      << sim::format_metrics(scenario, with_fault);
+
+  sim::Scenario fault_free = scenario;
+  fault_free.faults.clear();
+  const std::vector<NamedMetric> none = named_metrics(run(fault_free), fault_free);
+  EXPECT_FALSE(value(none, "diagnosis.delay").has_value());
+  EXPECT_FALSE(value(none, "diagnosis.detected").has_value());
+  EXPECT_FALSE(value(none, "diagnosis.efficiency_error_after_10s").has_value());
+  EXPECT_NEAR(*value(none, "diagnosis.false_alarms_per_hour"), 360.0, 1e-9);  // 2 in 20 s
+}
+
+// The detector's table of a batch: detected N of M, isolation, delay median and p95 over the
+// detected runs only, false alarms per hour of the fault-free runs.
+TEST(DiagnosisMetrics, TheTableCountsDetectedRunsAndSummarisesTheirDelays) {
+  Aggregate aggregate;
+  Aggregate::Row fault, free, plain;
+  fault.label = "fault";
+  free.label = "free";
+  plain.label = "no_detector";
+  std::vector<double> delays, detected(30, 1.0), isolated(30, 1.0), errors(30, 0.02);
+  for (int i = 1; i <= 29; ++i) delays.push_back(i * 0.1);
+  detected[4] = 0.0;   // one run never diagnosed: no delay
+  isolated[4] = 0.0;
+  auto add = [](Aggregate::Row& row, const std::string& name, const std::vector<double>& values) {
+    row.metrics.push_back({{name, {}, metric_lower_is_better(name), true}, summarise(values)});
+  };
+  add(fault, "diagnosis.delay", delays);
+  add(fault, "diagnosis.detected", detected);
+  add(fault, "diagnosis.isolated", isolated);
+  add(fault, "diagnosis.efficiency_error_after_10s", errors);
+  add(fault, "diagnosis.false_alarms", std::vector<double>(30, 0.0));
+  add(free, "diagnosis.isolated", std::vector<double>(30, 1.0));
+  add(free, "diagnosis.false_alarms", std::vector<double>(30, 0.0));
+  add(free, "diagnosis.false_alarms_per_hour", std::vector<double>(30, 0.0));
+  add(plain, "after_fault.rms_position", std::vector<double>(30, 0.4));
+  aggregate.rows = {fault, free, plain};
+  const std::vector<DiagnosisRow> rows = diagnosis_rows(aggregate);
+  ASSERT_EQ(rows.size(), 2u);  // the run without a detector has no row
+  EXPECT_EQ(rows[0].runs, 30);
+  EXPECT_EQ(rows[0].with_fault, 30);
+  EXPECT_EQ(rows[0].detected, 29);
+  EXPECT_EQ(rows[0].isolated, 29);
+  EXPECT_EQ(rows[0].delay.n, 29);
+  EXPECT_DOUBLE_EQ(rows[0].delay.median, 1.5);  // rank 15 of 29
+  EXPECT_DOUBLE_EQ(rows[0].delay.p95, 2.8);     // rank ceil(27.55) = 28
+  EXPECT_EQ(rows[1].with_fault, 0);
+  EXPECT_EQ(rows[1].false_alarms_per_hour.n, 30);
+  const std::string table = format_diagnosis_table(rows);
+  EXPECT_NE(table.find("29/30"), std::string::npos) << table;
+  EXPECT_NE(table.find("1.5 / 2.8"), std::string::npos) << table;
+  EXPECT_NE(table.find("97%"), std::string::npos) << table;
+  EXPECT_EQ(format_diagnosis_table({}), "");
 }
 
 TEST(Claims, EachTestDecidesOnTheAggregate) {

@@ -210,17 +210,20 @@ int main(int argc, char** argv) {
                 result.total, result.resumed, out.c_str(), result.ran, result.failed,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     if (result.torn > 0) std::printf("a torn last record (the batch was stopped while writing it) was dropped\n");
-    std::printf("%-28s %5s %12s %12s %23s\n", "run", "seeds", "mean", "sd", "95 % interval");
+    std::printf("%-28s %5s %12s %12s %23s %10s %10s\n", "run", "seeds", "mean", "sd", "95 % interval", "median",
+                "p95");
     for (const auto& row : aggregate.rows) {
       const hov::study::Summary* s = aggregate.summary(row.label, metric);
       if (s && s->n > 0) {
-        std::printf("%-28s %5d %12.4f %12.4f [%10.4f, %10.4f]\n", row.label.c_str(), s->n, s->mean, s->stddev,
-                    s->ci95_low, s->ci95_high);
+        std::printf("%-28s %5d %12.4f %12.4f [%10.4f, %10.4f] %10.4f %10.4f\n", row.label.c_str(), s->n, s->mean,
+                    s->stddev, s->ci95_low, s->ci95_high, s->median, s->p95);
       } else {
         std::printf("%-28s %5d %12s %12s %23s\n", row.label.c_str(), 0, "-", "-", "(not defined for its runs)");
       }
     }
-    std::printf("(%s)\n", metric.c_str());
+    std::printf("(%s; median and p95 nearest rank)\n", metric.c_str());
+    const std::string diagnosis = hov::study::format_diagnosis_table(hov::study::diagnosis_rows(aggregate));
+    if (!diagnosis.empty()) std::printf("\n%s\n", diagnosis.c_str());
     for (const auto& c : aggregate.comparisons) {
       std::printf("%s against %s on %s: b - a = %+.4f [%+.4f, %+.4f] over %d seeds; wins %d / %d (ties %d)%s\n",
                   c.spec.a.c_str(), c.spec.b.c_str(), c.spec.metric.c_str(), c.result.mean_difference,
