@@ -118,6 +118,36 @@ std::string describe(const DiagnosedRun& run) {
   return out;
 }
 
+/// Open loop: the vehicle simulator (no disturbance, no current) and a diagnoser fed each period.
+/// sinusoids() tells every thruster a sinusoid of its own frequency, so that each is excited and
+/// none is collinear with another.
+struct OpenLoop {
+  explicit OpenLoop(const sim::Scenario& scenario, const DiagnosisParams& params = {})
+      : n(scenario.thrusters.size()), dt(scenario.control_period) {
+    simulator.configure(scenario.vehicle, scenario.thrusters.effectiveness, scenario.simulator);
+    simulator.reset(Pose::Zero(), BodySpeed::Zero(), Vec3::Zero());
+    diagnoser.configure(params, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, dt);
+  }
+  ThrusterVector sinusoids(double t) const {
+    ThrusterVector told(n);
+    for (int i = 0; i < n; ++i) told(i) = 0.5 * std::sin(2.0 * M_PI * t / (4.0 + 1.7 * i) + i);
+    return told;
+  }
+  /// One period: `applied` drives the vehicle, the diagnoser is given `told`.
+  bool step(const ThrusterVector& told, const ThrusterVector& applied) {
+    DiagnosisInput input;
+    input.speed_before = simulator.state().speed_through_water;
+    simulator.step(applied, Vec3::Zero(), dt);
+    input.speed_after = simulator.state().speed_through_water;
+    input.thrust = told;
+    return diagnoser.step(input);
+  }
+  int n;
+  double dt;
+  vehicle::VehicleSimulator simulator;
+  ThrusterDiagnoser diagnoser;
+};
+
 }  // namespace
 
 // The paper's fault, silent: thrusters 1 and 2 lose 40 % at 50 s of scenario (a). Both are found,
@@ -334,35 +364,24 @@ namespace hov::fdi {
 // allocator gives a stuck thruster weight 0 too) and the part of the bias along its column says
 // the force it is stuck at; no other thruster is diagnosed.
 TEST(ThrusterDiagnosis, AStuckThrusterIsDiagnosedFailedWithItsStuckForce) {
-  const sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
-  const int n = scenario.thrusters.size();
-  vehicle::VehicleSimulator simulator;
-  simulator.configure(scenario.vehicle, scenario.thrusters.effectiveness, scenario.simulator);
-  simulator.reset(Pose::Zero(), BodySpeed::Zero(), Vec3::Zero());
-  ThrusterDiagnoser diagnoser;
-  diagnoser.configure({}, scenario.nominal_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
-  const double dt = scenario.control_period;
+  OpenLoop open(scenario_named("a_qpso_mpc_hybrid"));
+  const int n = open.n;
+  const ThrusterDiagnoser& diagnoser = open.diagnoser;
   constexpr int kStuck = 2;
   constexpr double kStuckAt = 0.3;
   double first_faulty = -1.0;
   for (int k = 0; k < 600; ++k) {
-    const double t = k * dt;
-    ThrusterVector told(n), applied(n);
-    for (int i = 0; i < n; ++i) told(i) = 0.5 * std::sin(2.0 * M_PI * t / (4.0 + 1.7 * i) + i);
-    applied = told;
+    const double t = k * open.dt;
+    const ThrusterVector told = open.sinusoids(t);
+    ThrusterVector applied = told;
     if (t >= 20.0) applied(kStuck) = kStuckAt;
-    DiagnosisInput input;
-    input.speed_before = simulator.state().speed_through_water;
-    simulator.step(applied, Vec3::Zero(), dt);
-    input.speed_after = simulator.state().speed_through_water;
-    input.thrust = told;
-    ASSERT_TRUE(diagnoser.step(input));
+    ASSERT_TRUE(open.step(told, applied));
     for (int i = 0; i < n; ++i) {
       const ThrusterVerdict v = diagnoser.thruster(i).verdict;
       if (i != kStuck) {
         ASSERT_NE(v, ThrusterVerdict::faulty) << "thruster " << i + 1 << " at " << t << " s";
       } else if (v == ThrusterVerdict::faulty && first_faulty < 0.0) {
-        first_faulty = t + dt;
+        first_faulty = t + open.dt;
       }
     }
   }
@@ -437,6 +456,52 @@ TEST(ThrusterDiagnosis, AResumedDiagnosisStandsWhileTheFaultPersistsAndIsWithdra
     EXPECT_FALSE(recovered.faulty_after_healthy[i]) << describe(recovered);
     EXPECT_EQ(recovered.verdict_end[i], ThrusterVerdict::healthy) << describe(recovered);
   }
+}
+
+}  // namespace hov::fdi
+
+namespace hov::fdi {
+
+// A failed thruster the allocator stops using is no longer excited: what the motion says of it
+// fades with the memory. Its diagnosis stands: open loop, every thruster told a sinusoid of its
+// own frequency, thruster 1 failed (efficiency 0) at 20 s, and from 35 s on told nothing (what an
+// allocator that handles the diagnosis does). It stays faulty to 200 s with its report, and its
+// estimate stays at the report (the prior follows the diagnosis) instead of drifting back to 1,
+// while its standard error grows past max_std (no evidence left: "unknown" but not withdrawn).
+TEST(ThrusterDiagnosis, AFailedThrusterNoLongerUsedKeepsItsDiagnosis) {
+  const DiagnosisParams params;
+  OpenLoop open(scenario_named("a_qpso_mpc_hybrid"), params);
+  const int n = open.n;
+  const ThrusterDiagnoser& diagnoser = open.diagnoser;
+  ThrusterVector efficiency = ThrusterVector::Ones(n);
+  double reported_at_35 = -1.0, first_faulty = -1.0;
+  bool withdrawn = false;
+  for (int k = 0; k < 2000; ++k) {
+    const double t = k * open.dt;
+    if (t >= 20.0 - 1e-9) efficiency(0) = 0.0;
+    open.simulator.set_efficiency(efficiency);
+    ThrusterVector told = open.sinusoids(t);
+    if (t >= 35.0 - 1e-9) told(0) = 0.0;
+    ASSERT_TRUE(open.step(told, told));
+    const ThrusterDiagnosis& d = diagnoser.thruster(0);
+    if (d.verdict == ThrusterVerdict::faulty && first_faulty < 0.0) first_faulty = t + open.dt;
+    if (std::abs(t - 35.0) < 1e-9) reported_at_35 = d.reported;
+    if (first_faulty >= 0.0 && d.verdict != ThrusterVerdict::faulty) withdrawn = true;
+    if (t > 35.0) {
+      ASSERT_EQ(d.reported, reported_at_35) << "re-reported at " << t << " s";
+    }
+  }
+  const ThrusterDiagnosis& d = diagnoser.thruster(0);
+  std::printf("failed at 20 s: faulty at %.1f s, reported %.3f; at 200 s: e %.3f +- %.3f %s\n", first_faulty,
+              d.reported, d.efficiency, d.std, to_string(d.verdict));
+  EXPECT_GE(first_faulty, 20.0);
+  EXPECT_LE(first_faulty, 25.0);
+  EXPECT_FALSE(withdrawn);
+  EXPECT_LT(reported_at_35, 0.05);
+  EXPECT_EQ(d.verdict, ThrusterVerdict::faulty);
+  EXPECT_NEAR(d.efficiency, d.reported, 0.02);  // not drifted back toward 1
+  EXPECT_GT(d.std, params.max_std);             // nothing left to tell from
+  for (int i = 1; i < n; ++i) EXPECT_NE(diagnoser.thruster(i).verdict, ThrusterVerdict::faulty) << i;
 }
 
 }  // namespace hov::fdi
