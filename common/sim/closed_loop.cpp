@@ -67,6 +67,7 @@ const StepRecord& ClosedLoop::step() {
     allocator_.set_efficiency(handled_);
     handled_changed_ = false;
   }
+  if (scenario_.diagnosis_enabled) record_.diagnosed = diagnosed_;  // the diagnosis handled at this step
 
   // Observer (eq. 32): pose and speed through the water -> inertial current estimate.
   const Vec3 estimate = scenario_.use_true_current ? current_.velocity()
@@ -106,7 +107,6 @@ const StepRecord& ClosedLoop::step() {
         handled_changed_ = true;
       }
     }
-    record_.diagnosed = diagnosed_;
   }
   if (!diverged_ && !(next.pose.allFinite() && next.speed_through_water.allFinite() && next.speed_over_ground.allFinite())) {
     diverged_ = true;
@@ -293,7 +293,7 @@ void MetricsAccumulator::add(const StepRecord& r) {
       const bool faulted = r.efficiency(i) < faulted_below;
       if (diagnosed && !was_diagnosed && !faulted) ++metrics_.false_diagnoses;
       if (diagnosed && faulted && metrics_.diagnosis_delay < 0.0 && scenario_.first_fault_time() >= 0.0) {
-        metrics_.diagnosis_delay = r.time + dt_ - scenario_.first_fault_time();  // the diagnosis of this step's period
+        metrics_.diagnosis_delay = r.time - scenario_.first_fault_time();  // the first step that handles it
       }
     }
     const double fault_time = scenario_.first_fault_time();

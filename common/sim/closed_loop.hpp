@@ -48,8 +48,10 @@ struct StepRecord {
   const char* allocation_method = "";
   bool kinematics_solver_ok = true;  ///< false: the exact QP failed and the command was held
   std::uint64_t allocator_fallbacks = 0;  ///< allocator solver fallbacks so far (cumulative)
-  /// The fault detector's diagnosis after this step's period (scenario diagnosis.enabled): per
-  /// thruster the efficiency it reports (1 unless diagnosed faulty); empty without a detector.
+  /// The fault detector's diagnosis the allocator handles at this step, made from the period that
+  /// ended in this state (scenario diagnosis.enabled; the stack's AllocationStatus
+  /// diagnosed_efficiency): per thruster the efficiency it reports (1 unless diagnosed faulty);
+  /// empty without a detector.
   ThrusterVector diagnosed;
 };
 
@@ -75,7 +77,9 @@ class ClosedLoop {
   const obs::CurrentObserver& observer() const { return observer_; }
   /// The fault state the allocator (or the NMPC) handles: the reported faults (silent ones
   /// excluded) and, with a detector, its diagnoses (the lower of the two per thruster).
-  const ThrusterVector& reported_efficiency() const { return handled_; }
+  const ThrusterVector& handled_efficiency() const { return handled_; }
+  /// The reported faults alone (what the allocator is told: its lockstep acknowledgement).
+  const ThrusterVector& reported_efficiency() const { return faults_.allocation_weights(); }
   /// The fault detector (configured when the scenario's diagnosis is enabled).
   const fdi::ThrusterDiagnoser& diagnoser() const { return diagnoser_; }
 

@@ -41,7 +41,7 @@
 
 int main(int argc, char** argv) {
   using namespace hov;
-  mw::NodeApp app("fdi", "Thruster fault detector node: hov/state -> hov/thruster_health (source detector).");
+  mw::NodeApp app("fdi", "Thruster fault detector node: hov/state -> hov/diagnosis (every state) + hov/thruster_health (source detector).");
   double resume_timeout = 5.0;  // s: a detector started mid-run waits this long for the allocator's status
   if (const int rc = app.init(argc, argv,
                               [&](const ConfigNode& node) { resume_timeout = node.get_double("resume_timeout", resume_timeout, 0.0, 600.0); });
