@@ -29,6 +29,10 @@ bool HandledFaults::take_health(Reader<msg::ThrusterHealthPubSubType>& reader, N
       diagnosed_(i) = health.efficiency();
     } else {
       reported_(i) = sim::allocation_weight(health.efficiency(), health.stuck());
+      // An operator's (or the scenario's) "healthy" clears a diagnosis too: a detector that still
+      // sees the fault says so again in its next hov/diagnosis, one that is gone (or was wrong)
+      // leaves the thruster healthy.
+      if (reported_(i) == 1.0) diagnosed_(i) = 1.0;
     }
     changed = update() || changed;
   }

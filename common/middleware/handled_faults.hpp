@@ -7,8 +7,11 @@
 //   diagnosed what the fault detector (hov_fdi) diagnoses: its hov/diagnosis of every period, and
 //             its hov/thruster_health samples (source detector) for the thrusters it found faulty
 //             or healthy again, which a stage restarted while the detector is down still gets.
-//   handled = min(reported, diagnosed) per thruster: a diagnosis is withdrawn by the detector on
-//             evidence, not by an operator's "healthy" (nor a reported fault by a diagnosis).
+//   handled = min(reported, diagnosed) per thruster: a diagnosis never lifts a reported fault, and
+//             a reported fault never hides a diagnosis. An operator's "healthy" (hov_fault clear)
+//             clears the thruster's diagnosis as well: a live detector that still sees the fault
+//             says so again in its next hov/diagnosis (within a period), while a diagnosis left by
+//             a detector that is gone, or wrong, can be cleared by hand.
 // The same rule as the in-process runner (sim::ClosedLoop). A detector health sample older than the
 // last diagnosis taken (same vehicle incarnation, lower sequence: the two topics' samples arrive in
 // no defined order) is not applied over it. Never allocates after construction.

@@ -40,6 +40,9 @@ struct TopicSpec {
   const char* monitor_profile;  ///< what a tool that must see every sample subscribes with
   std::uint32_t trace_code;     ///< msg::TRACE_*; TRACE_NONE outside the latency trace
   const char* publishers;       ///< the components that write it
+  /// Written only by a component that not every stack runs (the fault detector): a reader of
+  /// every topic (the recorder) does not wait for its writer before saying it is ready.
+  bool optional = false;
 };
 
 namespace topic {
@@ -61,7 +64,7 @@ inline constexpr TopicSpec<msg::AllocationStatusPubSubType> allocation_status{
 inline constexpr TopicSpec<msg::ThrusterHealthPubSubType> thruster_health{
     "hov/thruster_health", "health_writer", "health_reader", "health_reader", msg::TRACE_NONE, "vehicle, hov_fault, fdi"};
 inline constexpr TopicSpec<msg::FaultDiagnosisPubSubType> diagnosis{
-    "hov/diagnosis", "control_writer", "control_reader", "monitor_reader", msg::TRACE_NONE, "fdi"};
+    "hov/diagnosis", "control_writer", "control_reader", "monitor_reader", msg::TRACE_NONE, "fdi", true};
 inline constexpr TopicSpec<msg::ComponentStatusPubSubType> component_status{
     "hov/component_status", "status_writer", "status_reader", "status_reader", msg::TRACE_NONE, "every component"};
 // clang-format on

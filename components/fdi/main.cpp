@@ -58,10 +58,12 @@ int main(int argc, char** argv) {
     spdlog::info("{} thrusters, alarm threshold z = {:.2f}, memory {:.1f} s", n, diagnoser.z_alarm(),
                  scenario.control_period / (1.0 - scenario.diagnosis.forgetting));
 
-    mw::Input state_in(app, participant, status, mw::topic::state);
-    mw::Input allocation_in(app, participant, status, mw::topic::allocation_status);
+    // The writers first: once the vehicle's start-up barrier sees this node's hov/state reader, its
+    // writers are on the domain too.
     mw::Writer diagnosis_out(participant, mw::topic::diagnosis, app.deadline());
     mw::Writer health_out(participant, mw::topic::thruster_health);
+    mw::Input state_in(app, participant, status, mw::topic::state);
+    mw::Input allocation_in(app, participant, status, mw::topic::allocation_status);
     msg::ThrusterHealth health;
     health.vehicle_id(app.vehicle_id());
     health.source(msg::HEALTH_DETECTOR);

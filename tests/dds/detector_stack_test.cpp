@@ -81,12 +81,13 @@ TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
               static_cast<unsigned long long>(injected), static_cast<unsigned long long>(diagnosed),
               0.1 * static_cast<double>(diagnosed - injected));
   EXPECT_LE(diagnosed - injected, 100u) << "more than 10 s";
-  // 10 s later, against the truth (0.71 and 0.72 when written: the estimate is still converging,
-  // and it is re-reported only when it moves by report_step).
-  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= diagnosed + 100; }, 60s));
+  // 10 s after the diagnosis, against the truth (the batch's goal: within 0.05 10 s after the
+  // fault; here the fault comes at an arbitrary point of the run, not at 50 s).
+  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= std::max(injected, diagnosed) + 100; }, 60s));
   const auto& handled = observer.allocations().back().handled_efficiency();
-  EXPECT_NEAR(handled[0], 0.6, 0.15);
-  EXPECT_NEAR(handled[1], 0.6, 0.15);
+  std::printf("10 s after the diagnosis: thrusters 1 and 2 handled at %.3f and %.3f (true 0.6)\n", handled[0], handled[1]);
+  EXPECT_NEAR(handled[0], 0.6, 0.05);  // 0.612 and 0.605 when written
+  EXPECT_NEAR(handled[1], 0.6, 0.05);
   for (std::size_t i = 2; i < handled.size(); ++i) EXPECT_EQ(handled[i], 1.0) << "thruster " << i + 1;
 
   hov::test::ToolRun list = fault_tool(dir, {"--domain", d, "list"});

@@ -78,6 +78,8 @@ TEST(DynamicsNode, NothingWindsUpWhileTheVehicleAppliesASafetyZero) {
     if (k > 0) {
       address(allocation, k - 1);
       allocation.handled_efficiency(std::vector<double>(6, 1.0));
+      allocation.reported_efficiency(std::vector<double>(6, 1.0));
+      allocation.diagnosed_efficiency(std::vector<double>(6, 1.0));
       allocation.method("pinv");
     }
     msg::SpeedCommand command;

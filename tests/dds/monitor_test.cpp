@@ -91,6 +91,8 @@ class StepPublisher {
       msg::AllocationStatus a;
       test::address(a, kVehicle, k);
       a.handled_efficiency(std::vector<double>(kThrusters, 1.0));
+      a.reported_efficiency(std::vector<double>(kThrusters, 1.0));
+      a.diagnosed_efficiency(std::vector<double>(kThrusters, 1.0));
       allocation_.write(a);
     }
   }

@@ -133,6 +133,7 @@ class Intruder {
     state.vehicle_id(1);
     state.header().source_sequence(k + 5000);
     state.pose({50.0, 50.0, 50.0, 0.0});
+    state.thrust_applied(std::vector<double>(6, 0.0));
     stray_states_.write(state);
     hov::msg::Wrench wrench;
     wrench.vehicle_id(1);

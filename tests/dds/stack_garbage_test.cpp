@@ -230,6 +230,8 @@ msg::AllocationStatus garbage_allocation(Kind kind, int round, const Live& live)
   a.method("hybrid_qpso");
   a.delivered_fraction(1.0);
   a.handled_efficiency(std::vector<double>(kThrusters, 1.0));
+  a.reported_efficiency(std::vector<double>(kThrusters, 1.0));
+  a.diagnosed_efficiency(std::vector<double>(kThrusters, 1.0));
   const auto i = static_cast<std::size_t>(round % 4);
   switch (kind) {
     case Kind::nan: case Kind::plus_infinity: case Kind::minus_infinity: case Kind::huge:
@@ -242,6 +244,35 @@ msg::AllocationStatus garbage_allocation(Kind kind, int round, const Live& live)
     default: break;
   }
   return a;
+}
+
+msg::FaultDiagnosis garbage_diagnosis(Kind kind, int round, const Live& live) {
+  // No detector runs in this stack, so the garbage writer is the only writer of hov/diagnosis and
+  // the allocator would follow it: every sample is bad in its values too (the header kinds carry a
+  // NaN efficiency), except vehicle 7's, which says thruster 1 failed.
+  msg::FaultDiagnosis d;
+  garbage_header(d, kind, live);
+  d.estimated_efficiency(std::vector<double>(kThrusters, 1.0));
+  d.standard_error(std::vector<double>(kThrusters, 0.05));
+  d.verdict(std::vector<msg::ThrusterVerdict>(kThrusters, msg::VERDICT_HEALTHY));
+  d.diagnosed_efficiency(std::vector<double>(kThrusters, 1.0));
+  const auto i = static_cast<std::size_t>(round % static_cast<int>(kThrusters));
+  switch (kind) {
+    case Kind::nan: case Kind::plus_infinity: case Kind::minus_infinity: case Kind::huge:
+      if (round % 3 == 0) d.diagnosed_efficiency()[i] = bad_number(kind);
+      else if (round % 3 == 1) d.estimated_efficiency()[i] = bad_number(kind);
+      else d.standard_error()[i] = bad_number(kind) == 1e30 ? -1.0 : bad_number(kind);
+      break;
+    case Kind::other_vehicle:
+      d.diagnosed_efficiency()[0] = 0.0;
+      d.verdict()[0] = msg::VERDICT_FAULTY;
+      break;
+    case Kind::index_or_length: d.diagnosed_efficiency(std::vector<double>(round % 2 ? 3 : 16, 0.0)); break;
+    case Kind::out_of_range: d.diagnosed_efficiency()[i] = round % 2 ? 7.0 : -1.0; break;
+    case Kind::five: d.verdict()[i] = static_cast<msg::ThrusterVerdict>(5); break;
+    default: d.diagnosed_efficiency()[i] = kNaN; break;
+  }
+  return d;
 }
 
 msg::ThrusterHealth garbage_health(Kind kind, int round, const Live& live) {
@@ -311,6 +342,7 @@ TEST(StackRealtime, GarbageOnEveryInputNeverReachesAThruster) {
   hov::mw::Writer<msg::ThrusterCommandPubSubType> command_out(garbage, hov::mw::topic::thruster_command);
   hov::mw::Writer<msg::AllocationStatusPubSubType> allocation_out(garbage, hov::mw::topic::allocation_status);
   hov::mw::Writer<msg::ThrusterHealthPubSubType> health_out(garbage, hov::mw::topic::thruster_health);
+  hov::mw::Writer<msg::FaultDiagnosisPubSubType> diagnosis_out(garbage, hov::mw::topic::diagnosis);
   const auto garbage_prefix = garbage.get()->guid().guidPrefix;
 
   // What the test saw of the stack (samples written by the garbage participant excluded).
@@ -384,8 +416,8 @@ TEST(StackRealtime, GarbageOnEveryInputNeverReachesAThruster) {
   garbage_phase = true;
   int round = 0;
   std::map<std::string, std::uint64_t> sent_per_kind, refused;
-  static constexpr const char* kTopics[8] = {"state", "reference", "current_estimate", "speed_command",
-                                             "wrench", "thruster_command", "allocation_status", "thruster_health"};
+  static constexpr const char* kTopics[9] = {"state", "reference", "current_estimate", "speed_command",
+                                             "wrench", "thruster_command", "allocation_status", "thruster_health", "diagnosis"};
   const auto start = std::chrono::steady_clock::now();
   for (auto next = start; next - start < 10s; next += 10ms, ++round) {
     std::this_thread::sleep_until(next);
@@ -401,9 +433,11 @@ TEST(StackRealtime, GarbageOnEveryInputNeverReachesAThruster) {
     auto c = garbage_command(kind, variant, live);
     auto a = garbage_allocation(kind, variant, live);
     auto h = garbage_health(kind, variant, live);
-    const bool ok[8] = {state_out.write(s),      reference_out.write(r), estimate_out.write(e), speed_out.write(v),
-                        wrench_out.write(w),      command_out.write(c),   allocation_out.write(a), health_out.write(h)};
-    for (int t = 0; t < 8; ++t) {
+    auto d = garbage_diagnosis(kind, variant, live);
+    const bool ok[9] = {state_out.write(s),      reference_out.write(r), estimate_out.write(e), speed_out.write(v),
+                        wrench_out.write(w),      command_out.write(c),   allocation_out.write(a), health_out.write(h),
+                        diagnosis_out.write(d)};
+    for (int t = 0; t < 9; ++t) {
       if (!ok[t]) ++refused[std::string(kTopics[t]) + " " + to_string(kind)];
     }
     ++sent_per_kind[to_string(kind)];
@@ -412,8 +446,8 @@ TEST(StackRealtime, GarbageOnEveryInputNeverReachesAThruster) {
   const std::uint64_t garbage_until = live.sequence;
   const std::uint64_t written = state_out.written() + reference_out.written() + estimate_out.written() +
                                 speed_out.written() + wrench_out.written() + command_out.written() +
-                                allocation_out.written() + health_out.written();
-  std::printf("garbage: %d rounds of 8 topics, %llu samples written during states %llu..%llu; rounds per kind:", round,
+                                allocation_out.written() + health_out.written() + diagnosis_out.written();
+  std::printf("garbage: %d rounds of 9 topics, %llu samples written during states %llu..%llu; rounds per kind:", round,
               static_cast<unsigned long long>(written), static_cast<unsigned long long>(garbage_from),
               static_cast<unsigned long long>(garbage_until));
   for (const auto& [kind, n] : sent_per_kind) std::printf(" %s %llu,", kind.c_str(), static_cast<unsigned long long>(n));
@@ -450,6 +484,9 @@ TEST(StackRealtime, GarbageOnEveryInputNeverReachesAThruster) {
     if (!healthy) ++unhealthy;
   }
   EXPECT_EQ(unhealthy, 0u) << "states whose true_efficiency is not all 1 (a garbage fault reached the vehicle)";
+  // ... nor the allocator's fault state (it logs every change of a thruster's handled efficiency).
+  EXPECT_FALSE(std::regex_search(err, std::regex("allocator +\\| [^\\n]*thruster [0-9]+: efficiency")))
+      << "a garbage fault or diagnosis reached the allocator";
   EXPECT_GE(vehicle_states.size(), 250u) << "states received of the 300 of the run";
   EXPECT_GE(allocator_commands, 200u) << "thruster commands received from the allocator";
   EXPECT_GT(garbage_echoes, 0u) << "the test's readers never saw the garbage participant (writer GUID filter)";

@@ -24,6 +24,7 @@ msg::VehicleState good_state() {
   s.header().source_sequence(10);
   s.header().source_time(1.0);
   s.pose({1, 2, 3, 0.5});
+  s.thrust_applied(std::vector<double>(6, 0.25));
   return s;
 }
 
@@ -38,6 +39,15 @@ TEST(Validation, StateChecks) {
   s = good_state();
   s.speed_through_water()[3] = kInf;
   EXPECT_STREQ(mw::check_sample(s, limits()), "speed through the water not finite or out of range");
+  // What the thrusters were told (the fault detector's regressor): a command's thrust or zero.
+  s = good_state();
+  s.thrust_applied().resize(3);
+  EXPECT_STREQ(mw::check_sample(s, limits()), "wrong number of thrusters in thrust_applied");
+  s = good_state();
+  s.thrust_applied()[5] = 1e6;
+  EXPECT_STREQ(mw::check_sample(s, limits()), "thrust_applied not finite or outside [-1, 1]");
+  s.thrust_applied()[5] = kNan;
+  EXPECT_STREQ(mw::check_sample(s, limits()), "thrust_applied not finite or outside [-1, 1]");
   s = good_state();
   s.header().source_time(-1.0);
   EXPECT_STREQ(mw::check_sample(s, limits()), "source time not finite or out of range");
@@ -94,9 +104,45 @@ TEST(Validation, WrenchReferenceAndStatusChecks) {
 
   msg::AllocationStatus a;
   a.handled_efficiency(std::vector<double>(6, 1.0));
+  a.reported_efficiency(std::vector<double>(6, 1.0));
+  a.diagnosed_efficiency(std::vector<double>(6, 0.6));
   EXPECT_EQ(mw::check_sample(a, limits()), nullptr);
   a.handled_efficiency(std::vector<double>(2, 1.0));
   EXPECT_STREQ(mw::check_sample(a, limits()), "wrong number of thrusters");
+  a.handled_efficiency(std::vector<double>(6, 1.0));
+  a.diagnosed_efficiency()[1] = 1.5;
+  EXPECT_STREQ(mw::check_sample(a, limits()), "handled, reported or diagnosed efficiency outside [0, 1]");
+  a.diagnosed_efficiency()[1] = kNan;
+  EXPECT_STREQ(mw::check_sample(a, limits()), "handled, reported or diagnosed efficiency outside [0, 1]");
+  a.diagnosed_efficiency(std::vector<double>(6, 1.0));
+  a.reported_efficiency().clear();
+  EXPECT_STREQ(mw::check_sample(a, limits()), "wrong number of thrusters");
+
+  // The fault detector's diagnosis.
+  msg::FaultDiagnosis d;
+  d.estimated_efficiency(std::vector<double>(6, 0.9));
+  d.standard_error(std::vector<double>(6, 0.05));
+  d.verdict(std::vector<msg::ThrusterVerdict>(6, msg::VERDICT_HEALTHY));
+  d.diagnosed_efficiency(std::vector<double>(6, 1.0));
+  EXPECT_EQ(mw::check_sample(d, limits()), nullptr);
+  auto bad = d;
+  bad.verdict().pop_back();
+  EXPECT_STREQ(mw::check_sample(bad, limits()), "wrong number of thrusters");
+  bad = d;
+  bad.estimated_efficiency()[0] = -0.1;
+  EXPECT_STREQ(mw::check_sample(bad, limits()), "estimated or diagnosed efficiency outside [0, 1]");
+  bad = d;
+  bad.diagnosed_efficiency()[0] = kInf;
+  EXPECT_STREQ(mw::check_sample(bad, limits()), "estimated or diagnosed efficiency outside [0, 1]");
+  bad = d;
+  bad.standard_error()[2] = kNan;
+  EXPECT_STREQ(mw::check_sample(bad, limits()), "standard error not finite or negative");
+  bad = d;
+  bad.verdict()[3] = static_cast<msg::ThrusterVerdict>(7);
+  EXPECT_STREQ(mw::check_sample(bad, limits()), "unknown verdict");
+  bad = d;
+  bad.bias()[1] = 1e30;
+  EXPECT_STREQ(mw::check_sample(bad, limits()), "bias not finite or out of range");
 }
 
 

@@ -19,6 +19,12 @@ steps=300
   --arg vehicle=--duration=30 --arg monitor=--duration=30 >"$tmp/out.txt" 2>"$tmp/err.txt" \
   || { echo "FAIL: the stack failed"; cat "$tmp/err.txt"; exit 1; }
 node "$node_dir/check_recording.mjs" "$tmp/run.mcap" "$tmp/monitor.csv" "$steps"
+# The recorder said "ready" without a writer of hov/diagnosis (no fault detector in this stack), so
+# the vehicle did not wait out its start-up timeout for it.
+if grep -q "starting anyway" "$tmp/err.txt"; then
+  echo "FAIL: the vehicle started on its start-up timeout:"; grep "starting anyway" "$tmp/err.txt"; exit 1
+fi
+echo "ok   the vehicle started without waiting out its start-up timeout"
 
 # SIGKILL a recorder of a real-time run after 3 s: the file is readable up to the last flush (at
 # most a second lost: 10 Hz x 7 control topics, so at least 2 s of messages must be there).

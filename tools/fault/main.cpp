@@ -70,6 +70,19 @@ class FaultClient {
     health_in_.accept_only_vehicle(vehicle_id);
   }
 
+  /// Drains until `quiet` has passed since the health reader last matched a writer (or `until`).
+  void settle_health(Clock::duration quiet, Clock::time_point until) {
+    int matched = health_in_.matched();
+    Clock::time_point since = Clock::now();
+    while (Clock::now() < until && Clock::now() - since < quiet) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      drain();
+      if (health_in_.matched() != matched) {
+        matched = health_in_.matched();
+        since = Clock::now();
+      }
+    }
+  }
   /// Takes what arrived on the status topics; keeps the latest of each.
   void drain() {
     msg::AllocationStatus a;
@@ -331,12 +344,9 @@ int main(int argc, char** argv) {
     const int n = client.thrusters();
     if (*list) {
       // Give the vehicle's state and the health writers' history (transient local, delivered once
-      // each writer is matched) the same half second to arrive.
-      const auto until = Clock::now() + std::chrono::milliseconds(500);
-      while (Clock::now() < until) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-        client.drain();
-      }
+      // each writer is matched) half a second after the last health writer matched (a loaded
+      // machine discovers them one by one), within the timeout.
+      client.settle_health(std::chrono::milliseconds(500), Clock::now() + wait);
       print_list(client);
       return 0;
     }

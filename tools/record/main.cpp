@@ -50,6 +50,8 @@ class Channel {
   virtual std::size_t drain() = 0;
   /// Writers matched with this channel's reader.
   virtual int matched() const = 0;
+  /// The topic's writer is optional (mw::TopicSpec::optional): readiness does not wait for it.
+  bool optional = false;
 };
 
 template <class PubSub>
@@ -85,6 +87,7 @@ std::unique_ptr<Channel> make_channel(const std::string& topic, mw::Participant&
   mw::with_topic(topic, [&](const auto& spec) {
     using PubSub = typename std::decay_t<decltype(spec)>::PubSubType;
     channel = std::make_unique<TypedChannel<PubSub>>(p, topic, spec.monitor_profile, vehicle, w, writer);
+    channel->optional = spec.optional;
   });
   return channel;
 }
@@ -221,7 +224,8 @@ int main(int argc, char** argv) {
                  note.c_str());
     // ComponentStatus "ready" once every channel has matched a writer for 1 s (mw::ReadySettle: the
     // writers' side of the match): a lockstep vehicle whose config lists the recorder in
-    // startup_components waits for it, so no step is missed.
+    // startup_components waits for it, so no step is missed. A topic with an optional writer
+    // (hov/diagnosis: only stacks with the fault detector) is recorded but not waited for.
     mw::NodeStatus status(participant, "recorder", vehicle_id >= 0 ? static_cast<unsigned>(vehicle_id) : 1u, 1.0, 0.1);
     bool announced_ready = false;
     mw::ReadySettle ready_settle(std::chrono::seconds(1));
@@ -240,7 +244,7 @@ int main(int argc, char** argv) {
       writer.flush_if_due();
       if (!announced_ready) {
         announced_ready = ready_settle.ready(
-            std::all_of(channels.begin(), channels.end(), [](const auto& c) { return c->matched() > 0; }));
+            std::all_of(channels.begin(), channels.end(), [](const auto& c) { return c->optional || c->matched() > 0; }));
         if (announced_ready) status.ready();
       }
       status.publish_if_due();
