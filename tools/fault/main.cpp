@@ -344,9 +344,9 @@ int main(int argc, char** argv) {
     const int n = client.thrusters();
     if (*list) {
       // Give the vehicle's state and the health writers' history (transient local, delivered once
-      // each writer is matched) half a second after the last health writer matched (a loaded
-      // machine discovers them one by one), within the timeout.
-      client.settle_health(std::chrono::milliseconds(500), Clock::now() + wait);
+      // the writer's side of each match completes, which trails the reader's by up to a second on a
+      // loaded machine) 1.5 s after the last health writer matched, within the timeout.
+      client.settle_health(std::chrono::milliseconds(1500), Clock::now() + wait);
       print_list(client);
       return 0;
     }
