@@ -22,6 +22,7 @@ bool HandledFaults::take_health(Reader<msg::ThrusterHealthPubSubType>& reader, N
     if (health.silent()) continue;
     const auto i = static_cast<int>(health.thruster());
     if (health.source() == msg::HEALTH_DETECTOR) {
+      if (diagnosis_joined_) continue;  // its hov/diagnosis comes with the wrench of its state
       const msg::MessageHeader& h = health.header();
       if (have_diagnosis_ && h.source_incarnation() == diagnosis_incarnation_ && h.source_sequence() < diagnosis_sequence_) {
         continue;  // the detector has said something newer on hov/diagnosis

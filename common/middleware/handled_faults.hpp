@@ -33,6 +33,11 @@ class HandledFaults {
   bool take_health(Reader<msg::ThrusterHealthPubSubType>& reader, NodeStatus& status, const NodeLimits& limits);
   /// A detector's diagnosis (validated by the caller's mw::Input). True if handled() changed.
   bool take_diagnosis(const msg::FaultDiagnosis& diagnosis);
+  /// Lockstep with the detector: the diagnosis of state k is joined with wrench k, so the
+  /// detector's health samples (written at state k, arriving while wrench k is awaited) are taken
+  /// and counted but not applied: applied at once, they were acknowledged under the previous step's
+  /// header, which the monitor recorded as that step's diagnosis (one step early).
+  void set_diagnosis_joined(bool joined) { diagnosis_joined_ = joined; }
 
   const ThrusterVector& handled() const { return handled_; }
   const ThrusterVector& reported() const { return reported_; }
@@ -44,7 +49,7 @@ class HandledFaults {
   bool update();
 
   ThrusterVector reported_, diagnosed_, handled_;
-  bool have_diagnosis_ = false;
+  bool have_diagnosis_ = false, diagnosis_joined_ = false;
   std::uint64_t diagnosis_incarnation_ = 0, diagnosis_sequence_ = 0;
 };
 

@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
     spdlog::info("{} thrusters, method {}", n, alloc::to_string(scenario.allocator.method));
 
     mw::HandledFaults faults(n);
+    faults.set_diagnosis_joined(join_diagnosis);
     msg::ThrusterCommand command;
     command.vehicle_id(app.vehicle_id());
     command.thrust(std::vector<double>(static_cast<std::size_t>(n), 0.0));
@@ -126,7 +127,11 @@ int main(int argc, char** argv) {
       if (join_diagnosis) {  // the detector's diagnosis of state k, before wrench k is allocated
         const std::uint64_t k = wrench.header().source_sequence();
         if (diagnosis_in.wait_for_sequence(k, std::chrono::steady_clock::now() + app.step_wait())) {
-          if (faults.take_diagnosis(diagnosis_in.latest())) apply_faults();
+          // No acknowledgement of its own (nobody waits for one): status k below carries it.
+          if (faults.take_diagnosis(diagnosis_in.latest())) {
+            allocator.set_efficiency(faults.handled());
+            faults.to_status(allocation);
+          }
         } else {
           status.input_missing("no diagnosis of the state within lockstep_timeout: the last one stands");
         }
