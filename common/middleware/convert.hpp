@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "fdi/thruster_diagnosis.hpp"
 #include "hov_msgs.h"
 #include "reference/reference.hpp"
 #include "sim/fault_state.hpp"
@@ -71,6 +72,15 @@ inline const char* to_string(msg::ThrusterVerdict verdict) {
     case msg::VERDICT_FAULTY: return "faulty";
   }
   return "invalid";
+}
+
+inline msg::ThrusterVerdict to_message(fdi::ThrusterVerdict verdict) {
+  switch (verdict) {
+    case fdi::ThrusterVerdict::healthy: return msg::VERDICT_HEALTHY;
+    case fdi::ThrusterVerdict::faulty: return msg::VERDICT_FAULTY;
+    case fdi::ThrusterVerdict::unknown: break;
+  }
+  return msg::VERDICT_UNKNOWN;
 }
 
 inline sim::ThrusterFault to_fault(const msg::ThrusterHealth& health) {

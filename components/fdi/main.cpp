@@ -108,9 +108,7 @@ int main(int argc, char** argv) {
         const auto u = static_cast<std::size_t>(i);
         diagnosis.estimated_efficiency()[u] = d.efficiency;
         diagnosis.standard_error()[u] = d.std;
-        diagnosis.verdict()[u] = d.verdict == fdi::ThrusterVerdict::faulty    ? msg::VERDICT_FAULTY
-                                 : d.verdict == fdi::ThrusterVerdict::healthy ? msg::VERDICT_HEALTHY
-                                                                              : msg::VERDICT_UNKNOWN;
+        diagnosis.verdict()[u] = mw::to_message(d.verdict);
         diagnosis.diagnosed_efficiency()[u] = d.verdict == fdi::ThrusterVerdict::faulty ? d.reported : 1.0;
       }
       mw::to_array(diagnoser.bias(), diagnosis.bias());

@@ -54,11 +54,9 @@ TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
   const std::string d = std::to_string(domain);
   const auto dir = hov::test::temp_dir("detector_stack");
   DetectorStackRun run(domain, dir, "60");
-  auto& observer = run.observer;
-  auto& launch = run.launch;
-  auto wait_for = [&](const std::function<bool()>& condition, std::chrono::seconds timeout) { return run.wait_for(condition, timeout); };
+  auto& [observer, launch] = run;
   ASSERT_TRUE(launch.running());
-  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= 100; }, 120s)) << launch.err();
+  ASSERT_TRUE(run.wait_for([&] { return observer.latest_sequence() >= 100; }, 120s)) << launch.err();
   // Fault-free so far: the detector told the allocator nothing.
   ASSERT_FALSE(observer.allocations().empty());
   for (double w : observer.allocations().back().handled_efficiency()) ASSERT_EQ(w, 1.0);
@@ -69,7 +67,7 @@ TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
   const std::uint64_t injected = observer.latest_sequence();
 
   // The allocator handles a diagnosis of thrusters 1 and 2 (and of no other).
-  ASSERT_TRUE(wait_for(
+  ASSERT_TRUE(run.wait_for(
       [&] {
         const auto& a = observer.allocations().back();
         return a.handled_efficiency()[0] < 1.0 && a.handled_efficiency()[1] < 1.0;
@@ -83,7 +81,7 @@ TEST(DetectorStack, ASilentFaultAtRunTimeIsFoundAndTheAllocatorFollows) {
   EXPECT_LE(diagnosed - injected, 100u) << "more than 10 s";
   // 10 s after the diagnosis, against the truth (the batch's goal: within 0.05 10 s after the
   // fault; here the fault comes at an arbitrary point of the run, not at 50 s).
-  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= std::max(injected, diagnosed) + 100; }, 60s));
+  ASSERT_TRUE(run.wait_for([&] { return observer.latest_sequence() >= std::max(injected, diagnosed) + 100; }, 60s));
   const auto& handled = observer.allocations().back().handled_efficiency();
   std::printf("10 s after the diagnosis: thrusters 1 and 2 handled at %.3f and %.3f (true 0.6)\n", handled[0], handled[1]);
   EXPECT_NEAR(handled[0], 0.6, 0.05);  // 0.612 and 0.605 when written
@@ -111,28 +109,25 @@ TEST(DetectorStack, AFrozenOrKilledDetectorLeavesItsDiagnosisAndARestartedOneRes
   const std::string d = std::to_string(domain);
   const auto dir = hov::test::temp_dir("detector_restart");
   DetectorStackRun run(domain, dir, "70");
-  auto& observer = run.observer;
-  auto& launch = run.launch;
-  auto wait_for = [&](const std::function<bool()>& condition, std::chrono::seconds timeout) { return run.wait_for(condition, timeout); };
-  auto handled = [&](std::size_t i) { return run.handled(i); };
+  auto& [observer, launch] = run;
   ASSERT_TRUE(launch.running());
-  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= 100; }, 120s)) << launch.err();
+  ASSERT_TRUE(run.wait_for([&] { return observer.latest_sequence() >= 100; }, 120s)) << launch.err();
   hov::test::ToolRun silent = fault_tool(dir, {"--domain", d, "set", "1,2", "0.6", "--silent"});
   ASSERT_EQ(silent.status, 0) << silent.err;
-  ASSERT_TRUE(wait_for([&] { return handled(0) < 1.0 && handled(1) < 1.0; }, 60s)) << launch.err();
+  ASSERT_TRUE(run.wait_for([&] { return run.handled(0) < 1.0 && run.handled(1) < 1.0; }, 60s)) << launch.err();
   const std::size_t diagnosed_at = observer.allocations().size() - 1;
   const std::uint64_t diagnosed = observer.latest_sequence();
 
   const pid_t first = hov::test::current_pid(launch.err(), "fdi");
   ASSERT_GT(first, 0) << launch.err();
   ASSERT_EQ(kill(first, SIGSTOP), 0);
-  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= diagnosed + 30; }, 60s));
+  ASSERT_TRUE(run.wait_for([&] { return observer.latest_sequence() >= diagnosed + 30; }, 60s));
   ASSERT_EQ(kill(first, SIGCONT), 0);
-  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= diagnosed + 60; }, 60s));
+  ASSERT_TRUE(run.wait_for([&] { return observer.latest_sequence() >= diagnosed + 60; }, 60s));
   ASSERT_EQ(kill(first, SIGKILL), 0);
-  ASSERT_TRUE(wait_for([&] { return hov::test::started_pids(launch.err(), "fdi").size() >= 2; }, 60s)) << launch.err();
+  ASSERT_TRUE(run.wait_for([&] { return hov::test::started_pids(launch.err(), "fdi").size() >= 2; }, 60s)) << launch.err();
   const std::uint64_t restarted = observer.latest_sequence();
-  ASSERT_TRUE(wait_for([&] { return observer.latest_sequence() >= restarted + 100; }, 120s));
+  ASSERT_TRUE(run.wait_for([&] { return observer.latest_sequence() >= restarted + 100; }, 120s));
 
   std::size_t checked = 0;
   for (std::size_t k = diagnosed_at; k < observer.allocations().size(); ++k) {
@@ -144,10 +139,10 @@ TEST(DetectorStack, AFrozenOrKilledDetectorLeavesItsDiagnosisAndARestartedOneRes
   }
   std::printf("%zu allocation statuses from the diagnosis (state %llu) through the freeze and the restart (state %llu): "
               "thrusters 1 and 2 handled at %.3f and %.3f at the end\n",
-              checked, static_cast<unsigned long long>(diagnosed), static_cast<unsigned long long>(restarted), handled(0), handled(1));
+              checked, static_cast<unsigned long long>(diagnosed), static_cast<unsigned long long>(restarted), run.handled(0), run.handled(1));
   EXPECT_GT(checked, 150u);
-  EXPECT_NEAR(handled(0), 0.6, 0.15);
-  EXPECT_NEAR(handled(1), 0.6, 0.15);
+  EXPECT_NEAR(run.handled(0), 0.6, 0.15);
+  EXPECT_NEAR(run.handled(1), 0.6, 0.15);
   EXPECT_EQ(launch.wait_exit(120s), 0) << launch.err();
   const std::string log = launch.err();
   EXPECT_NE(log.find("thruster 1 resumed as faulty"), std::string::npos) << log;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hov_msgsPubSubTypes.h"
+#include "middleware/convert.hpp"
 #include "middleware/dds.hpp"
 #include "middleware/step_samples.hpp"
 #include "middleware/topics.hpp"
@@ -41,8 +42,7 @@ Snapshot snapshot(const hov::fdi::ThrusterDiagnoser& d) {
     s.efficiency.push_back(t.efficiency);
     s.std.push_back(t.std);
     s.diagnosed.push_back(faulty ? t.reported : 1.0);
-    s.verdict.push_back(faulty ? msg::VERDICT_FAULTY
-                               : t.verdict == hov::fdi::ThrusterVerdict::healthy ? msg::VERDICT_HEALTHY : msg::VERDICT_UNKNOWN);
+    s.verdict.push_back(hov::mw::to_message(t.verdict));
   }
   return s;
 }
