@@ -16,8 +16,14 @@ option(HOV_WERROR "Treat warnings as errors" OFF)
 option(HOV_TSAN "Build with ThreadSanitizer (not with HOV_SANITIZE); tests run with tests/tsan.supp" OFF)
 option(HOV_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; tools/fuzz.sh)" OFF)
 
-# Every program in <build>/bin, so the launcher finds the components next to itself.
+include(GNUInstallDirs)
+# Every program in <build>/bin, so the launcher finds the components next to itself; the
+# deployable files (deploy/) in <build>/share/hov_ftc, a link, where an installed program finds
+# them (common/core/data_files.hpp): the build tree has the layout of an installation.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(HOV_DATA_SUBDIR ${CMAKE_INSTALL_DATADIR}/${PROJECT_NAME})
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR})
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/deploy ${CMAKE_BINARY_DIR}/${HOV_DATA_SUBDIR} SYMBOLIC)
 
 add_compile_options(-Wall -Wextra)
 if(HOV_WERROR)
@@ -64,6 +70,36 @@ add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(components)
 add_subdirectory(tools)
+
+# cmake --install and the Debian package (cpack -G DEB): the programs (components/ and tools/
+# install theirs) in bin/, the deployable files in share/hov_ftc/ (deploy/ less what a site makes
+# itself, plus the IDL), the documentation in share/doc/hov-ftc/. README.md, "Install".
+install(DIRECTORY deploy/ DESTINATION ${HOV_DATA_SUBDIR}
+        PATTERN security/local EXCLUDE
+        PATTERN netns/*.sh PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+install(DIRECTORY idl/ DESTINATION ${HOV_DATA_SUBDIR}/idl FILES_MATCHING PATTERN *.idl)
+set(HOV_DOC_DIR ${CMAKE_INSTALL_DATADIR}/doc/hov-ftc)   # the Debian package's name
+install(FILES README.md DESTINATION ${HOV_DOC_DIR})
+install(DIRECTORY docs/ DESTINATION ${HOV_DOC_DIR})
+
+set(CPACK_PACKAGE_NAME hov-ftc)
+set(CPACK_PACKAGE_VENDOR "HOV fault-tolerant control project")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Fault-tolerant trajectory tracking for a human-occupied underwater vehicle over Fast DDS")
+set(CPACK_PACKAGE_DESCRIPTION "The control stages of the vehicle (simulator, reference, current observer, QPSO-MPC\nkinematics, adaptive dynamics, fault-tolerant thrust allocation, fault detection) as Fast DDS\nprograms, with the launcher, fault, topic, recording and PKI tools and the deployable files\n(vehicle models, scenarios, stacks, node configs, QoS profiles, the IDL, the security policy).")
+set(CPACK_PACKAGE_CONTACT "HOV FTC maintainers <hov-ftc@localhost>")
+set(CPACK_PACKAGE_INSTALL_DIRECTORY /usr)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION misc)
+# The shared libraries the programs link (Fast DDS 2.9, spdlog, fmt, yaml-cpp, zstd, ...) as
+# dpkg-shlibdeps computes them; the rest is what the scripts and the launcher run.
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "bash, openssl")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "fastdds-tools, iproute2")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "openssh-client, systemd")
+set(CPACK_STRIP_FILES ON)
+set(CPACK_SOURCE_GENERATOR "")
+include(CPack)
 
 if(HOV_BUILD_TESTS)
   enable_testing()

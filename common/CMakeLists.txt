@@ -10,10 +10,12 @@ target_link_libraries(hov_core PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog ZLIB
                                       nlohmann_json::nlohmann_json Boost::headers)
 # Eigen: no run-time allocation checks in release, but keep asserts meaningful in debug builds.
 target_compile_definitions(hov_core PUBLIC EIGEN_MPL2_ONLY)
+# The programs find their data directory (core/data_files.hpp) at ../HOV_DATA_SUBDIR from their own
+# directory: PREFIX/share/hov_ftc when installed, BUILD/share/hov_ftc (a link to deploy/) in a build.
+target_compile_definitions(hov_core PRIVATE HOV_DATA_SUBDIR="${HOV_DATA_SUBDIR}")
 
 # The middleware layer: Fast DDS participants, typed readers and writers from named QoS profiles.
 file(GLOB HOV_MIDDLEWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/middleware/*.cpp)
 add_library(hov_middleware STATIC ${HOV_MIDDLEWARE_SOURCES})
 target_include_directories(hov_middleware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hov_middleware PUBLIC hov_core hov_idl fastrtps fastcdr spdlog::spdlog CLI11::CLI11 Threads::Threads)
-target_compile_definitions(hov_middleware PRIVATE HOV_DEFAULT_PROFILES_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/hov_profiles.xml")

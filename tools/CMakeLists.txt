@@ -21,14 +21,14 @@ foreach(tool_dir ${HOV_TOOL_DIRS})
     if(tool_name IN_LIST HOV_TOOL_LIBRARIES)
       target_link_libraries(hov_${tool_name} PRIVATE hov_${tool_name}_lib)
     endif()
-    target_compile_definitions(hov_${tool_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    install(TARGETS hov_${tool_name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endforeach()
 
-# hov_pki (tools/pki/hov_pki, a bash script: the DDS Security PKI) is copied to bin/ with the
-# repository's path filled in, for its default policy and governance template (deploy/security/).
-# It reads the policy files with hov_pki_policy (tools/pki_policy, built by the loop above), which
-# it finds next to itself in bin/.
-set(HOV_PKI_REPO_DIR ${PROJECT_SOURCE_DIR})
-configure_file(${CMAKE_CURRENT_SOURCE_DIR}/pki/hov_pki ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/hov_pki @ONLY
-               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+# hov_pki (tools/pki/hov_pki, a bash script: the DDS Security PKI) is copied to bin/ and installed
+# beside the programs. It finds its default policy and governance template in the data directory
+# (security/ of ../share/hov_ftc from itself, as the programs do) and reads the policy files with
+# hov_pki_policy (tools/pki_policy, built by the loop above), which it finds next to itself.
+file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/pki/hov_pki DESTINATION ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+     FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+install(PROGRAMS ${CMAKE_CURRENT_SOURCE_DIR}/pki/hov_pki DESTINATION ${CMAKE_INSTALL_BINDIR})

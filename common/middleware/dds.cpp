@@ -11,6 +11,9 @@
 #include <ctime>
 #include <filesystem>
 
+#include "core/config.hpp"
+#include "core/data_files.hpp"
+
 #if defined(__SANITIZE_ADDRESS__)
 // Debian's libfastrtps 2.9.1 deletes an RTPSReader with a mismatched size inside the library
 // (~RTPSReader, allocated as StatisticsReaderImpl), which AddressSanitizer reports as
@@ -35,7 +38,7 @@ std::int64_t wall_time_ns() {
 
 std::string default_profiles_file() {
   if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env != nullptr && *env != '\0') return env;
-  return HOV_DEFAULT_PROFILES_FILE;
+  return (data_dir() / "qos/hov_profiles.xml").string();
 }
 
 namespace {
@@ -48,7 +51,9 @@ constexpr const char* kLoopback = "127.0.0.1";
 constexpr std::uint32_t kPeersPerHost = 32;
 
 void load_profiles(const std::string& profiles_file) {
-  if (!fs::is_regular_file(profiles_file)) throw MiddlewareError(profiles_file + ": QoS profiles file not found");
+  if (const char* why = why_not_a_regular_file(profiles_file)) {
+    throw MiddlewareError(profiles_file + ": the QoS profiles: " + why + " (give --profiles FILE or set FASTRTPS_DEFAULT_PROFILES_FILE; the default is qos/hov_profiles.xml in the data directory " + data_dir().string() + ", " + data_dir_origin() + ")");
+  }
   if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(profiles_file) != ReturnCode_t::RETCODE_OK) {
     throw MiddlewareError(profiles_file + ": cannot parse the QoS profiles (see the XMLPARSER errors above)");
   }

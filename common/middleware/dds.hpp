@@ -48,8 +48,8 @@ class MiddlewareError : public std::runtime_error {
 /// Wall-clock time for the publish_time_ns header field (CLOCK_REALTIME, ns).
 std::int64_t wall_time_ns();
 
-/// The default profiles file: $FASTRTPS_DEFAULT_PROFILES_FILE, else <repo>/deploy/qos/hov_profiles.xml
-/// as installed next to the sources (HOV_DEFAULT_PROFILES_FILE at build time).
+/// The default profiles file: $FASTRTPS_DEFAULT_PROFILES_FILE, else qos/hov_profiles.xml in the
+/// data directory (core/data_files.hpp: $HOV_DATA_DIR, else ../share/hov_ftc from the program).
 std::string default_profiles_file();
 
 /// How a process joins the DDS network (every program's --profiles, --participant-profile,

@@ -328,7 +328,7 @@ TEST(LaunchStackErrors, ComponentMistakesNameTheComponentsKeyAndLine) {
            "components[2].name (line 8): duplicate component name 'a' (also components[0])"},
           {"unknown component key", head + kTwoComponents + "    restrat: always\n",
            "components[1].restrat (line 8): unknown key; known keys here: args, config, enabled, ends_stack, finish, "
-           "host, identity, max_restarts, name, program, restart, restart_delay"},
+           "host, identity, max_restarts, name, program, realtime, restart, restart_delay"},
           {"bad restart", head + kTwoComponents + "    restart: sometimes\n",
            "components[1].restart (line 8): unknown value 'sometimes'; expected one of: never, on-failure, always"},
           {"args not a list", head + kTwoComponents + "    args: --x 1\n",
@@ -1341,6 +1341,73 @@ TEST(LaunchSystemd, EnvironmentValuesEscapeSpecifiersButNotDollars) {
   (void)hov::launch::emit_systemd(s, dir.path("units"));
   const std::string unit = read_text(dir.path("units/local/hov-e-a.service"));
   EXPECT_NE(unit.find("\nEnvironment=\"FASTRTPS_DEFAULT_PROFILES_FILE=/etc/hov 50%%/$q.xml\"\n"), std::string::npos) << unit;
+}
+
+TEST(LaunchSystemd, RealtimeOptionsBecomeTheNodesFlagsAndTheUnitsSchedulingAndLimits) {
+  // `realtime:` once in the stack file: the node gets --cpu/--fifo/--mlockall (after --security,
+  // before the file's args), its unit also CPUAffinity=, CPUSchedulingPolicy=fifo with
+  // CPUSchedulingPriority=, LimitMEMLOCK=infinity; a component without it gets none of them. A
+  // launcher's HOV_DATA_DIR is passed on as FASTRTPS_DEFAULT_PROFILES_FILE is.
+  LaunchDir dir;
+  ScopedEnv profiles("FASTRTPS_DEFAULT_PROFILES_FILE", std::nullopt);
+  ScopedEnv data("HOV_DATA_DIR", dir.str("share"));
+  const Stack s = dir.resolved("rt.yaml", "name: rt\nscenario: scenario.yaml\ncomponents:\n"
+                                          "  - {name: a, program: ./fake_node.sh, realtime: {cpu: 1, fifo: 50, mlockall: true},"
+                                          " args: [--x]}\n"
+                                          "  - {name: b, program: ./fake_node.sh, realtime: {fifo: 98}}\n"
+                                          "  - {name: c, program: ./fake_node.sh}\n");
+  const std::string d = dir.str();
+  EXPECT_EQ(s.program_command(s.components[0]),
+            (std::vector<std::string>{d + "/fake_node.sh", "--scenario", d + "/scenario.yaml", "--domain", "0", "--vehicle-id",
+                                      "1", "--mode", "lockstep", "--log-level", "info", "--cpu", "1", "--fifo", "50",
+                                      "--mlockall", "--x"}));
+  (void)hov::launch::emit_systemd(s, dir.path("units"));
+  EXPECT_EQ(read_text(dir.path("units/local/hov-rt-a.service")),
+            "# Written by hov_launch --emit-systemd from " + d + "/rt.yaml: stack rt, component a on host local (this computer).\n"
+            "[Unit]\n"
+            "Description=HOV stack rt: a on local\n"
+            "PartOf=hov-rt.target\n"
+            "Wants=network-online.target\n"
+            "After=network-online.target\n"
+            "\n"
+            "[Service]\n"
+            "Type=exec\n"
+            "Environment=HOV_DATA_DIR=" + d + "/share\n"
+            "ExecStart=" + d + "/fake_node.sh --scenario " + d + "/scenario.yaml --domain 0 --vehicle-id 1 --mode lockstep "
+            "--log-level info --cpu 1 --fifo 50 --mlockall --x\n"
+            "StandardInput=null\n"
+            "Restart=no\n"
+            "TimeoutStopSec=5s\n"
+            "CPUAffinity=1\n"
+            "CPUSchedulingPolicy=fifo\n"
+            "CPUSchedulingPriority=50\n"
+            "LimitMEMLOCK=infinity\n");
+  const std::string b = read_text(dir.path("units/local/hov-rt-b.service"));
+  EXPECT_NE(b.find("\nTimeoutStopSec=5s\nCPUSchedulingPolicy=fifo\nCPUSchedulingPriority=98\n"), std::string::npos) << b;
+  EXPECT_EQ(b.find("CPUAffinity"), std::string::npos) << b;
+  EXPECT_EQ(b.find("LimitMEMLOCK"), std::string::npos) << b;
+  const std::string c = read_text(dir.path("units/local/hov-rt-c.service"));
+  EXPECT_EQ(c.find("CPU"), std::string::npos) << c;
+  EXPECT_EQ(c.find("Limit"), std::string::npos) << c;
+}
+
+TEST(LaunchStackErrors, RealtimeMistakesNameTheKeyAndTheLine) {
+  // Ranges that make sense: a CPU the node can pin to (0-1023), a SCHED_FIFO priority the node
+  // can raise its control thread above (1-98); a mapping with only these keys.
+  LaunchDir dir;
+  const std::string head = "name: x\nscenario: scenario.yaml\ncomponents:\n  - name: a\n    program: ./fake_node.sh\n";
+  expect_errors(dir, {
+                         {"fifo 99", head + "    realtime: {fifo: 99}\n",
+                          "components[0].realtime.fifo (line 6): value 99 out of range [1, 98]"},
+                         {"fifo 0", head + "    realtime: {fifo: 0}\n",
+                          "components[0].realtime.fifo (line 6): value 0 out of range [1, 98]"},
+                         {"cpu -1", head + "    realtime: {cpu: -1}\n",
+                          "components[0].realtime.cpu (line 6): value -1 out of range [0, 1023]"},
+                         {"misspelt", head + "    realtime: {mlockal: true}\n",
+                          "components[0].realtime.mlockal (line 6): unknown key; known keys here: cpu, fifo, mlockall"},
+                         {"not a mapping", head + "    realtime: 50\n",
+                          "components[0].realtime (line 6): expected a mapping such as {cpu: 1, fifo: 50, mlockall: true}"},
+                     });
 }
 
 TEST(LaunchSystemd, AStackNameUnfitForAUnitNameAndAnUnwritableDirectoryAreErrors) {

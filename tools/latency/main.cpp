@@ -26,10 +26,12 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "core/data_files.hpp"
 #include "core/latency_stats.hpp"
 #include "run.hpp"
 #include "sim/scenario.hpp"
@@ -51,7 +53,7 @@ struct Options {
 };
 
 struct Setup {
-  fs::path bin, source, out;
+  fs::path bin, out;
   std::map<std::string, int> cpu;  // component (and ping / pong) -> CPU
   std::string profile;
   bool hosts = false;
@@ -126,11 +128,36 @@ int host_of(const std::string& component) {
   return component == "kinematics" || component == "dynamics" || component == "allocator" || component == "pong" ? 2 : 1;
 }
 
-std::vector<std::string> realtime_args(const Options& o, const Setup& s, const std::string& component, bool fifo) {
+/// The real-time options of one process: --placement's CPU, --fifo (not for the probe), --mlockall.
+struct Realtime {
+  std::optional<int> cpu;
+  int fifo = 0;
+  bool mlockall = false;
+};
+Realtime realtime_of(const Options& o, const Setup& s, const std::string& component, bool fifo) {
+  Realtime rt;
+  if (auto it = s.cpu.find(component); it != s.cpu.end()) rt.cpu = it->second;
+  if (fifo) rt.fifo = o.fifo;
+  rt.mlockall = o.mlockall;
+  return rt;
+}
+
+/// As the stack file's `realtime:` mapping (empty when there is nothing to set).
+std::string stack_mapping(const Realtime& rt) {
+  std::string mapping;
+  auto add = [&mapping](const std::string& key) { mapping += (mapping.empty() ? "{" : ", ") + key; };
+  if (rt.cpu) add("cpu: " + std::to_string(*rt.cpu));
+  if (rt.fifo > 0) add("fifo: " + std::to_string(rt.fifo));
+  if (rt.mlockall) add("mlockall: true");
+  return mapping.empty() ? mapping : mapping + "}";
+}
+
+/// As the node options of a program started directly (the ping-pong).
+std::vector<std::string> node_options(const Realtime& rt) {
   std::vector<std::string> args;
-  if (auto it = s.cpu.find(component); it != s.cpu.end()) args.insert(args.end(), {"--cpu", std::to_string(it->second)});
-  if (fifo && o.fifo > 0) args.insert(args.end(), {"--fifo", std::to_string(o.fifo)});
-  if (o.mlockall) args.push_back("--mlockall");
+  if (rt.cpu) args.insert(args.end(), {"--cpu", std::to_string(*rt.cpu)});
+  if (rt.fifo > 0) args.insert(args.end(), {"--fifo", std::to_string(rt.fifo)});
+  if (rt.mlockall) args.push_back("--mlockall");
   return args;
 }
 
@@ -168,8 +195,7 @@ fs::path write_stack(const Options& o, const Setup& s, double sim_duration) {
     const std::string name = stage;
     std::vector<std::string> args = {"--participant-profile", s.profile, "--rate", std::to_string(o.rate)};
     // The probe runs with normal scheduling: it must not preempt the stack it measures.
-    const auto rt = realtime_args(o, s, name, name != "latency_probe");
-    args.insert(args.end(), rt.begin(), rt.end());
+    const std::string realtime = stack_mapping(realtime_of(o, s, name, name != "latency_probe"));
     f << "  - name: " << name << "\n";
     if (s.hosts) f << "    host: host" << host_of(name) << "\n";
     if (name == "latency_probe") {
@@ -183,9 +209,10 @@ fs::path write_stack(const Options& o, const Setup& s, double sim_duration) {
         f << "    config: " << vehicle_config.string() << "\n    ends_stack: true\n";
         args.insert(args.end(), {"--duration", duration_text(sim_duration)});
       } else {
-        f << "    config: " << (s.source / "deploy/config" / (name + ".yaml")).string() << "\n";
+        f << "    config: " << hov::data_file(fs::path("config") / (name + ".yaml")).string() << "\n";
       }
     }
+    if (!realtime.empty()) f << "    realtime: " << realtime << "\n";
     f << "    args: " << yaml_list(args) << "\n";
   }
   if (!f) fail("cannot write " + file.string());
@@ -215,7 +242,7 @@ Baseline run_baseline(const Options& o, const Setup& s) {
   auto command = [&](const std::string& role) {
     std::vector<std::string> argv = {(s.bin / "hov_pingpong").string(), role, "--domain", domain, "--participant-profile", s.profile,
                                      "--rate", std::to_string(o.rate)};
-    const auto rt = realtime_args(o, s, role, true);
+    const auto rt = node_options(realtime_of(o, s, role, true));
     argv.insert(argv.end(), rt.begin(), rt.end());
     return on_host(o, s, role, argv);
   };
@@ -359,8 +386,8 @@ int parse_options(int argc, char** argv, Options& o) {
                "The probe reads hov/state only: end-to-end and the vehicle's figures, without the probe's load on "
                "the other topics (no hops)");
   app.add_flag("--load", o.load, "Load both CPUs with stress-ng --cpu 2 during the run");
-  app.add_option("--scenario", o.scenario, "Scenario (default deploy/scenarios/f_qp_mpc_exact.yaml: exact QP-MPC, "
-                                           "exact allocation)");
+  app.add_option("--scenario", o.scenario, "Scenario (default scenarios/f_qp_mpc_exact.yaml of the data directory, "
+                                           "share/hov_ftc: exact QP-MPC, exact allocation)");
   app.add_option("--baseline", o.baseline, "on: ping-pong first; off; only: no stack")->check(CLI::IsMember({"on", "off", "only"}));
   app.add_option("--baseline-duration", o.baseline_duration, "Baseline pings (s at --rate; default min(duration, 30))")
       ->check(CLI::Range(0.0, 86400.0));
@@ -382,8 +409,7 @@ int parse_options(int argc, char** argv, Options& o) {
 Setup make_setup(Options& o) {
   Setup s;
   s.bin = fs::canonical("/proc/self/exe").parent_path();
-  s.source = HOV_SOURCE_DIR;
-  if (o.scenario.empty()) o.scenario = (s.source / "deploy/scenarios/f_qp_mpc_exact.yaml").string();
+  if (o.scenario.empty()) o.scenario = hov::data_file("scenarios/f_qp_mpc_exact.yaml").string();
   if (o.out.empty()) {
     char stamp[32];
     const std::time_t now = std::time(nullptr);
@@ -403,7 +429,7 @@ Setup make_setup(Options& o) {
 /// --transport hosts: the two test hosts (removed by clean_up()); --load: stress-ng on both CPUs.
 void prepare_machine(const Options& o, const Setup& s) {
   if (s.hosts && geteuid() != 0) fail("--transport hosts makes network namespaces: run as root");
-  const std::string netns_script = (s.source / "deploy/netns/test_hosts.sh").string();
+  const std::string netns_script = hov::data_file("netns/test_hosts.sh").string();
   const std::string hosts_log = (s.out / "hosts.log").string();
   if (s.hosts) {
     g_cleanups.push_back([netns_script, prefix = o.netns_prefix, hosts_log] {

@@ -37,7 +37,7 @@ std::vector<std::pair<std::string, std::string>> read_paths(const ConfigNode& ho
   std::vector<std::pair<std::string, std::string>> out;
   const auto paths = host.optional_child("paths");
   if (!paths) return out;
-  if (!paths->is_map()) host.fail("paths", "expected a mapping of local path prefixes to remote ones, e.g. {/work/main: /opt/hov}");
+  if (!paths->is_map()) host.fail("paths", "expected a mapping of local path prefixes to remote ones, e.g. {/home/hov/hov: /opt/hov}");
   for (const auto& local : map_keys(raw["paths"])) {
     const std::string remote = paths->get_string(local);
     if (local.empty() || local.front() != '/') paths->fail(local, "expected an absolute local path prefix, got '" + local + "'");
@@ -179,7 +179,7 @@ std::vector<std::string> rewrite_paths(const Host& host, std::vector<std::string
 
 std::vector<std::string> forwarded_environment(const Host& host) {
   std::vector<std::string> out;
-  for (const char* name : {"FASTRTPS_DEFAULT_PROFILES_FILE"}) {
+  for (const char* name : {"FASTRTPS_DEFAULT_PROFILES_FILE", "HOV_DATA_DIR"}) {
     const char* value = std::getenv(name);
     if (value == nullptr || *value == '\0') continue;
     out.push_back(std::string(name) + "=" + rewrite_path(host, absolute_normal(value).string()));

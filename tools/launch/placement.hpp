@@ -39,7 +39,7 @@ std::string rewrite_path(const Host& host, const std::string& arg);
 std::vector<std::string> rewrite_paths(const Host& host, std::vector<std::string> argv);
 
 /// The environment a component gets from the launcher that must be passed on explicitly where it
-/// is not inherited (over ssh, in a systemd unit): FASTRTPS_DEFAULT_PROFILES_FILE when set, made
+/// is not inherited (over ssh, in a systemd unit): FASTRTPS_DEFAULT_PROFILES_FILE and HOV_DATA_DIR when set, made
 /// absolute and rewritten for the host. "NAME=VALUE" strings.
 std::vector<std::string> forwarded_environment(const Host& host);
 

@@ -36,6 +36,20 @@ fs::path existing_file(const ConfigNode& node, const std::string& key) {
   return p;
 }
 
+RealtimeOptions read_realtime(const ConfigNode& component) {
+  RealtimeOptions rt;
+  const auto node = component.optional_child("realtime");
+  if (!node) return rt;
+  if (!node->is_map()) node->fail("", "expected a mapping such as {cpu: 1, fifo: 50, mlockall: true}");
+  // Absent keys give the fallbacks (-1: no pinning, 0: normal scheduling); present ones are checked.
+  if (const int cpu = node->get_int("cpu", -1, 0, 1023); cpu >= 0) rt.cpu = cpu;
+  // The node runs its control thread one priority above the middleware's threads: at most 98 + 1.
+  rt.fifo = node->get_int("fifo", 0, 1, 98);
+  rt.mlockall = node->get_bool("mlockall", false);
+  node->finish();
+  return rt;
+}
+
 ComponentSpec read_component(const ConfigNode& node, const YAML::Node& raw, const std::vector<Host>& hosts) {
   ComponentSpec c;
   c.where = node.where();
@@ -48,6 +62,7 @@ ComponentSpec read_component(const ConfigNode& node, const YAML::Node& raw, cons
   if (c.program.empty()) node.fail("program", "empty program");
   if (node.optional_child("config")) c.config = existing_file(node, "config");  // "config:" alone is an error
   c.args = read_strings(node, raw, "args", "[\"--csv\", \"out.csv\"]");
+  c.realtime = read_realtime(node);
   const std::string restart = node.get_choice("restart", "never", {"never", "on-failure", "always"});
   c.restart = restart == "always" ? Restart::always : restart == "on-failure" ? Restart::on_failure : Restart::never;
   c.max_restarts = node.get_int("max_restarts", 3, 0, 1000000);
@@ -101,6 +116,9 @@ std::vector<std::string> Stack::program_command(const ComponentSpec& c) const {
     append(interface_args(host_of(c)));
     append(discovery_client_args(*this));
     append(security_args(*this, c));
+    if (c.realtime.cpu) argv.insert(argv.end(), {"--cpu", std::to_string(*c.realtime.cpu)});
+    if (c.realtime.fifo > 0) argv.insert(argv.end(), {"--fifo", std::to_string(c.realtime.fifo)});
+    if (c.realtime.mlockall) argv.push_back("--mlockall");
   }
   append(c.args);
   return argv;

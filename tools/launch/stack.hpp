@@ -42,12 +42,23 @@ struct DiscoveryServer {
   int port = 11811;
 };
 
+/// A component's `realtime:` mapping: what the node's --cpu, --fifo and --mlockall do
+/// (middleware/node_app.hpp), given once so that a systemd unit can also set them
+/// (CPUAffinity=, CPUSchedulingPolicy=fifo and CPUSchedulingPriority=, LimitMEMLOCK=infinity).
+struct RealtimeOptions {
+  std::optional<int> cpu;  ///< pin the process to this CPU (0-1023)
+  int fifo = 0;            ///< SCHED_FIFO priority 1-98 (the node's control thread runs one above); 0: normal
+  bool mlockall = false;   ///< lock the process's memory
+  bool any() const { return cpu.has_value() || fifo > 0 || mlockall; }
+};
+
 struct ComponentSpec {
   std::string name;
   std::string program;                         ///< as written in the file
   std::filesystem::path program_path;          ///< absolute; set by resolve_programs()
   std::optional<std::filesystem::path> config; ///< absolute
   std::vector<std::string> args;               ///< from the file, then the --arg values
+  RealtimeOptions realtime;                    ///< `realtime:`; not for discovery servers
   Restart restart = Restart::never;
   int max_restarts = 3;
   double restart_delay = 1.0;
@@ -94,7 +105,8 @@ struct Stack {
   bool has_hosts() const { return hosts.size() > 1; }
   /// What runs on the component's host, with local paths and no ip netns / ssh wrapper (argv[0]
   /// is the resolved program path): the program, the node options (--scenario ... --log-level),
-  /// --interface, --discovery-server..., --security, then the file's args and the --arg values.
+  /// --interface, --discovery-server..., --security, the `realtime:` options (--cpu, --fifo,
+  /// --mlockall), then the file's args and the --arg values.
   /// A discovery server: fast-discovery-server -i ID -l ADDRESS -p PORT, then its --arg values.
   std::vector<std::string> program_command(const ComponentSpec& component) const;
   /// The argument vector the launcher executes: program_command() wrapped for the host

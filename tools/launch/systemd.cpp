@@ -111,6 +111,14 @@ std::string service_text(const Stack& stack, const ComponentSpec& c, const std::
     << "Restart=" << restart_value(c.restart) << "\n";
   if (c.restart != Restart::never) u << "RestartSec=" << timespan(c.restart_delay) << "\n";
   u << "TimeoutStopSec=" << timespan(stack.stop_timeout) << "\n";
+  // `realtime:` set by systemd before the program starts (the node repeats it from its arguments,
+  // which also raise its control thread one priority above the middleware's threads).
+  if (c.realtime.cpu) u << "CPUAffinity=" << *c.realtime.cpu << "\n";
+  if (c.realtime.fifo > 0) {
+    u << "CPUSchedulingPolicy=fifo\n"
+      << "CPUSchedulingPriority=" << c.realtime.fifo << "\n";
+  }
+  if (c.realtime.mlockall) u << "LimitMEMLOCK=infinity\n";
   return u.str();
 }
 
