@@ -77,6 +77,16 @@ add_test(NAME record_no_overwrite
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/record_no_overwrite.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 57)
 set_tests_properties(record_no_overwrite PROPERTIES LABELS cli ENVIRONMENT "${HOV_DDS_TEST_ENV}" TIMEOUT 120)
 
+# The Debian package (cpack -G DEB), built once (fixture hov_package), then used from an extracted
+# copy (DDS domain 222) and, as root, installed into a throw-away root on three test hosts
+# (domain 223, test hosts hpk1-3 on 10.77.98.0/24): tests/cli/package_test.sh.
+add_test(NAME package_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} 0 build)
+set_tests_properties(package_build PROPERTIES LABELS cli TIMEOUT 300 FIXTURES_SETUP hov_package)
+add_test(NAME package_extracted COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} 222 extracted)
+add_test(NAME package_installed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} 223 installed)
+set_tests_properties(package_extracted package_installed PROPERTIES LABELS "cli;dds" TIMEOUT 600 FIXTURES_REQUIRED hov_package
+                     SKIP_RETURN_CODE 77)
+
 # --- launcher tests ---
 # The library (stack files, commands, hosts, discovery, security, systemd units) is tested by
 # tests/unit/launch_test.cpp; here hov_launch itself, with fake components

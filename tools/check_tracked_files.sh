@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Fails (exit 1) when the repository tracks what must not be committed: a file over 1 MB that is
-# not test data (tests/data/), a core dump (core, core.N, vgcore.N) or a recording (*.mcap).
+# not test data (tests/data/), a core dump (core, core.N, vgcore.N) or a recording (*.mcap); or
+# when its .gitignore would keep a new source file (.cpp, .hpp, .h, .sh, .idl) out of a directory
+# that holds tracked files (as a rule "core" for core dumps once ignored all of common/core/).
 # Usage: tools/check_tracked_files.sh [REPOSITORY]   (default: this checkout; exit 77 if not a git checkout)
 set -euo pipefail
 if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
@@ -35,5 +37,15 @@ while IFS= read -r -d '' path; do
     status=1
   fi
 done < <(git -C "$repo" ls-files -z)
-if [ "$status" = 0 ]; then echo "tracked files: no core dump, recording or file over 1 MB outside tests/data/"; fi
+# A new source file in every directory of tracked files, asked of the ignore rules (nothing is
+# written): one line per directory, with the rule that ignores it.
+while IFS=$'\t' read -r rule dir; do
+  echo "ignored source directory: new source files in $dir/ would not be committed (rule $rule)" >&2
+  status=1
+done < <(git -C "$repo" ls-files -z | xargs -0 -r -n1 dirname | sort -u |
+           while IFS= read -r dir; do
+             for ext in cpp hpp h sh idl; do printf '%s/new_source_file.%s\n' "$dir" "$ext"; done
+           done | sed 's|^\./||' | git -C "$repo" check-ignore --no-index -v --stdin 2>/dev/null |
+           awk -F'\t' '{ split($1, r, ":"); d = $2; sub(/\/[^\/]*$/, "", d); print r[1] ":" r[2] " \"" r[3] "\"\t" d }' | sort -u)
+if [ "$status" = 0 ]; then echo "tracked files: no core dump, recording or file over 1 MB outside tests/data/; no source directory ignored"; fi
 exit $status

@@ -49,6 +49,14 @@ if [ $status -ne 1 ] || ! grep -qF "deadline_periods" <<<"$out"; then
 else
   echo "ok   config out of range: $out"
 fi
+# No profiles file given and none in the data directory (HOV_DATA_DIR pointing nowhere): exit 2
+# (a middleware error), the path it looked for and how to give one.
+out="$(env -u FASTRTPS_DEFAULT_PROFILES_FILE HOV_DATA_DIR="$tmp/nowhere" "$bin/hov_observer" --scenario "$scenario" --domain "$domain" 2>&1)"; status=$?
+if [ $status -ne 2 ] || ! grep -qF "$tmp/nowhere/qos/hov_profiles.xml: the QoS profiles: cannot open file (no such file) (give --profiles FILE or set FASTRTPS_DEFAULT_PROFILES_FILE; the default is qos/hov_profiles.xml in the data directory $tmp/nowhere, \$HOV_DATA_DIR)" <<<"$out"; then
+  fail "no profiles in the data directory (status $status)" "$out"
+else
+  echo "ok   no profiles in the data directory: $out"
+fi
 # --rate is a real-time option: refused in lockstep, with the reason.
 out="$("$bin/hov_observer" --scenario "$scenario" --rate 100 --domain "$domain" 2>&1)"; status=$?
 if [ $status -ne 1 ] || ! grep -qF -- "--rate needs --mode realtime" <<<"$out"; then

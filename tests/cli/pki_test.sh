@@ -52,6 +52,12 @@ check "init --help names the default policy of the repository" grep -qF "$policy
 # The unconfigured script in the source tree finds the repository relative to itself.
 check "tools/pki/hov_pki (source) finds the default policy" grep -qF "$(cd "$root" && pwd)/deploy/security/policy.yaml" \
   <<<"$(bash "$root/tools/pki/hov_pki" init --help)"
+# HOV_DATA_DIR names the data directory (an installed hov_pki finds ../share/hov_ftc itself, tests/cli/package_test.sh).
+check "HOV_DATA_DIR: its security/policy.yaml is the default" grep -qF "$(cd "$root/deploy" && pwd -P)/security/policy.yaml" \
+  <<<"$(HOV_DATA_DIR="$root/deploy" "$pki" init --help)"
+out="$(HOV_DATA_DIR="$tmp/nowhere" "$pki" init "$tmp/nodata" 2>&1)"; st=$?
+check "HOV_DATA_DIR without a policy: exit 1, what was tried" test "$st" = 1 -a \
+  "$out" = "hov_pki: cannot find the data directory (tried $tmp/nowhere; set HOV_DATA_DIR) for security/policy.yaml; give --policy FILE"
 "$pki" frobnicate >/dev/null 2>&1; st=$?; check "unknown command: exit 2" test "$st" = 2
 check "--help names the policy reader" grep -qF 'hov_pki_policy' <<<"$("$pki" --help)"
 
@@ -311,7 +317,8 @@ check "... intruder is the policy's now" grep -qx 'intruder: \[hov/wrench, hov/c
 # --- hov_pki finds hov_pki_policy next to itself, or by $HOV_PKI_POLICY ---
 mkdir -p "$tmp/lonely"
 cp "$pki" "$tmp/lonely/hov_pki"
-out="$("$tmp/lonely/hov_pki" init "$tmp/fresh" 2>&1)"; st=$?
+# (HOV_DATA_DIR: a copy on its own has no data directory beside it either.)
+out="$(HOV_DATA_DIR="$root/deploy" "$tmp/lonely/hov_pki" init "$tmp/fresh" 2>&1)"; st=$?
 check "without hov_pki_policy next to it, init says where it looked and how to build it (exit $st)" test "$st" = 1 -a \
   "$out" = "hov_pki: $tmp/lonely/hov_pki_policy: not found: hov_pki reads its policy files with this program (build it: ninja -C BUILD hov_pki_policy, which puts it next to BUILD/bin/hov_pki), or set HOV_PKI_POLICY to its path"
 check "... and creates nothing" test ! -e "$tmp/fresh"

@@ -23,20 +23,28 @@ echo x > "$repo/sub/core.1234"
 echo x > "$repo/run.mcap"
 echo x > "$repo/score"          # ends in "core" but is no core dump
 echo x > "$repo/core.yaml"      # neither
+# A .gitignore whose core-dump rule also ignores new sources of a tracked directory lib/core/.
+printf 'core\n' > "$repo/.gitignore"
+mkdir -p "$repo/lib/core" "$repo/lib/other"
+echo x > "$repo/lib/core/a.cpp"
+echo x > "$repo/lib/other/b.cpp"
 git -C "$repo" add -f . > /dev/null
 git -C "$repo" commit -qm fixture
 
 out=$(bash "$check" "$repo" 2>&1); rc=$?
 [ "$rc" = 1 ] || fail "expected exit 1 on the fixture, got $rc: $out"
 for expected in "tracked file over 1 MB: sub/big.bin (2000000 bytes" "tracked core dump: core" \
-                "tracked core dump: sub/core.1234" "tracked recording: run.mcap"; do
+                "tracked core dump: sub/core.1234" "tracked recording: run.mcap" \
+                'ignored source directory: new source files in lib/core/ would not be committed (rule .gitignore:1 "core")'; do
   grep -qF "$expected" <<< "$out" || fail "missing '$expected' in: $out"
 done
-for unexpected in big_fixture exactly_1MiB score core.yaml; do
+for unexpected in big_fixture exactly_1MiB score core.yaml lib/other; do
   grep -qF "$unexpected" <<< "$out" && fail "'$unexpected' reported: $out"
 done
 
 git -C "$repo" rm -q --cached core sub/core.1234 run.mcap sub/big.bin
+printf 'core\n!lib/core/\n' > "$repo/.gitignore"
+git -C "$repo" add .gitignore
 git -C "$repo" commit -qm clean
 out=$(bash "$check" "$repo" 2>&1); rc=$?
 [ "$rc" = 0 ] || fail "expected exit 0 once untracked (the files still on disk), got $rc: $out"
