@@ -65,8 +65,10 @@ metrics_table() { grep -vE '^[a-z0-9_]+ *\| ' "$1" | sed -n '/^solve time/q;p' |
 
 # Runs "$@" with an empty environment (PATH for the system's programs only, so the launcher finds
 # the components next to itself or nowhere) and, as root, the source and build trees hidden.
+can_hide=0
+if [ "$(id -u)" = 0 ] && unshare --mount -- mount -t tmpfs -o size=1m probe /mnt >/dev/null 2>&1; then can_hide=1; fi
 hide_trees_and_run() {
-  if [ "$(id -u)" = 0 ] && command -v unshare >/dev/null; then
+  if [ "$can_hide" = 1 ]; then
     unshare --mount -- bash -c '
       for d in "$HIDE_BUILD" "$HIDE_SOURCE"; do [ -d "$d" ] && mount -t tmpfs -o size=1m hidden "$d"; done
       [ -z "$(ls -A "$HIDE_SOURCE")" ] || { echo "FAIL: the source tree is still visible"; exit 99; }
@@ -201,8 +203,8 @@ case_extracted() {
   deb="$(deb_file)"
   mkdir "$root"
   dpkg-deb -x "$deb" "$root"
-  [ "$(id -u)" = 0 ] && echo "     (the source and build trees are hidden by empty tmpfs mounts for every run)" ||
-    echo "note: not root: the source and build trees cannot be hidden; the runs have an empty environment only"
+  [ "$can_hide" = 1 ] && echo "     (the source and build trees are hidden by empty tmpfs mounts for every run)" ||
+    echo "note: no private mount namespace here (not root, or unshare/mount refused): the source and build trees cannot be hidden; the runs have an empty environment only"
   compare_stack_with_in_process "$root" "$root/usr/share/hov_ftc/stacks/paper_a_lockstep.yaml" extracted_lockstep
 
   # Units from the extracted launcher: ExecStart= the extracted programs; netns, ssh, realtime.
@@ -244,6 +246,12 @@ case_extracted() {
 case_installed() {
   if [ "$(id -u)" != 0 ]; then
     echo "skip: installing into a throw-away root (overlay mounts) and making test hosts (network namespaces) need root"
+    exit 77
+  fi
+  mkdir -p "$tmp/probe/upper" "$tmp/probe/work" "$tmp/probe/lower" "$tmp/probe/merged"
+  if ! unshare --mount -- mount -t overlay probe -o "lowerdir=$tmp/probe/lower,upperdir=$tmp/probe/upper,workdir=$tmp/probe/work" \
+       "$tmp/probe/merged" >"$tmp/probe.txt" 2>&1; then
+    echo "skip: no overlay mount in a private mount namespace here, so no throw-away root: $(cat "$tmp/probe.txt")"
     exit 77
   fi
   local deb
