@@ -192,9 +192,20 @@ case_build() {
   fi
   cmp -s "$source_dir/idl/hov_msgs.idl" "$tmp/x/usr/share/hov_ftc/idl/hov_msgs.idl" || fail "idl/hov_msgs.idl not installed"
   [ -f "$tmp/x/usr/share/doc/hov-ftc/DEPLOYMENT.md" ] || fail "no /usr/share/doc/hov-ftc/DEPLOYMENT.md"
-  local leaks
-  leaks="$(grep -rlF -e "$source_dir" -e "$build" "$tmp/x" | sed "s|^$tmp/x||" | paste -sd' ')"
-  [ -z "$leaks" ] && ok "no file of the package names $source_dir or $build" || fail "files naming the source or build tree: $leaks"
+  # A sanitizer build's programs carry their source file names for the sanitizers' reports
+  # (UBSan's and ASan's source locations): there only the other files are checked, and the runs of
+  # the other cases, with the trees hidden, show that nothing is read from them.
+  local leaks sanitized
+  sanitized="$(grep -E '^HOV_(SANITIZE|TSAN|FUZZ):BOOL=ON$' "$build/CMakeCache.txt" | cut -d: -f1 | paste -sd' ')"
+  leaks="$(grep -rlF -e "$source_dir" -e "$build" "$tmp/x" | sed "s|^$tmp/x||" |
+           { if [ -n "$sanitized" ]; then grep -v '^/usr/bin/'; else cat; fi; } | paste -sd' ')"
+  if [ -n "$leaks" ]; then
+    fail "files naming the source or build tree: $leaks"
+  elif [ -n "$sanitized" ]; then
+    ok "no file but the programs names $source_dir or $build (a $sanitized build: its programs name their sources for the sanitizers' reports)"
+  else
+    ok "no file of the package names $source_dir or $build"
+  fi
   finish
 }
 

@@ -2,10 +2,11 @@
 // fault injected at run time is acknowledged by the allocator and tracking stays within bounds;
 // clearing it returns the allocator to the fault-free allocation; bad requests are refused with a
 // clear message and nothing published; a schedule runs on the vehicle's clock. Own DDS domain 67
-// (68: nobody there).
+// (68: nobody there) and 225 (a slow vehicle for the list).
 #include <gtest/gtest.h>
 
 #include <regex>
+#include <thread>
 
 #include "allocation/allocator.hpp"
 #include "middleware/convert.hpp"
@@ -171,6 +172,44 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
   EXPECT_NE(log.find("thruster 1: efficiency 1 -> 0.6"), std::string::npos);
   EXPECT_NE(log.find("thruster 5: efficiency 1 -> 0"), std::string::npos);
   EXPECT_NE(log.find("thruster 1: efficiency 0.6 -> 1"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FaultTool, ListWaitsForTheVehiclesStateAndShowsWhatItApplies) {
+  // Before: `list` printed once the allocator was heard and the health writers had settled
+  // (1.5 s), whether or not a state had come: under AddressSanitizer's load the full suite once
+  // printed "-" for what the vehicle applies. Here the vehicle's first state comes 4 s after the
+  // list starts (an allocator status at once): the list must wait for it and show thruster 2 at
+  // 0.700 applied (a silent fault: handled 1.000, applied 0.700).
+  const int domain = 225;
+  const auto dir = hov::test::temp_dir("fault_list_slow_vehicle");
+  hov::mw::Participant stub(domain);
+  hov::mw::Writer<hov::msg::AllocationStatusPubSubType> allocation(stub, hov::mw::topic::allocation_status);
+  hov::mw::Writer<hov::msg::VehicleStatePubSubType> state(stub, hov::mw::topic::state);
+  std::atomic<bool> done{false};
+  std::thread vehicle([&] {
+    hov::msg::AllocationStatus a;
+    a.vehicle_id(1);
+    a.handled_efficiency(std::vector<double>(6, 1.0));
+    a.reported_efficiency(std::vector<double>(6, 1.0));
+    a.diagnosed_efficiency(std::vector<double>(6, 1.0));
+    hov::msg::VehicleState st;
+    st.vehicle_id(1);
+    st.thrust_applied(std::vector<double>(6, 0.0));
+    st.true_efficiency({1.0, 0.7, 1.0, 1.0, 1.0, 1.0});
+    const auto start = std::chrono::steady_clock::now();
+    while (!done) {
+      allocation.write(a);
+      if (std::chrono::steady_clock::now() - start > 4s) state.write(st);
+      std::this_thread::sleep_for(100ms);
+    }
+  });
+  hov::test::ToolRun list = fault_tool(dir, {"--domain", std::to_string(domain), "--timeout", "20", "list"});
+  done = true;
+  vehicle.join();
+  ASSERT_EQ(list.status, 0) << list.err;
+  EXPECT_TRUE(std::regex_search(list.out, std::regex("\\n2 +1\\.000 +0\\.700 +- +fault\\n"))) << list.out;
+  EXPECT_TRUE(std::regex_search(list.out, std::regex("\\n1 +1\\.000 +1\\.000 +-\\n"))) << list.out;
   std::filesystem::remove_all(dir);
 }
 

@@ -83,6 +83,14 @@ class FaultClient {
       }
     }
   }
+  /// Waits for a vehicle state while a state writer is matched (or until `until`): a list printed
+  /// before the vehicle's first state arrives would say "-" for what the vehicle applies.
+  void wait_for_state(Clock::time_point until) {
+    while (Clock::now() < until && !state_ && state_in_.matched() > 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      drain();
+    }
+  }
   /// Takes what arrived on the status topics; keeps the latest of each.
   void drain() {
     msg::AllocationStatus a;
@@ -347,6 +355,7 @@ int main(int argc, char** argv) {
       // the writer's side of each match completes, which trails the reader's by up to a second on a
       // loaded machine) 1.5 s after the last health writer matched, within the timeout.
       client.settle_health(std::chrono::milliseconds(1500), Clock::now() + wait);
+      client.wait_for_state(Clock::now() + wait);
       print_list(client);
       return 0;
     }
