@@ -1,5 +1,5 @@
 // Issue 6: the latency trace on the middleware's hot path, and the latency harness end to end.
-// DDS domains 120 and 121 (the harness's stack and its ping-pong baseline) and 122.
+// DDS domains 120, 121 and 122 (the harness's stack, its ping-pong baseline and ddsperf's) and 123.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -35,7 +35,7 @@ bool wait_until(const std::function<bool()>& done, std::chrono::seconds timeout 
 // 28 allocations per InputStamp, 112 per take.) Fast DDS's own write() is counted and printed.
 TEST(LatencyHotPath, TraceWriteAndTakeDoNotAllocateAndKeepTheTrace) {
   mw::ParticipantOptions options;
-  options.domain = 122;
+  options.domain = 123;
   options.profile = "hov_participant_shm";
   mw::Participant participant(options);
   mw::Writer<msg::VehicleStatePubSubType> writer(participant, hov::mw::topic::state, 1.0);
@@ -199,6 +199,18 @@ TEST(LatencyTool, ShortRunGivesACausalTraceAndTheReport) {
   const std::string report = hov::test::read_file(out / "report.txt");
   EXPECT_NE(report.find("end-to-end"), std::string::npos);
   EXPECT_NE(report.find("p50 / ping-pong one-way p50"), std::string::npos);
+  // The raw-DDS baseline (Cyclone DDS's ddsperf, tools/setup.sh installs it): its round trip over
+  // the same seconds, with the message's size, and every hop's ratio to its one-way p50.
+  EXPECT_NE(report.find("raw DDS (Cyclone DDS ddsperf ping-pong, "), std::string::npos) << report;
+  EXPECT_NE(report.find("p50 / ddsperf one-way p50"), std::string::npos) << report;
+  EXPECT_NE(report.find("hov_pingpong round trip p50 "), std::string::npos) << report;
+  EXPECT_NE(summary.find("\"ddsperf\": {\"payload_bytes\": "), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"p50_over_ddsperf_one_way\": "), std::string::npos) << summary;
+  const auto pings_at = summary.find("\"pings\": ");
+  ASSERT_NE(pings_at, std::string::npos) << summary;
+  const long pings = std::stol(summary.substr(pings_at + 9));
+  EXPECT_GE(pings, 90) << "about 2 s at 50 Hz after the warm-up";
+  EXPECT_LE(pings, 160) << summary;
   std::filesystem::remove_all(out);
 }
 

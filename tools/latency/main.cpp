@@ -33,8 +33,10 @@
 
 #include "core/data_files.hpp"
 #include "core/latency_stats.hpp"
+#include "hov_msgsPubSubTypes.h"
 #include "run.hpp"
 #include "sim/scenario.hpp"
+#include "trace/ddsperf.hpp"
 #include "trace/latency_trace.hpp"
 
 namespace fs = std::filesystem;
@@ -47,7 +49,7 @@ const char* const kStages[] = {"latency_probe", "observer", "reference", "kinema
 
 struct Options {
   double rate = 100.0, duration = 20.0, warmup = 2.0, baseline_duration = 0.0, deadline_periods = 2.5;
-  std::string transport = "shm", placement = "free", baseline = "on", out, scenario, netns_prefix = "hlat";
+  std::string transport = "shm", placement = "free", baseline = "on", ddsperf = "on", out, scenario, netns_prefix = "hlat";
   int fifo = 0, domain = 150, subnet = 150;
   bool mlockall = false, load = false, state_only = false;
 };
@@ -57,6 +59,7 @@ struct Setup {
   std::map<std::string, int> cpu;  // component (and ping / pong) -> CPU
   std::string profile;
   bool hosts = false;
+  int thrusters = 8;  // the scenario's: the size of the baselines' message (a VehicleState)
 };
 
 /// What must be undone however the run ends: children to stop, test hosts to remove (last first).
@@ -219,29 +222,38 @@ fs::path write_stack(const Options& o, const Setup& s, double sim_duration) {
   return file;
 }
 
+/// argv run on the component's test host (ip netns exec) with --transport hosts, else as it is.
+std::vector<std::string> in_host(const Options& o, const Setup& s, const std::string& component, std::vector<std::string> argv) {
+  if (!s.hosts) return argv;
+  std::vector<std::string> wrapped = {"ip", "netns", "exec", o.netns_prefix + std::to_string(host_of(component))};
+  wrapped.insert(wrapped.end(), argv.begin(), argv.end());
+  return wrapped;
+}
+
+/// A program of this project on the component's host, restricted to the host's address.
 std::vector<std::string> on_host(const Options& o, const Setup& s, const std::string& component, std::vector<std::string> argv) {
   if (!s.hosts) return argv;
-  const int k = host_of(component);
-  std::vector<std::string> wrapped = {"ip", "netns", "exec", o.netns_prefix + std::to_string(k)};
-  wrapped.insert(wrapped.end(), argv.begin(), argv.end());
-  wrapped.insert(wrapped.end(), {"--interface", "10.77." + std::to_string(o.subnet) + "." + std::to_string(k)});
+  std::vector<std::string> wrapped = in_host(o, s, component, std::move(argv));
+  wrapped.insert(wrapped.end(), {"--interface", "10.77." + std::to_string(o.subnet) + "." + std::to_string(host_of(component))});
   return wrapped;
 }
 
 /// The baseline: pong, then ping for `count` pings after `warmup` ones. Returns the forward (one-way)
 /// and back samples in us.
 struct Baseline {
-  std::vector<double> forward, back, wake;  // us
-  std::size_t lost = 0;                     // pings not answered within their period
+  std::vector<double> forward, back, round_trip, wake;  // us
+  std::size_t lost = 0;                                 // pings not answered within their period
 };
+
+/// The baselines' measured seconds and pings (--baseline-duration, default min(duration, 30)).
+double baseline_seconds(const Options& o) { return o.baseline_duration > 0.0 ? o.baseline_duration : std::min(o.duration, 30.0); }
 Baseline run_baseline(const Options& o, const Setup& s) {
-  const double seconds = o.baseline_duration > 0.0 ? o.baseline_duration : std::min(o.duration, 30.0);
-  const int count = std::max(1, static_cast<int>(std::lround(seconds * o.rate)));
+  const int count = std::max(1, static_cast<int>(std::lround(baseline_seconds(o) * o.rate)));
   const int warmup = static_cast<int>(std::lround(o.warmup * o.rate));
   const std::string domain = std::to_string(o.domain + 1);  // its own domain: no crosstalk with the stack
   auto command = [&](const std::string& role) {
     std::vector<std::string> argv = {(s.bin / "hov_pingpong").string(), role, "--domain", domain, "--participant-profile", s.profile,
-                                     "--rate", std::to_string(o.rate)};
+                                     "--rate", std::to_string(o.rate), "--thrusters", std::to_string(s.thrusters)};
     const auto rt = node_options(realtime_of(o, s, role, true));
     argv.insert(argv.end(), rt.begin(), rt.end());
     return on_host(o, s, role, argv);
@@ -271,10 +283,85 @@ Baseline run_baseline(const Options& o, const Setup& s) {
     std::getline(fields, wake, ',');
     b.forward.push_back(1e-3 * std::stod(fwd));
     b.back.push_back(1e-3 * std::stod(bck));
+    b.round_trip.push_back(1e-3 * std::stod(rtt));
     b.wake.push_back(1e-3 * std::stod(wake));
   }
   b.lost = static_cast<std::size_t>(count) > b.forward.size() ? static_cast<std::size_t>(count) - b.forward.size() : 0;
   return b;
+}
+
+/// The serialized size (CDR, with its encapsulation) of the baselines' message, a VehicleState
+/// with `thrusters` thrusters: the payload ddsperf is given, so that both ping-pongs carry as much.
+std::size_t state_message_bytes(int thrusters) {
+  msg::VehicleState sample;
+  sample.thrust_applied(std::vector<double>(static_cast<std::size_t>(thrusters), 0.0));
+  sample.true_efficiency(std::vector<double>(static_cast<std::size_t>(thrusters), 1.0));
+  msg::VehicleStatePubSubType type;
+  return type.getSerializedSizeProvider(&sample)();
+}
+
+/// The first executable `name` in $PATH; empty when there is none.
+std::string find_in_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path != nullptr ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / name;
+    if (::access(candidate.c_str(), X_OK) == 0 && fs::is_regular_file(candidate)) return candidate.string();
+  }
+  return {};
+}
+
+/// The raw-DDS baseline: Cyclone DDS's ddsperf ping-pong, another implementation on the same
+/// machine in the same run. Pong and ping run where hov_pingpong's do (CPUs, test hosts, SCHED_FIFO
+/// with --fifo), at --rate, with the same payload size, on the domain after hov_pingpong's, for
+/// the warm-up, one second of discovery and the baseline's seconds (plus one); the baseline's
+/// seconds after the warm-up and discovery are kept.
+struct DdsperfRun {
+  std::string not_run;  ///< why it did not run or failed; empty when it ran
+  std::size_t payload_bytes = 0;
+  trace::DdsperfResult result;
+};
+DdsperfRun run_ddsperf(const Options& o, const Setup& s) {
+  DdsperfRun r;
+  const std::string ddsperf = find_in_path("ddsperf");
+  if (ddsperf.empty()) {
+    r.not_run = "ddsperf is not installed (Debian package cyclonedds-tools; tools/setup.sh installs it)";
+    return r;
+  }
+  r.payload_bytes = state_message_bytes(s.thrusters);
+  const double discovery_s = 1.0;
+  // One second more than kept: ddsperf may exit before printing its last second.
+  const int seconds = static_cast<int>(std::ceil(o.warmup + discovery_s + baseline_seconds(o))) + 1;
+  const std::string domain = std::to_string(o.domain + 2);
+  auto command = [&](const std::string& role, int duration, const std::vector<std::string>& mode) {
+    std::vector<std::string> argv;
+    if (auto it = s.cpu.find(role); it != s.cpu.end()) argv = {"taskset", "-c", std::to_string(it->second)};
+    if (o.fifo > 0) argv.insert(argv.end(), {"chrt", "-f", std::to_string(o.fifo)});
+    argv.insert(argv.end(), {ddsperf, "-i", domain, "-D", std::to_string(duration)});
+    argv.insert(argv.end(), mode.begin(), mode.end());
+    return in_host(o, s, role, argv);
+  };
+  std::cout << "raw DDS baseline: Cyclone DDS ddsperf ping-pong, " << r.payload_bytes << " B at " << o.rate << " Hz for "
+            << seconds << " s..." << std::endl;
+  const std::string ping_log = (s.out / "ddsperf_ping.log").string();
+  const pid_t pong = spawn_guarded(command("pong", seconds + 5, {"pong"}), (s.out / "ddsperf_pong.log").string());
+  const int rc = run(command("ping", seconds, {"ping", duration_text(o.rate) + "Hz", "size", std::to_string(r.payload_bytes)}),
+                     ping_log);
+  stop(pong);
+  if (interrupted()) fail("interrupted", 130);
+  std::ifstream in(ping_log);
+  std::stringstream text;
+  text << in.rdbuf();
+  auto measured = trace::parse_ddsperf_ping(text.str(), o.warmup + discovery_s);
+  const auto kept = static_cast<std::size_t>(std::ceil(baseline_seconds(o)));
+  if (measured.size() > kept) measured.resize(kept);
+  r.result = trace::summarise_ddsperf(std::move(measured));
+  if (rc != 0 || r.result.pings == 0) {
+    r.not_run = "ddsperf ping " + (rc != 0 ? "failed (exit " + std::to_string(rc) + ")" : std::string("measured no round trip")) +
+                ": see " + ping_log;
+    std::cerr << "hov_latency: warning: " << r.not_run << '\n';
+  }
+  return r;
 }
 
 std::string json_escape(const std::string& s) {
@@ -395,7 +482,11 @@ int parse_options(int argc, char** argv, Options& o) {
                  "The nodes' deadline in periods, as deploy/config/*.yaml set it (2.5): the threshold of the gaps counted")
       ->check(CLI::Range(1.0, 1000.0));
   app.add_option("--out", o.out, "Output directory (default latency-<transport>-<rate>hz-<time>)");
-  app.add_option("--domain", o.domain, "DDS domain of the stack (the baseline uses the next one)")->check(CLI::Range(0, 231));
+  app.add_option("--ddsperf", o.ddsperf, "on: also Cyclone DDS's ddsperf ping-pong, the raw-DDS baseline (with "
+                                         "--baseline on or only); off")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--domain", o.domain, "DDS domain of the stack (hov_pingpong uses the next one, ddsperf the one after)")
+      ->check(CLI::Range(0, 230));
   app.add_option("--subnet", o.subnet, "--transport hosts: test hosts on 10.77.SUBNET.0/24")->check(CLI::Range(0, 255));
   try {
     app.parse(argc, argv);
@@ -449,12 +540,21 @@ void prepare_machine(const Options& o, const Setup& s) {
 /// The ping-pong baseline's figures (one-way first: the reference of every hop's ratio).
 struct BaselineResult {
   std::vector<trace::Figure> figures;
+  LatencySummary round_trip;  ///< hov_pingpong's round trip (us)
   std::size_t lost = 0;
+  DdsperfRun ddsperf;  ///< not run with --ddsperf off
+  bool ddsperf_ran() const { return ddsperf.not_run.empty() && ddsperf.result.pings > 0; }
 };
 BaselineResult measure_baseline(const Options& o, const Setup& s) {
   BaselineResult result;
+  if (o.ddsperf == "on") {
+    result.ddsperf = run_ddsperf(o, s);
+  } else {
+    result.ddsperf.not_run = "--ddsperf off";
+  }
   Baseline b = run_baseline(o, s);
   result.lost = b.lost;
+  result.round_trip = trace::make_figure(trace::FigureKind::hop, "ping-pong round trip", std::move(b.round_trip)).summary;
   result.figures.push_back(trace::make_figure(trace::FigureKind::hop, "ping-pong one-way", std::move(b.forward)));
   result.figures.push_back(trace::make_figure(trace::FigureKind::hop, "ping-pong reply", std::move(b.back)));
   result.figures.push_back(trace::make_figure(trace::FigureKind::wait, "ping-pong pong", std::move(b.wake)));
@@ -533,16 +633,32 @@ StackResult measure_stack(const Options& o, const Setup& s, const sim::Scenario&
 /// measured, and each component's counters and CPU share.
 void print_report(const Options& o, const Setup& s, const BaselineResult& baseline, const StackResult& stack) {
   const trace::Figure* one_way = baseline.figures.empty() ? nullptr : &baseline.figures.front();
-  std::printf("\n%-34s %8s %9s %9s %9s %9s %9s  %s\n", "figure (us)", "n", "p50", "p90", "p99", "p99.9", "max",
-              one_way ? "p50 / ping-pong one-way p50" : "");
+  const double ddsperf_one_way = baseline.ddsperf_ran() ? baseline.ddsperf.result.one_way_p50_us() : 0.0;
+  if (!baseline.figures.empty()) {
+    const auto& d = baseline.ddsperf;
+    if (baseline.ddsperf_ran()) {
+      std::printf("\nraw DDS (Cyclone DDS ddsperf ping-pong, %zu B at %g Hz, %zu pings in %zu s): round trip p50 %.1f, "
+                  "p90 %.1f, p99 %.1f, max %.1f us (medians of its per-second figures); one-way p50 %.1f us\n",
+                  d.payload_bytes, o.rate, d.result.pings, d.result.seconds.size(), d.result.rtt_p50_us, d.result.rtt_p90_us,
+                  d.result.rtt_p99_us, d.result.rtt_max_us, ddsperf_one_way);
+      std::printf("hov_pingpong round trip p50 %.1f us = %.2f x ddsperf's\n", baseline.round_trip.p50,
+                  baseline.round_trip.p50 / d.result.rtt_p50_us);
+    } else {
+      std::printf("\nraw DDS baseline not measured: %s\n", d.not_run.c_str());
+    }
+  }
+  std::printf("\n%-34s %8s %9s %9s %9s %9s %9s  %s%s\n", "figure (us)", "n", "p50", "p90", "p99", "p99.9", "max",
+              one_way ? "p50 / ping-pong one-way p50" : "", ddsperf_one_way > 0.0 ? "  p50 / ddsperf one-way p50" : "");
   auto row = [&](const trace::Figure& f) {
     std::string label = std::string(trace::to_string(f.kind)) + " " + f.name;
     if (f.kind == trace::FigureKind::end_to_end) label = "end-to-end";
     std::printf("%-34s %8zu %9.1f %9.1f %9.1f %9.1f %9.1f", label.c_str(), f.summary.count, f.summary.p50, f.summary.p90,
                 f.summary.p99, f.summary.p999, f.summary.max);
-    if (one_way && f.kind == trace::FigureKind::hop && one_way->summary.p50 > 0.0) {
-      std::printf("  %.2f", f.summary.p50 / one_way->summary.p50);
+    const bool compared = f.kind == trace::FigureKind::hop || f.kind == trace::FigureKind::end_to_end;
+    if (one_way && compared && one_way->summary.p50 > 0.0) {
+      std::printf("  %27.2f", f.summary.p50 / one_way->summary.p50);
     }
+    if (ddsperf_one_way > 0.0 && compared) std::printf("  %26.2f", f.summary.p50 / ddsperf_one_way);
     std::printf("\n");
   };
   for (const auto& f : baseline.figures) row(f);
@@ -588,7 +704,20 @@ void write_summary(const Options& o, const Setup& s, const BaselineResult& basel
     << "\",\n  \"fifo\": " << o.fifo << ",\n  \"mlockall\": " << (o.mlockall ? "true" : "false")
     << ",\n  \"load\": " << (o.load ? "true" : "false") << ",\n  \"scenario\": \"" << json_escape(o.scenario)
     << "\",\n  \"states\": " << stack.states << ",\n  \"commands_back\": " << stack.commands_back
-    << ",\n  \"deadline_gaps\": " << stack.gaps << ",\n  \"baseline_lost\": " << baseline.lost << ",\n  \"figures\": [";
+    << ",\n  \"deadline_gaps\": " << stack.gaps << ",\n  \"baseline_lost\": " << baseline.lost
+    << ",\n  \"pingpong_round_trip_p50_us\": " << baseline.round_trip.p50;
+  const double ddsperf_one_way = baseline.ddsperf_ran() ? baseline.ddsperf.result.one_way_p50_us() : 0.0;
+  if (baseline.ddsperf_ran()) {
+    const auto& d = baseline.ddsperf;
+    j << ",\n  \"ddsperf\": {\"payload_bytes\": " << d.payload_bytes << ", \"pings\": " << d.result.pings
+      << ", \"seconds\": " << d.result.seconds.size() << ", \"round_trip_p50_us\": " << d.result.rtt_p50_us
+      << ", \"round_trip_p90_us\": " << d.result.rtt_p90_us << ", \"round_trip_p99_us\": " << d.result.rtt_p99_us
+      << ", \"round_trip_max_us\": " << d.result.rtt_max_us << ", \"one_way_p50_us\": " << ddsperf_one_way
+      << ", \"pingpong_round_trip_over_ddsperf\": " << baseline.round_trip.p50 / d.result.rtt_p50_us << "}";
+  } else {
+    j << ",\n  \"ddsperf\": null,\n  \"ddsperf_not_run\": \"" << json_escape(baseline.ddsperf.not_run) << "\"";
+  }
+  j << ",\n  \"figures\": [";
   bool first = true;
   for (const auto* list : {&baseline.figures, &stack.figures}) {
     for (const auto& f : *list) {
@@ -596,9 +725,11 @@ void write_summary(const Options& o, const Setup& s, const BaselineResult& basel
         << "\", \"count\": " << f.summary.count << ", \"p50_us\": " << f.summary.p50 << ", \"p90_us\": " << f.summary.p90
         << ", \"p99_us\": " << f.summary.p99 << ", \"p999_us\": " << f.summary.p999 << ", \"max_us\": " << f.summary.max
         << ", \"mean_us\": " << f.summary.mean;
-      if (one_way && f.kind == trace::FigureKind::hop && &f != one_way && one_way->summary.p50 > 0.0) {
+      const bool compared = f.kind == trace::FigureKind::hop || f.kind == trace::FigureKind::end_to_end;
+      if (one_way && compared && &f != one_way && one_way->summary.p50 > 0.0) {
         j << ", \"p50_over_baseline\": " << f.summary.p50 / one_way->summary.p50;
       }
+      if (ddsperf_one_way > 0.0 && compared) j << ", \"p50_over_ddsperf_one_way\": " << f.summary.p50 / ddsperf_one_way;
       j << "}";
       first = false;
     }
@@ -619,13 +750,15 @@ void write_summary(const Options& o, const Setup& s, const BaselineResult& basel
 int run_main(int argc, char** argv) {
   Options o;
   if (const int rc = parse_options(argc, argv, o); rc >= 0) return rc;
-  const Setup s = make_setup(o);
+  Setup setup = make_setup(o);
   sim::Scenario scenario;
   try {
     scenario = sim::Scenario::load(o.scenario);
   } catch (const std::exception& e) {
     fail(e.what());
   }
+  setup.thrusters = scenario.thrusters.size();
+  const Setup& s = setup;
   install_interrupt_handler();
   prepare_machine(o, s);
   const BaselineResult baseline = o.baseline != "off" ? measure_baseline(o, s) : BaselineResult{};
@@ -637,7 +770,8 @@ int run_main(int argc, char** argv) {
   write_summary(o, s, baseline, stack);
   write_histogram(s, stack.figures, baseline.figures.empty() ? nullptr : &baseline.figures.front());
   std::string written;
-  for (const char* name : {"summary.json", "samples.csv", "histogram.png", "pingpong.csv", "trace.csv", "components.csv", "stack.yaml"}) {
+  for (const char* name : {"summary.json", "samples.csv", "histogram.png", "pingpong.csv", "ddsperf_ping.log", "trace.csv",
+                           "components.csv", "stack.yaml"}) {
     if (fs::exists(s.out / name)) written += std::string(written.empty() ? "" : ",") + name;
   }
   std::printf("\nwritten: %s/{%s,*.log}\n", s.out.c_str(), written.c_str());
