@@ -5,6 +5,7 @@
 // (68: nobody there) and 225 (a slow vehicle for the list).
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <regex>
 #include <thread>
 
@@ -177,30 +178,36 @@ TEST(FaultTool, PaperFaultAtRunTimeIsAcknowledgedTrackedAndCleared) {
 
 TEST(FaultTool, ListWaitsForTheVehiclesStateAndShowsWhatItApplies) {
   // Before: `list` printed once the allocator was heard and the health writers had settled
-  // (1.5 s), whether or not a state had come: under AddressSanitizer's load the full suite once
-  // printed "-" for what the vehicle applies. Here the vehicle's first state comes 4 s after the
-  // list starts (an allocator status at once): the list must wait for it and show thruster 2 at
-  // 0.700 applied (a silent fault: handled 1.000, applied 0.700).
+  // (1.5 s), whether or not the vehicle had been discovered: under AddressSanitizer's load the full
+  // suite printed "-" for what the vehicle applies. Here the vehicle's state writer appears 4 s
+  // after the list starts, while the allocator's status (at once) names the vehicle's incarnation,
+  // as a real one does: the list must wait for the state and show thruster 2 at 0.700 applied (a
+  // silent fault: handled 1.000, applied 0.700).
   const int domain = 225;
   const auto dir = hov::test::temp_dir("fault_list_slow_vehicle");
   hov::mw::Participant stub(domain);
   hov::mw::Writer<hov::msg::AllocationStatusPubSubType> allocation(stub, hov::mw::topic::allocation_status);
-  hov::mw::Writer<hov::msg::VehicleStatePubSubType> state(stub, hov::mw::topic::state);
   std::atomic<bool> done{false};
   std::thread vehicle([&] {
     hov::msg::AllocationStatus a;
     a.vehicle_id(1);
+    a.header().source_incarnation(0x5eed);
     a.handled_efficiency(std::vector<double>(6, 1.0));
     a.reported_efficiency(std::vector<double>(6, 1.0));
     a.diagnosed_efficiency(std::vector<double>(6, 1.0));
     hov::msg::VehicleState st;
     st.vehicle_id(1);
+    st.header().source_incarnation(0x5eed);
     st.thrust_applied(std::vector<double>(6, 0.0));
     st.true_efficiency({1.0, 0.7, 1.0, 1.0, 1.0, 1.0});
+    std::unique_ptr<hov::mw::Writer<hov::msg::VehicleStatePubSubType>> state;
     const auto start = std::chrono::steady_clock::now();
     while (!done) {
       allocation.write(a);
-      if (std::chrono::steady_clock::now() - start > 4s) state.write(st);
+      if (!state && std::chrono::steady_clock::now() - start > 4s) {
+        state = std::make_unique<hov::mw::Writer<hov::msg::VehicleStatePubSubType>>(stub, hov::mw::topic::state);
+      }
+      if (state) state->write(st);
       std::this_thread::sleep_for(100ms);
     }
   });

@@ -83,10 +83,12 @@ class FaultClient {
       }
     }
   }
-  /// Waits for a vehicle state while a state writer is matched (or until `until`): a list printed
-  /// before the vehicle's first state arrives would say "-" for what the vehicle applies.
+  /// Waits for a vehicle state (or until `until`) when there is a vehicle: a state writer is
+  /// matched, or the allocator's status derives from a vehicle's state (its header's incarnation).
+  /// A list printed before the vehicle's first state arrives would say "-" for what it applies.
   void wait_for_state(Clock::time_point until) {
-    while (Clock::now() < until && !state_ && state_in_.matched() > 0) {
+    auto vehicle_known = [&] { return state_in_.matched() > 0 || (allocation_ && allocation_->header().source_incarnation() != 0); };
+    while (Clock::now() < until && !state_ && vehicle_known()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
       drain();
     }
@@ -351,11 +353,12 @@ int main(int argc, char** argv) {
     }
     const int n = client.thrusters();
     if (*list) {
-      // Give the vehicle's state and the health writers' history (transient local, delivered once
-      // the writer's side of each match completes, which trails the reader's by up to a second on a
-      // loaded machine) 1.5 s after the last health writer matched, within the timeout.
-      client.settle_health(std::chrono::milliseconds(1500), Clock::now() + wait);
+      // Wait for the vehicle's state, then give the health writers' history (transient local,
+      // delivered once the writer's side of each match completes, which trails the reader's by up
+      // to a second on a loaded machine) 1.5 s after the last health writer matched, within the
+      // timeout.
       client.wait_for_state(Clock::now() + wait);
+      client.settle_health(std::chrono::milliseconds(1500), Clock::now() + wait);
       print_list(client);
       return 0;
     }
