@@ -25,6 +25,9 @@ foreach(tool_dir ${HOV_TOOL_DIRS})
   endif()
 endforeach()
 
+# hov_latency looks its baselines' programs up in $PATH as the launcher does.
+target_link_libraries(hov_latency PRIVATE hov_launch_lib)
+
 # hov_pki (tools/pki/hov_pki, a bash script: the DDS Security PKI) is copied to bin/ and installed
 # beside the programs. It finds its default policy and governance template in the data directory
 # (security/ of ../share/hov_ftc from itself, as the programs do) and reads the policy files with

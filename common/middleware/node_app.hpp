@@ -27,6 +27,7 @@
 #include <string>
 
 #include "core/config.hpp"
+#include "core/realtime_options.hpp"
 #include "middleware/dds.hpp"
 #include "middleware/node.hpp"
 #include "middleware/topics.hpp"
@@ -65,11 +66,8 @@ struct NodeParams {
   NodeLimits limits;
 };
 
-struct RealtimeOptions {
-  int cpu = -1;             ///< pin the process to this CPU (-1: no pinning)
-  int fifo_priority = 0;    ///< SCHED_FIFO priority 1..99 (0: normal scheduling)
-  bool lock_memory = false; ///< mlockall(MCL_CURRENT | MCL_FUTURE)
-};
+/// --cpu, --fifo, --mlockall (core/realtime_options.hpp).
+using RealtimeOptions = hov::RealtimeOptions;
 /// Applies what it can; each refused request is a warning, never an error. Called before the
 /// participant exists, so Fast DDS's threads inherit the CPU and the SCHED_FIFO priority.
 void apply_realtime(const RealtimeOptions& options);

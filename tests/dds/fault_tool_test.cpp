@@ -185,8 +185,8 @@ TEST(FaultTool, ListWaitsForTheVehiclesStateAndShowsWhatItApplies) {
   // silent fault: handled 1.000, applied 0.700).
   const int domain = 225;
   const auto dir = hov::test::temp_dir("fault_list_slow_vehicle");
-  hov::mw::Participant stub(domain);
-  hov::mw::Writer<hov::msg::AllocationStatusPubSubType> allocation(stub, hov::mw::topic::allocation_status);
+  hov::mw::Participant stand_in(domain);  // the allocator and the vehicle, as far as the list sees them
+  hov::mw::Writer<hov::msg::AllocationStatusPubSubType> allocation(stand_in, hov::mw::topic::allocation_status);
   std::atomic<bool> done{false};
   std::thread vehicle([&] {
     hov::msg::AllocationStatus a;
@@ -205,7 +205,7 @@ TEST(FaultTool, ListWaitsForTheVehiclesStateAndShowsWhatItApplies) {
     while (!done) {
       allocation.write(a);
       if (!state && std::chrono::steady_clock::now() - start > 4s) {
-        state = std::make_unique<hov::mw::Writer<hov::msg::VehicleStatePubSubType>>(stub, hov::mw::topic::state);
+        state = std::make_unique<hov::mw::Writer<hov::msg::VehicleStatePubSubType>>(stand_in, hov::mw::topic::state);
       }
       if (state) state->write(st);
       std::this_thread::sleep_for(100ms);

@@ -26,15 +26,16 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "core/data_files.hpp"
 #include "core/latency_stats.hpp"
+#include "core/realtime_options.hpp"
 #include "hov_msgsPubSubTypes.h"
 #include "run.hpp"
+#include "stack.hpp"  // hov_launch_lib: find_executable
 #include "sim/scenario.hpp"
 #include "trace/ddsperf.hpp"
 #include "trace/latency_trace.hpp"
@@ -132,36 +133,22 @@ int host_of(const std::string& component) {
 }
 
 /// The real-time options of one process: --placement's CPU, --fifo (not for the probe), --mlockall.
-struct Realtime {
-  std::optional<int> cpu;
-  int fifo = 0;
-  bool mlockall = false;
-};
-Realtime realtime_of(const Options& o, const Setup& s, const std::string& component, bool fifo) {
-  Realtime rt;
+RealtimeOptions realtime_of(const Options& o, const Setup& s, const std::string& component, bool fifo) {
+  RealtimeOptions rt;
   if (auto it = s.cpu.find(component); it != s.cpu.end()) rt.cpu = it->second;
-  if (fifo) rt.fifo = o.fifo;
-  rt.mlockall = o.mlockall;
+  if (fifo) rt.fifo_priority = o.fifo;
+  rt.lock_memory = o.mlockall;
   return rt;
 }
 
 /// As the stack file's `realtime:` mapping (empty when there is nothing to set).
-std::string stack_mapping(const Realtime& rt) {
+std::string stack_mapping(const RealtimeOptions& rt) {
   std::string mapping;
   auto add = [&mapping](const std::string& key) { mapping += (mapping.empty() ? "{" : ", ") + key; };
-  if (rt.cpu) add("cpu: " + std::to_string(*rt.cpu));
-  if (rt.fifo > 0) add("fifo: " + std::to_string(rt.fifo));
-  if (rt.mlockall) add("mlockall: true");
+  if (rt.cpu >= 0) add("cpu: " + std::to_string(rt.cpu));
+  if (rt.fifo_priority > 0) add("fifo: " + std::to_string(rt.fifo_priority));
+  if (rt.lock_memory) add("mlockall: true");
   return mapping.empty() ? mapping : mapping + "}";
-}
-
-/// As the node options of a program started directly (the ping-pong).
-std::vector<std::string> node_options(const Realtime& rt) {
-  std::vector<std::string> args;
-  if (rt.cpu) args.insert(args.end(), {"--cpu", std::to_string(*rt.cpu)});
-  if (rt.fifo > 0) args.insert(args.end(), {"--fifo", std::to_string(rt.fifo)});
-  if (rt.mlockall) args.push_back("--mlockall");
-  return args;
 }
 
 std::string yaml_list(const std::vector<std::string>& items) {
@@ -254,7 +241,7 @@ Baseline run_baseline(const Options& o, const Setup& s) {
   auto command = [&](const std::string& role) {
     std::vector<std::string> argv = {(s.bin / "hov_pingpong").string(), role, "--domain", domain, "--participant-profile", s.profile,
                                      "--rate", std::to_string(o.rate), "--thrusters", std::to_string(s.thrusters)};
-    const auto rt = node_options(realtime_of(o, s, role, true));
+    const auto rt = realtime_flags(realtime_of(o, s, role, true));
     argv.insert(argv.end(), rt.begin(), rt.end());
     return on_host(o, s, role, argv);
   };
@@ -300,17 +287,6 @@ std::size_t state_message_bytes(int thrusters) {
   return type.getSerializedSizeProvider(&sample)();
 }
 
-/// The first executable `name` in $PATH; empty when there is none.
-std::string find_in_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path != nullptr ? path : "");
-  for (std::string dir; std::getline(dirs, dir, ':');) {
-    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / name;
-    if (::access(candidate.c_str(), X_OK) == 0 && fs::is_regular_file(candidate)) return candidate.string();
-  }
-  return {};
-}
-
 /// The raw-DDS baseline: Cyclone DDS's ddsperf ping-pong, another implementation on the same
 /// machine in the same run. Pong and ping run where hov_pingpong's do (CPUs, test hosts, SCHED_FIFO
 /// with --fifo), at --rate, with the same payload size, on the domain after hov_pingpong's, for
@@ -323,7 +299,7 @@ struct DdsperfRun {
 };
 DdsperfRun run_ddsperf(const Options& o, const Setup& s) {
   DdsperfRun r;
-  const std::string ddsperf = find_in_path("ddsperf");
+  const std::string ddsperf = launch::find_executable("ddsperf", launch::path_directories()).string();
   if (ddsperf.empty()) {
     r.not_run = "ddsperf is not installed (Debian package cyclonedds-tools; tools/setup.sh installs it)";
     return r;

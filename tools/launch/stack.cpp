@@ -42,10 +42,10 @@ RealtimeOptions read_realtime(const ConfigNode& component) {
   if (!node) return rt;
   if (!node->is_map()) node->fail("", "expected a mapping such as {cpu: 1, fifo: 50, mlockall: true}");
   // Absent keys give the fallbacks (-1: no pinning, 0: normal scheduling); present ones are checked.
-  if (const int cpu = node->get_int("cpu", -1, 0, 1023); cpu >= 0) rt.cpu = cpu;
+  rt.cpu = node->get_int("cpu", -1, 0, 1023);
   // The node runs its control thread one priority above the middleware's threads: at most 98 + 1.
-  rt.fifo = node->get_int("fifo", 0, 1, 98);
-  rt.mlockall = node->get_bool("mlockall", false);
+  rt.fifo_priority = node->get_int("fifo", 0, 1, 98);
+  rt.lock_memory = node->get_bool("mlockall", false);
   node->finish();
   return rt;
 }
@@ -116,9 +116,7 @@ std::vector<std::string> Stack::program_command(const ComponentSpec& c) const {
     append(interface_args(host_of(c)));
     append(discovery_client_args(*this));
     append(security_args(*this, c));
-    if (c.realtime.cpu) argv.insert(argv.end(), {"--cpu", std::to_string(*c.realtime.cpu)});
-    if (c.realtime.fifo > 0) argv.insert(argv.end(), {"--fifo", std::to_string(c.realtime.fifo)});
-    if (c.realtime.mlockall) argv.push_back("--mlockall");
+    append(realtime_flags(c.realtime));
   }
   append(c.args);
   return argv;

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/realtime_options.hpp"
+
 namespace hov::launch {
 
 enum class Restart { never, on_failure, always };
@@ -42,23 +44,17 @@ struct DiscoveryServer {
   int port = 11811;
 };
 
-/// A component's `realtime:` mapping: what the node's --cpu, --fifo and --mlockall do
-/// (middleware/node_app.hpp), given once so that a systemd unit can also set them
-/// (CPUAffinity=, CPUSchedulingPolicy=fifo and CPUSchedulingPriority=, LimitMEMLOCK=infinity).
-struct RealtimeOptions {
-  std::optional<int> cpu;  ///< pin the process to this CPU (0-1023)
-  int fifo = 0;            ///< SCHED_FIFO priority 1-98 (the node's control thread runs one above); 0: normal
-  bool mlockall = false;   ///< lock the process's memory
-  bool any() const { return cpu.has_value() || fifo > 0 || mlockall; }
-};
-
 struct ComponentSpec {
   std::string name;
   std::string program;                         ///< as written in the file
   std::filesystem::path program_path;          ///< absolute; set by resolve_programs()
   std::optional<std::filesystem::path> config; ///< absolute
   std::vector<std::string> args;               ///< from the file, then the --arg values
-  RealtimeOptions realtime;                    ///< `realtime:`; not for discovery servers
+  /// `realtime:` {cpu 0-1023, fifo 1-98 (the node's control thread runs one above), mlockall}:
+  /// the node's --cpu, --fifo, --mlockall, given once so that a systemd unit can also set them
+  /// (CPUAffinity=, CPUSchedulingPolicy=fifo and CPUSchedulingPriority=, LimitMEMLOCK=infinity).
+  /// Not for discovery servers.
+  RealtimeOptions realtime;
   Restart restart = Restart::never;
   int max_restarts = 3;
   double restart_delay = 1.0;

@@ -113,12 +113,12 @@ std::string service_text(const Stack& stack, const ComponentSpec& c, const std::
   u << "TimeoutStopSec=" << timespan(stack.stop_timeout) << "\n";
   // `realtime:` set by systemd before the program starts (the node repeats it from its arguments,
   // which also raise its control thread one priority above the middleware's threads).
-  if (c.realtime.cpu) u << "CPUAffinity=" << *c.realtime.cpu << "\n";
-  if (c.realtime.fifo > 0) {
+  if (c.realtime.cpu >= 0) u << "CPUAffinity=" << c.realtime.cpu << "\n";
+  if (c.realtime.fifo_priority > 0) {
     u << "CPUSchedulingPolicy=fifo\n"
-      << "CPUSchedulingPriority=" << c.realtime.fifo << "\n";
+      << "CPUSchedulingPriority=" << c.realtime.fifo_priority << "\n";
   }
-  if (c.realtime.mlockall) u << "LimitMEMLOCK=infinity\n";
+  if (c.realtime.lock_memory) u << "LimitMEMLOCK=infinity\n";
   return u.str();
 }
 
