@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/attributes/PropertyPolicy.h>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -10,6 +11,8 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "core/config.hpp"
 #include "core/data_files.hpp"
@@ -49,6 +52,7 @@ using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
 
 constexpr const char* kLoopback = "127.0.0.1";
 constexpr std::uint32_t kPeersPerHost = 32;
+constexpr const char* kDataSharingProperty = "hov.data_sharing";
 
 void load_profiles(const std::string& profiles_file) {
   if (const char* why = why_not_a_regular_file(profiles_file)) {
@@ -194,6 +198,36 @@ void apply_unicast_discovery(DomainParticipantQos& qos, const ParticipantOptions
 
 }  // namespace
 
+bool data_sharing_pool_mapped(const eprosima::fastrtps::rtps::GUID_t& writer) {
+  // The segment's name as Fast DDS makes it (DataSharingPayloadPool::generate_segment_name).
+  std::ostringstream name;
+  name << "/fast_datasharing_" << writer.guidPrefix << "_" << writer.entityId << "\n";
+  std::ifstream maps("/proc/self/maps");
+  std::ostringstream text;
+  text << maps.rdbuf();
+  return text.str().find(name.str()) != std::string::npos;
+}
+
+namespace {
+
+/// The participant profile's hov.data_sharing property: "on" or "off" (absent: off).
+bool profile_data_sharing(DomainParticipantQos& qos, const ParticipantOptions& o) {
+  const std::string* value = eprosima::fastrtps::rtps::PropertyPolicyHelper::find_property(qos.properties(), kDataSharingProperty);
+  if (value == nullptr || *value == "off") return false;
+  if (*value != "on") {
+    throw MiddlewareError(o.profiles_file + ": participant profile '" + o.profile + "': property " + kDataSharingProperty +
+                          " is '" + *value + "', expected on or off");
+  }
+  if (!o.security_dir.empty()) {
+    throw MiddlewareError(o.profiles_file + ": participant profile '" + o.profile + "' has " + kDataSharingProperty +
+                          " on, which Fast DDS refuses with DDS Security (--security " + o.security_dir +
+                          "): use a profile without it, e.g. hov_participant");
+  }
+  return true;
+}
+
+}  // namespace
+
 DomainParticipantQos participant_qos(const ParticipantOptions& o) {
   load_profiles(o.profiles_file);
   DomainParticipantQos qos;
@@ -213,7 +247,8 @@ Participant::Participant(int domain, const std::string& profiles_file, const std
     : Participant(ParticipantOptions{domain, profiles_file, participant_profile, {}, {}, {}, {}, {}}, listener) {}
 
 Participant::Participant(const ParticipantOptions& o, DomainParticipantListener* listener) : domain_(o.domain) {
-  const DomainParticipantQos qos = participant_qos(o);
+  DomainParticipantQos qos = participant_qos(o);
+  data_sharing_ = profile_data_sharing(qos, o);
   auto* factory = DomainParticipantFactory::get_instance();
   participant_ = factory->create_participant(o.domain, qos, listener, StatusMask::none());
   if (participant_ == nullptr) {

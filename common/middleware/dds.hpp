@@ -3,6 +3,15 @@
 // participant profile of the XML file (deploy/qos/hov_profiles.xml, or the file named by
 // FASTRTPS_DEFAULT_PROFILES_FILE), typed writers and readers created from named QoS profiles.
 //
+// Delivery on one host (Fast DDS data sharing): a participant profile with the property
+// hov.data_sharing = on (deploy/qos/hov_profiles.xml: hov_participant_shm) makes every writer and
+// reader of a non-keyed bounded type (the per-period control topics) use data sharing, kind ON: a
+// writer or reader that cannot is an error at creation, never a silent fall back to the transport.
+// Everything else (keyed types; any participant without the property, e.g. hov_participant for UDP
+// and several hosts) has data sharing OFF, stated, since Fast DDS's default (AUTOMATIC) would switch
+// it on by itself between processes of one host, bypassing the transport the profile chose.
+// Reader::data_sharing_writers() says how many matched writers deliver through it (the proof).
+//
 // Readers never block the control step: Fast DDS's listener thread takes every sample into a
 // small mutex-protected mailbox (the latest sample plus counters, and when it was received), and the
 // node's loop swaps the latest one out with try_take_latest() or wait_take_until() (no copy). Missed deadlines reach the node as a counter it polls
@@ -20,6 +29,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
 
 #include <algorithm>
 #include <atomic>
@@ -109,6 +119,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+  /// The profile's hov.data_sharing property is on: endpoints of eligible types use data sharing.
+  bool data_sharing() const { return data_sharing_; }
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   int domain() const { return domain_; }
@@ -136,12 +148,35 @@ class Participant {
 
  private:
   int domain_;
+  bool data_sharing_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };
+
+/// Fast DDS 2.9 can deliver samples of PubSubType by data sharing: bounded and not keyed.
+template <class PubSubType>
+bool data_sharing_eligible() {
+  const PubSubType type;
+  return type.is_bounded() && !type.m_isGetKeyDefined;
+}
+
+/// The data-sharing policy of an endpoint of PubSubType on `participant` (see the top of this file).
+template <class PubSubType>
+void set_data_sharing(eprosima::fastdds::dds::DataSharingQosPolicy& policy, const Participant& participant) {
+  if (participant.data_sharing() && data_sharing_eligible<PubSubType>()) {
+    policy.on("");  // the default shared directory (/dev/shm) and data-sharing domain (this host)
+  } else {
+    policy.off();
+  }
+}
+
+/// The writer `writer` delivers to this process by data sharing: this process has mapped its
+/// payload pool (Fast DDS's segment fast_datasharing_<guid prefix>_<entity id>, which a data-sharing
+/// reader opens when it matches the writer). Reads /proc/self/maps: not for the control step.
+bool data_sharing_pool_mapped(const eprosima::fastrtps::rtps::GUID_t& writer);
 
 /// Wakes a node that waits on several readers at once: every reader given this object notifies it
 /// when data arrives, and the node sleeps in wait_until() rather than polling.
@@ -203,9 +238,11 @@ class Writer {
       throw MiddlewareError("no data_writer profile '" + profile + "' in the QoS profiles (topic " + topic + ")");
     }
     if (deadline_seconds > 0.0) qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(deadline_seconds));
+    set_data_sharing<PubSubType>(qos.data_sharing(), participant);
     writer_ = participant.publisher()->create_datawriter(t, qos, &status_, eprosima::fastdds::dds::StatusMask::all());
     if (writer_ == nullptr) {
       throw MiddlewareError("cannot create writer on " + topic + " with profile " + profile +
+                            (participant.data_sharing() ? " and data sharing on (see the Fast DDS errors above)" : "") +
                             " (with DDS Security: this identity's permissions may not allow publishing it)");
     }
     publisher_ = participant.publisher();
@@ -323,9 +360,12 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     if (options.deadline_seconds > 0.0) {
       qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(options.deadline_seconds));
     }
+    set_data_sharing<PubSubType>(qos.data_sharing(), participant);
+    data_sharing_ = qos.data_sharing().kind() == eprosima::fastdds::dds::ON;
     reader_ = participant.subscriber()->create_datareader(t, qos, this, eprosima::fastdds::dds::StatusMask::all());
     if (reader_ == nullptr) {
       throw MiddlewareError("cannot create reader on " + topic + " with profile " + options.profile +
+                            (participant.data_sharing() ? " and data sharing on (see the Fast DDS errors above)" : "") +
                             " (with DDS Security: this identity's permissions may not allow subscribing to it)");
     }
     subscriber_ = participant.subscriber();
@@ -443,9 +483,23 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
     matched_ = status.current_count;
+    if (!data_sharing_) return;
+    // Fast DDS 2.9's get_matched_publications() is unsupported: the matched writers are tracked
+    // from the match events, and each is checked for the pool a data-sharing reader maps (Fast DDS
+    // opens it before it reports the match, StatefulReader::matched_writer_add).
+    std::lock_guard<std::mutex> lock(matched_writers_mutex_);
+    const auto writer = eprosima::fastrtps::rtps::iHandle2GUID(status.last_publication_handle);
+    if (status.current_count_change > 0) {
+      matched_writers_.push_back(writer);
+    } else if (status.current_count_change < 0) {
+      matched_writers_.erase(std::remove(matched_writers_.begin(), matched_writers_.end(), writer), matched_writers_.end());
+    }
+    data_sharing_writers_ = static_cast<int>(std::count_if(matched_writers_.begin(), matched_writers_.end(), data_sharing_pool_mapped));
   }
   /// Writers currently matched with this reader.
   int matched() const { return matched_; }
+  /// Of those, the writers that deliver by data sharing (0 unless the participant's profile has it on).
+  int data_sharing_writers() const { return data_sharing_writers_; }
 
   void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
                                     const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override {
@@ -500,6 +554,10 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   DeadlineCallback on_deadline_missed_;
   std::atomic<Wakeup*> wakeup_{nullptr};
   std::atomic<int> matched_{0};
+  bool data_sharing_ = false;
+  std::mutex matched_writers_mutex_;
+  std::vector<eprosima::fastrtps::rtps::GUID_t> matched_writers_;  // only with data sharing
+  std::atomic<int> data_sharing_writers_{0};
   bool mailbox_ = true;
   std::atomic<bool> filter_vehicle_{false};
   std::atomic<unsigned> vehicle_id_{0};

@@ -45,7 +45,7 @@ const char* to_string(RunMode mode);
 
 /// Parameters every node config file may set (defaults in brackets).
 struct NodeParams {
-  unsigned vehicle_id = 1;         ///< [1] key of every sample the node reads and writes
+  unsigned vehicle_id = 1;         ///< [1] vehicle_id of every sample the node reads and writes
   double status_period = 1.0;      ///< [1 s] between ComponentStatus samples
   double deadline_periods = 2.5;   ///< [2.5] deadline of the control topics, in control periods
   double lockstep_timeout = 10.0;  ///< [10 s] lockstep: wait for an input of the current step

@@ -58,15 +58,29 @@
       </rtps>
     </participant>
 
+    <!-- One host, fastest delivery: Fast DDS's builtin transports (shared memory, UDPv4) and data
+         sharing for the per-period control topics. hov.data_sharing = on makes every writer and
+         reader of a non-keyed bounded type (state, reference, current estimate, speed command,
+         wrench, thruster command, allocation status, diagnosis) use data sharing, kind ON, so one
+         that cannot is an error at creation instead of a silent fall back (common/middleware/dds.hpp);
+         keyed health and status go by the transports. Every other profile has data sharing off: it
+         bypasses the transport, and test hosts made of network namespaces share /dev/shm. Not with
+         DDS Security (Fast DDS refuses data sharing then: the node says so at start). -->
     <participant profile_name="hov_participant_shm">
       <rtps>
         <name>hov</name>
+        <propertiesPolicy>
+          <properties>
+            <property><name>hov.data_sharing</name><value>on</value></property>
+          </properties>
+        </propertiesPolicy>
       </rtps>
     </participant>
 
-    <!-- Resource limits: every topic is keyed by vehicle id (health by vehicle and thruster, status
-         by vehicle and component). Fast DDS's default of 10 instances per reader would make an
-         eleventh key (another vehicle, or garbage) silently push out a real fault. -->
+    <!-- Resource limits: health is keyed by vehicle and thruster, status by vehicle and component;
+         Fast DDS's default of 10 instances per reader would make an eleventh key (another vehicle,
+         or garbage) silently push out a real fault. The control topics are not keyed (one instance:
+         max_samples is the history depth; it is also the size of a data-sharing writer's pool). -->
 
     <!-- state, reference, current estimate, speed command, wrench, thruster command. Durability
          VOLATILE, stated (Fast DDS's default for writers is TRANSIENT_LOCAL): a control sample is
@@ -77,7 +91,7 @@
         <!-- 32 samples kept for repairs: 3.2 s at 10 Hz, 0.16 s of a lockstep run at 200 steps/s,
              either well beyond a repair's 50 ms heartbeat -->
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
-        <resourceLimitsQos><max_samples>2048</max_samples><max_instances>64</max_instances><max_samples_per_instance>32</max_samples_per_instance></resourceLimitsQos>
+        <resourceLimitsQos><max_samples>32</max_samples><max_instances>1</max_instances><max_samples_per_instance>32</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -94,7 +108,7 @@
     <data_reader profile_name="control_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
-        <resourceLimitsQos><max_samples>640</max_samples><max_instances>64</max_instances><max_samples_per_instance>10</max_samples_per_instance></resourceLimitsQos>
+        <resourceLimitsQos><max_samples>10</max_samples><max_instances>1</max_instances><max_samples_per_instance>10</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -152,11 +166,12 @@
 
     <!-- monitors and recorders: every sample of a run from when they join (VOLATILE: the control
          writers keep no history for late joiners; health and status come TRANSIENT_LOCAL through
-         their own profiles' writers), deep history -->
+         their own profiles' writers), deep history: 1000 samples of a topic, over every vehicle
+         of the domain (100 s of one vehicle at 10 Hz; readers take them as they arrive) -->
     <data_reader profile_name="monitor_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
-        <resourceLimitsQos><max_samples>64000</max_samples><max_instances>64</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
+        <resourceLimitsQos><max_samples>1000</max_samples><max_instances>1</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>

@@ -50,6 +50,14 @@ struct Options {
   std::string output;
 };
 
+/// How a reader's samples arrive: by data sharing (from how many of its matched writers) or the transport.
+template <class Reader>
+std::string delivery(const Reader& reader) {
+  if (reader.data_sharing_writers() == 0) return "by the transport (data sharing off)";
+  return "by data sharing (" + std::to_string(reader.data_sharing_writers()) + " of " + std::to_string(reader.matched()) +
+         " matched writers)";
+}
+
 bool wait_matched(const std::function<bool()>& matched, double timeout_s) {
   const auto until = Clock::now() + std::chrono::duration<double>(timeout_s);
   while (!matched() && Clock::now() < until && !mw::stop_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -69,6 +77,7 @@ int run_pong(const Options& o) {
     std::int64_t received_ns = 0;
     if (!ping_in.wait_take_until(ping, Clock::now() + mw::kStopCheck, &received_ns)) continue;
     if (ping.header().source_sequence() == kEnd) break;
+    if (answered == 0) spdlog::info("bench/ping arrives {}", delivery(ping_in));
     msg::InputStamp& stamp = pong.header().inputs()[0];
     stamp.topic(msg::TRACE_STATE);
     stamp.source_sequence(ping.header().source_sequence());
@@ -101,6 +110,7 @@ int run_ping(const Options& o) {
     return 3;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the remaining endpoint handshakes
+  spdlog::info("bench/pong arrives {}", delivery(pong_in));
   msg::VehicleState ping, pong;
   fill(ping, o.thrusters);
   out << "sequence,forward_ns,back_ns,round_trip_ns,pong_wake_ns\n";
