@@ -235,6 +235,7 @@ DomainParticipantQos participant_qos(const ParticipantOptions& o) {
       ReturnCode_t::RETCODE_OK) {
     throw MiddlewareError(o.profiles_file + ": no participant profile '" + o.profile + "'");
   }
+  profile_data_sharing(qos, o);  // checked first: a bad value or security with it is an error
   if (!o.interfaces.empty()) apply_interfaces(qos, o);
   if (!o.discovery_servers.empty()) apply_discovery_servers(qos, o);
   if (!o.security_dir.empty()) apply_security(qos, o);

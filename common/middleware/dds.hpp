@@ -500,6 +500,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   int matched() const { return matched_; }
   /// Of those, the writers that deliver by data sharing (0 unless the participant's profile has it on).
   int data_sharing_writers() const { return data_sharing_writers_; }
+  /// The topic's type can be delivered by data sharing (bounded, not keyed: the control topics).
+  bool data_sharing_eligible() const { return ::hov::mw::data_sharing_eligible<PubSubType>(); }
 
   void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
                                     const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override {

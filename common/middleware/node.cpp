@@ -138,6 +138,8 @@ void NodeStatus::publish_now() {
   status_.source_conflicts(source_conflicts_);
   status_.duplicate_source(duplicate_);
   status_.safety_stops(safety_stops_);
+  status_.inputs_matched(static_cast<std::uint32_t>(inputs_matched_));
+  status_.inputs_data_sharing(static_cast<std::uint32_t>(inputs_data_sharing_));
   writer_.write(status_);
 }
 

@@ -58,6 +58,11 @@ class NodeStatus {
     superseded_ = superseded;
     other_vehicle_ = other_vehicle;
   }
+  /// Writers matched with the node's control inputs, and those of them that deliver by data sharing.
+  void set_input_matches(int matched, int data_sharing) {
+    inputs_matched_ = matched;
+    inputs_data_sharing_ = data_sharing;
+  }
   /// Samples rejected because a second writer spoke for this vehicle id (SourceGuard R1).
   void set_source_conflicts(std::uint64_t conflicts) { source_conflicts_ = conflicts; }
   /// The topic on which a second writer keeps publishing this vehicle id, or nullptr: logged as an
@@ -95,6 +100,7 @@ class NodeStatus {
   double control_period_;
   std::chrono::steady_clock::time_point last_status_, last_reject_log_;
   std::uint64_t superseded_ = 0, other_vehicle_ = 0;
+  int inputs_matched_ = 0, inputs_data_sharing_ = 0;
   std::uint64_t samples_in_ = 0, samples_out_ = 0, rejected_ = 0, deadline_misses_ = 0, steps_ = 0, overruns_ = 0;
   std::uint64_t stale_ = 0, source_conflicts_ = 0, safety_stops_ = 0;
   bool duplicate_ = false, stopping_ = false, clocked_ = false;

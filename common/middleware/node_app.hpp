@@ -275,6 +275,7 @@ class Input {
   std::int64_t age_ns() const { return steady_time_ns() - latest_received_steady_ns_; }
   std::uint64_t superseded() const { return reader_.superseded(); }
   std::uint64_t other_vehicle() const { return reader_.other_vehicle(); }
+  const Reader<PubSubType>& reader() const { return reader_; }
   /// R1 of the SourceGuard: samples from a second writer while the followed one was alive, and
   /// whether that writer persists now (two publishers of one vehicle id).
   std::uint64_t source_conflicts() const { return conflicts_; }
@@ -413,7 +414,8 @@ class RepeatGuard {
   std::uint32_t stop_stage_ = 0;
 };
 
-/// Reports the inputs' superseded, other-vehicle and source-conflict totals in the node's
+/// Reports the inputs' superseded, other-vehicle and source-conflict totals and their matched and
+/// data-sharing writers in the node's
 /// ComponentStatus, and logs (as an error, once an episode) a second writer that keeps publishing
 /// this vehicle id on one of them.
 /// `duplicated` (optional): a topic the node found duplicated by its own means (the vehicle's watch
@@ -430,6 +432,12 @@ void report_inputs_and(NodeStatus& status, const char* duplicated, const Inputs&
     return nullptr;
   };
   status.set_input_totals((inputs.superseded() + ... + 0), (inputs.other_vehicle() + ... + 0));
+  auto reader = [](const auto& input) -> const auto& {
+    if constexpr (requires { input.reader(); }) return input.reader();
+    else return input;
+  };
+  auto control_matched = [&](const auto& input) { return reader(input).data_sharing_eligible() ? reader(input).matched() : 0; };
+  status.set_input_matches((control_matched(inputs) + ... + 0), (reader(inputs).data_sharing_writers() + ... + 0));
   status.set_source_conflicts((conflicts(inputs) + ... + 0));
   ((duplicated = duplicated == nullptr ? duplicate(inputs) : duplicated), ...);
   status.set_duplicate_source(duplicated);

@@ -61,7 +61,7 @@
     <!-- One host, fastest delivery: Fast DDS's builtin transports (shared memory, UDPv4) and data
          sharing for the per-period control topics. hov.data_sharing = on makes every writer and
          reader of a non-keyed bounded type (state, reference, current estimate, speed command,
-         wrench, thruster command, allocation status, diagnosis) use data sharing, kind ON, so one
+         wrench, thruster command, allocation status) use data sharing, kind ON, so one
          that cannot is an error at creation instead of a silent fall back (common/middleware/dds.hpp);
          keyed health and status go by the transports. Every other profile has data sharing off: it
          bypasses the transport, and test hosts made of network namespaces share /dev/shm. Not with
@@ -77,6 +77,10 @@
       </rtps>
     </participant>
 
+    <!-- Data sharing is OFF in every profile below, stated: Fast DDS's default (AUTOMATIC) would
+         deliver the non-keyed control topics by data sharing between processes of one host by
+         itself, bypassing the participant's transport. The nodes' middleware switches it ON for the
+         control topics of a participant whose profile says hov.data_sharing = on (above). -->
     <!-- Resource limits: health is keyed by vehicle and thruster, status by vehicle and component;
          Fast DDS's default of 10 instances per reader would make an eleventh key (another vehicle,
          or garbage) silently push out a real fault. The control topics are not keyed (one instance:
@@ -97,6 +101,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <!-- Heartbeat every 50 ms (Fast DDS's default: 3 s). A reliable reader learns of a lost
            datagram only from a heartbeat and holds back every later sample until the repair: with
@@ -114,6 +119,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
 
@@ -127,6 +133,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
     </data_writer>
@@ -138,6 +145,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
 
@@ -150,6 +158,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
     </data_writer>
@@ -161,6 +170,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
 
@@ -176,6 +186,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
   </profiles>

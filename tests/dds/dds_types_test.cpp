@@ -180,9 +180,10 @@ std::shared_ptr<eprosima::fastdds::rtps::test_UDPv4TransportDescriptor> dropping
   auto pending = std::make_shared<std::set<std::uint32_t>>(std::move(sequences));  // the transport's thread only
   shim->drop_data_messages_filter_ = [pending, dropped](eprosima::fastrtps::rtps::CDRMessage_t& msg) {
     // At the submessage body: extra flags (2), octets to inline QoS (2), reader id (4), writer id
-    // (4, its last octet the entity kind: 0x02 a user writer with a key), sequence number (high
-    // int32, low uint32, in the submessage's byte order).
-    if (msg.length < msg.pos + 20 || msg.buffer[msg.pos + 11] != 0x02) return false;
+    // (4, its last octet the entity kind: 0x02 a user writer with a key, 0x03 one without: the
+    // control topics are not keyed since issue 19), sequence number (high int32, low uint32, in
+    // the submessage's byte order).
+    if (msg.length < msg.pos + 20 || (msg.buffer[msg.pos + 11] != 0x02 && msg.buffer[msg.pos + 11] != 0x03)) return false;
     const unsigned char* at = msg.buffer + msg.pos + 16;
     const std::uint32_t low = msg.msg_endian == eprosima::fastrtps::rtps::LITTLEEND
                                   ? at[0] | at[1] << 8 | at[2] << 16 | static_cast<std::uint32_t>(at[3]) << 24

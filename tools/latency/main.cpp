@@ -353,6 +353,8 @@ struct ComponentRow {
   std::string name, state;
   std::uint64_t deadline_misses = 0, overruns = 0, superseded = 0, rejected = 0;
   double step_time_max = 0.0;
+  /// Writers matched with its control inputs, and those of them that deliver by data sharing.
+  unsigned inputs_matched = 0, inputs_data_sharing = 0;
 };
 
 std::vector<ComponentRow> read_components(const fs::path& file) {
@@ -364,7 +366,7 @@ std::vector<ComponentRow> read_components(const fs::path& file) {
     std::vector<std::string> f;
     std::stringstream split(line);
     for (std::string x; std::getline(split, x, ',');) f.push_back(x);
-    if (f.size() < 10) continue;
+    if (f.size() < 12) continue;
     ComponentRow r;
     r.name = f[0];
     r.state = f[1];
@@ -373,6 +375,8 @@ std::vector<ComponentRow> read_components(const fs::path& file) {
     r.deadline_misses = std::stoull(f[6]);
     r.overruns = std::stoull(f[7]);
     r.step_time_max = std::stod(f[9]);
+    r.inputs_matched = static_cast<unsigned>(std::stoul(f[10]));
+    r.inputs_data_sharing = static_cast<unsigned>(std::stoul(f[11]));
     rows.push_back(r);
   }
   return rows;
@@ -650,14 +654,18 @@ void print_report(const Options& o, const Setup& s, const BaselineResult& baseli
     std::printf("warning: fewer states than the run had: see %s (the probe reports dropped records)\n",
                 (s.out / "launch.log").c_str());
   }
-  std::printf("%-14s %10s %10s %10s %14s %10s\n", "component", "deadline", "overruns", "superseded", "step max (us)", "CPU %");
+  std::printf("%-14s %10s %10s %10s %14s %10s %14s\n", "component", "deadline", "overruns", "superseded", "step max (us)", "CPU %",
+              "data sharing");
   for (const auto& c : stack.components) {
     const auto share = stack.cpu_share.find(c.name);
-    std::printf("%-14s %10llu %10llu %10llu %14.1f %10.1f\n", c.name.c_str(), static_cast<unsigned long long>(c.deadline_misses),
-                static_cast<unsigned long long>(c.overruns), static_cast<unsigned long long>(c.superseded),
-                1e6 * c.step_time_max, share == stack.cpu_share.end() ? 0.0 : 100.0 * share->second);
+    const std::string sharing = std::to_string(c.inputs_data_sharing) + " of " + std::to_string(c.inputs_matched);
+    std::printf("%-14s %10llu %10llu %10llu %14.1f %10.1f %14s\n", c.name.c_str(),
+                static_cast<unsigned long long>(c.deadline_misses), static_cast<unsigned long long>(c.overruns),
+                static_cast<unsigned long long>(c.superseded), 1e6 * c.step_time_max,
+                share == stack.cpu_share.end() ? 0.0 : 100.0 * share->second, sharing.c_str());
   }
-  std::printf("(deadline misses: each component's count in its last status before the vehicle's final one)\n");
+  std::printf("(deadline misses: each component's count in its last status before the vehicle's final one; data "
+              "sharing: of the writers matched with its control inputs, those that deliver by data sharing)\n");
 }
 
 /// samples.csv: every sample of every figure (kind, figure, value in us).
@@ -716,7 +724,8 @@ void write_summary(const Options& o, const Setup& s, const BaselineResult& basel
     const auto share = stack.cpu_share.find(c.name);
     j << (i ? ",\n" : "\n") << "    {\"name\": \"" << c.name << "\", \"deadline_misses\": " << c.deadline_misses
       << ", \"overruns\": " << c.overruns << ", \"superseded\": " << c.superseded << ", \"step_time_max_s\": " << c.step_time_max
-      << ", \"cpu_share\": " << (share == stack.cpu_share.end() ? 0.0 : share->second) << "}";
+      << ", \"cpu_share\": " << (share == stack.cpu_share.end() ? 0.0 : share->second)
+      << ", \"inputs_matched\": " << c.inputs_matched << ", \"inputs_data_sharing\": " << c.inputs_data_sharing << "}";
   }
   j << "\n  ]\n}\n";
 }

@@ -161,11 +161,12 @@ int main(int argc, char** argv) {
     if (!components_path.empty()) {
       std::ofstream c(components_path);
       c << "component,state,samples_in,samples_out,rejected,superseded,deadline_misses,overruns,step_time_mean_s,"
-           "step_time_max_s\n";
+           "step_time_max_s,inputs_matched,inputs_data_sharing\n";
       for (const auto& [name, s] : last_status) {
         c << name << ',' << mw::to_string(s.lifecycle_state()) << ',' << s.samples_in() << ',' << s.samples_out() << ','
           << s.samples_rejected() << ',' << s.samples_superseded() << ',' << s.deadline_misses() << ',' << s.overruns()
-          << ',' << s.step_time_mean() << ',' << s.step_time_max() << '\n';
+          << ',' << s.step_time_mean() << ',' << s.step_time_max() << ',' << s.inputs_matched() << ','
+          << s.inputs_data_sharing() << '\n';
       }
       if (!c) throw std::runtime_error("cannot write " + components_path);
     }
