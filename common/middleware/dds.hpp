@@ -7,6 +7,7 @@
 // hov.data_sharing = on (deploy/qos/hov_profiles.xml: hov_participant_shm) makes every writer and
 // reader of a non-keyed bounded type (the per-period control topics) use data sharing, kind ON: a
 // writer or reader that cannot is an error at creation, never a silent fall back to the transport.
+// Such a reader takes the _data_sharing twin of its profile (best effort; the writers stay reliable).
 // Everything else (keyed types; any participant without the property, e.g. hov_participant for UDP
 // and several hosts) has data sharing OFF, stated, since Fast DDS's default (AUTOMATIC) would switch
 // it on by itself between processes of one host, bypassing the transport the profile chose.
@@ -161,6 +162,14 @@ template <class PubSubType>
 bool data_sharing_eligible() {
   const PubSubType type;
   return type.is_bounded() && !type.m_isGetKeyDefined;
+}
+
+/// The data_reader profile a reader of PubSubType uses on `participant`: `profile`, or on a
+/// participant with data sharing its twin `profile`_data_sharing for an eligible type (best effort:
+/// deploy/qos/hov_profiles.xml says why).
+template <class PubSubType>
+std::string reader_profile(const Participant& participant, const std::string& profile) {
+  return participant.data_sharing() && data_sharing_eligible<PubSubType>() ? profile + "_data_sharing" : profile;
 }
 
 /// The data-sharing policy of an endpoint of PubSubType on `participant` (see the top of this file).
@@ -354,8 +363,12 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     }
     auto* t = participant.topic<PubSubType>(topic);
     eprosima::fastdds::dds::DataReaderQos qos;
-    if (participant.subscriber()->get_datareader_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
-      throw MiddlewareError("no data_reader profile '" + options.profile + "' in the QoS profiles (topic " + topic + ")");
+    const std::string profile = reader_profile<PubSubType>(participant, options.profile);
+    if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw MiddlewareError("no data_reader profile '" + profile + "' in the QoS profiles (topic " + topic +
+                            (profile == options.profile ? std::string(")")
+                                                        : "; a participant with hov.data_sharing on reads the control topics "
+                                                          "with the _data_sharing twin of each reader profile)"));
     }
     if (options.deadline_seconds > 0.0) {
       qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(options.deadline_seconds));
@@ -364,7 +377,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     data_sharing_ = qos.data_sharing().kind() == eprosima::fastdds::dds::ON;
     reader_ = participant.subscriber()->create_datareader(t, qos, this, eprosima::fastdds::dds::StatusMask::all());
     if (reader_ == nullptr) {
-      throw MiddlewareError("cannot create reader on " + topic + " with profile " + options.profile +
+      throw MiddlewareError("cannot create reader on " + topic + " with profile " + profile +
                             (participant.data_sharing() ? " and data sharing on (see the Fast DDS errors above)" : "") +
                             " (with DDS Security: this identity's permissions may not allow subscribing to it)");
     }

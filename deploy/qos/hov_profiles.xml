@@ -76,6 +76,13 @@
         </propertiesPolicy>
       </rtps>
     </participant>
+    <!-- The same without data sharing: every topic by the shared-memory transport (what
+         hov_participant_shm was before issue 19; hov_latency option data-sharing off). -->
+    <participant profile_name="hov_participant_shm_transport">
+      <rtps>
+        <name>hov</name>
+      </rtps>
+    </participant>
 
     <!-- Data sharing is OFF in every profile below, stated: Fast DDS's default (AUTOMATIC) would
          deliver the non-keyed control topics by data sharing between processes of one host by
@@ -120,6 +127,26 @@
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
         <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+    <!-- control_reader on a participant with hov.data_sharing on (the middleware picks this twin
+         for the control topics there): best effort. Data sharing reads the writer's pool in place,
+         so there is no datagram to lose and nothing a repair could bring back (a reader that falls
+         behind the writer's 32 samples loses them either way, counted as lost); reliable
+         acknowledgements over the transport only cost time: end-to-end p50 352-357 us against
+         501 us reliable, 476-493 us by the shared-memory transport (docs/BENCHMARKS.md, issue 19).
+         The writers stay reliable, so a reliable reader elsewhere (a tool over UDP) still matches
+         them and gets its repairs. -->
+    <data_reader profile_name="control_reader_data_sharing">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
+        <resourceLimitsQos><max_samples>10</max_samples><max_instances>1</max_instances><max_samples_per_instance>10</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>250000000</nanosec></period></deadline>
+        <data_sharing><kind>ON</kind></data_sharing>
       </qos>
     </data_reader>
 
@@ -187,6 +214,18 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+    <!-- monitor_reader on a participant with hov.data_sharing on: best effort, as above. -->
+    <data_reader profile_name="monitor_reader_data_sharing">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
+        <resourceLimitsQos><max_samples>1000</max_samples><max_instances>1</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>ON</kind></data_sharing>
       </qos>
     </data_reader>
   </profiles>

@@ -75,6 +75,9 @@ TEST(DataSharing, WithTheShmProfileBothDirectionsOfThePingPongGoByDataSharing) {
   EXPECT_EQ(p.pong_in.matched(), 1);
   // This process mapped the pong's pool: its answers came by data sharing ...
   EXPECT_EQ(p.pong_in.data_sharing_writers(), 1);
+  // (read best effort, the control_reader_data_sharing twin; the writer stays reliable)
+  EXPECT_EQ(p.pong_in.get()->get_qos().reliability().kind, eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(p.ping_out.get()->get_qos().reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
   // ... and the pong mapped this writer's pool (what it says, from the same check).
   ASSERT_TRUE(hov::test::eventually([&] { return p.pong.err().find("bench/ping arrives") != std::string::npos; }, 10s));
   EXPECT_NE(p.pong.err().find("bench/ping arrives by data sharing (1 of 1 matched writers)"), std::string::npos) << p.pong.err();
@@ -94,9 +97,28 @@ TEST(DataSharing, WithTheUdpProfileNothingGoesByDataSharing) {
   EXPECT_EQ(p.pong_in.matched(), 1);
   EXPECT_EQ(p.pong_in.data_sharing_writers(), 0);
   EXPECT_EQ(p.pong_in.get()->get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
+  EXPECT_EQ(p.pong_in.get()->get_qos().reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(p.ping_out.get()->get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
   ASSERT_TRUE(hov::test::eventually([&] { return p.pong.err().find("bench/ping arrives") != std::string::npos; }, 10s));
   EXPECT_NE(p.pong.err().find("bench/ping arrives by the transport (data sharing off)"), std::string::npos) << p.pong.err();
+}
+
+TEST(DataSharing, AReliableReaderOverUdpStillGetsEverySampleOfADataSharingWriter) {
+  // A tool over UDP (hov_participant, reliable reader) against a stack on hov_participant_shm: the
+  // writers there stay reliable, so it matches, and its samples come by the transport.
+  const auto dir = hov::test::temp_dir("data_sharing_mixed");
+  mw::ParticipantOptions o;
+  o.domain = 226;
+  o.profile = "hov_participant";
+  mw::Participant udp(o);
+  mw::Reader<VehicleStatePubSubType> pings(udp, "bench/ping", mw::queue("monitor_reader"));
+  PingPong p(226, "hov_participant_shm", dir);
+  ASSERT_TRUE(p.exchange(11)) << p.pong.err();
+  ASSERT_TRUE(hov::test::eventually([&] { return pings.matched() == 1; }, 10s));
+  hov::msg::VehicleState got;
+  bool seen = false;
+  ASSERT_TRUE(hov::test::eventually([&] { return (seen = seen || (pings.take_next(got) && got.header().source_sequence() == 11)); }, 10s));
+  EXPECT_EQ(pings.data_sharing_writers(), 0);
 }
 
 TEST(DataSharing, KeyedTopicsStayOffOnADataSharingParticipant) {

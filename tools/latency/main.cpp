@@ -50,7 +50,7 @@ const char* const kStages[] = {"latency_probe", "observer", "reference", "kinema
 
 struct Options {
   double rate = 100.0, duration = 20.0, warmup = 2.0, baseline_duration = 0.0, deadline_periods = 2.5;
-  std::string transport = "shm", placement = "free", baseline = "on", ddsperf = "on", out, scenario, netns_prefix = "hlat";
+  std::string transport = "shm", data_sharing = "on", placement = "free", baseline = "on", ddsperf = "on", out, scenario, netns_prefix = "hlat";
   int fifo = 0, domain = 150, subnet = 150;
   bool mlockall = false, load = false, state_only = false;
 };
@@ -462,6 +462,9 @@ int parse_options(int argc, char** argv, Options& o) {
                  "The nodes' deadline in periods, as deploy/config/*.yaml set it (2.5): the threshold of the gaps counted")
       ->check(CLI::Range(1.0, 1000.0));
   app.add_option("--out", o.out, "Output directory (default latency-<transport>-<rate>hz-<time>)");
+  app.add_option("--data-sharing", o.data_sharing, "--transport shm: on, the control topics by Fast DDS data sharing "
+                 "(hov_participant_shm); off, by the shared-memory transport (hov_participant_shm_transport)")
+      ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--ddsperf", o.ddsperf, "on: also Cyclone DDS's ddsperf ping-pong, the raw-DDS baseline (with "
                                          "--baseline on or only); off")
       ->check(CLI::IsMember({"on", "off"}));
@@ -493,7 +496,7 @@ Setup make_setup(Options& o) {
   fs::create_directories(s.out);
   s.cpu = parse_placement(o.placement);
   s.hosts = o.transport == "hosts";
-  s.profile = o.transport == "shm" ? "hov_participant_shm" : "hov_participant";
+  s.profile = o.transport != "shm" ? "hov_participant" : o.data_sharing == "on" ? "hov_participant_shm" : "hov_participant_shm_transport";
   return s;
 }
 
@@ -684,7 +687,7 @@ void write_summary(const Options& o, const Setup& s, const BaselineResult& basel
   const trace::Figure* one_way = baseline.figures.empty() ? nullptr : &baseline.figures.front();
   std::ofstream j(s.out / "summary.json");
   j << "{\n  \"rate_hz\": " << o.rate << ",\n  \"duration_s\": " << o.duration << ",\n  \"warmup_s\": " << o.warmup
-    << ",\n  \"transport\": \"" << o.transport << "\",\n  \"placement\": \"" << json_escape(o.placement)
+    << ",\n  \"transport\": \"" << o.transport << "\",\n  \"participant_profile\": \"" << s.profile << "\",\n  \"placement\": \"" << json_escape(o.placement)
     << "\",\n  \"fifo\": " << o.fifo << ",\n  \"mlockall\": " << (o.mlockall ? "true" : "false")
     << ",\n  \"load\": " << (o.load ? "true" : "false") << ",\n  \"scenario\": \"" << json_escape(o.scenario)
     << "\",\n  \"states\": " << stack.states << ",\n  \"commands_back\": " << stack.commands_back
