@@ -324,6 +324,9 @@ struct ReaderOptions {
   std::function<void(std::uint64_t total_misses)> on_deadline_missed;
   /// Notified whenever a sample enters the mailbox (nodes waiting on several inputs).
   Wakeup* wakeup = nullptr;
+  /// Mailbox mode: if set, every admitted sample is handed to this on the listener thread instead
+  /// of the mailbox (no wake-up of a node thread; what hov_pingpong --answer-in listener measures).
+  std::function<void(const Sample&, const SampleOrigin&)> deliver;
 };
 
 /// The common ways to build a reader, so a call site says which it is:
@@ -354,6 +357,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
 
   Reader(Participant& participant, const std::string& topic, Options options)
       : admission_(std::move(options.admission)),
+        deliver_(std::move(options.deliver)),
         on_deadline_missed_(std::move(options.on_deadline_missed)),
         wakeup_(options.wakeup),
         mailbox_(options.mailbox) {
@@ -480,6 +484,11 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
       }
       const SampleOrigin origin = origin_of(info);
       if (!admit(incoming_, origin)) continue;
+      if (deliver_) {
+        ++received_;
+        deliver_(incoming_, origin);
+        continue;
+      }
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (fresh_) ++superseded_;
@@ -563,6 +572,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
 
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   Admission admission_;
+  std::function<void(const Sample&, const SampleOrigin&)> deliver_;
   std::atomic<std::uint64_t> rejected_{0};
   std::atomic<const char*> last_reject_reason_{""};
   std::atomic<std::uint64_t> last_reject_sequence_{0};

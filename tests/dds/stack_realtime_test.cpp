@@ -4,7 +4,9 @@
 // component (restart: on-failure) and tracking resumes without restarting anything else.
 // Deadlines are counted in control periods of the vehicle's own clock (state sequence numbers), not
 // in wall-clock time, so a loaded machine does not break the test; the wall-clock figures are
-// printed for docs/BENCHMARKS.md. Own DDS domain ids (61, 62).
+// printed for docs/BENCHMARKS.md. The same with every process on hov_participant_shm (Fast DDS
+// data sharing for the control topics, issue 19): a data-sharing path must survive a killed peer
+// as the UDP path does. Own DDS domain ids (61, 62; with data sharing 229, 230).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -34,15 +36,22 @@ std::string describe(const std::map<std::string, hov::msg::ComponentStatus>& sta
   return out;
 }
 
-/// Kills `victim` with SIGKILL once the stack tracks, and checks the safety and recovery.
-void kill_and_recover(int domain, const std::string& victim, const std::string& counting_component) {
-  const auto dir = hov::test::temp_dir("kill_" + victim);
+const char* const kComponents[] = {"vehicle", "observer", "reference", "kinematics", "dynamics", "allocator", "monitor"};
+
+/// Kills `victim` with SIGKILL once the stack tracks, and checks the safety and recovery. With
+/// `profile`, every process of the stack uses that participant profile (the observer stays on UDP).
+/// `recovers` false: only the safety is asserted (zero thrust, the restart), the tracking printed.
+void kill_and_recover(int domain, const std::string& victim, const std::string& counting_component,
+                      const std::string& profile = "", bool recovers = true) {
+  const auto dir = hov::test::temp_dir("kill_" + victim + profile);
   const std::string duration = "40";
   hov::test::StackObserver observer(domain);
-  hov::test::ChildProcess launch(kLaunch,
-                                 {kStack, "--domain", std::to_string(domain), "--log-level", "info", "--arg",
-                                  "vehicle=--duration=" + duration, "--arg", "monitor=--duration=" + duration},
-                                 dir / "stdout.txt", dir / "stderr.txt");
+  std::vector<std::string> args = {kStack, "--domain", std::to_string(domain), "--log-level", "info", "--arg",
+                                   "vehicle=--duration=" + duration, "--arg", "monitor=--duration=" + duration};
+  for (const char* component : kComponents) {
+    if (!profile.empty()) args.insert(args.end(), {"--arg", std::string(component) + "=--participant-profile=" + profile});
+  }
+  hov::test::ChildProcess launch(kLaunch, args, dir / "stdout.txt", dir / "stderr.txt");
   ASSERT_TRUE(launch.running());
   // Tracking: 10 s of the scenario with thrust applied.
   ASSERT_TRUE(observer.wait_for_state(100, 120s))
@@ -91,7 +100,7 @@ void kill_and_recover(int domain, const std::string& victim, const std::string& 
   EXPECT_NE(log.find(victim + " killed by signal"), std::string::npos) << log;
   EXPECT_NE(log.find("restarting " + victim), std::string::npos) << log;
   EXPECT_EQ(hov::test::started_pids(log, victim).size(), 2u);
-  for (const char* other : {"vehicle", "observer", "reference", "kinematics", "dynamics", "allocator", "monitor"}) {
+  for (const char* other : kComponents) {
     if (other != victim) {
       EXPECT_EQ(hov::test::started_pids(log, other).size(), 1u) << other;
     }
@@ -114,7 +123,19 @@ void kill_and_recover(int domain, const std::string& victim, const std::string& 
   }
   std::printf("max position error over the last 5 s: %.3f m (%d states)\n", worst_recent, joined);
   EXPECT_GT(joined, 25);
-  EXPECT_LT(worst_recent, 0.5);
+  if (recovers) EXPECT_LT(worst_recent, 0.5);
+  if (!profile.empty() && recovers) {
+    // After the restart, the restarted component and the one that counted the misses get every
+    // control input by data sharing again (a fall back to the transport is impossible: kind ON).
+    for (const std::string& name : {victim, counting_component}) {
+      ASSERT_TRUE(observer.statuses().count(name)) << name;
+      const auto& s = observer.statuses().at(name);
+      EXPECT_GT(s.inputs_matched(), 0u) << name;
+      EXPECT_EQ(s.inputs_data_sharing(), s.inputs_matched()) << name;
+      std::printf("%s after the restart: %u of %u input writers by data sharing\n", name.c_str(), s.inputs_data_sharing(),
+                  s.inputs_matched());
+    }
+  }
   std::filesystem::remove_all(dir);
 }
 
@@ -126,6 +147,20 @@ TEST(StackRealtime, KilledAllocatorGivesZeroThrustAndTrackingResumesAfterItsRest
 TEST(StackRealtime, KilledDynamicsControllerGivesZeroThrustAndTrackingResumesAfterItsRestart) {
   // The allocator's wrench deadline passes: it commands zero thrust and counts the misses.
   kill_and_recover(62, "dynamics", "allocator");
+}
+
+TEST(StackRealtime, WithDataSharingAKilledAllocatorGivesZeroThrustButItsRestartDoesNotRecover) {
+  // Fast DDS 2.9.1's data sharing does not survive this kill (3 of 3 runs, also with data sharing
+  // over a UDP-only participant): thrust comes back about 2 s after the kill, then within about
+  // 3 s the restarted allocator's wrench reader has no matched writer and the vehicle gets only
+  // commands older than its freshness window: zero thrust for the rest of the run. So data sharing
+  // is on only in hov_participant_shm (latency work), never in the stacks' profile. What holds, and
+  // is asserted: zero thrust within two deadlines, the kill seen and the allocator restarted.
+  kill_and_recover(229, "allocator", "vehicle", "hov_participant_shm", false);
+}
+
+TEST(StackRealtime, WithDataSharingAKilledDynamicsControllerGivesZeroThrustAndTrackingResumesAfterItsRestart) {
+  kill_and_recover(230, "dynamics", "allocator", "hov_participant_shm");
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 // VehicleState with the scenario's thrusters, with the control topics' QoS and through the very
 // path the nodes use (mw::Writer; mw::Reader's listener, mailbox and wake-up of the waiting thread):
 //
-//   hov_pingpong pong --rate HZ [network options] [--cpu N] [--fifo P] [--mlockall]
+//   hov_pingpong pong --rate HZ [--answer-in thread|listener] [network options] [--cpu N] [--fifo P] [--mlockall]
 //   hov_pingpong ping --rate HZ --count N [--warmup N] --output FILE [network options] [--cpu N] ...
 //
 // Topics (QoS profiles control_writer / control_reader, deadline 2.5 periods):
@@ -15,6 +15,8 @@
 // forward = ping written -> pong's listener has it (the one-way latency of a hop, same clock),
 // back = pong written -> ping's listener has it, round trip = ping written -> ping has the reply,
 // pong wake = pong's listener has it -> pong's thread runs (the nodes' "wait" without a join).
+// --answer-in listener: the pong answers on Fast DDS's delivery thread (mw::ReaderOptions::deliver),
+// as ddsperf's pong does, instead of waking its own thread: the cost of that wake-up (issue 19).
 // The pong exits when the ping says so (sequence ~0) or on SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
 
@@ -46,6 +48,7 @@ struct Options {
   mw::RealtimeOptions realtime;
   double rate = 100.0;
   int count = 1000, warmup = 100, thrusters = 8;
+  bool answer_in_listener = false;
   double match_timeout = 20.0;
   std::string output;
 };
@@ -68,16 +71,13 @@ int run_pong(const Options& o) {
   mw::Participant participant(o.participant);
   mw::raise_control_thread(o.realtime);
   const double deadline = 2.5 / o.rate;
-  mw::Reader<msg::VehicleStatePubSubType> ping_in(participant, "bench/ping", mw::mailbox("control_reader", deadline));
   mw::Writer<msg::VehicleStatePubSubType> pong_out(participant, "bench/pong", "control_writer", deadline);
-  msg::VehicleState ping, pong;
+  msg::VehicleState pong;
   fill(pong, o.thrusters);
-  std::uint64_t answered = 0;
-  while (!mw::stop_requested()) {
-    std::int64_t received_ns = 0;
-    if (!ping_in.wait_take_until(ping, Clock::now() + mw::kStopCheck, &received_ns)) continue;
-    if (ping.header().source_sequence() == kEnd) break;
-    if (answered == 0) spdlog::info("bench/ping arrives {}", delivery(ping_in));
+  std::atomic<std::uint64_t> answered{0};
+  std::atomic<bool> ended{false};
+  // The reply to `ping`, received by the listener at `received_ns` (wall clock).
+  auto answer = [&](const msg::VehicleState& ping, std::int64_t received_ns) {
     msg::InputStamp& stamp = pong.header().inputs()[0];
     stamp.topic(msg::TRACE_STATE);
     stamp.source_sequence(ping.header().source_sequence());
@@ -87,8 +87,39 @@ int run_pong(const Options& o) {
     pong.header().step_start_ns(mw::wall_time_ns());
     pong_out.write(pong);
     ++answered;
+  };
+  mw::ReaderOptions<msg::VehicleState> in;
+  in.profile = "control_reader";
+  in.deadline_seconds = deadline;
+  if (o.answer_in_listener) {
+    // On Fast DDS's delivery thread, as ddsperf's pong answers: no wake-up of this thread.
+    in.deliver = [&](const msg::VehicleState& ping, const mw::SampleOrigin&) {
+      if (ping.header().source_sequence() == kEnd) {
+        ended = true;
+      } else if (!ended) {
+        answer(ping, mw::wall_time_ns());
+      }
+    };
   }
-  spdlog::info("{} pings answered", answered);
+  mw::Reader<msg::VehicleStatePubSubType> ping_in(participant, "bench/ping", std::move(in));
+  bool said = false;
+  msg::VehicleState ping;
+  while (!mw::stop_requested() && !ended) {
+    if (o.answer_in_listener) {
+      std::this_thread::sleep_for(mw::kStopCheck);
+    } else {
+      std::int64_t received_ns = 0;
+      if (!ping_in.wait_take_until(ping, Clock::now() + mw::kStopCheck, &received_ns)) continue;
+      if (ping.header().source_sequence() == kEnd) break;
+      answer(ping, received_ns);
+    }
+    if (!said && answered > 0) {
+      spdlog::info("bench/ping arrives {}; answered on the {}", delivery(ping_in),
+                   o.answer_in_listener ? "listener thread" : "pong's own thread");
+      said = true;
+    }
+  }
+  spdlog::info("{} pings answered", answered.load());
   return 0;
 }
 
@@ -176,6 +207,10 @@ int main(int argc, char** argv) {
   };
   CLI::App* pong = app.add_subcommand("pong", "Answer every ping at once");
   common(pong);
+  std::string answer_in = "thread";
+  pong->add_option("--answer-in", answer_in, "thread: pong's own thread takes each ping from the mailbox and answers (as "
+                                             "the nodes do); listener: Fast DDS's delivery thread answers (no wake-up)")
+      ->check(CLI::IsMember({"thread", "listener"}));
   CLI::App* ping = app.add_subcommand("ping", "Send pings on a periodic clock and write the latencies");
   common(ping);
   ping->add_option("--count", o.count, "Pings measured (after the warm-up)")->check(CLI::Range(1, 100000000));
@@ -187,6 +222,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  o.answer_in_listener = answer_in == "listener";
   const std::string name = pong->parsed() ? "pong" : "ping";
   spdlog::set_default_logger(spdlog::stderr_color_mt(name));
   spdlog::set_level(spdlog::level::from_str(log_level));
