@@ -6,4 +6,7 @@ foreach(bench_source ${HOV_BENCHMARKS})
   add_executable(${bench_name} ${bench_source})
   target_link_libraries(${bench_name} PRIVATE hov_core benchmark::benchmark benchmark::benchmark_main)
   target_compile_definitions(${bench_name} PRIVATE HOV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(bench_name MATCHES "^cdr_")  # the generated topic types
+    target_link_libraries(${bench_name} PRIVATE hov_idl)
+  endif()
 endforeach()
