@@ -165,8 +165,9 @@ bool data_sharing_eligible() {
 }
 
 /// The data_reader profile a reader of PubSubType uses on `participant`: `profile`, or on a
-/// participant with data sharing its twin `profile`_data_sharing for an eligible type (best effort:
-/// deploy/qos/hov_profiles.xml says why).
+/// participant with data sharing its twin `profile`_data_sharing for an eligible type, whose XML
+/// says how it reads (control_reader_data_sharing: by data sharing, best effort;
+/// monitor_reader_data_sharing: by the transport, reliable; deploy/qos/hov_profiles.xml says why).
 template <class PubSubType>
 std::string reader_profile(const Participant& participant, const std::string& profile) {
   return participant.data_sharing() && data_sharing_eligible<PubSubType>() ? profile + "_data_sharing" : profile;
@@ -186,6 +187,11 @@ void set_data_sharing(eprosima::fastdds::dds::DataSharingQosPolicy& policy, cons
 /// payload pool (Fast DDS's segment fast_datasharing_<guid prefix>_<entity id>, which a data-sharing
 /// reader opens when it matches the writer). Reads /proc/self/maps: not for the control step.
 bool data_sharing_pool_mapped(const eprosima::fastrtps::rtps::GUID_t& writer);
+/// Two GUID prefixes of one process (Fast DDS 2.9, GuidUtils: octets 0-7 are the vendor, the host,
+/// the process id and a random number drawn once per process).
+inline bool same_process(const eprosima::fastrtps::rtps::GuidPrefix_t& a, const eprosima::fastrtps::rtps::GuidPrefix_t& b) {
+  return std::equal(a.value, a.value + 8, b.value);
+}
 
 /// Wakes a node that waits on several readers at once: every reader given this object notifies it
 /// when data arrives, and the node sleeps in wait_until() rather than polling.
@@ -377,7 +383,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     if (options.deadline_seconds > 0.0) {
       qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<long double>(options.deadline_seconds));
     }
-    set_data_sharing<PubSubType>(qos.data_sharing(), participant);
+    // A twin profile's data-sharing kind is the XML's; every other reader's is set here.
+    if (profile == options.profile) set_data_sharing<PubSubType>(qos.data_sharing(), participant);
     data_sharing_ = qos.data_sharing().kind() == eprosima::fastdds::dds::ON;
     reader_ = participant.subscriber()->create_datareader(t, qos, this, eprosima::fastdds::dds::StatusMask::all());
     if (reader_ == nullptr) {
@@ -502,7 +509,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
       if (Wakeup* w = wakeup_.load()) w->notify();
     }
   }
-  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader* reader,
                                const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
     matched_ = status.current_count;
     if (!data_sharing_) return;
@@ -516,7 +523,12 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     } else if (status.current_count_change < 0) {
       matched_writers_.erase(std::remove(matched_writers_.begin(), matched_writers_.end(), writer), matched_writers_.end());
     }
-    data_sharing_writers_ = static_cast<int>(std::count_if(matched_writers_.begin(), matched_writers_.end(), data_sharing_pool_mapped));
+    // A writer of this process is delivered in-process (Fast DDS's intraprocess path), although
+    // its pool is in this process's maps: not counted.
+    const auto& own = reader->guid().guidPrefix;
+    data_sharing_writers_ = static_cast<int>(std::count_if(matched_writers_.begin(), matched_writers_.end(), [&](const auto& w) {
+      return !same_process(w.guidPrefix, own) && data_sharing_pool_mapped(w);
+    }));
   }
   /// Writers currently matched with this reader.
   int matched() const { return matched_; }

@@ -132,11 +132,12 @@
     <!-- control_reader on a participant with hov.data_sharing on (the middleware picks this twin
          for the control topics there): best effort. Data sharing reads the writer's pool in place,
          so there is no datagram to lose and nothing a repair could bring back (a reader that falls
-         behind the writer's 32 samples loses them either way, counted as lost); reliable
+         behind the writer's 32 samples loses them either way); reliable
          acknowledgements over the transport only cost time: end-to-end p50 352-357 us against
          501 us reliable, 476-493 us by the shared-memory transport (docs/BENCHMARKS.md, issue 19).
          The writers stay reliable, so a reliable reader elsewhere (a tool over UDP) still matches
-         them and gets its repairs. -->
+         them and gets its repairs. A writer without data sharing (a tool on hov_participant, e.g.
+         hov_bag play) reaches these readers by the transport, best effort: no repairs. -->
     <data_reader profile_name="control_reader_data_sharing">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
@@ -216,16 +217,20 @@
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
-    <!-- monitor_reader on a participant with hov.data_sharing on: best effort, as above. -->
+    <!-- monitor_reader on a participant with hov.data_sharing on: reliable, by the transport, data
+         sharing OFF. A tool that must see every sample (monitor, recorder, topic tool, latency
+         probe) keeps its repairs and its deep history: a data-sharing reader's history points into
+         the writer's 32-sample pool, and samples overwritten there are dropped without a
+         sample-lost report. -->
     <data_reader profile_name="monitor_reader_data_sharing">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
         <resourceLimitsQos><max_samples>1000</max_samples><max_instances>1</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <data_sharing><kind>ON</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
   </profiles>

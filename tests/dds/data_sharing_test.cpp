@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <numeric>
 #include <regex>
 
 #include "hov_msgsPubSubTypes.h"
@@ -105,20 +106,61 @@ TEST(DataSharing, WithTheUdpProfileNothingGoesByDataSharing) {
 
 TEST(DataSharing, AReliableReaderOverUdpStillGetsEverySampleOfADataSharingWriter) {
   // A tool over UDP (hov_participant, reliable reader) against a stack on hov_participant_shm: the
-  // writers there stay reliable, so it matches, and its samples come by the transport.
+  // writers there stay reliable, so it matches, and their samples come by the transport. The
+  // writer is the pong's, in another process (a writer of this process would come in-process).
   const auto dir = hov::test::temp_dir("data_sharing_mixed");
   mw::ParticipantOptions o;
   o.domain = 226;
   o.profile = "hov_participant";
   mw::Participant udp(o);
-  mw::Reader<VehicleStatePubSubType> pings(udp, "bench/ping", mw::queue("monitor_reader"));
+  mw::Reader<VehicleStatePubSubType> answers(udp, "bench/pong", mw::queue("monitor_reader"));
   PingPong p(226, "hov_participant_shm", dir);
-  ASSERT_TRUE(p.exchange(11)) << p.pong.err();
-  ASSERT_TRUE(hov::test::eventually([&] { return pings.matched() == 1; }, 10s));
-  hov::msg::VehicleState got;
-  bool seen = false;
-  ASSERT_TRUE(hov::test::eventually([&] { return (seen = seen || (pings.take_next(got) && got.header().source_sequence() == 11)); }, 10s));
-  EXPECT_EQ(pings.data_sharing_writers(), 0);
+  ASSERT_TRUE(p.exchange(0)) << p.pong.err();
+  ASSERT_TRUE(hov::test::eventually([&] { return answers.matched() == 1; }, 10s));
+  for (std::uint64_t k = 1; k <= 20; ++k) ASSERT_TRUE(p.exchange(k)) << k;
+  // Every answer from 1 to 20, in order (some of the first exchange's repeats before them).
+  std::vector<std::uint64_t> got;
+  hov::msg::VehicleState answer;
+  ASSERT_TRUE(hov::test::eventually(
+      [&] {
+        while (answers.take_next(answer)) {
+          if (answer.header().source_sequence() > 0) got.push_back(answer.header().source_sequence());
+        }
+        return got.size() >= 20;
+      },
+      10s));
+  std::vector<std::uint64_t> expected(20);
+  std::iota(expected.begin(), expected.end(), 1);
+  EXPECT_EQ(got, expected);
+  EXPECT_EQ(answers.data_sharing_writers(), 0);
+  EXPECT_EQ(answers.get()->get_qos().reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(p.pong_in.data_sharing_writers(), 1);  // while the shm side reads it by data sharing
+}
+
+TEST(DataSharing, AWriterOfTheSameProcessIsNotCountedAsDataSharing) {
+  // Fast DDS delivers within a process by its intraprocess path, although the writer's pool is in
+  // this process's maps.
+  mw::ParticipantOptions o;
+  o.domain = 226;
+  o.profile = "hov_participant_shm";
+  mw::Participant a(o), b(o);
+  mw::Writer<VehicleStatePubSubType> writer(a, "bench/local", "control_writer", 0.25);
+  mw::Reader<VehicleStatePubSubType> reader(b, "bench/local", mw::mailbox("control_reader", 0.25));
+  ASSERT_TRUE(hov::test::eventually([&] { return reader.matched() == 1; }, 10s));
+  EXPECT_EQ(reader.data_sharing_writers(), 0);
+}
+
+TEST(DataSharing, ToolsThatMustSeeEverySampleReadByTheTransportOnADataSharingParticipant) {
+  // monitor_reader_data_sharing: reliable, data sharing off (a data-sharing reader's history is the
+  // writer's 32-sample pool, and what is overwritten there is dropped without a sample-lost report).
+  mw::ParticipantOptions o;
+  o.domain = 226;
+  o.profile = "hov_participant_shm";
+  mw::Participant participant(o);
+  mw::Reader<VehicleStatePubSubType> monitor(participant, mw::topic::state, mw::queue("monitor_reader"));
+  EXPECT_EQ(monitor.get()->get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
+  EXPECT_EQ(monitor.get()->get_qos().reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(monitor.get()->get_qos().history().depth, 1000);
 }
 
 TEST(DataSharing, KeyedTopicsStayOffOnADataSharingParticipant) {

@@ -123,7 +123,9 @@ void kill_and_recover(int domain, const std::string& victim, const std::string& 
   }
   std::printf("max position error over the last 5 s: %.3f m (%d states)\n", worst_recent, joined);
   EXPECT_GT(joined, 25);
-  if (recovers) EXPECT_LT(worst_recent, 0.5);
+  if (recovers) {
+    EXPECT_LT(worst_recent, 0.5);
+  }
   if (!profile.empty() && recovers) {
     // After the restart, the restarted component and the one that counted the misses get every
     // control input by data sharing again (a fall back to the transport is impossible: kind ON).
@@ -149,7 +151,7 @@ TEST(StackRealtime, KilledDynamicsControllerGivesZeroThrustAndTrackingResumesAft
   kill_and_recover(62, "dynamics", "allocator");
 }
 
-TEST(StackRealtime, WithDataSharingAKilledAllocatorGivesZeroThrustButItsRestartDoesNotRecover) {
+TEST(StackRealtime, WithDataSharingAKilledAllocatorGivesZeroThrustAndIsRestarted) {
   // Fast DDS 2.9.1's data sharing does not survive this kill (3 of 3 runs, also with data sharing
   // over a UDP-only participant): thrust comes back about 2 s after the kill, then within about
   // 3 s the restarted allocator's wrench reader has no matched writer and the vehicle gets only
