@@ -198,22 +198,31 @@ void apply_unicast_discovery(DomainParticipantQos& qos, const ParticipantOptions
 
 }  // namespace
 
-bool data_sharing_pool_mapped(const eprosima::fastrtps::rtps::GUID_t& writer) {
-  // The segment's name as Fast DDS makes it (DataSharingPayloadPool::generate_segment_name).
-  std::ostringstream name;
-  name << "/fast_datasharing_" << writer.guidPrefix << "_" << writer.entityId << "\n";
+int data_sharing_writers(const std::vector<eprosima::fastrtps::rtps::GUID_t>& writers,
+                         const eprosima::fastrtps::rtps::GUID_t& reader) {
   std::ifstream maps("/proc/self/maps");
   std::ostringstream text;
   text << maps.rdbuf();
-  return text.str().find(name.str()) != std::string::npos;
+  const std::string mapped = text.str();
+  // Fast DDS 2.9's GuidUtils: octets 0-7 of a prefix are the vendor, the host, the process id and a
+  // random number drawn once per process.
+  auto same_process = [&](const eprosima::fastrtps::rtps::GUID_t& writer) {
+    return std::equal(writer.guidPrefix.value, writer.guidPrefix.value + 8, reader.guidPrefix.value);
+  };
+  return static_cast<int>(std::count_if(writers.begin(), writers.end(), [&](const auto& writer) {
+    // The segment's name as Fast DDS makes it (DataSharingPayloadPool::generate_segment_name).
+    std::ostringstream name;
+    name << "/fast_datasharing_" << writer.guidPrefix << "_" << writer.entityId << "\n";
+    return !same_process(writer) && mapped.find(name.str()) != std::string::npos;
+  }));
 }
 
 namespace {
 
-/// The participant profile's hov.data_sharing property: "on" or "off" (absent: off).
-bool profile_data_sharing(DomainParticipantQos& qos, const ParticipantOptions& o) {
+/// Checks the participant profile's hov.data_sharing property: "on" or "off" (absent: off).
+void check_data_sharing(DomainParticipantQos& qos, const ParticipantOptions& o) {
   const std::string* value = eprosima::fastrtps::rtps::PropertyPolicyHelper::find_property(qos.properties(), kDataSharingProperty);
-  if (value == nullptr || *value == "off") return false;
+  if (value == nullptr || *value == "off") return;
   if (*value != "on") {
     throw MiddlewareError(o.profiles_file + ": participant profile '" + o.profile + "': property " + kDataSharingProperty +
                           " is '" + *value + "', expected on or off");
@@ -223,7 +232,6 @@ bool profile_data_sharing(DomainParticipantQos& qos, const ParticipantOptions& o
                           " on, which Fast DDS refuses with DDS Security (--security " + o.security_dir +
                           "): use a profile without it, e.g. hov_participant");
   }
-  return true;
 }
 
 }  // namespace
@@ -235,7 +243,7 @@ DomainParticipantQos participant_qos(const ParticipantOptions& o) {
       ReturnCode_t::RETCODE_OK) {
     throw MiddlewareError(o.profiles_file + ": no participant profile '" + o.profile + "'");
   }
-  profile_data_sharing(qos, o);  // checked first: a bad value or security with it is an error
+  check_data_sharing(qos, o);  // checked first: a bad value or security with it is an error
   if (!o.interfaces.empty()) apply_interfaces(qos, o);
   if (!o.discovery_servers.empty()) apply_discovery_servers(qos, o);
   if (!o.security_dir.empty()) apply_security(qos, o);
@@ -248,8 +256,9 @@ Participant::Participant(int domain, const std::string& profiles_file, const std
     : Participant(ParticipantOptions{domain, profiles_file, participant_profile, {}, {}, {}, {}, {}}, listener) {}
 
 Participant::Participant(const ParticipantOptions& o, DomainParticipantListener* listener) : domain_(o.domain) {
-  DomainParticipantQos qos = participant_qos(o);
-  data_sharing_ = profile_data_sharing(qos, o);
+  DomainParticipantQos qos = participant_qos(o);  // the property is validated there
+  const std::string* sharing = eprosima::fastrtps::rtps::PropertyPolicyHelper::find_property(qos.properties(), kDataSharingProperty);
+  data_sharing_ = sharing != nullptr && *sharing == "on";
   auto* factory = DomainParticipantFactory::get_instance();
   participant_ = factory->create_participant(o.domain, qos, listener, StatusMask::none());
   if (participant_ == nullptr) {

@@ -183,15 +183,14 @@ void set_data_sharing(eprosima::fastdds::dds::DataSharingQosPolicy& policy, cons
   }
 }
 
-/// The writer `writer` delivers to this process by data sharing: this process has mapped its
-/// payload pool (Fast DDS's segment fast_datasharing_<guid prefix>_<entity id>, which a data-sharing
-/// reader opens when it matches the writer). Reads /proc/self/maps: not for the control step.
-bool data_sharing_pool_mapped(const eprosima::fastrtps::rtps::GUID_t& writer);
-/// Two GUID prefixes of one process (Fast DDS 2.9, GuidUtils: octets 0-7 are the vendor, the host,
-/// the process id and a random number drawn once per process).
-inline bool same_process(const eprosima::fastrtps::rtps::GuidPrefix_t& a, const eprosima::fastrtps::rtps::GuidPrefix_t& b) {
-  return std::equal(a.value, a.value + 8, b.value);
-}
+/// How many of `writers` deliver to this process by data sharing: writers of another process
+/// (`reader` is one of this process's GUIDs) whose payload pool this process has mapped (Fast DDS's
+/// segment fast_datasharing_<guid prefix>_<entity id>, which a data-sharing reader opens when it
+/// matches the writer). A writer of this process is delivered in-process (Fast DDS's intraprocess
+/// path) although its pool is in this process's maps. Reads /proc/self/maps once: not for the
+/// control step.
+int data_sharing_writers(const std::vector<eprosima::fastrtps::rtps::GUID_t>& writers,
+                         const eprosima::fastrtps::rtps::GUID_t& reader);
 
 /// Wakes a node that waits on several readers at once: every reader given this object notifies it
 /// when data arrives, and the node sleeps in wait_until() rather than polling.
@@ -523,12 +522,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     } else if (status.current_count_change < 0) {
       matched_writers_.erase(std::remove(matched_writers_.begin(), matched_writers_.end(), writer), matched_writers_.end());
     }
-    // A writer of this process is delivered in-process (Fast DDS's intraprocess path), although
-    // its pool is in this process's maps: not counted.
-    const auto& own = reader->guid().guidPrefix;
-    data_sharing_writers_ = static_cast<int>(std::count_if(matched_writers_.begin(), matched_writers_.end(), [&](const auto& w) {
-      return !same_process(w.guidPrefix, own) && data_sharing_pool_mapped(w);
-    }));
+    data_sharing_writers_ = ::hov::mw::data_sharing_writers(matched_writers_, reader->guid());
   }
   /// Writers currently matched with this reader.
   int matched() const { return matched_; }

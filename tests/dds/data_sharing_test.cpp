@@ -35,15 +35,17 @@ TEST(DataSharing, EveryControlTopicOfTheLoopCanUseItAndHealthAndStatusCannot) {
   });
 }
 
+mw::ParticipantOptions options(int domain, const std::string& profile) {
+  mw::ParticipantOptions o;
+  o.domain = domain;
+  o.profile = profile;
+  return o;
+}
+
 /// Pings through hov_pingpong pong until one is answered; returns the reader that got the answer.
 struct PingPong {
   PingPong(int domain, const std::string& profile, const std::filesystem::path& dir)
-      : participant([&] {
-          mw::ParticipantOptions o;
-          o.domain = domain;
-          o.profile = profile;
-          return o;
-        }()),
+      : participant(options(domain, profile)),
         pong(kBin + "/hov_pingpong", {"pong", "--domain", std::to_string(domain), "--participant-profile", profile, "--rate", "10"},
              dir / "pong_out.txt", dir / "pong_err.txt"),
         ping_out(participant, "bench/ping", "control_writer", 0.25),
@@ -109,10 +111,7 @@ TEST(DataSharing, AReliableReaderOverUdpStillGetsEverySampleOfADataSharingWriter
   // writers there stay reliable, so it matches, and their samples come by the transport. The
   // writer is the pong's, in another process (a writer of this process would come in-process).
   const auto dir = hov::test::temp_dir("data_sharing_mixed");
-  mw::ParticipantOptions o;
-  o.domain = 226;
-  o.profile = "hov_participant";
-  mw::Participant udp(o);
+  mw::Participant udp(options(226, "hov_participant"));
   mw::Reader<VehicleStatePubSubType> answers(udp, "bench/pong", mw::queue("monitor_reader"));
   PingPong p(226, "hov_participant_shm", dir);
   ASSERT_TRUE(p.exchange(0)) << p.pong.err();
@@ -126,9 +125,11 @@ TEST(DataSharing, AReliableReaderOverUdpStillGetsEverySampleOfADataSharingWriter
         while (answers.take_next(answer)) {
           if (answer.header().source_sequence() > 0) got.push_back(answer.header().source_sequence());
         }
-        return got.size() >= 20;
+        return !got.empty() && got.back() == 20;
       },
       10s));
+  // A ping not answered within 100 ms is written again, so an answer may come twice in a row.
+  got.erase(std::unique(got.begin(), got.end()), got.end());
   std::vector<std::uint64_t> expected(20);
   std::iota(expected.begin(), expected.end(), 1);
   EXPECT_EQ(got, expected);
@@ -140,10 +141,7 @@ TEST(DataSharing, AReliableReaderOverUdpStillGetsEverySampleOfADataSharingWriter
 TEST(DataSharing, AWriterOfTheSameProcessIsNotCountedAsDataSharing) {
   // Fast DDS delivers within a process by its intraprocess path, although the writer's pool is in
   // this process's maps.
-  mw::ParticipantOptions o;
-  o.domain = 226;
-  o.profile = "hov_participant_shm";
-  mw::Participant a(o), b(o);
+  mw::Participant a(options(226, "hov_participant_shm")), b(options(226, "hov_participant_shm"));
   mw::Writer<VehicleStatePubSubType> writer(a, "bench/local", "control_writer", 0.25);
   mw::Reader<VehicleStatePubSubType> reader(b, "bench/local", mw::mailbox("control_reader", 0.25));
   ASSERT_TRUE(hov::test::eventually([&] { return reader.matched() == 1; }, 10s));
@@ -153,10 +151,7 @@ TEST(DataSharing, AWriterOfTheSameProcessIsNotCountedAsDataSharing) {
 TEST(DataSharing, ToolsThatMustSeeEverySampleReadByTheTransportOnADataSharingParticipant) {
   // monitor_reader_data_sharing: reliable, data sharing off (a data-sharing reader's history is the
   // writer's 32-sample pool, and what is overwritten there is dropped without a sample-lost report).
-  mw::ParticipantOptions o;
-  o.domain = 226;
-  o.profile = "hov_participant_shm";
-  mw::Participant participant(o);
+  mw::Participant participant(options(226, "hov_participant_shm"));
   mw::Reader<VehicleStatePubSubType> monitor(participant, mw::topic::state, mw::queue("monitor_reader"));
   EXPECT_EQ(monitor.get()->get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
   EXPECT_EQ(monitor.get()->get_qos().reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
@@ -164,10 +159,7 @@ TEST(DataSharing, ToolsThatMustSeeEverySampleReadByTheTransportOnADataSharingPar
 }
 
 TEST(DataSharing, KeyedTopicsStayOffOnADataSharingParticipant) {
-  mw::ParticipantOptions o;
-  o.domain = 226;
-  o.profile = "hov_participant_shm";
-  mw::Participant participant(o);
+  mw::Participant participant(options(226, "hov_participant_shm"));
   mw::Writer<hov::msg::ThrusterHealthPubSubType> health(participant, mw::topic::thruster_health);
   mw::Writer<hov::msg::WrenchPubSubType> wrench(participant, mw::topic::wrench);
   EXPECT_EQ(health.get()->get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
@@ -206,9 +198,7 @@ TEST(DataSharing, AWrongPropertyValueIsAnErrorNamingFileProfileAndProperty) {
 TEST(DataSharing, WithDdsSecurityItIsRefusedAtStartNamingTheProfile) {
   // Fast DDS refuses data sharing kind ON with security: said before any participant exists.
   const auto dir = hov::test::temp_dir("data_sharing_security");
-  mw::ParticipantOptions o;
-  o.domain = 226;
-  o.profile = "hov_participant_shm";
+  mw::ParticipantOptions o = options(226, "hov_participant_shm");
   o.security_dir = dir.string();  // checked after the profile: its contents do not matter here
   try {
     mw::Participant participant(o);
