@@ -6,23 +6,65 @@
 
 namespace hov::dyn {
 
+namespace {
+/// The adaptive law's parameter names, in the model's order (names do not depend on the vehicle).
+std::vector<std::string> parameter_names() {
+  std::vector<std::string> names = {"m11", "m22", "m33", "m44", "m24", "m_rb"};
+  for (const auto& term : vehicle::hydro_terms()) names.emplace_back(term.name);
+  return names;
+}
+Vec4 get_positive_vec4(const ConfigNode& node, const std::string& key, const Vec4& fallback, double hi) {
+  const std::vector<double> value = node.get_doubles(key, {fallback(0), fallback(1), fallback(2), fallback(3)}, 4, 1e-6, hi);
+  return Vec4(value[0], value[1], value[2], value[3]);
+}
+}  // namespace
+
 AdaptiveParams AdaptiveParams::from_yaml(const ConfigNode& node) {
   AdaptiveParams p;
+  if (node.has("gamma")) {
+    node.fail("gamma", "replaced by adaptation_rate (1/s, per parameter in relative units; Table 1's Gamma = 1 "
+                       "acted on SI regressors and drove the estimates onto their bounds: docs/MODEL.md)");
+  }
   p.lambda = node.get_double("lambda", p.lambda, 0.0, 100.0);
-  p.gamma = node.get_double("gamma", p.gamma, 0.0, 1e6);
   p.kd = node.get_double("kd", p.kd, 0.0, 1e9);
   p.parameter_bound = node.get_double("parameter_bound", p.parameter_bound, 0.0, 100.0);
+  p.adaptation_rate = node.get_double("adaptation_rate", p.adaptation_rate, 0.0, kMaxAdaptationRate);
+  if (auto rates = node.optional_child("adaptation_rates")) {
+    if (!rates->is_map()) rates->fail("", "expected a mapping of parameter name to adaptation rate (1/s)");
+    const std::vector<std::string> names = parameter_names();
+    for (const std::string& name : rates->keys()) {
+      if (std::find(names.begin(), names.end(), name) == names.end()) {
+        std::string known;
+        for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+        rates->fail(name, "unknown parameter; expected one of: " + known);
+      }
+      p.adaptation_rates[name] = rates->get_double(name, 0.0, 0.0, kMaxAdaptationRate);
+    }
+    rates->finish();
+  }
+  p.characteristic_speed = get_positive_vec4(node, "characteristic_speed", p.characteristic_speed, 10.0);
+  p.characteristic_acceleration = get_positive_vec4(node, "characteristic_acceleration", p.characteristic_acceleration, 100.0);
+  p.characteristic_sliding = get_positive_vec4(node, "characteristic_sliding", p.characteristic_sliding, 10.0);
   p.adapt = node.get_bool("adapt", p.adapt);
   p.anti_windup = node.get_bool("anti_windup", p.anti_windup);
   node.finish();
   return p;
 }
 
+double AdaptiveParams::rate_of(const std::string& name) const {
+  const auto it = adaptation_rates.find(name);
+  return it == adaptation_rates.end() ? adaptation_rate : it->second;
+}
+
 void AdaptiveDynamicsController::configure(const AdaptiveParams& params, const vehicle::HydrodynamicModel& nominal,
                                            double dt) {
   if (!(dt > 0)) throw std::invalid_argument("dynamics: control period must be > 0");
-  if (params.lambda < 0 || params.gamma < 0 || params.kd < 0) {
-    throw std::invalid_argument("dynamics: lambda, gamma and kd must be >= 0");
+  if (!(params.lambda >= 0) || !(params.kd >= 0) || !(params.adaptation_rate >= 0) || !(params.parameter_bound >= 0)) {
+    throw std::invalid_argument("dynamics: lambda, kd, adaptation_rate and parameter_bound must be >= 0");
+  }
+  if (!(params.characteristic_speed.minCoeff() > 0) || !(params.characteristic_acceleration.minCoeff() > 0) ||
+      !(params.characteristic_sliding.minCoeff() > 0)) {
+    throw std::invalid_argument("dynamics: characteristic speed, acceleration and sliding must be > 0");
   }
   params_ = params;
   model_ = &nominal;
@@ -32,30 +74,31 @@ void AdaptiveDynamicsController::configure(const AdaptiveParams& params, const v
   theta_max_ = theta_ + params.parameter_bound * theta_.cwiseAbs();
   // Inertias stay positive whatever the bound.
   for (int i = 0; i < 4; ++i) theta_min_(i) = std::max(theta_min_(i), 0.1 * theta_(i));
+  // Gamma_ii = gamma_i |theta_nom,i| / P_i, P_i = sum_d |Phi_{d,i}(a*, nu*)| s*_d (header).
   regressor_.setZero(4, theta_.size());
+  nominal.regressor(params.characteristic_acceleration, params.characteristic_speed, regressor_);
+  gain_.resize(theta_.size());
+  for (int i = 0; i < theta_.size(); ++i) {
+    const double power = regressor_.col(i).cwiseAbs().dot(params.characteristic_sliding);
+    gain_(i) = power > 0.0 ? params.rate_of(nominal.parameter_name(i)) * std::abs(theta_(i)) / power : 0.0;
+  }
   reset();
 }
 
-void AdaptiveDynamicsController::resume() {
-  integral_.setZero();
-  previous_command_.setZero();
-  has_previous_ = false;
-}
+void AdaptiveDynamicsController::resume() { integral_.setZero(); }
 
 void AdaptiveDynamicsController::reset() {
   if (model_ != nullptr) theta_ = model_->parameters();
   integral_.setZero();
-  previous_command_.setZero();
-  has_previous_ = false;
   output_ = DynamicsOutput{};
 }
 
-const DynamicsOutput& AdaptiveDynamicsController::step(const BodySpeed& command, const BodySpeed& nu_r,
-                                                       bool actuator_saturated) {
-  const BodySpeed command_rate = has_previous_ ? BodySpeed((command - previous_command_) / dt_) : BodySpeed::Zero();
-  previous_command_ = command;
-  has_previous_ = true;
-
+const DynamicsOutput& AdaptiveDynamicsController::step(const BodySpeed& command, const BodySpeed& command_rate,
+                                                       const BodySpeed& nu_r, bool actuator_saturated) {
+  if (!command.allFinite() || !command_rate.allFinite() || !nu_r.allFinite()) {
+    output_ = DynamicsOutput{};
+    return output_;
+  }
   const BodySpeed error = nu_r - command;
   const bool frozen = params_.anti_windup && actuator_saturated;
   if (!frozen) integral_ += error * dt_;
@@ -65,7 +108,8 @@ const DynamicsOutput& AdaptiveDynamicsController::step(const BodySpeed& command,
   model_->regressor(reference_acceleration, nu_r, regressor_);
   Wrench tau = regressor_ * theta_ - params_.kd * sliding;
   if (params_.adapt && !frozen) {
-    theta_.noalias() -= (params_.gamma * dt_) * (regressor_.transpose() * sliding);
+    // theta_hat' = -Gamma Phi^T s (eq. 31), Gamma = diag(gain_), then the projection.
+    theta_.noalias() -= dt_ * gain_.cwiseProduct(regressor_.transpose() * sliding);
     theta_ = theta_.cwiseMax(theta_min_).cwiseMin(theta_max_);
   }
   for (int d = 0; d < 4; ++d) {

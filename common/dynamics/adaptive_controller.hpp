@@ -1,5 +1,6 @@
 #pragma once
-// Adaptive dynamics controller (paper section 2.4, eq. 27-31) in the Slotine-Li form (NOTES item 4).
+// Adaptive dynamics controller (paper section 2.4, eq. 27-31) in the Slotine-Li form (NOTES item 4),
+// with adaptation gains normalised per parameter.
 //
 // Sign convention. The paper prints e_c = v_c - v with tau = Phi theta_hat - Kd s, for which -Kd s is
 // not restoring. We use the speed error  e = nu_r - v_c  (measured speed through the water minus the
@@ -9,27 +10,65 @@
 //   control law          tau     = Phi(nu_ref', nu_r) theta_hat - Kd s   (eq. 30)
 //   adaptation           theta_hat' = -Gamma Phi^T s                     (eq. 31)
 // with nu_ref' = v_c' - Lambda e and Phi theta = M nu_ref' + C_RB(nu_r) nu_r - f(nu_r) the model of
-// hydrodynamics.hpp. With V = 0.5 s'Ms + 0.5 theta~' Gamma^-1 theta~ this gives V' = -Kd s's <= 0.
+// hydrodynamics.hpp. With V = 0.5 s'Ms + 0.5 theta~' Gamma^-1 theta~ this gives V' = -Kd s's <= 0 for
+// every constant, symmetric, positive definite Gamma (here diagonal).
 // The paper's eq. 29 writes s = e' + 2 Lambda e + Lambda^2 int(e), the surface of a second-order plant;
 // the vehicle's speed dynamics are first order, so the first-order surface above is the consistent one.
 //
-// Parameters are in the model's primed units (x 10^3), so Gamma = 1 (Table 1) is meaningful.
+// The command derivative v_c' is an input (the kinematics controller's own: the MPC's increment
+// dv_0 / T, eq. 20-21, or the traditional law's stated filter), not a difference of commands.
+//
+// Normalised adaptation gains. Table 1's Gamma = 1 acts on a regressor in SI units: one pi/2
+// heading step moved the yaw-inertia estimate by about 1e5 against a nominal 9.38 (primed), i.e.
+// straight onto its projection bound. Instead each parameter i has a rate gamma_i (1/s) in relative
+// units. With the characteristic motion of the vehicle (acceleration a*, speed nu*, sliding s*: all
+// > 0, per DOF) the characteristic size of parameter i's regressor column times the sliding is
+//   P_i = sum_d |Phi_{d,i}(a*, nu*)| s*_d                                  (N m/s per primed unit)
+// and
+//   Gamma_ii = gamma_i |theta_nom,i| / P_i,
+// so that the relative estimate rho_i = theta_hat_i / |theta_nom,i| obeys
+//   rho_i' = -gamma_i (Phi_i^T s) / P_i :
+// when the motion that excites parameter i and the sliding are at their characteristic sizes (and
+// aligned), the estimate moves by gamma_i of its nominal size per second; slower motion or a
+// smaller error moves it proportionally less. gamma_i = 0 freezes parameter i; a parameter whose
+// nominal value is 0 never adapts (its projection interval is empty too). Gamma stays constant,
+// diagonal and positive, so the Lyapunov argument above holds unchanged.
 // Anti-windup: while the allocator reports saturation, the integral and the adaptation are frozen.
-// Parameter projection keeps each estimate within nominal +/- bound * |nominal|.
+// Parameter projection keeps each estimate within nominal +/- bound * |nominal| (and inertias
+// above 0.1 x nominal), applied after each adaptation step.
+#include <map>
+#include <string>
+
 #include "core/config.hpp"
 #include "core/types.hpp"
 #include "vehicle/hydrodynamics.hpp"
 
 namespace hov::dyn {
 
+/// Bounds on what a scenario may say of the adaptive law (AdaptiveParams::from_yaml).
+inline constexpr double kMaxAdaptationRate = 10.0;  ///< gamma_i (1/s): 10 x the nominal size per second
+
 struct AdaptiveParams {
   double lambda = 1.0;   ///< Lambda (1/s), Table 1
-  double gamma = 1.0;    ///< Gamma, Table 1
   double kd = 100.0;     ///< Kd (N per m/s, N m per rad/s), Table 1; traditional baseline 25000
-  double parameter_bound = 1.0;  ///< projection half-width as a fraction of |nominal|
+  /// projection half-width as a fraction of |nominal|: 2 lets a coefficient the model got wrong by
+  /// the default model error (50 % damping) reach the truth with room to spare (docs/RESULTS.md)
+  double parameter_bound = 2.0;
+  /// gamma_i (1/s) of every parameter, and per-parameter values by name (m11 m22 m33 m44 m24 m_rb,
+  /// then the velocity terms' keys of the vehicle file, e.g. X_uu).
+  double adaptation_rate = 0.05;
+  std::map<std::string, double> adaptation_rates;
+  /// The characteristic motion that normalises the gains (per DOF u v w r): speed nu* (m/s, rad/s)
+  /// of the polygon's legs and turns, acceleration a* (m/s^2, rad/s^2) the MPC's increment limits / T,
+  /// sliding s* (m/s, rad/s) a tracking error worth learning from.
+  Vec4 characteristic_speed = (Vec4() << 0.3, 0.3, 0.3, 0.1).finished();
+  Vec4 characteristic_acceleration = (Vec4() << 0.1, 0.05, 0.1, 0.1).finished();
+  Vec4 characteristic_sliding = (Vec4() << 0.05, 0.05, 0.05, 0.05).finished();
   bool adapt = true;
   bool anti_windup = true;
   static AdaptiveParams from_yaml(const ConfigNode& node);
+  /// gamma_i of parameter `name`.
+  double rate_of(const std::string& name) const;
 };
 
 struct DynamicsOutput {
@@ -40,30 +79,34 @@ struct DynamicsOutput {
 
 class AdaptiveDynamicsController {
  public:
-  /// `nominal` supplies the initial parameter estimate; dt is the control period (s).
+  /// `nominal` supplies the initial parameter estimate and the gains' normalisation; dt is the
+  /// control period (s). Throws std::invalid_argument on bad parameters.
   void configure(const AdaptiveParams& params, const vehicle::HydrodynamicModel& nominal, double dt);
   void reset();
   /// After a pause of the loop (a safety stop, a restart upstream): the integral of the speed error
-  /// and the command memory (for v_c') restart, so neither winds up over the pause nor turns the
-  /// jump between the last command before it and the first after it into an acceleration; the
-  /// adaptive estimate theta_hat is kept (it is what the controller has learnt of the vehicle).
+  /// restarts, so it does not wind up over the pause; the adaptive estimate theta_hat is kept (it is
+  /// what the controller has learnt of the vehicle).
   void resume();
-  /// speed_command: v_c (body, through the water); speed_through_water: measured nu_r;
-  /// actuator_saturated: the allocator could not deliver the last demand (freezes integral and adaptation).
-  const DynamicsOutput& step(const BodySpeed& speed_command, const BodySpeed& speed_through_water,
-                             bool actuator_saturated = false);
+  /// speed_command: v_c (body, through the water); command_rate: v_c' (the kinematics controller's);
+  /// speed_through_water: measured nu_r; actuator_saturated: the allocator could not deliver the last
+  /// demand (freezes integral and adaptation). Never allocates; non-finite inputs give a zero wrench
+  /// and leave the estimate and the integral untouched.
+  const DynamicsOutput& step(const BodySpeed& speed_command, const BodySpeed& command_rate,
+                             const BodySpeed& speed_through_water, bool actuator_saturated = false);
   const vehicle::ParameterVector& parameters() const { return theta_; }
+  /// Gamma_ii (primed units per (N m/s) s).
+  const vehicle::ParameterVector& gains() const { return gain_; }
+  /// Parameter i sits on its projection bound (after the last step).
+  bool at_bound(int i) const { return theta_(i) <= theta_min_(i) || theta_(i) >= theta_max_(i); }
   const AdaptiveParams& params() const { return params_; }
 
  private:
   AdaptiveParams params_;
   const vehicle::HydrodynamicModel* model_ = nullptr;
   double dt_ = 0.1;
-  vehicle::ParameterVector theta_, theta_min_, theta_max_;
+  vehicle::ParameterVector theta_, theta_min_, theta_max_, gain_;
   vehicle::Regressor regressor_;
   BodySpeed integral_ = BodySpeed::Zero();
-  BodySpeed previous_command_ = BodySpeed::Zero();
-  bool has_previous_ = false;
   DynamicsOutput output_;
 };
 

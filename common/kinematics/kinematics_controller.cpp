@@ -55,6 +55,8 @@ KinematicsParams KinematicsParams::from_yaml(const ConfigNode& node) {
   }
   p.seed = node.get_uint64("seed", p.seed);
   p.traditional_gain = node.get_double("traditional_gain", p.traditional_gain, 0.0, 100.0);
+  p.traditional_rate_time_constant =
+      node.get_double("traditional_rate_time_constant", p.traditional_rate_time_constant, 0.0, kMaxRateTimeConstant);
   p.linearise_at_vehicle_heading = node.get_bool("linearise_at_vehicle_heading", p.linearise_at_vehicle_heading);
   node.finish();
   return p;
@@ -124,6 +126,12 @@ void KinematicsController::reset(const BodySpeed& previous_command) {
   increments_.setZero();
   output_ = KinematicsOutput{};
   output_.speed_command = previous_command_;
+}
+
+void KinematicsController::hold_command() {
+  output_.speed_command = previous_command_;
+  output_.command_rate.setZero();
+  output_.solver_ok = false;
 }
 
 void KinematicsController::repair(Eigen::Ref<Eigen::VectorXd> x) const {
@@ -258,6 +266,10 @@ const KinematicsOutput& KinematicsController::step_traditional(const KinematicsI
   for (int d = 0; d < 4; ++d) {
     if (!std::isfinite(command(d))) command(d) = previous_command_(d);
   }
+  // v_c' through the stated first-order filter of the command's difference (header).
+  const BodySpeed difference_rate = (command - previous_command_) / dt_;
+  const double blend = dt_ / (params_.traditional_rate_time_constant + dt_);
+  output_.command_rate += blend * (difference_rate - output_.command_rate);
   output_.speed_command = command;
   output_.cost = error.squaredNorm();
   output_.iterations = 0;
@@ -269,8 +281,7 @@ const KinematicsOutput& KinematicsController::step_traditional(const KinematicsI
 const KinematicsOutput& KinematicsController::step(const KinematicsInput& input) {
   if (input.preview == nullptr || input.preview->count < preview_points_needed()) {
     // Not enough preview: hold the last command (documented safe behaviour).
-    output_.speed_command = previous_command_;
-    output_.solver_ok = false;
+    hold_command();
     return output_;
   }
   if (params_.type == KinematicsType::kTraditional) return step_traditional(input);
@@ -279,8 +290,7 @@ const KinematicsOutput& KinematicsController::step(const KinematicsInput& input)
   if (!hessian_.allFinite() || !gradient_.allFinite()) {
     // Non-finite problem data (a pose, preview or estimate out of range): no solver sees it, the
     // command is held, as when the problem is infeasible.
-    output_.speed_command = previous_command_;
-    output_.solver_ok = false;
+    hold_command();
     output_.iterations = 0;
     return output_;
   }
@@ -290,8 +300,10 @@ const KinematicsOutput& KinematicsController::step(const KinematicsInput& input)
     output_.cost = solve_qpso_last(candidate_);
   }
   increments_ = candidate_;
+  // Receding horizon (eq. 20-21): v_c(k) = v_c(k-1) + dv_0, so v_c' = dv_0 / T exactly.
   previous_command_ += increments_.head<4>();
   output_.speed_command = previous_command_;
+  output_.command_rate = increments_.head<4>() / dt_;
   return output_;
 }
 

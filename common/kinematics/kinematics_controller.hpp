@@ -26,10 +26,17 @@
 //     (NOTES item 2): the term rho ||eps||^2_Q makes the terminal weight (1 + rho) Q on eta~(Np).
 //     In QP form: 0.5 x'Hx + g'x with H = 2 (G' Qbar G + Rbar), g = 2 G' Qbar F.
 //   Constraints (eq. 15-16, 19): v_min <= v(i) <= v_max and dv_min <= dv_j <= dv_max, i, j < Nc.
-//   Receding horizon (eq. 20-21): v_c(k) = v_c(k-1) + dv_0*.
+//   Receding horizon (eq. 20-21): v_c(k) = v_c(k-1) + dv_0*. The command's derivative, which the
+//   adaptive dynamics controller needs for nu_ref' (eq. 30), is then exactly v_c'(k) = dv_0* / T
+//   (the increment the MPC chose, within its bounds, not a difference of received commands).
 //
 // 2. Traditional law (the paper's baseline, NOTES item 10): v_c = J(psi)^-1 (eta_d' - k eta~) - c_hat_body,
-//    with no speed or increment limits.
+//    with no speed or increment limits. It has no increment of its own: its v_c' is the stated filter
+//      a(k) = a(k-1) + T / (tau + T) * ((v_c(k) - v_c(k-1)) / T - a(k-1)),   tau = traditional_rate_time_constant,
+//    a first-order low pass of the difference (tau = 0: the plain difference, which turns a pi/2
+//    heading step into a yaw acceleration of 15.7 rad/s^2 for one period).
+//
+// Whenever a command is held (solver failure, missing preview) its derivative is 0.
 #include <Eigen/Core>
 
 #include "core/config.hpp"
@@ -48,6 +55,7 @@ const char* to_string(KinematicsType);
 inline constexpr double kMaxWeight = 1e6;            ///< Q, S, R, rho (relative weights)
 inline constexpr double kMinIncrementWeight = 1e-6;  ///< R > 0 keeps the QP strictly convex
 inline constexpr double kMaxSpeedLimit = 5.0;        ///< |speed_min|, |speed_max|, increment_max (m/s, rad/s)
+inline constexpr double kMaxRateTimeConstant = 100.0;  ///< traditional_rate_time_constant (s)
 
 struct KinematicsParams {
   KinematicsType type = KinematicsType::kQpsoMpc;
@@ -63,6 +71,8 @@ struct KinematicsParams {
   QpsoParams qpso{};            ///< population 50, 50 iterations (section 4.1)
   std::uint64_t seed = 1;
   double traditional_gain = 1.0;  ///< k of the traditional law (Table 1)
+  /// tau (s) of the traditional law's command-derivative filter (header); 0: the plain difference.
+  double traditional_rate_time_constant = 1.0;
   /// Linearise at psi_d,i + the present heading error (true) or at psi_d,i as the paper does (false).
   bool linearise_at_vehicle_heading = true;
 
@@ -77,6 +87,7 @@ struct KinematicsInput {
 
 struct KinematicsOutput {
   BodySpeed speed_command = BodySpeed::Zero();  ///< v_c, through the water, body frame
+  BodySpeed command_rate = BodySpeed::Zero();   ///< v_c' (m/s^2, rad/s^2): MPC dv_0 / T, or the traditional law's filter
   BodySpeed reference_speed = BodySpeed::Zero();  ///< v_d,0 (relative, body frame)
   double cost = 0.0;         ///< MPC objective of the chosen increments (incl. constant term)
   int iterations = 0;
@@ -113,6 +124,8 @@ class KinematicsController {
 
  private:
   void build_problem(const KinematicsInput& input);
+  /// Holds v_c(k-1) with a zero derivative and solver_ok false.
+  void hold_command();
   void repair(Eigen::Ref<Eigen::VectorXd> increments) const;
   const KinematicsOutput& step_traditional(const KinematicsInput& input);
 

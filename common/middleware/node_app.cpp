@@ -143,6 +143,7 @@ int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNo
         NodeLimits& l = params_.limits;
         l.max_position = limits->get_double("max_position", l.max_position, 1.0, 1e9);
         l.max_speed = limits->get_double("max_speed", l.max_speed, 1e-3, 1e6);
+        l.max_acceleration = limits->get_double("max_acceleration", l.max_acceleration, 1e-3, 1e9);
         l.max_wrench = limits->get_double("max_wrench", l.max_wrench, 1.0, 1e12);
         limits->finish();
       }

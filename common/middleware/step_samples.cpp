@@ -109,6 +109,7 @@ StepSamples StepSamples::from_record(const sim::StepRecord& r, const RecordConte
 
   msg::SpeedCommand& c = keyed(out.speed);
   to_array(r.speed_command, c.speed());
+  to_array(r.command_rate, c.acceleration());
   to_array(r.reference_speed, c.reference_speed());
   c.cost(r.mpc_cost);
   c.iterations(static_cast<std::int32_t>(r.kinematics_iterations));

@@ -78,6 +78,7 @@ const char* check_sample(const msg::CurrentEstimate& estimate, const NodeLimits&
 const char* check_sample(const msg::SpeedCommand& command, const NodeLimits& limits) {
   if (const char* e = check_header(command.header(), limits)) return e;
   if (!all_within(command.speed(), limits.max_speed)) return "speed command not finite or out of range";
+  if (!all_within(command.acceleration(), limits.max_acceleration)) return "speed command's derivative not finite or out of range";
   return nullptr;
 }
 

@@ -11,6 +11,7 @@ namespace hov::mw {
 struct NodeLimits {
   double max_position = 1e5;   ///< m: |x|, |y|, |z| of any pose
   double max_speed = 50.0;     ///< m/s and rad/s: any speed, speed command or current
+  double max_acceleration = 1e3;  ///< m/s^2 and rad/s^2: a speed command's derivative
   double max_wrench = 1e7;     ///< N, N m: any wrench component
   int num_thrusters = 0;       ///< thruster commands and health must have exactly this many / index below it
   int min_reference_points = 1;  ///< a reference needs at least this many preview points

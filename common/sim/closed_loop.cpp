@@ -130,7 +130,7 @@ const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& stat
 
   // Dynamics (eq. 28-31).
   const dyn::DynamicsOutput& dyn_output =
-      dynamics_.step(kin_output.speed_command, state.speed_through_water, last_saturated_);
+      dynamics_.step(kin_output.speed_command, kin_output.command_rate, state.speed_through_water, last_saturated_);
 
   // Allocation (eq. 33-38).
   const alloc::WrenchVector wrench_normalised = scenario_.thrusters.normalise(dyn_output.wrench);
@@ -141,6 +141,9 @@ const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& stat
   last_saturated_ = alloc::is_saturated(allocation.unallocated);
 
   record_.speed_command = kin_output.speed_command;
+  record_.command_rate = kin_output.command_rate;
+  record_.parameters = dynamics_.parameters();
+  for (int i = 0; i < record_.parameters.size(); ++i) record_.parameters_at_bound[static_cast<std::size_t>(i)] = dynamics_.at_bound(i);
   record_.wrench = dyn_output.wrench;
   record_.thrust = allocation.thrust;
   record_.thrust_inf_norm = allocation.thrust_inf_norm;
@@ -232,7 +235,16 @@ ErrorSummary MetricsAccumulator::Sums::summary() const {
 }
 
 MetricsAccumulator::MetricsAccumulator(const Scenario& scenario)
-    : scenario_(scenario), windows_(scenario.settle_windows.size()), dt_(scenario.control_period) {}
+    : scenario_(scenario), windows_(scenario.settle_windows.size()), dt_(scenario.control_period) {
+  if (scenario.controller != ControllerType::kCascade) return;
+  vehicle::HydrodynamicModel truth, nominal;
+  truth.configure(scenario.vehicle);
+  nominal.configure(scenario.nominal_vehicle());
+  for (int i = 0; i < truth.num_parameters(); ++i) {
+    parameters_.push_back({truth.parameter_name(i), 0.0, truth.parameters()(i), nominal.parameters()(i), nominal.parameters()(i)});
+  }
+  steps_at_bound_.assign(parameters_.size(), 0);
+}
 
 void MetricsAccumulator::add(const StepRecord& r) {
   const double p = r.position_error, h = r.heading_error;
@@ -278,6 +290,14 @@ void MetricsAccumulator::add(const StepRecord& r) {
   }
   previous_speed_ = r.speed_through_water;
   have_previous_speed_ = true;
+  if (!parameters_.empty() && static_cast<std::size_t>(r.parameters.size()) == parameters_.size()) {
+    for (std::size_t i = 0; i < parameters_.size(); ++i) {
+      parameters_[i].final = r.parameters(static_cast<int>(i));
+      steps_at_bound_[i] += r.parameters_at_bound[i] ? 1 : 0;
+    }
+    steps_any_at_bound_ += r.parameters_at_bound.any() ? 1 : 0;
+    ++parameter_steps_;
+  }
   metrics_.reallocations += r.reallocated ? 1 : 0;
   metrics_.max_unallocated = std::max(metrics_.max_unallocated, r.unallocated_norm);
   metrics_.kinematics_solver_failures += r.kinematics_solver_ok ? 0 : 1;
@@ -312,6 +332,13 @@ Metrics MetricsAccumulator::finish() const {
   m.before_fault = before_.summary();
   m.after_fault = after_.summary();
   for (std::size_t i = 0; i < windows_.size(); ++i) m.windows.emplace_back(scenario_.settle_windows[i], windows_[i].summary());
+  if (parameter_steps_ > 0) {
+    m.parameters = parameters_;
+    for (std::size_t i = 0; i < parameters_.size(); ++i) {
+      m.parameters[i].fraction_at_bound = static_cast<double>(steps_at_bound_[i]) / parameter_steps_;
+    }
+    m.fraction_any_at_bound = static_cast<double>(steps_any_at_bound_) / parameter_steps_;
+  }
   m.kinematics_time = TimingSummary::of(kinematics_times_);
   m.allocation_time = TimingSummary::of(allocation_times_);
   if (m.diagnosis && last_diagnosed_.size() == last_efficiency_.size()) {

@@ -8,6 +8,7 @@
 // controller.type nmpc the paper's NMPC baseline takes the place of kinematics, dynamics and
 // allocator (state k -> observer -> NMPC (reference preview, current estimate, reported faults) ->
 // thruster command k).
+#include <bitset>
 #include <chrono>
 #include <vector>
 
@@ -25,6 +26,7 @@ struct StepRecord {
   BodySpeed speed_over_ground = BodySpeed::Zero();
   BodySpeed speed_through_water = BodySpeed::Zero();
   BodySpeed speed_command = BodySpeed::Zero();
+  BodySpeed command_rate = BodySpeed::Zero();     ///< v_c' the kinematics controller gave with it
   Wrench wrench = Wrench::Zero();
   ThrusterVector thrust;             ///< commanded, normalised
   ThrusterVector efficiency;         ///< the true fault state applied by the vehicle
@@ -53,6 +55,10 @@ struct StepRecord {
   /// diagnosed_efficiency): per thruster the efficiency it reports (1 unless diagnosed faulty);
   /// empty without a detector.
   ThrusterVector diagnosed;
+  /// The adaptive law's estimate theta_hat after this step, and which entries sit on their
+  /// projection bound (empty without the cascade's dynamics controller, e.g. in the stack's records).
+  vehicle::ParameterVector parameters;
+  std::bitset<vehicle::kInertiaParams + vehicle::kMaxHydroParams> parameters_at_bound;
 };
 
 class ClosedLoop {
@@ -162,6 +168,16 @@ struct Metrics {
   double diagnosis_efficiency_error_converged = -1.0;
   /// times a thruster that was not faulted became diagnosed (false alarms)
   int false_diagnoses = 0;
+  /// The adaptive law, per parameter (cascade runs in process; empty otherwise): the fraction of
+  /// steps its estimate sat on a projection bound, and its true, nominal (initial) and final value.
+  struct Parameter {
+    std::string name;
+    double fraction_at_bound = 0.0;
+    double truth = 0.0, nominal = 0.0, final = 0.0;
+  };
+  std::vector<Parameter> parameters;
+  /// fraction of steps with at least one estimate on its bound
+  double fraction_any_at_bound = 0.0;
 };
 
 class MetricsAccumulator {
@@ -186,6 +202,9 @@ class MetricsAccumulator {
   bool have_previous_speed_ = false;
   double last_time_outside_band_ = -1;
   ThrusterVector last_diagnosed_, last_efficiency_;
+  std::vector<Metrics::Parameter> parameters_;  // truth and nominal from the scenario
+  std::vector<int> steps_at_bound_;
+  int steps_any_at_bound_ = 0, parameter_steps_ = 0;
   bool last_sample_outside_band_ = false;
   double dt_;
 };

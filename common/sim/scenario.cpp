@@ -94,7 +94,11 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
   }
   if (auto kinematics = node.optional_child("kinematics")) s.kinematics = kin::KinematicsParams::from_yaml(*kinematics);
   if (auto dynamics = node.optional_child("dynamics")) {
-    s.nominal_model_scale = dynamics->get_double("nominal_model_scale", 1.0, 0.0, 10.0);
+    if (dynamics->has("nominal_model_scale")) {
+      dynamics->fail("nominal_model_scale", "replaced by model_error (e.g. model_error: {damping: [s, s, s, s], random: "
+                                            "{mass: 0, added_mass: 0, damping: 0}} for velocity coefficients x s)");
+    }
+    if (auto model_error = dynamics->optional_child("model_error")) s.model_error = vehicle::ModelError::from_yaml(*model_error);
     s.dynamics = dyn::AdaptiveParams::from_yaml(*dynamics);
   }
   if (auto allocator = node.optional_child("allocator")) s.allocator = alloc::AllocatorParams::from_yaml(*allocator);
@@ -143,7 +147,8 @@ bool Scenario::uses_randomness() const {
   const bool swarm = controller == ControllerType::kCascade &&
                      (kinematics.type == kin::KinematicsType::kQpsoMpc || allocator.method == alloc::Method::kQpso ||
                       allocator.method == alloc::Method::kHybridQpso);
-  return swarm || simulator.thrust_disturbance > 0.0 || current.model == env::OceanCurrentParams::Model::kTimeVarying;
+  return swarm || simulator.thrust_disturbance > 0.0 || current.model == env::OceanCurrentParams::Model::kTimeVarying ||
+         model_error.random();
 }
 
 Scenario Scenario::with_derived_seeds() const {
@@ -155,9 +160,7 @@ Scenario Scenario::with_derived_seeds() const {
 }
 
 vehicle::VehicleParams Scenario::nominal_vehicle() const {
-  vehicle::VehicleParams nominal = vehicle;
-  for (double& c : nominal.velocity_coefficients) c *= nominal_model_scale;
-  return nominal;
+  return model_error.apply(vehicle, seed_for(SeedStream::model_error));
 }
 
 void FaultSchedule::configure(const std::vector<FaultEvent>& faults, int num_thrusters) {

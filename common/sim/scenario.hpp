@@ -16,6 +16,7 @@
 #include "observer/current_observer.hpp"
 #include "reference/reference.hpp"
 #include "vehicle/hydrodynamics.hpp"
+#include "vehicle/model_error.hpp"
 #include "vehicle/vehicle_simulator.hpp"
 
 namespace hov::sim {
@@ -62,7 +63,10 @@ struct Scenario {
   bool use_true_current = false;   ///< feed the true current to the kinematics (observer bypassed)
   kin::KinematicsParams kinematics;
   dyn::AdaptiveParams dynamics;
-  double nominal_model_scale = 1.0;  ///< the dynamics controller's initial model: velocity coefficients x this
+  /// The controllers' nominal model against the truth (key dynamics.model_error; the default is
+  /// vehicle/model_error.hpp's documented error, `exact` the true model). Used by the adaptive
+  /// dynamics controller (its initial estimate) and the NMPC (its prediction model).
+  vehicle::ModelError model_error;
   alloc::AllocatorParams allocator;
   ControllerType controller = ControllerType::kCascade;  ///< key controller.type: cascade | nmpc
   nmpc::NmpcParams nmpc;           ///< the rest of the controller section when it is nmpc
@@ -83,14 +87,15 @@ struct Scenario {
 
   /// One seed drives every random process of a run, each on its own stream. Every process of the
   /// distributed stack derives its stream the same way, so a lockstep run equals the in-process one.
-  enum class SeedStream : std::uint64_t { kinematics = 1, allocator = 2, vehicle = 3, current = 4 };
+  enum class SeedStream : std::uint64_t { kinematics = 1, allocator = 2, vehicle = 3, current = 4, model_error = 5 };
   std::uint64_t seed_for(SeedStream stream) const;
   /// Whether the seed changes the run: a QPSO swarm (kinematics MPC or allocator of the cascade),
-  /// the thrust disturbance or the time-varying current. False: every seed gives the same run.
+  /// the thrust disturbance, the time-varying current or a random model error. False: every seed
+  /// gives the same run.
   bool uses_randomness() const;
   /// A copy with kinematics.seed, allocator.seed and simulator.seed derived from `seed`.
   Scenario with_derived_seeds() const;
-  /// The dynamics controller's initial model: the vehicle's velocity coefficients x nominal_model_scale.
+  /// The controllers' nominal model: the vehicle with model_error applied (drawn from seed_for(model_error)).
   vehicle::VehicleParams nominal_vehicle() const;
 
   /// Loads and validates; throws ConfigError naming the file and key.

@@ -128,6 +128,21 @@ std::vector<NamedMetric> named_metrics(const sim::Metrics& m, const sim::Scenari
         !fault && scenario.duration > 0.0 ? std::optional<double>(m.false_diagnoses * 3600.0 / scenario.duration)
                                           : std::nullopt);
   }
+  if (!m.parameters.empty()) {
+    // The adaptive law: per parameter the fraction of steps on a projection bound, the final
+    // estimate over the truth, and how much of the initial error is left (|final - truth| /
+    // |nominal - truth|: < 1 moved toward the truth; undefined for an exact nominal value).
+    add("adaptation.any_at_bound", m.fraction_any_at_bound);
+    for (const auto& p : m.parameters) {
+      const std::string prefix = "adaptation." + p.name;
+      add(prefix + ".at_bound", p.fraction_at_bound);
+      add(prefix + ".final_over_truth", p.truth != 0.0 ? std::optional<double>(p.final / p.truth) : std::nullopt);
+      const double initial_error = std::abs(p.nominal - p.truth);
+      add(prefix + ".error_left", initial_error > 1e-12 * std::abs(p.truth) && initial_error > 0.0
+                                      ? std::optional<double>(std::abs(p.final - p.truth) / initial_error)
+                                      : std::nullopt);
+    }
+  }
   auto timing = [&](const std::string& prefix, const sim::TimingSummary& t) {
     add(prefix + ".mean_us", t.mean_us);
     add(prefix + ".p50_us", t.p50_us);

@@ -22,6 +22,7 @@ const std::array<HydroTermSpec, kNumHydroTerms> kTerms = {{
     {"Y_rr", 1, 4, Monomial::kRAbsR,  "r|r|"},
     {"Y_vw", 1, 2, Monomial::kVW,     "v w"},
     {"Z_w",  2, 2, Monomial::kAbsUW,  "|u| w"},
+    {"Z_absw", 2, 2, Monomial::kUAbsW, "u|w|"},
     {"Z_ww", 2, 2, Monomial::kWAbsW,  "w|w|"},
     {"Z_vv", 2, 2, Monomial::kVV,     "v^2"},
     {"Z_vw", 2, 2, Monomial::kAbsVW,  "|v| w"},
@@ -38,7 +39,7 @@ const std::array<HydroTermSpec, kNumHydroTerms> kTerms = {{
 constexpr std::array<double, kNumHydroTerms> kPaperVelocityCoefficients = {
     -31.17, 3.44, 27.39, 8.06, 13.56, 9.267,
     -251.81, 1.827, -306.12, -137.78, 1.25, 263.41,
-    -101.67, -337.0, -38.04, 73.93, -55.75, 93.37,
+    -101.67, 37.25, -337.0, -38.04, 73.93, -55.75, 93.37,
     -65.04, -39.94, 31.72, -97.93, -6.699, -18.606};
 // clang-format on
 
@@ -58,6 +59,7 @@ double monomial(Monomial kind, const BodySpeed& nu) {
     case Monomial::kRAbsR: return r * std::abs(r);
     case Monomial::kVW: return v * w;
     case Monomial::kAbsUW: return std::abs(u) * w;
+    case Monomial::kUAbsW: return u * std::abs(w);
     case Monomial::kWAbsW: return w * std::abs(w);
     case Monomial::kAbsVW: return std::abs(v) * w;
     case Monomial::kAbsVR: return std::abs(v) * r;
@@ -82,6 +84,7 @@ Vec4 monomial_gradient(Monomial kind, const BodySpeed& nu) {
     case Monomial::kRAbsR: return Vec4(0.0, 0.0, 0.0, 2.0 * std::abs(r));
     case Monomial::kVW: return Vec4(0.0, w, v, 0.0);
     case Monomial::kAbsUW: return Vec4(sign(u) * w, 0.0, std::abs(u), 0.0);
+    case Monomial::kUAbsW: return Vec4(std::abs(w), 0.0, u * sign(w), 0.0);
     case Monomial::kWAbsW: return Vec4(0.0, 0.0, 2.0 * std::abs(w), 0.0);
     case Monomial::kAbsVW: return Vec4(0.0, sign(v) * w, std::abs(v), 0.0);
     case Monomial::kAbsVR: return Vec4(0.0, sign(v) * r, 0.0, std::abs(v));

@@ -19,8 +19,10 @@
 //
 // Deviations from the printed eq. 26, documented in docs/MODEL.md: terms proportional to forward speed
 // (Y'_v u v, Y'_r u r, Z'_w u w, N'_v u v, N'_r u r) use |u| so the model stays dissipative when the
-// vehicle backs; the rigid-body Coriolis uses the speed through the water; the ambiguous duplicated
-// heave coefficients Z'_|w| and the second Z'_ww of the paper's list are left out; the cross-flow
+// vehicle backs; the rigid-body Coriolis uses the speed through the water; Z'_|w| u|w| (37.25) is
+// kept as printed (even in w, it is no damping of w; about 150 N at u = w = 0.3 m/s), and the second
+// Z'_ww of the paper's list (-116.17) is left out: it repeats Z'_wdot (-116.125) to 0.04 %, a
+// misprint of the added mass, not a velocity term eq. 26 has room for; the cross-flow
 // factors (v^2 + w^2)^1/2 of eq. 26 are simplified to |v| (sway) and |w| (heave), i.e. the
 // terms v|v|, |v|w, w|w| of the usual submarine equations.
 #include <Eigen/Core>
@@ -34,10 +36,10 @@ namespace hov::vehicle {
 
 constexpr int kInertiaParams = 6;  ///< m11 m22 m33 m44 m24 m_rb
 constexpr int kMaxHydroParams = 40;
-constexpr std::size_t kNumHydroTerms = 24;  ///< velocity terms of eq. 26 in the model
+constexpr std::size_t kNumHydroTerms = 25;  ///< velocity terms of eq. 26 in the model
 
 /// One velocity-derivative term of eq. 26.
-enum class Monomial { kUAbsU, kVV, kWW, kUW, kVR, kRR, kAbsUV, kAbsUR, kVAbsV, kVAbsR, kRAbsR, kVW, kAbsUW, kWAbsW, kAbsVW, kAbsVR };
+enum class Monomial { kUAbsU, kVV, kWW, kUW, kVR, kRR, kAbsUV, kAbsUR, kVAbsV, kVAbsR, kRAbsR, kVW, kAbsUW, kUAbsW, kWAbsW, kAbsVW, kAbsVR };
 
 struct HydroTermSpec {
   const char* name;  ///< key in the vehicle file, e.g. "Y_vv" for Y'_{v|v|}

@@ -1,7 +1,8 @@
 // hov_dynamics: the adaptive dynamics controller (Slotine-Li form of eq. 28-31) as a process.
 //
 // Topics (QoS profiles of deploy/qos/hov_profiles.xml; deadline = deadline_periods x control period):
-//   reads   hov/speed_command     SpeedCommand     v_c through the water (m/s, rad/s)       control_reader
+//   reads   hov/speed_command     SpeedCommand     v_c through the water (m/s, rad/s) and   control_reader
+//                                                  its derivative v_c' (m/s^2, rad/s^2)
 //   reads   hov/state             VehicleState     nu_r (m/s, rad/s)                        control_reader
 //   reads   hov/allocation_status AllocationStatus unallocated wrench of step k-1           control_reader
 //   writes  hov/wrench            Wrench           tau = [X Y Z N] (N, N m), sliding s;     control_writer, one per command
@@ -19,8 +20,8 @@
 // a missed deadline and a stop wrench (stage dynamics, hov/speed_command) derived from the last
 // command (so the wrench sequences never go back), then one per loop period until commands return,
 // so the allocator commands zero thrust at once.
-// After any stop, and when the vehicle's incarnation changes, the controller resumes (integral and
-// command memory restart; the adaptive estimate is kept). While the state says the vehicle applied
+// After any stop, and when the vehicle's incarnation changes, the controller resumes (the integral
+// restarts; the adaptive estimate is kept; v_c' comes with each command, so no memory of commands). While the state says the vehicle applied
 // a safety zero (thrust_stop or thrust_timed_out: a stage downstream lost), wrenches are still
 // computed but the integral and the adaptation are frozen, and the controller resumes when thrust
 // is applied again: nothing winds up over an outage it could not act in.
@@ -122,7 +123,8 @@ int main(int argc, char** argv) {
       }
       const bool saturated = k > 0 && allocation_in.have() && alloc::is_saturated(allocation_in.latest().unallocated());
       const dyn::DynamicsOutput& output = controller.step(
-          mw::to_eigen(command.speed()), mw::to_eigen(state_in.latest().speed_through_water()), saturated || thrust_withheld);
+          mw::to_eigen(command.speed()), mw::to_eigen(command.acceleration()),
+          mw::to_eigen(state_in.latest().speed_through_water()), saturated || thrust_withheld);
       status.step_time(start.elapsed());
       if (allocation_in.have()) {
         mw::trace_header(wrench.header(), command.header(), start.wall_ns, command_in, state_in, allocation_in);

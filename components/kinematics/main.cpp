@@ -6,6 +6,7 @@
 //   reads   hov/reference         Reference        Np + 1 preview points                    control_reader
 //   reads   hov/current_estimate  CurrentEstimate  inertial current (m/s)                   control_reader
 //   writes  hov/speed_command     SpeedCommand     v_c through the water (m/s, rad/s),      control_writer, one per state
+//                                                  v_c' (m/s^2, rad/s^2: the MPC's dv_0 / T),
 //                                                  cost, iterations, solve time (s);
 //                                                  or a safety stop (header.stop)
 //   writes  hov/component_status  ComponentStatus  counters, step times                     status_writer, every status_period
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
       mw::trace_header(command.header(), state.header(), start.wall_ns, state_in);
       mw::mark_stop(command.header(), msg::STAGE_KINEMATICS, stale.trace_code);
       command.speed({0.0, 0.0, 0.0, 0.0});
+      command.acceleration({0.0, 0.0, 0.0, 0.0});
       command.solver_ok(false);
       publish();
       status.safety_stop(stale.trace_code == reference_in.trace_code() ? "hov/reference stale: safety stop published"
@@ -100,6 +102,7 @@ int main(int argc, char** argv) {
       status.step_time(seconds);
       mw::trace_header(command.header(), state.header(), start.wall_ns, state_in, reference_in, estimate_in);
       mw::to_array(output.speed_command, command.speed());
+      mw::to_array(output.command_rate, command.acceleration());
       mw::to_array(output.reference_speed, command.reference_speed());
       command.cost(output.cost);
       command.iterations(output.iterations);

@@ -40,7 +40,7 @@ kinematics:
 dynamics:
   kd: 100.0                                  # Table 1
   lambda: 1.0
-  gamma: 1.0
+  adaptation_rate: 0.05                      # gamma_i (1/s), every parameter, normalised (docs/MODEL.md)
 allocator:
   method: hybrid_qpso
 metrics:

@@ -59,6 +59,7 @@ TEST(DynamicsNode, NothingWindsUpWhileTheVehicleAppliesASafetyZero) {
   // The vehicle is at rest and asked for 0.3 m/s of surge; it applies a safety zero over states
   // 5..24 (timed out over 5..14, a stop from the allocator over 15..24), thrust again from 25.
   const hov::BodySpeed command_speed(0.3, 0.0, 0.0, 0.05);
+  const hov::BodySpeed command_rate(0.01, -0.005, 0.0, 0.002);  // the node uses the command's own v_c'
   const hov::BodySpeed at_rest = hov::BodySpeed::Zero();
   auto withheld_by_timeout = [](std::uint64_t k) { return k >= 5 && k < 15; };
   auto withheld_by_stop = [](std::uint64_t k) { return k >= 15 && k < 25; };
@@ -85,6 +86,7 @@ TEST(DynamicsNode, NothingWindsUpWhileTheVehicleAppliesASafetyZero) {
     msg::SpeedCommand command;
     address(command, k);
     hov::mw::to_array(command_speed, command.speed());
+    hov::mw::to_array(command_rate, command.acceleration());
     command.solver_ok(true);
 
     msg::Wrench wrench;
@@ -104,7 +106,7 @@ TEST(DynamicsNode, NothingWindsUpWhileTheVehicleAppliesASafetyZero) {
       library.resume();
       running = !withheld;
     }
-    const hov::dyn::DynamicsOutput& expected = library.step(command_speed, at_rest, withheld);
+    const hov::dyn::DynamicsOutput& expected = library.step(command_speed, command_rate, at_rest, withheld);
     for (int i = 0; i < 4; ++i) {
       EXPECT_DOUBLE_EQ(wrench.tau()[static_cast<std::size_t>(i)], expected.wrench(i)) << "state " << k << ", axis " << i;
     }

@@ -26,12 +26,23 @@ struct ScenarioRun {
   int saturated_steps = 0;                          ///< steps with ||T||_inf >= 0.999
 };
 
-/// `exact_mpc`: the same scenario with the kinematics solved by the exact QP instead of QPSO, which
-/// makes a comparison of allocators free of QPSO's run-to-run noise.
-ScenarioRun run_scenario(const std::string& name, bool exact_mpc = false) {
+/// How a scenario is varied: `exact_mpc` solves the kinematics by the exact QP instead of QPSO,
+/// which makes a comparison of allocators free of QPSO's run-to-run noise; `exact_model` gives the
+/// controllers the true model (the exact-model variant; the files' default is the documented model
+/// error of vehicle/model_error.hpp, drawn from the seed); `adapt` false switches adaptation off.
+struct Variant {
+  bool exact_mpc = false;
+  bool exact_model = false;
+  bool adapt = true;
+  auto key() const { return std::make_tuple(exact_mpc, exact_model, adapt); }
+};
+
+ScenarioRun run_scenario(const std::string& name, const Variant& variant) {
   ScenarioRun run;
   run.scenario = Scenario::load(scenario_path(name));
-  if (exact_mpc) run.scenario.kinematics.type = kin::KinematicsType::kQpMpc;
+  if (variant.exact_mpc) run.scenario.kinematics.type = kin::KinematicsType::kQpMpc;
+  if (variant.exact_model) run.scenario.model_error = vehicle::ModelError::exact_model();
+  run.scenario.dynamics.adapt = run.scenario.dynamics.adapt && variant.adapt;
   ClosedLoop loop;
   loop.configure(run.scenario);
   MetricsAccumulator metrics(run.scenario);
@@ -57,25 +68,32 @@ ScenarioRun run_scenario(const std::string& name, bool exact_mpc = false) {
 }
 
 /// Each scenario runs once per test process.
-const ScenarioRun& result(const std::string& name, bool exact_mpc = false) {
-  static std::map<std::pair<std::string, bool>, ScenarioRun> cache;
-  const auto key = std::make_pair(name, exact_mpc);
+const ScenarioRun& result(const std::string& name, const Variant& variant = {}) {
+  static std::map<std::pair<std::string, std::tuple<bool, bool, bool>>, ScenarioRun> cache;
+  const auto key = std::make_pair(name, variant.key());
   auto it = cache.find(key);
-  if (it == cache.end()) it = cache.emplace(key, run_scenario(name, exact_mpc)).first;
+  if (it == cache.end()) it = cache.emplace(key, run_scenario(name, variant)).first;
   return it->second;
 }
+const ScenarioRun& result(const std::string& name, bool exact_mpc) { return result(name, Variant{exact_mpc}); }
 
-void print(const std::string& name, bool exact_mpc = false) {
-  const ScenarioRun& r = result(name, exact_mpc);
-  std::printf("[ info ] %-24s%s RMS pos after fault %.4f m, max |T| %.3f, windows:", name.c_str(),
-              exact_mpc ? " (exact MPC)" : "", r.metrics.after_fault.rms_position, r.metrics.max_thrust);
+void print(const std::string& name, const Variant& variant = {}) {
+  const ScenarioRun& r = result(name, variant);
+  std::printf("[ info ] %-24s%s%s%s RMS pos after fault %.4f m, max |T| %.3f, windows:", name.c_str(),
+              variant.exact_mpc ? " (exact MPC)" : "", variant.exact_model ? " (exact model)" : "",
+              variant.adapt ? "" : " (no adaptation)", r.metrics.after_fault.rms_position, r.metrics.max_thrust);
   for (const auto& [w, e] : r.metrics.windows) std::printf(" %.4f", e.rms_position);
   std::printf("\n");
 }
+void print(const std::string& name, bool exact_mpc) { print(name, Variant{exact_mpc}); }
 
+/// The paper's claims for the proposed method, on the exact-model variant (the paper's own
+/// simulation gives the controller the vehicle's model); with the default model error the settled
+/// windows are asserted below 0.1 m and adaptation against none by WithTheDefaultModelError... .
 void expect_proposed_method_claims(const std::string& name) {
-  const ScenarioRun& r = result(name);
-  print(name);
+  const Variant exact_model{false, true, true};
+  const ScenarioRun& r = result(name, exact_model);
+  print(name, exact_model);
   // |T| <= 1 and the speed limits at every step.
   EXPECT_LE(r.metrics.max_thrust, 1.0 + 1e-9);
   EXPECT_EQ(r.metrics.commanded_speed_violations, 0);
@@ -95,6 +113,25 @@ void expect_proposed_method_claims(const std::string& name) {
 }
 
 TEST(PaperScenario, A_QpsoMpcAdaptiveHybridKeepsTheLimitsAndTracks) { expect_proposed_method_claims("a_qpso_mpc_hybrid"); }
+
+// Issue 20: with the documented default model error (seed 1's draw) the adaptive law earns its
+// name: the same controller with adaptation off tracks worse after the fault, and the limits and
+// the settling hold. Exact MPC, so that the two runs differ only in the adaptation.
+TEST(PaperScenario, WithTheDefaultModelErrorAdaptationTracksBetterThanNone) {
+  const Variant adaptive{true, false, true}, fixed{true, false, false};
+  print("a_qpso_mpc_hybrid", adaptive);
+  print("a_qpso_mpc_hybrid", fixed);
+  const ScenarioRun& a = result("a_qpso_mpc_hybrid", adaptive);
+  const ScenarioRun& n = result("a_qpso_mpc_hybrid", fixed);
+  ASSERT_FALSE(a.scenario.model_error.exact());
+  EXPECT_LT(a.metrics.after_fault.rms_position, n.metrics.after_fault.rms_position - 0.02);
+  EXPECT_LE(a.metrics.max_thrust, 1.0 + 1e-9);
+  EXPECT_EQ(a.metrics.commanded_speed_violations, 0);
+  EXPECT_TRUE(a.metrics.settled_after_fault);
+  for (const auto& [window, error] : a.metrics.windows) EXPECT_LT(error.rms_position, 0.1) << window.start;
+  // The estimates stay off their projection bounds on most steps (the batch: docs/RESULTS.md).
+  EXPECT_LT(a.metrics.fraction_any_at_bound, 0.25);
+}
 
 TEST(PaperScenario, F_ExactQpMpcAndExactAllocationKeepTheLimitsAndTrack) { expect_proposed_method_claims("f_qp_mpc_exact"); }
 

@@ -18,9 +18,11 @@ BodySpeed run(AdaptiveDynamicsController& controller, const vehicle::Hydrodynami
   const int steps = static_cast<int>(seconds / 0.1);
   double worst = 0;
   for (int k = 0; k < steps; ++k) {
-    // The command ramps to the target over 5 s (as the MPC's bounded increments would).
+    // The command ramps to the target over 5 s (as the MPC's bounded increments would), with its
+    // exact derivative.
     const double ramp = std::min(1.0, k * 0.1 / 5.0);
-    const Wrench tau = controller.step(ramp * target, nu).wrench;
+    const BodySpeed rate = ramp < 1.0 ? BodySpeed(target / 5.0) : BodySpeed(BodySpeed::Zero());
+    const Wrench tau = controller.step(ramp * target, rate, nu).wrench;
     for (int s = 0; s < 10; ++s) nu += 0.01 * plant.acceleration(tau, nu);
     if (k * 0.1 > seconds - 10.0) worst = std::max(worst, (nu - target).cwiseAbs().maxCoeff());
   }
@@ -38,9 +40,9 @@ TEST(Adaptive, RestoringSignConvention) {
   // Going faster than commanded in surge must produce a braking (negative) surge force.
   BodySpeed nu = BodySpeed::Zero();
   nu(0) = 0.5;
-  const Wrench tau = c.step(BodySpeed::Zero(), nu).wrench;
+  const Wrench tau = c.step(BodySpeed::Zero(), BodySpeed::Zero(), nu).wrench;
   EXPECT_LT(tau(0), 0.0);
-  EXPECT_GT(c.step(BodySpeed::Zero(), nu).sliding(0), 0.0);
+  EXPECT_GT(c.step(BodySpeed::Zero(), BodySpeed::Zero(), nu).sliding(0), 0.0);
 }
 
 TEST(Adaptive, TracksASpeedCommandOnTheTruePlant) {
@@ -67,7 +69,7 @@ TEST(Adaptive, AdaptationCompensatesAWrongInitialModel) {
   fixed.lambda = 0.0;  // no integral action: the model error shows as a steady speed error
   AdaptiveParams adaptive = fixed;
   adaptive.adapt = true;
-  adaptive.gamma = 50.0;
+  adaptive.adaptation_rate = 1.0;
   AdaptiveDynamicsController without, with;
   without.configure(fixed, wrong, 0.1);
   with.configure(adaptive, wrong, 0.1);
@@ -85,8 +87,8 @@ TEST(Adaptive, SaturationFreezesIntegralAndAdaptation) {
   c.configure(AdaptiveParams{}, model, 0.1);
   const vehicle::ParameterVector before = c.parameters();
   BodySpeed nu(0.1, 0.1, 0.1, 0.1);
-  const BodySpeed s1 = c.step(BodySpeed::Zero(), nu, true).sliding;
-  const BodySpeed s2 = c.step(BodySpeed::Zero(), nu, true).sliding;
+  const BodySpeed s1 = c.step(BodySpeed::Zero(), BodySpeed::Zero(), nu, true).sliding;
+  const BodySpeed s2 = c.step(BodySpeed::Zero(), BodySpeed::Zero(), nu, true).sliding;
   EXPECT_EQ(s1, s2);  // integral frozen
   EXPECT_EQ(c.parameters(), before);
 }
@@ -98,25 +100,25 @@ TEST(Adaptive, StepDoesNotAllocate) {
   c.configure(AdaptiveParams{}, model, 0.1);
   test::AllocationScope scope;
   BodySpeed nu(0.1, 0.0, 0.0, 0.0);
-  for (int k = 0; k < 100; ++k) nu += 0.001 * c.step(BodySpeed(0.3, 0.0, 0.0, 0.0), nu).wrench / 1e4;
+  for (int k = 0; k < 100; ++k) nu += 0.001 * c.step(BodySpeed(0.3, 0.0, 0.0, 0.0), BodySpeed(0.01, 0.0, 0.0, 0.0), nu).wrench / 1e4;
   EXPECT_EQ(scope.count(), 0u);
 }
 
 
-// resume() after a pause: the integral of the speed error and the command memory restart, theta_hat
-// is kept.
-TEST(Adaptive, ResumeRestartsIntegralAndCommandMemoryKeepsTheta) {
+// resume() after a pause: the integral of the speed error restarts, theta_hat is kept.
+TEST(Adaptive, ResumeRestartsTheIntegralAndKeepsTheta) {
   vehicle::HydrodynamicModel model;
   model.configure(vehicle::VehicleParams::load(kVehicleFile));
-  const AdaptiveParams params;  // lambda 1, gamma 1, kd 100, adaptation on
+  AdaptiveParams params;
+  params.adaptation_rate = 1.0;
   const BodySpeed command(0.5, 0.0, 0.0, 0.0);
+  const BodySpeed no_rate = BodySpeed::Zero();
   const BodySpeed at_rest = BodySpeed::Zero();
-  // a: resume(); b: the same history and resume() at the same point; c: no resume();
-  // d: resume(), then a command other than the last one before the pause.
-  AdaptiveDynamicsController a, b, c, d;
-  for (AdaptiveDynamicsController* k : {&a, &b, &c, &d}) {
+  // a: resume(); b: the same history and resume() at the same point; c: no resume().
+  AdaptiveDynamicsController a, b, c;
+  for (AdaptiveDynamicsController* k : {&a, &b, &c}) {
     k->configure(params, model, 0.1);
-    for (int i = 0; i < 50; ++i) k->step(command, at_rest);  // the vehicle does not move: winds up
+    for (int i = 0; i < 50; ++i) k->step(command, no_rate, at_rest);  // the vehicle does not move: winds up
   }
   const vehicle::ParameterVector theta = a.parameters();
   ASSERT_GT((theta - model.parameters()).cwiseAbs().maxCoeff(), 0.0);  // theta has adapted
@@ -132,11 +134,10 @@ TEST(Adaptive, ResumeRestartsIntegralAndCommandMemoryKeepsTheta) {
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(a.parameters(), theta);  // what was learnt is kept
   b.resume();
-  d.resume();
 
   // The vehicle now does what was commanded: e = 0, and after resume() the integral is 0 too.
   const BodySpeed nu = command;
-  const DynamicsOutput out_a = a.step(command, nu);
+  const DynamicsOutput out_a = a.step(command, no_rate, nu);
   EXPECT_LT(out_a.sliding.cwiseAbs().maxCoeff(), 1e-12) << out_a.sliding.transpose();
   EXPECT_LT(out_a.speed_error.cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_EQ(a.parameters(), theta);  // s = 0: no adaptation on this step
@@ -149,30 +150,110 @@ TEST(Adaptive, ResumeRestartsIntegralAndCommandMemoryKeepsTheta) {
   EXPECT_LT((out_a.wrench - expected).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + expected.cwiseAbs().maxCoeff()))
       << out_a.wrench.transpose() << " vs " << expected.transpose();
 
-  const DynamicsOutput out_b = b.step(command, nu);
+  const DynamicsOutput out_b = b.step(command, no_rate, nu);
   EXPECT_EQ(out_b.wrench, out_a.wrench);
   EXPECT_EQ(out_b.sliding, out_a.sliding);
-  EXPECT_EQ(out_b.speed_error, out_a.speed_error);
   EXPECT_EQ(b.parameters(), a.parameters());
 
   // Without resume() the wound-up integral is still there: s = Lambda * integral = -2.5 in surge.
-  const DynamicsOutput out_c = c.step(command, nu);
-  EXPECT_GT(out_c.sliding.cwiseAbs().maxCoeff(), 1.0) << out_c.sliding.transpose();
+  const DynamicsOutput out_c = c.step(command, no_rate, nu);
   EXPECT_NEAR(out_c.sliding(0), -params.lambda * 50 * 0.1 * 0.5, 1e-9);
   EXPECT_NE(out_c.wrench, out_a.wrench);
+}
 
-  // No command-derivative term across the pause: a command of 0.2 after 0.5 before it is not
-  // an acceleration of -3 m/s^2.
-  const BodySpeed other(0.2, 0.0, 0.0, 0.0);
-  const DynamicsOutput out_d = d.step(other, other);
-  EXPECT_LT(out_d.sliding.cwiseAbs().maxCoeff(), 1e-12);
-  model.regressor(BodySpeed::Zero(), other, phi);
-  const Wrench expected_d = phi * theta;
-  EXPECT_LT((out_d.wrench - expected_d).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + expected_d.cwiseAbs().maxCoeff()))
-      << out_d.wrench.transpose() << " vs " << expected_d.transpose();
-  // The memory restarts from that command: the next step with it has no derivative either.
-  const DynamicsOutput out_d2 = d.step(other, other);
-  EXPECT_EQ(out_d2.wrench, out_d.wrench);
+// The command derivative is the caller's: the wrench carries M v_c' exactly, nothing differenced.
+TEST(Adaptive, TheCommandDerivativeIsUsedAsGiven) {
+  vehicle::HydrodynamicModel model;
+  model.configure(vehicle::VehicleParams::load(kVehicleFile));
+  AdaptiveParams params;
+  params.adapt = false;
+  AdaptiveDynamicsController c;
+  c.configure(params, model, 0.1);
+  const BodySpeed command(0.3, 0.1, 0.0, 0.0);
+  const BodySpeed rate(0.1, -0.05, 0.02, 0.01);
+  // e = 0 on every step: tau = M v_c' + C nu - f(nu), whatever the commands before.
+  c.step(BodySpeed(-1.0, 1.0, 0.5, 0.3), BodySpeed::Zero(), BodySpeed(-1.0, 1.0, 0.5, 0.3));
+  c.resume();
+  const Wrench tau = c.step(command, rate, command).wrench;
+  const Wrench expected = model.mass_matrix() * rate + model.velocity_wrench(model.parameters(), command);
+  EXPECT_LT((tau - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.cwiseAbs().maxCoeff()) << tau.transpose();
+  // A garbage input gives a zero wrench and touches nothing.
+  const BodySpeed nan_rate(std::nan(""), 0.0, 0.0, 0.0);
+  EXPECT_EQ(c.step(command, nan_rate, command).wrench, Wrench::Zero());
+}
+
+// Gamma_ii = gamma_i |theta_nom,i| / P_i with P_i = sum_d |Phi_{d,i}(a*, nu*)| s*_d (header).
+TEST(Adaptive, GainsAreNormalisedPerParameter) {
+  vehicle::HydrodynamicModel model;
+  model.configure(vehicle::VehicleParams::load(kVehicleFile));
+  AdaptiveParams params;
+  params.adaptation_rate = 0.05;
+  params.adaptation_rates["X_uu"] = 0.2;
+  params.adaptation_rates["m44"] = 0.0;
+  AdaptiveDynamicsController c;
+  c.configure(params, model, 0.1);
+  const auto& a = params.characteristic_acceleration;
+  const auto& nu = params.characteristic_speed;
+  const auto& s = params.characteristic_sliding;
+  const auto& theta = model.parameters();
+  const auto& scale = model.scales();
+  // m11: regressor a_u * scale in surge only.
+  EXPECT_NEAR(c.gains()(0), 0.05 * theta(0) / (a(0) * scale(0) * s(0)), 1e-12 * c.gains()(0));
+  EXPECT_EQ(c.gains()(3), 0.0);  // m44 frozen by its own rate
+  // m_rb: -v r in surge and u r in sway.
+  EXPECT_NEAR(c.gains()(5), 0.05 * theta(5) / ((nu(1) * nu(3) * s(0) + nu(0) * nu(3) * s(1)) * scale(5)),
+              1e-12 * c.gains()(5));
+  // X_uu: u|u| in surge, its own rate.
+  const int x_uu = vehicle::kInertiaParams;
+  ASSERT_EQ(model.parameter_name(x_uu), "X_uu");
+  EXPECT_NEAR(c.gains()(x_uu), 0.2 * std::abs(theta(x_uu)) / (nu(0) * nu(0) * scale(x_uu) * s(0)),
+              1e-12 * c.gains()(x_uu));
+}
+
+// The normalised law on a case with a known answer: surge alone, the drag coefficient X'_u|u| of
+// the controller's model 0.7 x the truth, the command persistently exciting (a sine about 0.3 m/s).
+// The estimate converges to the truth (it never touches its projection bound); the surge inertia,
+// right from the start, stays right.
+TEST(Adaptive, OneDofPlantWithOneWrongParameterConvergesToIt) {
+  const vehicle::VehicleParams truth = vehicle::VehicleParams::load(kVehicleFile);
+  vehicle::HydrodynamicModel plant, wrong;
+  plant.configure(truth);
+  vehicle::VehicleParams guess = truth;
+  guess.velocity_coefficients[0] *= 0.7;  // X_uu (the truth inside the projection interval, 0.7 x (1 +/- 1))
+  wrong.configure(guess);
+  const int x_uu = vehicle::kInertiaParams;
+  ASSERT_EQ(wrong.parameter_name(x_uu), "X_uu");
+  AdaptiveParams params;
+  // The error dynamics M s' = -Kd s + Phi theta~, theta~' = -Gamma Phi' s are an oscillator whose
+  // only damping is Kd: with Table 1's Kd = 100 N s/m on m11 = 2.1e4 kg the estimate swings about
+  // the truth for thousands of seconds. A feedback gain of a tuned controller damps it.
+  params.kd = 2e4;
+  params.adaptation_rate = 0.0;
+  params.adaptation_rates["m11"] = 0.2;
+  params.adaptation_rates["X_uu"] = 0.2;
+  AdaptiveDynamicsController c;
+  c.configure(params, wrong, 0.1);
+  const double dt = 0.1, omega = 0.2, amplitude = 0.2, mean = 0.3;
+  BodySpeed nu = BodySpeed::Zero();
+  nu(0) = mean;
+  double relative_error_at = 0.0;
+  for (int k = 0; k < 6000; ++k) {  // 600 s
+    const double t = k * dt;
+    const BodySpeed command(mean + amplitude * std::sin(omega * t), 0.0, 0.0, 0.0);
+    const BodySpeed rate(amplitude * omega * std::cos(omega * t), 0.0, 0.0, 0.0);
+    const Wrench tau = c.step(command, rate, nu).wrench;
+    for (int sub = 0; sub < 10; ++sub) nu += 0.01 * plant.acceleration(tau, nu);
+    if (k == 1000) relative_error_at = std::abs(c.parameters()(x_uu) / plant.parameters()(x_uu) - 1.0);
+    ASSERT_FALSE(c.at_bound(x_uu)) << "step " << k;
+  }
+  const double final_error = std::abs(c.parameters()(x_uu) / plant.parameters()(x_uu) - 1.0);
+  std::printf("X_uu: nominal 0.7 x truth; after 100 s %.4f, after 600 s %.4f off the truth (relative); m11 %.4f\n",
+              relative_error_at, final_error, c.parameters()(0) / plant.parameters()(0) - 1.0);
+  // From 30 % off to within 5 % (measured 2.2 %: the residual is the zero-order hold of tau over
+  // the 0.1 s period, which the continuous-time law does not model).
+  EXPECT_LT(final_error, 0.05);
+  EXPECT_LT(final_error, relative_error_at);
+  EXPECT_LT(std::abs(c.parameters()(0) / plant.parameters()(0) - 1.0), 0.02);
 }
 
 }  // namespace

@@ -74,6 +74,36 @@ TEST_P(MpcLimits, EveryCommandRespectsSpeedAndIncrementBounds) {
   EXPECT_LT(std::abs(wrap_angle(pose(3) - preview.points[0].pose(3))), 0.02);
 }
 
+// Issue 20: the command derivative the dynamics controller gets is the MPC's own increment / T
+// (eq. 20-21), on every step, and 0 when the command is held.
+TEST_P(MpcLimits, TheCommandDerivativeIsTheIncrementOverT) {
+  KinematicsController controller;
+  controller.configure(mpc_params(GetParam()), kDt);
+  ref::ReferencePreview preview;
+  const Vec3 current(0.2, 0.2, 0.2);
+  Pose pose(2.0, -1.0, 1.0, 1.0);
+  BodySpeed previous = controller.previous_command();
+  int moving = 0;
+  for (int k = 0; k < 400; ++k) {
+    line_preview(k * kDt, controller.preview_points_needed(), 0.3, 0.0, 20.0, std::numbers::pi / 2, preview);
+    const KinematicsOutput& out = controller.step({pose, current, &preview});
+    const BodySpeed increment = controller.last_increments().head<4>();
+    for (int d = 0; d < 4; ++d) {
+      ASSERT_EQ(out.command_rate(d), increment(d) / kDt) << "step " << k << " axis " << d;
+      ASSERT_NEAR(out.command_rate(d), (out.speed_command(d) - previous(d)) / kDt, 1e-12) << "step " << k;
+    }
+    moving += out.command_rate.cwiseAbs().maxCoeff() > 1e-3 ? 1 : 0;
+    previous = out.speed_command;
+    pose = integrate(pose, out.speed_command, current);
+  }
+  EXPECT_GT(moving, 50);  // the test saw real increments, not only zeros
+  // A held command (too short a preview) has no derivative.
+  preview.count = 1;
+  const KinematicsOutput& held = controller.step({pose, current, &preview});
+  EXPECT_EQ(held.speed_command, previous);
+  EXPECT_EQ(held.command_rate, BodySpeed::Zero());
+}
+
 INSTANTIATE_TEST_SUITE_P(BothSolvers, MpcLimits, ::testing::Values(KinematicsType::kQpsoMpc, KinematicsType::kQpMpc));
 
 TEST(Mpc, ExactCostNeverExceedsQpsoCost) {
@@ -159,6 +189,32 @@ TEST(Traditional, OnTrackCommandIsReferenceSpeedMinusCurrent) {
   Pose off = preview.points[0].pose;
   off(3) = std::numbers::pi / 2;
   EXPECT_NEAR(controller.step({off, Vec3::Zero(), &preview}).speed_command(3), -std::numbers::pi / 2, 1e-12);
+}
+
+// The traditional law has no increment: its derivative is the stated first-order filter of the
+// command's difference, a(k) = a(k-1) + T / (tau + T) ((v_c(k) - v_c(k-1)) / T - a(k-1)).
+TEST(Traditional, TheCommandDerivativeIsTheStatedFilter) {
+  for (double tau : {0.0, 1.0}) {
+    KinematicsParams p = mpc_params(KinematicsType::kTraditional);
+    p.traditional_rate_time_constant = tau;
+    KinematicsController controller;
+    controller.configure(p, kDt);
+    ref::ReferencePreview preview;
+    line_preview(0.0, controller.preview_points_needed(), 0.3, 0.0, 100.0, 0.0, preview);
+    Pose pose = preview.points[0].pose;
+    BodySpeed previous = controller.previous_command(), filtered = BodySpeed::Zero();
+    for (int k = 0; k < 30; ++k) {
+      if (k == 10) pose(3) = std::numbers::pi / 2;  // a heading step: r jumps by -k pi/2
+      const KinematicsOutput& out = controller.step({pose, Vec3::Zero(), &preview});
+      filtered += kDt / (tau + kDt) * ((out.speed_command - previous) / kDt - filtered);
+      for (int d = 0; d < 4; ++d) ASSERT_NEAR(out.command_rate(d), filtered(d), 1e-12) << "tau " << tau << " step " << k;
+      if (k == 10) {
+        // tau = 0: the plain difference, -pi/2 / T = -15.7 rad/s^2; tau = 1 s: 1/11 of it.
+        EXPECT_NEAR(out.command_rate(3), -std::numbers::pi / 2 / kDt * kDt / (tau + kDt), 1e-9);
+      }
+      previous = out.speed_command;
+    }
+  }
 }
 
 TEST(KinematicsParams, BadValuesNameTheKey) {

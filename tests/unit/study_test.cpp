@@ -123,7 +123,7 @@ class StudyFolder : public ::testing::Test {
            " faults: [{time: 3, efficiency: [0.6, 0.6, 1, 1, 1, 1]}], metrics.settle_windows: [[5, 8]]}\n"
         << "  - label: f\n    scenario: " << scenarios << "f_qp_mpc_exact.yaml\n"
         << "    set: {duration: 8, faults: [{time: 3, efficiency: [0.6, 0.6, 1, 1, 1, 1]}],"
-           " metrics.settle_windows: [[5, 8]]}\n"
+           " metrics.settle_windows: [[5, 8]], dynamics.model_error: exact}\n"
         << "comparisons:\n  - {a: f, b: a, metric: after_fault.rms_position}\n"
         << extra;
     return file;
@@ -139,7 +139,7 @@ TEST_F(StudyFolder, APlanRunsSeedsOnlyWhereRandomnessEnters) {
   int a = 0, f = 0;
   for (const Job& job : jobs) (job.spec->label == "a" ? a : f)++;
   EXPECT_EQ(a, 4);  // QPSO: seeds 1..4
-  EXPECT_EQ(f, 1);  // exact MPC, pseudo-inverse allocator, constant current: once
+  EXPECT_EQ(f, 1);  // exact MPC, pseudo-inverse allocator, constant current, exact model: once
   const sim::Scenario scenario = study.runs[0].load(3);
   EXPECT_DOUBLE_EQ(scenario.duration, 8.0);
   EXPECT_EQ(scenario.kinematics.qpso.population, 8);

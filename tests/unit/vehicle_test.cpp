@@ -45,12 +45,12 @@ TEST(Hydrodynamics, LoadsThePaperCoefficientsAndBoxInertia) {
 }
 
 TEST(Hydrodynamics, EveryVelocityCoefficientOfThePaperIsInTheModel) {
-  // Eq. 26 and the coefficient list of section 4, read as NOTES item 5 says (X'_uw was once missing).
+  // Eq. 26 and the coefficient list of section 4, read as NOTES item 5 says (X'_uw was once missing, Z'_|w| once left out).
   const VehicleParams p = VehicleParams::load(kVehicleFile);
   const std::map<std::string, double> paper = {
       {"X_uu", -31.17}, {"X_vv", 3.44},   {"X_ww", 27.39},   {"X_uw", 8.06},    {"X_vr", 13.56},
       {"X_rr", 9.267},  {"Y_v", -251.81}, {"Y_r", 1.827},    {"Y_vv", -306.12}, {"Y_vr", -137.78},
-      {"Y_rr", 1.25},   {"Y_vw", 263.41}, {"Z_w", -101.67},  {"Z_ww", -337.0},  {"Z_vv", -38.04},
+      {"Y_rr", 1.25},   {"Y_vw", 263.41}, {"Z_w", -101.67},  {"Z_absw", 37.25}, {"Z_ww", -337.0},  {"Z_vv", -38.04},
       {"Z_vw", 73.93},  {"Z_rr", -55.75}, {"Z_vr", 93.37},   {"N_v", -65.04},   {"N_r", -39.94},
       {"N_vv", 31.72},  {"N_vr", -97.93}, {"N_rr", -6.699},  {"N_vw", -18.606}};
   ASSERT_EQ(hydro_terms().size(), paper.size());

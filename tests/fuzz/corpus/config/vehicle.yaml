@@ -29,6 +29,7 @@ damping:               # velocity derivatives (the monomial each multiplies)
   Y_rr: 1.25           # r|r|
   Y_vw: 263.41         # v w
   Z_w: -101.67         # |u| w
+  Z_absw: 37.25        # u|w|
   Z_ww: -337.0         # w|w|
   Z_vv: -38.04         # v^2
   Z_vw: 73.93          # |v| w
