@@ -35,7 +35,7 @@ void ClosedLoop::configure(const Scenario& scenario) {
   const int n = scenario_.thrusters.size();
   faults_.configure(scenario_.faults, n);
   if (scenario_.diagnosis_enabled) {
-    diagnoser_.configure(scenario_.diagnosis, scenario_.nominal_vehicle(), scenario_.thrusters.effectiveness, dt);
+    diagnoser_.configure(scenario_.diagnosis, scenario_.detector_vehicle(), scenario_.thrusters.effectiveness, dt);
   }
   diagnosed_ = ThrusterVector::Ones(n);
   handled_ = faults_.allocation_weights();

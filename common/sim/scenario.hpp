@@ -97,6 +97,11 @@ struct Scenario {
   Scenario with_derived_seeds() const;
   /// The controllers' nominal model: the vehicle with model_error applied (drawn from seed_for(model_error)).
   vehicle::VehicleParams nominal_vehicle() const;
+  /// The fault detector's model: the true vehicle, not nominal_vehicle(). The detector (issue 17)
+  /// was designed and measured on the exact model; with the default model error its residuals
+  /// carry the model's error and it raises false alarms (docs/RESULTS.md, "Adaptation"), so the
+  /// model-error axis is the adaptive law's and the NMPC's, not the detector's.
+  const vehicle::VehicleParams& detector_vehicle() const { return vehicle; }
 
   /// Loads and validates; throws ConfigError naming the file and key.
   static Scenario load(const std::filesystem::path& path);

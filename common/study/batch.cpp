@@ -495,6 +495,43 @@ std::string format_diagnosis_table(const std::vector<DiagnosisRow>& rows) {
   return out;
 }
 
+std::string format_adaptation_table(const Aggregate& aggregate) {
+  std::string out;
+  char line[256];
+  for (const Aggregate::Row& row : aggregate.rows) {
+    const Summary* any = aggregate.summary(row.label, "adaptation.any_at_bound");
+    if (any == nullptr || any->n == 0) continue;
+    std::snprintf(line, sizeof line, "adaptation %s: %d runs, some estimate on its bound on %.1f %% of steps (mean; max %.1f %%)\n",
+                  row.label.c_str(), any->n, 100.0 * any->mean, 100.0 * any->max);
+    out += line;
+    std::snprintf(line, sizeof line, "  %-8s %10s %24s %12s\n", "param", "at bound", "final/truth p50 (min-max)",
+                  "error left");
+    out += line;
+    const std::string prefix = "adaptation.", suffix = ".at_bound";
+    for (const auto& [named, at_bound] : row.metrics) {
+      const std::string& name = named.name;
+      if (name.rfind(prefix, 0) != 0 || name.size() <= prefix.size() + suffix.size() ||
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+        continue;
+      }
+      const std::string parameter = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+      const Summary* ratio = aggregate.summary(row.label, prefix + parameter + ".final_over_truth");
+      const Summary* left = aggregate.summary(row.label, prefix + parameter + ".error_left");
+      char ratio_text[48] = "-", left_text[24] = "-";
+      if (ratio && ratio->n > 0) std::snprintf(ratio_text, sizeof ratio_text, "%.3f (%.3f-%.3f)", ratio->median, ratio->min, ratio->max);
+      if (left && left->n > 0) std::snprintf(left_text, sizeof left_text, "%.2f", left->median);
+      std::snprintf(line, sizeof line, "  %-8s %9.1f%% %24s %12s\n", parameter.c_str(), 100.0 * at_bound.mean, ratio_text,
+                    left_text);
+      out += line;
+    }
+  }
+  if (!out.empty()) {
+    out += "(at bound: mean over seeds of the fraction of steps; error left: |final - truth| / |nominal - truth|, < 1 "
+           "moved toward the truth)\n";
+  }
+  return out;
+}
+
 void write_aggregate(const Aggregate& aggregate, const fs::path& out) {
   auto open = [](const fs::path& path) {
     std::ofstream file(path);

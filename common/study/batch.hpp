@@ -142,6 +142,13 @@ std::vector<DiagnosisRow> diagnosis_rows(const Aggregate& aggregate);
 /// The rows as the text table hov_batch prints (empty for no rows).
 std::string format_diagnosis_table(const std::vector<DiagnosisRow>& rows);
 
+/// The adaptive law's figures of every run label that has them (issue 20), as the text table
+/// hov_batch prints: per label the fraction of steps with any estimate on its projection bound, and
+/// per parameter the fraction of steps on a bound (mean over seeds), the final estimate over the
+/// truth (median, min - max over seeds) and the part of the initial error left (median of
+/// |final - truth| / |nominal - truth|). Empty when no label has them.
+std::string format_adaptation_table(const Aggregate& aggregate);
+
 /// Writes <out>/summary.csv (label, metric, n, mean, sd, ci low, ci high, min, max, median, p95) and
 /// <out>/comparisons.csv.
 void write_aggregate(const Aggregate& aggregate, const std::filesystem::path& out);

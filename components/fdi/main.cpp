@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
     const sim::Scenario& scenario = app.scenario();
     const int n = scenario.thrusters.size();
     fdi::ThrusterDiagnoser diagnoser;
-    diagnoser.configure(scenario.diagnosis, scenario.nominal_vehicle(), scenario.thrusters.effectiveness,
+    diagnoser.configure(scenario.diagnosis, scenario.detector_vehicle(), scenario.thrusters.effectiveness,
                         scenario.control_period);
     spdlog::info("{} thrusters, alarm threshold z = {:.2f}, memory {:.1f} s", n, diagnoser.z_alarm(),
                  scenario.control_period / (1.0 - scenario.diagnosis.forgetting));

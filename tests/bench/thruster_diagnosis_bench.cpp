@@ -49,7 +49,7 @@ const Recorded& recorded() {
 void BM_DiagnosisStep(benchmark::State& state) {
   const Recorded& r = recorded();
   fdi::ThrusterDiagnoser diagnoser;
-  diagnoser.configure({}, r.scenario.nominal_vehicle(), r.scenario.thrusters.effectiveness, r.scenario.control_period);
+  diagnoser.configure({}, r.scenario.detector_vehicle(), r.scenario.thrusters.effectiveness, r.scenario.control_period);
   std::size_t k = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(diagnoser.step(r.periods[k]));

@@ -31,7 +31,7 @@ runs:
     seeds: 1
   - label: i
     scenario: $scenarios/i_nmpc.yaml
-    set: {$short}
+    set: {$short, dynamics.model_error: exact}
 figures:
   - {id: tracks, paper: Fig. 8, kind: track3d, runs: [a, i], caption: "tracks"}
   - {id: speeds, paper: Fig. 9, kind: speeds, runs: [a, i], caption: "speeds"}
@@ -48,7 +48,7 @@ out="$(cd "$tmp" && "$bin/hov_batch" study.yaml --out batch -j 2 --no-progress 2
 status=$?
 if [ $status -ne 0 ]; then fail "hov_batch exit $status"; echo "$out"; else ok "hov_batch: $(head -1 <<<"$out")"; fi
 lines=$(wc -l < "$tmp/batch/runs.jsonl")
-[ "$lines" -eq 5 ] && ok "5 records (a x 3 seeds, a_pi x 1, i x 1: no randomness)" || fail "runs.jsonl has $lines records, expected 5"
+[ "$lines" -eq 5 ] && ok "5 records (a x 3 seeds, a_pi x 1, i x 1: no randomness with the exact model)" || fail "runs.jsonl has $lines records, expected 5"
 
 out="$("$bin/hov_report" "$tmp/batch" 2>&1)"
 status=$?

@@ -90,10 +90,11 @@ void round_trip(const std::string& name, int from, int steps) {
 
 }  // namespace
 
-// Scenario (a): 40 s around the paper's fault at 50 s (thrusters 1 and 2 lose 40 %), where the
-// hybrid allocator re-allocates: methods, achieved and unallocated wrenches, fallbacks all vary.
+// Scenario (a): from 40 s, across the paper's fault at 50 s (thrusters 1 and 2 lose 40 %), to the
+// heading step at 100 s, where the hybrid allocator re-allocates: methods, achieved and unallocated
+// wrenches, fallbacks all vary.
 TEST(StepSamples, EveryFieldOfACascadeRecordSurvivesTheTripThroughTheSamples) {
-  round_trip("a_qpso_mpc_hybrid", 400, 400);
+  round_trip("a_qpso_mpc_hybrid", 400, 700);  // to 110 s: the first heading step re-allocates
 }
 
 // The fault detector in the loop (issue 17): the silent paper fault at 50 s found a couple of

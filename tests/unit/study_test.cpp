@@ -431,6 +431,44 @@ TEST(DiagnosisMetrics, TheTableCountsDetectedRunsAndSummarisesTheirDelays) {
   EXPECT_EQ(format_diagnosis_table({}), "");
 }
 
+// Issue 20: the adaptive law's figures per parameter, as the batch records and prints them.
+TEST(AdaptationMetrics, PerParameterBoundFractionFinalOverTruthAndErrorLeft) {
+  const sim::Scenario scenario = sim::Scenario::load(std::string(HOV_SOURCE_DIR) + "/deploy/scenarios/a_qpso_mpc_hybrid.yaml");
+  sim::Metrics m;
+  m.parameters = {{"m11", 0.25, 10.0, 8.0, 9.5}, {"X_vv", 0.0, 3.44, 3.44, 3.0}};
+  m.fraction_any_at_bound = 0.3;
+  const std::vector<NamedMetric> named = named_metrics(m, scenario);
+  auto value = [&](const std::string& name) -> std::optional<double> {
+    for (const auto& metric : named) {
+      if (metric.name == name) return metric.value;
+    }
+    ADD_FAILURE() << "no metric " << name;
+    return std::nullopt;
+  };
+  EXPECT_DOUBLE_EQ(*value("adaptation.any_at_bound"), 0.3);
+  EXPECT_DOUBLE_EQ(*value("adaptation.m11.at_bound"), 0.25);
+  EXPECT_DOUBLE_EQ(*value("adaptation.m11.final_over_truth"), 0.95);
+  EXPECT_DOUBLE_EQ(*value("adaptation.m11.error_left"), 0.25);  // |9.5 - 10| / |8 - 10|
+  EXPECT_FALSE(value("adaptation.X_vv.error_left").has_value());  // the nominal was exact
+  // A run without the adaptive law (the NMPC, the stack's records) has none of them.
+  for (const auto& metric : named_metrics(sim::Metrics{}, scenario)) {
+    EXPECT_NE(metric.name.rfind("adaptation.", 0), 0u) << metric.name;
+  }
+  Aggregate aggregate;
+  Aggregate::Row row;
+  row.label = "adaptive";
+  for (const auto& metric : named) {
+    if (metric.value) row.metrics.push_back({metric, summarise(std::vector<double>(30, *metric.value))});
+  }
+  aggregate.rows = {row};
+  const std::string table = format_adaptation_table(aggregate);
+  EXPECT_NE(table.find("adaptation adaptive: 30 runs, some estimate on its bound on 30.0 %"), std::string::npos) << table;
+  EXPECT_NE(table.find("m11"), std::string::npos) << table;
+  EXPECT_NE(table.find("25.0%"), std::string::npos) << table;
+  EXPECT_NE(table.find("0.950 (0.950-0.950)"), std::string::npos) << table;
+  EXPECT_EQ(format_adaptation_table(Aggregate{}), "");
+}
+
 TEST(Claims, EachTestDecidesOnTheAggregate) {
   Aggregate aggregate;
   Aggregate::Row a, c;

@@ -122,6 +122,7 @@ void write_study_file(const hov::study::Study& study, const std::filesystem::pat
 }  // namespace
 
 int main(int argc, char** argv) {
+  bool print_adaptation = false;
   CLI::App app{"Run a study (scenarios x seeds x overrides) in parallel, in process, with statistics over seeds."};
   std::vector<std::string> inputs, sets, compares;
   std::string out = "study", series = "first", metric = "after_fault.rms_position";
@@ -140,6 +141,8 @@ int main(int argc, char** argv) {
   app.add_option("--series", series, "Keep time series (CSV) of: none, first (the first seed of each run), all")
       ->check(CLI::IsMember({"none", "first", "all"}))
       ->capture_default_str();
+  app.add_flag("--adaptation", print_adaptation,
+               "Print the adaptive law's table: per label and parameter the steps on a projection bound, final / truth");
   app.add_flag("--progress", force_progress, "Show the progress bar even when stderr is not a terminal");
   app.add_flag("--no-progress", no_progress, "Never show the progress bar");
   CLI11_PARSE(app, argc, argv);
@@ -224,6 +227,8 @@ int main(int argc, char** argv) {
     std::printf("(%s; median and p95 nearest rank)\n", metric.c_str());
     const std::string diagnosis = hov::study::format_diagnosis_table(hov::study::diagnosis_rows(aggregate));
     if (!diagnosis.empty()) std::printf("\n%s\n", diagnosis.c_str());
+    const std::string adaptation = hov::study::format_adaptation_table(aggregate);
+    if (!adaptation.empty() && print_adaptation) std::printf("\n%s\n", adaptation.c_str());
     for (const auto& c : aggregate.comparisons) {
       std::printf("%s against %s on %s: b - a = %+.4f [%+.4f, %+.4f] over %d seeds; wins %d / %d (ties %d)%s\n",
                   c.spec.a.c_str(), c.spec.b.c_str(), c.spec.metric.c_str(), c.result.mean_difference,
