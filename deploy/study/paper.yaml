@@ -1,13 +1,17 @@
 # The paper study (tools/run_paper_study.sh): every scenario of the paper's sections 4.1-4.4 over
 # seeds, the figures of those sections and the paper's claims decided on the batch. Read by
 # hov_batch (the runs) and hov_report (figures, index.html, the tables of docs/RESULTS.md).
-# Runs with randomness (QPSO swarms, the time-varying current, the thrust disturbance) run with
-# seeds 1..30; runs without run once (more seeds would repeat the same numbers).
+# Runs with randomness (QPSO swarms, the time-varying current, the thrust disturbance, the
+# controllers' model error drawn per seed) run with seeds 1..30; runs without run once (more seeds
+# would repeat the same numbers).
 name: paper
 seeds: 30
 runs:
   # Section 4.2: the proposed method against the traditional adaptive law (Figs. 8-12) and the NMPC (Fig. 13).
   - {label: a, scenario: ../scenarios/a_qpso_mpc_hybrid.yaml}
+  # Every run has the controllers' documented default model error (vehicle/model_error.hpp, drawn
+  # per seed); the exact-model variant of the proposed method is kept as a named run.
+  - {label: a_exact_model, scenario: ../scenarios/a_qpso_mpc_hybrid.yaml, set: {dynamics.model_error: exact}}
   - {label: b, scenario: ../scenarios/b_traditional_adaptive.yaml}
   - {label: c, scenario: ../scenarios/c_traditional_clipped.yaml}
   - {label: i, scenario: ../scenarios/i_nmpc.yaml}
@@ -51,6 +55,7 @@ comparisons:
   - {a: a, b: i, metric: before_fault.rms_position, title: "proposed against NMPC, before the fault"}
   - {a: a, b: i, metric: speed_change_violations, title: "proposed against NMPC: steps whose speed changes beyond the increment limits"}
   - {a: a, b: c, metric: after_fault.rms_position, title: "proposed against the clipped traditional law"}
+  - {a: a_exact_model, b: a, metric: after_fault.rms_position, title: "proposed: exact model against the default model error"}
 
 figures:
   - id: fig07_current_estimate

@@ -87,6 +87,24 @@ TEST(Validation, ThrusterCommandAndHealthChecks) {
   EXPECT_EQ(mw::check_sample(h, limits()), nullptr);
 }
 
+// Issue 20: the speed command carries its derivative v_c'; garbage there never reaches the
+// dynamics controller (a NaN acceleration would make a NaN wrench).
+TEST(Validation, SpeedCommandAndItsDerivativeChecks) {
+  msg::SpeedCommand c;
+  c.speed({0.3, 0.0, 0.1, 0.0});
+  c.acceleration({0.1, -0.05, 0.0, 0.01});
+  EXPECT_EQ(mw::check_sample(c, limits()), nullptr);
+  c.acceleration()[2] = kNan;
+  EXPECT_STREQ(mw::check_sample(c, limits()), "speed command's derivative not finite or out of range");
+  c.acceleration()[2] = 1e4;  // beyond max_acceleration (1e3 m/s^2 by default)
+  EXPECT_STREQ(mw::check_sample(c, limits()), "speed command's derivative not finite or out of range");
+  c.acceleration()[2] = -kInf;
+  EXPECT_STREQ(mw::check_sample(c, limits()), "speed command's derivative not finite or out of range");
+  c.acceleration()[2] = 0.0;
+  c.speed()[0] = kNan;
+  EXPECT_STREQ(mw::check_sample(c, limits()), "speed command not finite or out of range");
+}
+
 TEST(Validation, WrenchReferenceAndStatusChecks) {
   msg::Wrench w;
   w.tau({1e3, 0, 0, 0});

@@ -94,6 +94,25 @@ TEST(ModelError, BadValuesNameFileKeyAndLine) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("replaced by model_error"), std::string::npos) << e.what();
   }
+  // The adaptive law's normalisation and per-parameter rates.
+  auto scenario_error = [](const std::string& key, const std::string& value) {
+    try {
+      sim::Scenario::from_yaml(ConfigNode::load_file(kScenarioFile).with_override(key, value));
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string e = scenario_error("dynamics.adaptation_rates", "{m99: 0.1}");
+  EXPECT_NE(e.find("dynamics.adaptation_rates.m99"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown parameter; expected one of: m11, m22"), std::string::npos) << e;
+  e = scenario_error("dynamics.adaptation_rates", "{X_uu: 11}");
+  EXPECT_NE(e.find("dynamics.adaptation_rates.X_uu"), std::string::npos) << e;
+  e = scenario_error("dynamics.characteristic_speed", "[0.3, 0, 0.3, 0.1]");
+  EXPECT_NE(e.find("dynamics.characteristic_speed"), std::string::npos) << e;
+  e = scenario_error("dynamics.adaptation_rate", "-0.1");
+  EXPECT_NE(e.find("dynamics.adaptation_rate"), std::string::npos) << e;
+  EXPECT_EQ(scenario_error("dynamics.adaptation_rates", "{m44: 0.02, Z_absw: 0}"), "no error");
   try {
     sim::Scenario::from_yaml(ConfigNode::load_file(kScenarioFile).with_override("dynamics.gamma", "1"));
     FAIL();
