@@ -13,8 +13,12 @@ std::vector<std::string> parameter_names() {
   for (const auto& term : vehicle::hydro_terms()) names.emplace_back(term.name);
   return names;
 }
+/// Smallest characteristic speed, acceleration or sliding: below, the normalised gains would exceed
+/// the rates' own bound by orders of magnitude.
+constexpr double kMinCharacteristic = 1e-3;
 Vec4 get_positive_vec4(const ConfigNode& node, const std::string& key, const Vec4& fallback, double hi) {
-  const std::vector<double> value = node.get_doubles(key, {fallback(0), fallback(1), fallback(2), fallback(3)}, 4, 1e-6, hi);
+  const std::vector<double> value =
+      node.get_doubles(key, {fallback(0), fallback(1), fallback(2), fallback(3)}, 4, kMinCharacteristic, hi);
   return Vec4(value[0], value[1], value[2], value[3]);
 }
 }  // namespace
@@ -45,6 +49,7 @@ AdaptiveParams AdaptiveParams::from_yaml(const ConfigNode& node) {
   p.characteristic_speed = get_positive_vec4(node, "characteristic_speed", p.characteristic_speed, 10.0);
   p.characteristic_acceleration = get_positive_vec4(node, "characteristic_acceleration", p.characteristic_acceleration, 100.0);
   p.characteristic_sliding = get_positive_vec4(node, "characteristic_sliding", p.characteristic_sliding, 10.0);
+  p.leakage = node.get_double("leakage", p.leakage, 0.0, kMaxAdaptationRate);
   p.adapt = node.get_bool("adapt", p.adapt);
   p.anti_windup = node.get_bool("anti_windup", p.anti_windup);
   node.finish();
@@ -72,12 +77,21 @@ void AdaptiveDynamicsController::configure(const AdaptiveParams& params, const v
   theta_ = nominal.parameters();
   theta_min_ = theta_ - params.parameter_bound * theta_.cwiseAbs();
   theta_max_ = theta_ + params.parameter_bound * theta_.cwiseAbs();
-  // Inertias stay positive whatever the bound.
-  for (int i = 0; i < 4; ++i) theta_min_(i) = std::max(theta_min_(i), 0.1 * theta_(i));
+  // Inertias and the rigid-body mass stay positive whatever the bound (m24 may take either sign).
+  for (int i : {0, 1, 2, 3, 5}) theta_min_(i) = std::max(theta_min_(i), 0.1 * theta_(i));
+  for (const auto& [name, rate] : params.adaptation_rates) {
+    if (!(rate >= 0.0) || !(rate <= kMaxAdaptationRate)) {
+      throw std::invalid_argument("dynamics: adaptation rate of " + name + " must be in [0, 10] 1/s");
+    }
+  }
+  if (!(params.leakage >= 0.0) || !(params.leakage <= kMaxAdaptationRate)) {
+    throw std::invalid_argument("dynamics: leakage must be in [0, 10] 1/s");
+  }
   // Gamma_ii = gamma_i |theta_nom,i| / P_i, P_i = sum_d |Phi_{d,i}(a*, nu*)| s*_d (header).
   regressor_.setZero(4, theta_.size());
   nominal.regressor(params.characteristic_acceleration, params.characteristic_speed, regressor_);
   gain_.resize(theta_.size());
+  update_.setZero(theta_.size());
   for (int i = 0; i < theta_.size(); ++i) {
     const double power = regressor_.col(i).cwiseAbs().dot(params.characteristic_sliding);
     gain_(i) = power > 0.0 ? params.rate_of(nominal.parameter_name(i)) * std::abs(theta_(i)) / power : 0.0;
@@ -109,8 +123,9 @@ const DynamicsOutput& AdaptiveDynamicsController::step(const BodySpeed& command,
   Wrench tau = regressor_ * theta_ - params_.kd * sliding;
   if (params_.adapt && !frozen) {
     // theta_hat' = -Gamma Phi^T s (eq. 31), Gamma = diag(gain_), then the projection.
-    theta_.noalias() -= dt_ * gain_.cwiseProduct(regressor_.transpose() * sliding);
-    theta_ = theta_.cwiseMax(theta_min_).cwiseMin(theta_max_);
+    update_.noalias() = dt_ * gain_.cwiseProduct(regressor_.transpose() * sliding);
+    if (params_.leakage > 0.0) update_ += (dt_ * params_.leakage) * (theta_ - model_->parameters());
+    if (update_.allFinite()) theta_ = (theta_ - update_).cwiseMax(theta_min_).cwiseMin(theta_max_);
   }
   for (int d = 0; d < 4; ++d) {
     if (!std::isfinite(tau(d))) tau(d) = 0.0;

@@ -33,9 +33,14 @@
 // smaller error moves it proportionally less. gamma_i = 0 freezes parameter i; a parameter whose
 // nominal value is 0 never adapts (its projection interval is empty too). Gamma stays constant,
 // diagonal and positive, so the Lyapunov argument above holds unchanged.
+// Optional sigma-modification (leakage sigma, 1/s): theta_hat' = -Gamma Phi^T s - sigma (theta_hat -
+// theta_nom), which keeps the estimate near the nominal model where the motion does not excite it
+// (V' <= -Kd s's - sigma theta~' Gamma^-1 (theta_hat - theta_nom): bounded, not asymptotic). Off by
+// default: it stops the estimates short of the truth (docs/RESULTS.md, "Adaptation", measures it).
 // Anti-windup: while the allocator reports saturation, the integral and the adaptation are frozen.
-// Parameter projection keeps each estimate within nominal +/- bound * |nominal| (and inertias
-// above 0.1 x nominal), applied after each adaptation step.
+// Parameter projection keeps each estimate within nominal +/- bound * |nominal| (and the inertias
+// m11..m44 and the rigid-body mass m_rb above 0.1 x nominal), applied after each adaptation step.
+// An update that is not finite (an overflow from extreme but finite inputs) is skipped.
 #include <map>
 #include <string>
 
@@ -64,6 +69,9 @@ struct AdaptiveParams {
   Vec4 characteristic_speed = (Vec4() << 0.3, 0.3, 0.3, 0.1).finished();
   Vec4 characteristic_acceleration = (Vec4() << 0.1, 0.05, 0.1, 0.1).finished();
   Vec4 characteristic_sliding = (Vec4() << 0.05, 0.05, 0.05, 0.05).finished();
+  /// sigma (1/s) of the sigma-modification theta_hat' = -Gamma Phi^T s - sigma (theta_hat - theta_nom):
+  /// a leak back to the nominal model (0: none, the paper's law).
+  double leakage = 0.0;
   bool adapt = true;
   bool anti_windup = true;
   static AdaptiveParams from_yaml(const ConfigNode& node);
@@ -96,15 +104,18 @@ class AdaptiveDynamicsController {
   const vehicle::ParameterVector& parameters() const { return theta_; }
   /// Gamma_ii (primed units per (N m/s) s).
   const vehicle::ParameterVector& gains() const { return gain_; }
-  /// Parameter i sits on its projection bound (after the last step).
-  bool at_bound(int i) const { return theta_(i) <= theta_min_(i) || theta_(i) >= theta_max_(i); }
+  /// Parameter i sits on its projection bound (after the last step); never for a parameter with
+  /// an empty interval (nominal 0, or parameter_bound 0: it cannot move at all).
+  bool at_bound(int i) const {
+    return theta_max_(i) > theta_min_(i) && (theta_(i) <= theta_min_(i) || theta_(i) >= theta_max_(i));
+  }
   const AdaptiveParams& params() const { return params_; }
 
  private:
   AdaptiveParams params_;
   const vehicle::HydrodynamicModel* model_ = nullptr;
   double dt_ = 0.1;
-  vehicle::ParameterVector theta_, theta_min_, theta_max_, gain_;
+  vehicle::ParameterVector theta_, theta_min_, theta_max_, gain_, update_;
   vehicle::Regressor regressor_;
   BodySpeed integral_ = BodySpeed::Zero();
   DynamicsOutput output_;

@@ -70,6 +70,9 @@ void KinematicsController::configure(const KinematicsParams& params, double dt) 
   if (params.control_horizon < 1 || params.control_horizon > params.prediction_horizon) {
     throw std::invalid_argument("kinematics: control_horizon must be in [1, prediction_horizon]");
   }
+  if (!(params.traditional_rate_time_constant >= 0.0) || !(params.traditional_rate_time_constant <= kMaxRateTimeConstant)) {
+    throw std::invalid_argument("kinematics: traditional_rate_time_constant must be in [0, 100] s");
+  }
   params_ = params;
   dt_ = dt;
   const int np = params.prediction_horizon, nc = params.control_horizon;
@@ -270,6 +273,7 @@ const KinematicsOutput& KinematicsController::step_traditional(const KinematicsI
   const BodySpeed difference_rate = (command - previous_command_) / dt_;
   const double blend = dt_ / (params_.traditional_rate_time_constant + dt_);
   output_.command_rate += blend * (difference_rate - output_.command_rate);
+  if (!output_.command_rate.allFinite()) output_.command_rate.setZero();
   output_.speed_command = command;
   output_.cost = error.squaredNorm();
   output_.iterations = 0;

@@ -72,6 +72,9 @@ class ObserverMetrics {
 bool metric_lower_is_better(const std::string& name) {
   // Every metric of the table is an error, a violation count, a thrust, a time or a cost, but for
   // the detector's yes/no metrics (1: the fault was found, the right thrusters).
+  // final_over_truth has no direction (1 is best); it is never compared, so it is not "lower".
+  const std::string ratio = ".final_over_truth";
+  if (name.size() > ratio.size() && name.compare(name.size() - ratio.size(), ratio.size(), ratio) == 0) return false;
   return !(name == "diagnosis.detected" || name == "diagnosis.isolated");
 }
 
@@ -138,7 +141,7 @@ std::vector<NamedMetric> named_metrics(const sim::Metrics& m, const sim::Scenari
       add(prefix + ".at_bound", p.fraction_at_bound);
       add(prefix + ".final_over_truth", p.truth != 0.0 ? std::optional<double>(p.final / p.truth) : std::nullopt);
       const double initial_error = std::abs(p.nominal - p.truth);
-      add(prefix + ".error_left", initial_error > 1e-12 * std::abs(p.truth) && initial_error > 0.0
+      add(prefix + ".error_left", initial_error > 1e-6 * std::abs(p.truth) && initial_error > 0.0
                                       ? std::optional<double>(std::abs(p.final - p.truth) / initial_error)
                                       : std::nullopt);
     }

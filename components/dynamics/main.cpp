@@ -21,8 +21,9 @@
 // command (so the wrench sequences never go back), then one per loop period until commands return,
 // so the allocator commands zero thrust at once.
 // After any stop, and when the vehicle's incarnation changes, the controller resumes (the integral
-// restarts; the adaptive estimate is kept; v_c' comes with each command, so no memory of commands). While the state says the vehicle applied
-// a safety zero (thrust_stop or thrust_timed_out: a stage downstream lost), wrenches are still
+// restarts; the adaptive estimate is kept; v_c' comes with each command, so no memory of
+// commands). While the state says the vehicle applied a safety zero (thrust_stop or
+// thrust_timed_out: a stage downstream lost), wrenches are still
 // computed but the integral and the adaptation are frozen, and the controller resumes when thrust
 // is applied again: nothing winds up over an outage it could not act in.
 #include "allocation/allocator.hpp"

@@ -6,7 +6,8 @@
 //   reads   hov/reference         Reference        Np + 1 preview points                    control_reader
 //   reads   hov/current_estimate  CurrentEstimate  inertial current (m/s)                   control_reader
 //   writes  hov/speed_command     SpeedCommand     v_c through the water (m/s, rad/s),      control_writer, one per state
-//                                                  v_c' (m/s^2, rad/s^2: the MPC's dv_0 / T),
+//                                                  v_c' (m/s^2, rad/s^2: the MPC's dv_0 / T,
+//                                                  the traditional law's filtered difference),
 //                                                  cost, iterations, solve time (s);
 //                                                  or a safety stop (header.stop)
 //   writes  hov/component_status  ComponentStatus  counters, step times                     status_writer, every status_period

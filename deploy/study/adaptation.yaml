@@ -9,7 +9,7 @@
 #
 #   nice -n 10 build/bin/hov_batch deploy/study/adaptation.yaml -o /tmp/study_adaptation -j 2 --adaptation
 #
-# 240 QPSO-MPC runs (about 8 minutes on 2 idle cores) and 210 fast runs of scenario (b).
+# 240 QPSO-MPC runs (about 8 minutes on 2 idle cores) and 181 fast runs of scenario (b) (b_exact_model has no randomness: it runs once).
 name: adaptation
 seeds: 30
 runs:

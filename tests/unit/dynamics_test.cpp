@@ -210,6 +210,60 @@ TEST(Adaptive, GainsAreNormalisedPerParameter) {
               1e-12 * c.gains()(x_uu));
 }
 
+// Extreme but finite inputs overflow the update to inf - inf: the step is skipped, the estimate
+// stays finite and usable. A parameter with an empty interval (nominal 0) is never "on its bound".
+// Bad parameters set in code are refused at configure.
+TEST(Adaptive, OverflowsSkipTheUpdateAndEmptyIntervalsAreNotBounds) {
+  vehicle::VehicleParams params_file = vehicle::VehicleParams::load(kVehicleFile);
+  params_file.velocity_coefficients[1] = 0.0;  // X_vv = 0: an empty projection interval
+  vehicle::HydrodynamicModel model;
+  model.configure(params_file);
+  AdaptiveDynamicsController c;
+  c.configure(AdaptiveParams{}, model, 0.1);
+  const int x_vv = vehicle::kInertiaParams + 1;
+  ASSERT_EQ(model.parameter_name(x_vv), "X_vv");
+  const vehicle::ParameterVector before = c.parameters();
+  const BodySpeed huge(1e200, -1e200, 1e200, 1e200);
+  c.step(BodySpeed::Zero(), BodySpeed::Zero(), huge);
+  EXPECT_TRUE(c.parameters().allFinite());
+  EXPECT_EQ(c.parameters(), before);
+  const BodySpeed nu(0.3, 0.1, 0.0, 0.02);
+  c.step(BodySpeed(0.2, 0.0, 0.0, 0.0), BodySpeed::Zero(), nu);
+  EXPECT_TRUE(c.parameters().allFinite());
+  EXPECT_NE(c.parameters(), before);  // it adapts again
+  EXPECT_FALSE(c.at_bound(x_vv));
+  EXPECT_EQ(c.parameters()(x_vv), 0.0);
+  AdaptiveParams bad;
+  bad.adaptation_rates["m44"] = -1.0;
+  EXPECT_THROW(c.configure(bad, model, 0.1), std::invalid_argument);
+  bad = AdaptiveParams{};
+  bad.leakage = std::nan("");
+  EXPECT_THROW(c.configure(bad, model, 0.1), std::invalid_argument);
+}
+
+// sigma-modification (leakage): with no sliding error the estimate leaks back to the nominal
+// model, theta - theta_nom shrinking by (1 - sigma T) a step; leakage 0 keeps it.
+TEST(Adaptive, LeakageReturnsTheEstimateToTheNominalModel) {
+  vehicle::HydrodynamicModel model;
+  model.configure(vehicle::VehicleParams::load(kVehicleFile));
+  for (double sigma : {0.0, 0.03}) {
+    AdaptiveParams params;
+    params.adaptation_rate = 1.0;
+    params.leakage = sigma;
+    AdaptiveDynamicsController c;
+    c.configure(params, model, 0.1);
+    const BodySpeed command(0.4, 0.1, 0.1, 0.05);
+    for (int k = 0; k < 20; ++k) c.step(command, BodySpeed::Zero(), BodySpeed::Zero());  // a large error
+    c.resume();                                                                          // integral 0
+    const vehicle::ParameterVector moved = c.parameters() - model.parameters();
+    ASSERT_GT(moved.cwiseAbs().maxCoeff(), 0.0);
+    for (int k = 0; k < 50; ++k) c.step(command, BodySpeed::Zero(), command);  // e = 0, s = 0
+    const vehicle::ParameterVector left = c.parameters() - model.parameters();
+    const double expected = std::pow(1.0 - sigma * 0.1, 50);
+    EXPECT_LT((left - expected * moved).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + moved.cwiseAbs().maxCoeff())) << sigma;
+  }
+}
+
 // The normalised law on a case with a known answer: surge alone, the drag coefficient X'_u|u| of
 // the controller's model 0.7 x the truth, the command persistently exciting (a sine about 0.3 m/s).
 // The estimate converges to the truth (it never touches its projection bound); the surge inertia,
@@ -219,7 +273,7 @@ TEST(Adaptive, OneDofPlantWithOneWrongParameterConvergesToIt) {
   vehicle::HydrodynamicModel plant, wrong;
   plant.configure(truth);
   vehicle::VehicleParams guess = truth;
-  guess.velocity_coefficients[0] *= 0.7;  // X_uu (the truth inside the projection interval, 0.7 x (1 +/- 1))
+  guess.velocity_coefficients[0] *= 0.7;  // X_uu (the truth inside the projection interval, 0.7 x (1 +/- 2))
   wrong.configure(guess);
   const int x_uu = vehicle::kInertiaParams;
   ASSERT_EQ(wrong.parameter_name(x_uu), "X_uu");

@@ -217,6 +217,15 @@ TEST(Traditional, TheCommandDerivativeIsTheStatedFilter) {
   }
 }
 
+TEST(Traditional, ABadFilterTimeConstantIsRefusedAtConfigure) {
+  KinematicsParams p = mpc_params(KinematicsType::kTraditional);
+  KinematicsController controller;
+  for (double tau : {-0.1, std::nan(""), 1e9}) {
+    p.traditional_rate_time_constant = tau;
+    EXPECT_THROW(controller.configure(p, kDt), std::invalid_argument) << tau;
+  }
+}
+
 TEST(KinematicsParams, BadValuesNameTheKey) {
   try {
     KinematicsParams::from_yaml(ConfigNode::load_string("type: qpso_mpc\nincrement_max: [0.1, 0.1]\n", "k.yaml"));

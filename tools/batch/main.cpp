@@ -142,7 +142,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "first", "all"}))
       ->capture_default_str();
   app.add_flag("--adaptation", print_adaptation,
-               "Print the adaptive law's table: per label and parameter the steps on a projection bound, final / truth");
+               "Print the adaptive law's table: per label and parameter the steps on a projection bound, final / truth, "
+               "the error left");
   app.add_flag("--progress", force_progress, "Show the progress bar even when stderr is not a terminal");
   app.add_flag("--no-progress", no_progress, "Never show the progress bar");
   CLI11_PARSE(app, argc, argv);
