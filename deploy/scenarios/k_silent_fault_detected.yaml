@@ -38,6 +38,7 @@ dynamics:
   kd: 100.0                                  # Table 1
   lambda: 1.0
   adaptation_rate: 0.05                      # gamma_i (1/s), every parameter, normalised (docs/MODEL.md)
+  model_error: exact                         # the detector's scenarios (issue 17) are measured on the true model
 allocator:
   method: hybrid_qpso
 metrics:

@@ -1,5 +1,6 @@
 # Issue 17, "What must be shown": the thruster fault detector (common/fdi/thruster_diagnosis.hpp)
-# over seeds. Every fault here is silent (reported: false): nobody tells the allocator, the
+# over seeds, with the controllers on the true model (the k scenarios say model_error: exact; the
+# told run sets it), as it was designed and measured. Every fault here is silent (reported: false): nobody tells the allocator, the
 # detector's diagnosis is all it handles. hov_batch prints the detector's table (delay median and
 # p95 over the runs where the fault was found, detected N of M, isolation, efficiency error from the
 # fault + 10 s on, false alarms per hour of fault-free running); docs/RESULTS.md, "Fault detection".
@@ -19,7 +20,7 @@ runs:
   # detector in the loop; the same without the detector; the fault told (the oracle, scenario a).
   - {label: paper, scenario: ../scenarios/k_silent_fault_detected.yaml}
   - {label: paper_no_detector, scenario: ../scenarios/k_silent_fault_undetected.yaml}
-  - {label: paper_told, scenario: ../scenarios/a_qpso_mpc_hybrid.yaml}
+  - {label: paper_told, scenario: ../scenarios/a_qpso_mpc_hybrid.yaml, set: {dynamics.model_error: exact}}
   # The same fault in the time-varying current with the 10 % thrust disturbance.
   - label: paper_tv10
     scenario: ../scenarios/k_silent_fault_detected.yaml

@@ -82,7 +82,9 @@ TEST(DataSharing, WithTheShmProfileBothDirectionsOfThePingPongGoByDataSharing) {
   EXPECT_EQ(p.pong_in.get()->get_qos().reliability().kind, eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS);
   EXPECT_EQ(p.ping_out.get()->get_qos().reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
   // ... and the pong mapped this writer's pool (what it says, from the same check).
-  ASSERT_TRUE(hov::test::eventually([&] { return p.pong.err().find("bench/ping arrives") != std::string::npos; }, 10s));
+  // (30 s: under the sanitizers' full suite the pong's first log line once took over 10 s)
+  ASSERT_TRUE(hov::test::eventually([&] { return p.pong.err().find("bench/ping arrives") != std::string::npos; }, 30s))
+      << p.pong.err();
   EXPECT_NE(p.pong.err().find("bench/ping arrives by data sharing (1 of 1 matched writers)"), std::string::npos) << p.pong.err();
   // The pong's pool is a segment in /dev/shm, mapped by this process.
   std::ifstream maps("/proc/self/maps");
@@ -102,7 +104,9 @@ TEST(DataSharing, WithTheUdpProfileNothingGoesByDataSharing) {
   EXPECT_EQ(p.pong_in.get()->get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
   EXPECT_EQ(p.pong_in.get()->get_qos().reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(p.ping_out.get()->get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
-  ASSERT_TRUE(hov::test::eventually([&] { return p.pong.err().find("bench/ping arrives") != std::string::npos; }, 10s));
+  // (30 s: under the sanitizers' full suite the pong's first log line once took over 10 s)
+  ASSERT_TRUE(hov::test::eventually([&] { return p.pong.err().find("bench/ping arrives") != std::string::npos; }, 30s))
+      << p.pong.err();
   EXPECT_NE(p.pong.err().find("bench/ping arrives by the transport (data sharing off)"), std::string::npos) << p.pong.err();
 }
 
