@@ -2,8 +2,9 @@
 // it is on where the participant profile says so, and proven on, not assumed. Fast DDS 2.9 turns it
 // off silently for keyed types, and its default (AUTOMATIC) turns it on silently for non-keyed
 // ones, so each test asserts which path the samples took, from the pools the reading process mapped.
-// Own DDS domain ids (226: ping-pong, data sharing; 227: ping-pong, UDP; 228: the stack under
-// hov_latency, shared memory and data sharing).
+// Own DDS domain ids, one per test that makes a participant, so that ctest -j runs them without
+// crosstalk (226: ping-pong, data sharing; 227: ping-pong, UDP; 228: the stack under hov_latency;
+// 200: the UDP reader of a data-sharing writer; 201-203: in-process checks; the error tests make none).
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -115,9 +116,9 @@ TEST(DataSharing, AReliableReaderOverUdpStillGetsEverySampleOfADataSharingWriter
   // writers there stay reliable, so it matches, and their samples come by the transport. The
   // writer is the pong's, in another process (a writer of this process would come in-process).
   const auto dir = hov::test::temp_dir("data_sharing_mixed");
-  mw::Participant udp(options(226, "hov_participant"));
+  mw::Participant udp(options(200, "hov_participant"));
   mw::Reader<VehicleStatePubSubType> answers(udp, "bench/pong", mw::queue("monitor_reader"));
-  PingPong p(226, "hov_participant_shm", dir);
+  PingPong p(200, "hov_participant_shm", dir);
   ASSERT_TRUE(p.exchange(0)) << p.pong.err();
   ASSERT_TRUE(hov::test::eventually([&] { return answers.matched() == 1; }, 10s));
   for (std::uint64_t k = 1; k <= 20; ++k) ASSERT_TRUE(p.exchange(k)) << k;
@@ -145,7 +146,7 @@ TEST(DataSharing, AReliableReaderOverUdpStillGetsEverySampleOfADataSharingWriter
 TEST(DataSharing, AWriterOfTheSameProcessIsNotCountedAsDataSharing) {
   // Fast DDS delivers within a process by its intraprocess path, although the writer's pool is in
   // this process's maps.
-  mw::Participant a(options(226, "hov_participant_shm")), b(options(226, "hov_participant_shm"));
+  mw::Participant a(options(201, "hov_participant_shm")), b(options(201, "hov_participant_shm"));
   mw::Writer<VehicleStatePubSubType> writer(a, "bench/local", "control_writer", 0.25);
   mw::Reader<VehicleStatePubSubType> reader(b, "bench/local", mw::mailbox("control_reader", 0.25));
   ASSERT_TRUE(hov::test::eventually([&] { return reader.matched() == 1; }, 10s));
@@ -155,7 +156,7 @@ TEST(DataSharing, AWriterOfTheSameProcessIsNotCountedAsDataSharing) {
 TEST(DataSharing, ToolsThatMustSeeEverySampleReadByTheTransportOnADataSharingParticipant) {
   // monitor_reader_data_sharing: reliable, data sharing off (a data-sharing reader's history is the
   // writer's 32-sample pool, and what is overwritten there is dropped without a sample-lost report).
-  mw::Participant participant(options(226, "hov_participant_shm"));
+  mw::Participant participant(options(202, "hov_participant_shm"));
   mw::Reader<VehicleStatePubSubType> monitor(participant, mw::topic::state, mw::queue("monitor_reader"));
   EXPECT_EQ(monitor.get()->get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
   EXPECT_EQ(monitor.get()->get_qos().reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
@@ -163,7 +164,7 @@ TEST(DataSharing, ToolsThatMustSeeEverySampleReadByTheTransportOnADataSharingPar
 }
 
 TEST(DataSharing, KeyedTopicsStayOffOnADataSharingParticipant) {
-  mw::Participant participant(options(226, "hov_participant_shm"));
+  mw::Participant participant(options(203, "hov_participant_shm"));
   mw::Writer<hov::msg::ThrusterHealthPubSubType> health(participant, mw::topic::thruster_health);
   mw::Writer<hov::msg::WrenchPubSubType> wrench(participant, mw::topic::wrench);
   EXPECT_EQ(health.get()->get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
