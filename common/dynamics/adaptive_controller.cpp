@@ -7,12 +7,6 @@
 namespace hov::dyn {
 
 namespace {
-/// The adaptive law's parameter names, in the model's order (names do not depend on the vehicle).
-std::vector<std::string> parameter_names() {
-  std::vector<std::string> names = {"m11", "m22", "m33", "m44", "m24", "m_rb"};
-  for (const auto& term : vehicle::hydro_terms()) names.emplace_back(term.name);
-  return names;
-}
 /// Smallest characteristic speed, acceleration or sliding: below, the normalised gains would exceed
 /// the rates' own bound by orders of magnitude.
 constexpr double kMinCharacteristic = 1e-3;
@@ -35,7 +29,7 @@ AdaptiveParams AdaptiveParams::from_yaml(const ConfigNode& node) {
   p.adaptation_rate = node.get_double("adaptation_rate", p.adaptation_rate, 0.0, kMaxAdaptationRate);
   if (auto rates = node.optional_child("adaptation_rates")) {
     if (!rates->is_map()) rates->fail("", "expected a mapping of parameter name to adaptation rate (1/s)");
-    const std::vector<std::string> names = parameter_names();
+    const std::vector<std::string>& names = vehicle::parameter_names();
     for (const std::string& name : rates->keys()) {
       if (std::find(names.begin(), names.end(), name) == names.end()) {
         std::string known;

@@ -95,6 +95,15 @@ Vec4 monomial_gradient(Monomial kind, const BodySpeed& nu) {
 
 const std::array<HydroTermSpec, kNumHydroTerms>& hydro_terms() { return kTerms; }
 
+const std::vector<std::string>& parameter_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"m11", "m22", "m33", "m44", "m24", "m_rb"};
+    for (const auto& term : kTerms) n.emplace_back(term.name);
+    return n;
+  }();
+  return names;
+}
+
 VehicleParams VehicleParams::from_yaml(const ConfigNode& node) {
   // An empty, comment-only or '~' file is not "the defaults": it is a mistake.
   if (!node.is_map()) node.fail("", "expected a mapping (name, mass, length, ..., added_mass, damping); the file is empty or not a mapping");
@@ -158,17 +167,10 @@ void HydrodynamicModel::configure(const VehicleParams& p) {
   scale_(3) = s5;
   scale_(4) = s4;
   scale_(5) = s3;
-  names_[0] = "m11";
-  names_[1] = "m22";
-  names_[2] = "m33";
-  names_[3] = "m44";
-  names_[4] = "m24";
-  names_[5] = "m_rb";
   for (std::size_t k = 0; k < kTerms.size(); ++k) {
     const int i = kInertiaParams + static_cast<int>(k);
     theta_(i) = p.velocity_coefficients[k];
     scale_(i) = scale(kTerms[k].length_power);
-    names_[static_cast<std::size_t>(i)] = kTerms[k].name;
   }
   mass_ = mass_matrix(theta_);
   Eigen::LLT<Mat4> llt(mass_);

@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <string>
+#include <vector>
 
 #include "core/config.hpp"
 #include "core/types.hpp"
@@ -51,6 +52,9 @@ struct HydroTermSpec {
 
 /// The terms the model knows (their order is the order of the parameter vector).
 const std::array<HydroTermSpec, kNumHydroTerms>& hydro_terms();
+/// Names of the parameter vector's entries, in order: m11 m22 m33 m44 m24 m_rb, then the terms' keys
+/// (the same for every vehicle).
+const std::vector<std::string>& parameter_names();
 
 using ParameterVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kInertiaParams + kMaxHydroParams, 1>;
 using Regressor = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kInertiaParams + kMaxHydroParams>;
@@ -85,7 +89,7 @@ class HydrodynamicModel {
   int num_parameters() const { return static_cast<int>(theta_.size()); }
   const ParameterVector& parameters() const { return theta_; }
   /// Names of the parameters, in order.
-  const std::string& parameter_name(int i) const { return names_[static_cast<std::size_t>(i)]; }
+  const std::string& parameter_name(int i) const { return parameter_names()[static_cast<std::size_t>(i)]; }
 
   /// SI scale of each parameter: SI value = theta' * scale.
   const ParameterVector& scales() const { return scale_; }
@@ -113,7 +117,6 @@ class HydrodynamicModel {
  private:
   ParameterVector theta_;
   ParameterVector scale_;
-  std::array<std::string, kInertiaParams + kMaxHydroParams> names_{};
   Mat4 mass_ = Mat4::Identity();
   Mat4 mass_inverse_ = Mat4::Identity();
 };
