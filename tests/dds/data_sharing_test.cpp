@@ -121,10 +121,20 @@ TEST(DataSharing, AReliableReaderOverUdpStillGetsEverySampleOfADataSharingWriter
   PingPong p(200, "hov_participant_shm", dir);
   ASSERT_TRUE(p.exchange(0)) << p.pong.err();
   ASSERT_TRUE(hov::test::eventually([&] { return answers.matched() == 1; }, 10s));
-  for (std::uint64_t k = 1; k <= 20; ++k) ASSERT_TRUE(p.exchange(k)) << k;
-  // Every answer from 1 to 20, in order (some of the first exchange's repeats before them).
-  std::vector<std::uint64_t> got;
+  // Discovery is matched on each side by itself: this reader may have matched the pong's writer
+  // before that writer matched this reader, and a volatile writer sends nothing to a reader it has
+  // not matched yet (the CI run of 43ab8c0 lost every answer so). So answer 0 is exchanged until
+  // one reaches this reader; from then on the reliable writer owes it every sample.
   hov::msg::VehicleState answer;
+  ASSERT_TRUE(hov::test::eventually([&] { return p.exchange(0) && answers.take_next(answer); }, 30s)) << p.pong.err();
+  for (std::uint64_t k = 1; k <= 20; ++k) ASSERT_TRUE(p.exchange(k)) << k;
+  // Every answer from 1 to 20, in order (some repeats of answer 0 before them).
+  std::vector<std::uint64_t> got;
+  const auto got_text = [&] {
+    std::string text;
+    for (const auto k : got) text += std::to_string(k) + " ";
+    return text;
+  };
   ASSERT_TRUE(hov::test::eventually(
       [&] {
         while (answers.take_next(answer)) {
@@ -132,7 +142,8 @@ TEST(DataSharing, AReliableReaderOverUdpStillGetsEverySampleOfADataSharingWriter
         }
         return !got.empty() && got.back() == 20;
       },
-      10s));
+      10s))
+      << "answers taken: " << got_text();
   // A ping not answered within 100 ms is written again, so an answer may come twice in a row.
   got.erase(std::unique(got.begin(), got.end()), got.end());
   std::vector<std::uint64_t> expected(20);
