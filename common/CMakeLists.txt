@@ -18,4 +18,8 @@ target_compile_definitions(hov_core PRIVATE HOV_DATA_SUBDIR="${HOV_DATA_SUBDIR}"
 file(GLOB HOV_MIDDLEWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/middleware/*.cpp)
 add_library(hov_middleware STATIC ${HOV_MIDDLEWARE_SOURCES})
 target_include_directories(hov_middleware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hov_middleware PUBLIC hov_core hov_idl fastrtps fastcdr spdlog::spdlog CLI11::CLI11 Threads::Threads)
+# libsystemd: sd_notify(3), the keep-alive the nodes send to hov_launch or systemd (service_notify.hpp).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HOV_SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+target_link_libraries(hov_middleware PUBLIC hov_core hov_idl fastrtps fastcdr spdlog::spdlog CLI11::CLI11 Threads::Threads
+                                            PkgConfig::HOV_SYSTEMD)

@@ -92,7 +92,7 @@ set_tests_properties(package_extracted package_installed PROPERTIES LABELS "cli;
 # tests/unit/launch_test.cpp; here hov_launch itself, with fake components
 # (tests/cli/launch_fixtures/fake_node.sh): supervision and one dry run and --emit-systemd run, one
 # case per behaviour, each in its own temporary directory (safe under ctest -j).
-foreach(launch_case argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal
+foreach(launch_case argv streams ends_stack restart restart_limit restart_always failure sigterm watchdog second_signal
                     escaped_helper start_failure dry_run discovery_run netns_run emit_systemd)
   add_test(NAME launch_${launch_case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/launch_test.sh $<TARGET_FILE:hov_launch> ${PROJECT_SOURCE_DIR}

@@ -265,6 +265,8 @@ double ConfigNode::get_double(const std::string& key, double fallback) const {
 }
 
 double ConfigNode::get_double(const std::string& key, double fallback, double lo, double hi) const {
+  mark_used(key);
+  if (!has(key)) return fallback;  // unchecked, as get_int: a fallback outside may mean "none"
   const double v = get_double(key, fallback);
   if (v < lo || v > hi) {
     std::ostringstream msg;

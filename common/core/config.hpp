@@ -50,7 +50,8 @@ class ConfigNode {
 
   double get_double(const std::string& key) const;
   double get_double(const std::string& key, double fallback) const;
-  /// Range-checked: lo <= value <= hi.
+  /// Range-checked: lo <= value <= hi. An absent key gives `fallback`, unchecked (as get_int): a
+  /// fallback outside the range can mean "none" (0 s: no watchdog).
   double get_double(const std::string& key, double fallback, double lo, double hi) const;
   double get_double_in(const std::string& key, double lo, double hi) const;
   int get_int(const std::string& key, int fallback, int lo, int hi) const;

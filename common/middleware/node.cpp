@@ -22,6 +22,7 @@ void install_stop_handlers() {
 }
 
 bool stop_requested() { return g_stop; }
+void request_stop() { g_stop = true; }
 
 namespace {
 void on_crash(int sig) {
@@ -38,7 +39,7 @@ void install_crash_reporter() {
 }
 
 NodeStatus::NodeStatus(Participant& participant, std::string component, unsigned vehicle_id, double status_period,
-                       double control_period)
+                       double control_period, double starved_exit)
     : writer_(participant, topic::component_status),
       component_(std::move(component)),
       status_period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -50,6 +51,19 @@ NodeStatus::NodeStatus(Participant& participant, std::string component, unsigned
   status_.vehicle_id(vehicle_id);
   status_.component_name(component_);
   lifecycle_.configured();
+  starved_exit_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(starved_exit));
+  if (notifier_.watchdog_enabled()) {
+    spdlog::info("watchdog: a keep-alive every {} ms at most, the supervisor's timeout {} s",
+                 std::chrono::duration_cast<std::chrono::milliseconds>(notifier_.timeout() / 4).count(),
+                 std::chrono::duration<double>(notifier_.timeout()).count());
+  }
+}
+
+void NodeStatus::starving(const char* what) {
+  if (starving_) return;
+  starving_ = true;
+  starving_since_ = std::chrono::steady_clock::now();
+  starving_what_ = what;
 }
 
 void NodeStatus::rejected(const char* topic, const char* reason, std::uint64_t sequence, std::uint64_t count) {
@@ -75,6 +89,7 @@ void NodeStatus::set_duplicate_source(const char* topic) {
 
 void NodeStatus::stale(const char* topic, const char* reason) {
   ++stale_;
+  starving(topic);
   const auto now = std::chrono::steady_clock::now();
   if (now - last_stale_log_ > std::chrono::seconds(1)) {
     spdlog::warn("{} not used: {} ({} stale so far)", topic, reason, stale_);
@@ -94,6 +109,7 @@ void NodeStatus::input_missing(const char* what) {
   if (stop_requested()) return;  // a wait cut short by SIGTERM is no missed deadline
   ++deadline_misses_;
   lifecycle_.safe_stop();
+  starving(what);
   if (!missing_) spdlog::warn("{} ({} deadline misses so far)", what, deadline_misses_);
   missing_ = true;
 }
@@ -105,6 +121,7 @@ void NodeStatus::input_back() {
 
 void NodeStatus::active() {
   input_back();
+  fed();
   if (stopping_) spdlog::info("safety stop over after {} stop outputs: active", safety_stops_);
   stopping_ = false;
   lifecycle_.active();
@@ -144,13 +161,22 @@ void NodeStatus::publish_now() {
 }
 
 void NodeStatus::publish_final(double timeout_s) {
+  notifier_.stopping();
   lifecycle_.finalize();
   publish_now();
   writer_.get()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<long double>(timeout_s)));
 }
 
 void NodeStatus::publish_if_due() {
-  if (std::chrono::steady_clock::now() - last_status_ >= status_period_) publish_now();
+  const auto now = std::chrono::steady_clock::now();
+  notifier_.keep_alive();
+  if (starving_ && starved_exit_.count() > 0 && !starved_ && now - starving_since_ >= starved_exit_) {
+    starved_ = true;
+    spdlog::error("starved of its inputs for {} s (first: {}): exiting with status {} to be restarted (--starved-exit)",
+                  std::chrono::duration<double>(now - starving_since_).count(), starving_what_, kExitStarved);
+    request_stop();
+  }
+  if (now - last_status_ >= status_period_) publish_now();
 }
 
 }  // namespace hov::mw

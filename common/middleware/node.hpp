@@ -1,7 +1,8 @@
 #pragma once
 // What every node shares: stop on SIGINT/SIGTERM, counters of samples in, out, rejected and missed
 // deadlines, step-time statistics and overruns, rate-limited logging of rejected samples, and the
-// ComponentStatus sample published once per status period (hov/component_status).
+// ComponentStatus sample published once per status period (hov/component_status), the keep-alive
+// of the supervisor's watchdog (service_notify.hpp), and the exit of a node starved of its inputs.
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -11,19 +12,30 @@
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
 #include "middleware/lifecycle.hpp"
+#include "middleware/service_notify.hpp"
 
 namespace hov::mw {
 
 /// Installs SIGINT/SIGTERM handlers; stop_requested() turns true on either.
 void install_stop_handlers();
 bool stop_requested();
+/// What SIGTERM does, from the program itself (a node that ends on its own, e.g. starved).
+void request_stop();
 /// On SIGSEGV, SIGBUS or SIGABRT prints a backtrace to stderr before dying (for the launcher's logs).
 void install_crash_reporter();
 
+/// Exit status of a node that ended because it was starved of its inputs (NodeStatus, --starved-exit).
+constexpr int kExitStarved = 3;
+
 class NodeStatus {
  public:
+  /// `starved_exit` (s, 0: never): a node starved of its own inputs that long requests its stop and
+  /// starved() turns true (NodeApp::run then exits with kExitStarved, and the launcher or systemd
+  /// restarts it). Starved: since the first input_missing() or stale() after the last active() or
+  /// fed(). A stop from upstream that the node passes on (passed_on_stop()) feeds it: the stage that
+  /// decided the stop is the one starved, not the ones downstream of it.
   NodeStatus(Participant& participant, std::string component, unsigned vehicle_id, double status_period,
-             double control_period);
+             double control_period, double starved_exit = 0.0);
 
   void sample_in(std::uint64_t n = 1) { samples_in_ += n; }
   void sample_out(std::uint64_t n = 1) { samples_out_ += n; }
@@ -74,10 +86,20 @@ class NodeStatus {
   void stale(const char* topic, const char* reason);
   /// The node published a safety stop instead of a command (`why`, logged once an episode).
   void safety_stop(const char* why);
+  /// A safety stop decided upstream, passed on: the node had its inputs (fed) and stops (safety_stop).
+  void passed_on_stop(const char* why) {
+    fed();
+    safety_stop(why);
+  }
+  /// The node had every input it needs for this output: ends a starved episode.
+  void fed() { starving_ = false; }
+  /// The node requested its own stop because it was starved for starved_exit (see the constructor).
+  bool starved() const { return starved_; }
   std::uint64_t safety_stops() const { return safety_stops_; }
   std::uint64_t stale_count() const { return stale_; }
 
-  /// Publishes ComponentStatus if the status period has passed since the last one.
+  /// Once per loop iteration: publishes ComponentStatus if the status period has passed since the
+  /// last one, sends the supervisor's keep-alive (when one is asked for) and ends a starved node.
   void publish_if_due();
   void publish_now();
   /// Publishes the final status (finalized, or error when the node ends on an error) and waits up
@@ -106,6 +128,13 @@ class NodeStatus {
   bool duplicate_ = false, stopping_ = false, clocked_ = false;
   std::chrono::steady_clock::time_point last_stale_log_;
   double step_time_sum_ = 0.0, step_time_max_ = 0.0;
+  /// A starved episode: since when, and the first input it lacked.
+  void starving(const char* what);
+  ServiceNotifier notifier_;
+  std::chrono::steady_clock::duration starved_exit_{0};
+  std::chrono::steady_clock::time_point starving_since_{};
+  const char* starving_what_ = "";
+  bool starving_ = false, starved_ = false;
 };
 
 }  // namespace hov::mw

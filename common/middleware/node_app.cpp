@@ -102,6 +102,11 @@ NodeApp::NodeApp(std::string component, const std::string& description)
   app_.add_option("--fifo", realtime_.fifo_priority, "SCHED_FIFO priority 1-99 (needs CAP_SYS_NICE)")
       ->check(CLI::Range(1, 99));
   app_.add_flag("--mlockall", realtime_.lock_memory, "Lock the process's memory (needs CAP_IPC_LOCK)");
+  app_.add_option("--starved-exit", starved_exit_,
+                  "Exit with status 3 after this many seconds starved of the node's own inputs (an input missing "
+                  "or stale since the last output made from fresh inputs), so that the launcher or systemd restarts "
+                  "it; 0: never. At least two input deadlines")
+      ->check(CLI::Range(0.0, 86400.0));
   app_.add_flag("--check", check_only_,
                 "Read and check the scenario and the config (every file they name), print what was checked, exit "
                 "(0: valid; 1: the error, naming the file, key and line). No DDS participant is created");
@@ -157,6 +162,12 @@ int NodeApp::init(int argc, char** argv, const std::function<void(const ConfigNo
     spdlog::error("{}", e.what());
     return 1;
   }
+  if (starved_exit_ > 0.0 && starved_exit_ < 2.0 * std::chrono::duration<double>(input_deadline()).count()) {
+    spdlog::error("--starved-exit {} s is shorter than two input deadlines ({} s in {} mode): one late sample would end "
+                  "the node",
+                  starved_exit_, 2.0 * std::chrono::duration<double>(input_deadline()).count(), to_string(mode_));
+    return 1;
+  }
   if (required_controller_ && scenario_.controller != *required_controller_) {
     spdlog::error("{}: controller.type is {}: {} is a stage of the {} controller", scenario_path_,
                   sim::to_string(scenario_.controller), component_, sim::to_string(*required_controller_));
@@ -202,7 +213,7 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
     participant_.domain = domain_;
     Participant participant(participant_);
     raise_control_thread(realtime_);
-    NodeStatus status(participant, component_, params_.vehicle_id, params_.status_period, loop_period());
+    NodeStatus status(participant, component_, params_.vehicle_id, params_.status_period, loop_period(), starved_exit_);
     spdlog::info("vehicle {}, domain {}, {} mode, scenario {}, control period {} s, loop period {} s, deadline {} s",
                  params_.vehicle_id, domain_, to_string(mode_), scenario_.name, scenario_.control_period, loop_period(),
                  deadline());
@@ -214,6 +225,7 @@ int NodeApp::run(const std::function<void(Participant&, NodeStatus&)>& body) {
       throw;
     }
     status.publish_final();
+    if (status.starved()) return kExitStarved;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;

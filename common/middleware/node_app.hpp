@@ -2,7 +2,7 @@
 // The shell every node of the stack shares (components/<name>/main.cpp):
 //
 //   hov_<name> --scenario FILE [--config FILE] [--domain N] [--vehicle-id N] [--mode lockstep|realtime]
-//              [--duration S] [--rate HZ] [--log-level L] [--cpu N] [--fifo PRIORITY] [--mlockall]
+//              [--duration S] [--rate HZ] [--log-level L] [--cpu N] [--fifo PRIORITY] [--mlockall] [--starved-exit S]
 //              [--profiles XML] [--participant-profile NAME] [--interface ADDR]... [--discovery-server IP:PORT]...
 //              [--security DIR]        (the network options of middleware/participant_cli.hpp)
 //
@@ -13,6 +13,12 @@
 //   plus the node's specific keys. Unknown keys are errors naming the file, key and line.
 // - Logging (spdlog, to stderr) as "[time] [name] [level] message", level from --log-level.
 // - Real-time options degrade with a warning when not permitted.
+// - Supervision (docs/ARCHITECTURE.md, "Detect and recover"): the loop sends the keep-alive of
+//   the supervisor's watchdog when NOTIFY_SOCKET and WATCHDOG_USEC are set (hov_launch's
+//   `watchdog:`, systemd's WatchdogSec=); with --starved-exit S a node starved of its own inputs
+//   for S s stops and exits with status 3 (kExitStarved), so that `restart: on-failure` brings it
+//   back with a new participant.
+// - Exit status: 0 normal end, 1 bad arguments or files, 2 an error while running, 3 starved.
 //
 // Input<T> wraps a reader with the node's validation: a sample that fails check_sample(), is for
 // another vehicle, or whose sequence is from the past is dropped, counted and logged (rate limited).
@@ -154,6 +160,7 @@ class NodeApp {
   int vehicle_id_override_ = -1;
   double duration_override_ = 0.0;
   double rate_ = 0.0;  ///< --rate (Hz); 0: 1 / control period
+  double starved_exit_ = 0.0;  ///< --starved-exit (s); 0: never
   RealtimeOptions realtime_;
   bool check_only_ = false;  ///< --check: read and check the files, then exit
   std::optional<sim::ControllerType> required_controller_;

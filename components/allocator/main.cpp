@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
         mw::trace_header(zero_command.header(), wrench.header(), mw::wall_time_ns(), wrench_in);
         command_out.write(zero_command);
         status.sample_out();
-        status.safety_stop("a stage upstream stopped the chain: zero thrust");
+        status.passed_on_stop("a stage upstream stopped the chain: zero thrust");
         return mw::Answer::uncached;
       }
       if (join_diagnosis) {  // the detector's diagnosis of state k, before wrench k is allocated

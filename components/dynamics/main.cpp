@@ -68,7 +68,11 @@ int main(int argc, char** argv) {
       wrench.tau({0.0, 0.0, 0.0, 0.0});
       wrench.sliding({0.0, 0.0, 0.0, 0.0});
       publish();
-      status.safety_stop(why);
+      if (input == msg::TRACE_NONE) {
+        status.passed_on_stop(why);
+      } else {
+        status.safety_stop(why);
+      }
       running = false;
     };
 

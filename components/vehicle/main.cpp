@@ -315,7 +315,7 @@ class VehicleNode {
       thrust_stop_ = command_in_.latest().header().stop();
       mw::trace_header(state_.header(), state_.header(), start.wall_ns, command_in_);
       status_.input_back();
-      status_.safety_stop("the allocator passed a safety stop: zero thrust");
+      status_.passed_on_stop("the allocator passed a safety stop: zero thrust");
     } else if (have_command) {
       // Latency trace: state k + 1 carries the command it was integrated with.
       mw::trace_header(state_.header(), state_.header(), start.wall_ns, command_in_);

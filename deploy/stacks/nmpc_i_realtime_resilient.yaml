@@ -7,6 +7,8 @@ mode: realtime
 vehicle_id: 1
 scenario: ../scenarios/i_nmpc.yaml
 log_level: info
+# A stage or the vehicle that sends no keep-alive for 5 s (frozen: SIGSTOP, or stuck in the
+# middleware) is aborted and restarted; 5 s lets the tests' 1-3 s freezes pass.
 components:
   - name: recorder
     program: hov_record
@@ -24,18 +26,21 @@ components:
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5
   - name: reference
     program: hov_reference
     config: ../config/reference.yaml
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5
   - name: nmpc
     program: hov_nmpc
     config: ../config/nmpc.yaml
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5
   - name: vehicle
     program: hov_vehicle
     config: ../config/vehicle_nmpc_recorded.yaml
@@ -43,3 +48,4 @@ components:
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5

@@ -8,6 +8,8 @@ mode: realtime
 vehicle_id: 1
 scenario: ../scenarios/a_qpso_mpc_hybrid.yaml
 log_level: info
+# A stage or the vehicle that sends no keep-alive for 5 s (frozen: SIGSTOP, or stuck in the
+# middleware) is aborted and restarted; 5 s lets the tests' 1-3 s freezes pass.
 components:
   - name: recorder
     program: hov_record
@@ -25,30 +27,35 @@ components:
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5
   - name: reference
     program: hov_reference
     config: ../config/reference.yaml
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5
   - name: kinematics
     program: hov_kinematics
     config: ../config/kinematics.yaml
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5
   - name: dynamics
     program: hov_dynamics
     config: ../config/dynamics.yaml
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5
   - name: allocator
     program: hov_allocator
     config: ../config/allocator.yaml
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5
   - name: vehicle
     program: hov_vehicle
     config: ../config/vehicle_recorded.yaml
@@ -56,3 +63,4 @@ components:
     restart: on-failure
     max_restarts: 1000
     restart_delay: 0.5
+    watchdog: 5

@@ -326,6 +326,41 @@ case_sigterm() {
   expect_no_orphans
 }
 
+# ---- 6b. `watchdog:`: a component that falls silent is aborted, killed if it must be, restarted --
+case_watchdog() {
+  fresh
+  ulimit -c 0  # the SIGABRTs below leave no core files
+  mkdir -p "$tmp/tmpdir"
+  TMPDIR="$tmp/tmpdir" launch "$fx/watchdog.yaml"
+  expect_status 0
+  local name
+  for name in hung stubborn never_ready; do
+    expect_file "$run_dir/count_$name" 2
+    expect_count 2 "launch | started $name (pid" "$tmp/errn"
+    expect_line "launch | restarting $name in 0.05 s (restart 1 of 3)" "$tmp/errn"
+    expect_file "$run_dir/term_$name" TERM  # the healthy second run, stopped at the end
+  done
+  # Each gets its own NOTIFY_SOCKET and WATCHDOG_USEC; READY=1 arms the watchdog.
+  expect_count 2 "launch | hung is ready: watchdog 0.5 s armed" "$tmp/errn"
+  expect_count 1 "launch | never_ready is ready: watchdog 0.5 s armed" "$tmp/errn"
+  # Frozen: SIGABRT ends it.
+  expect_before "launch | hung: no keep-alive for 0.5 s (watchdog): frozen or stuck; SIGABRT, SIGKILL after stop_timeout 0.5 s" \
+    "launch | hung killed by signal SIGABRT" "$tmp/errn"
+  # Ignores SIGTERM and SIGABRT: SIGKILL after stop_timeout, and the run goes on.
+  expect_before "launch | stubborn: no keep-alive for 0.5 s (watchdog): frozen or stuck; SIGABRT, SIGKILL after stop_timeout 0.5 s" \
+    "launch | stubborn: still running stop_timeout 0.5 s after its watchdog expired: SIGKILL" "$tmp/errn"
+  expect_before "launch | stubborn: still running stop_timeout 0.5 s after its watchdog expired: SIGKILL" \
+    "launch | stubborn killed by signal SIGKILL" "$tmp/errn"
+  # No READY=1 within startup_timeout.
+  expect_before "launch | never_ready: not ready within startup_timeout 2.0 s: frozen or stuck; SIGABRT, SIGKILL after stop_timeout 0.5 s" \
+    "launch | never_ready killed by signal SIGABRT" "$tmp/errn"
+  expect_line "launch | summary: hung restarted 1 time then stopped (exited 0), stubborn restarted 1 time then stopped (exited 0), never_ready restarted 1 time then stopped (exited 0), vehicle exited 0; exit status 0" "$tmp/errn"
+  expect_no_line_matching "systemd-notify failed" "$tmp/errn"
+  expect_no_orphans
+  # The keep-alive sockets were in a directory of $TMPDIR, gone with the launcher.
+  [ -z "$(ls -A "$tmp/tmpdir")" ] || fail "left in TMPDIR: $(ls -A "$tmp/tmpdir")"
+}
+
 case_second_signal() {  # SIGINT (which a shell makes background jobs ignore: the launcher must still see it)
   fresh
   start_background "$fx/second_signal.yaml"
@@ -605,7 +640,7 @@ YAML
 
 # ctest registers one test per case name (tests/CMakeLists.txt), all but dry_run_checks (which
 # needs the real hov_observer and hov_vehicle next to the launcher): it runs when every case does.
-cases="dry_run_checks argv streams ends_stack restart restart_limit restart_always failure sigterm second_signal escaped_helper start_failure dry_run discovery_run netns_run emit_systemd"
+cases="dry_run_checks argv streams ends_stack restart restart_limit restart_always failure sigterm watchdog second_signal escaped_helper start_failure dry_run discovery_run netns_run emit_systemd"
 [ -n "$only_case" ] && cases="$only_case"
 for c in $cases; do
   if ! declare -F "case_$c" >/dev/null; then

@@ -295,13 +295,12 @@ class RealtimeStack {
   static constexpr std::chrono::seconds kSettleTimeout{60}, kOutcomeTimeout{40};
 
  public:
-  RealtimeStack(int domain, const std::string& name, double duration, const std::string& stack = resilient_stack())
+  /// `more_args`: further launcher arguments (e.g. "--arg", "kinematics=--starved-exit=2.5").
+  RealtimeStack(int domain, const std::string& name, double duration, const std::string& stack = resilient_stack(),
+                const std::vector<std::string>& more_args = {})
       : dir_(hov::test::temp_dir(name)),
         observer_(domain),
-        launch_(std::string(HOV_BIN_DIR) + "/hov_launch",
-                {stack, "--domain", std::to_string(domain), "--arg", "vehicle=--duration=" + std::to_string(duration),
-                 "--arg", "monitor=--duration=" + std::to_string(duration), "--arg",
-                 "recorder=--output=" + (dir_ / "run.mcap").string()},
+        launch_(std::string(HOV_BIN_DIR) + "/hov_launch", launcher_args(stack, domain, duration, dir_, more_args),
                 dir_ / "stdout.txt", dir_ / "stderr.txt") {}
   /// The run's folder (recording, launcher logs) is removed, unless the test failed: then it is
   /// kept for reading and its path printed.
@@ -313,6 +312,15 @@ class RealtimeStack {
     }
   }
 
+  static std::vector<std::string> launcher_args(const std::string& stack, int domain, double duration,
+                                                const std::filesystem::path& dir, const std::vector<std::string>& more) {
+    std::vector<std::string> args = {stack, "--domain", std::to_string(domain), "--arg",
+                                     "vehicle=--duration=" + std::to_string(duration), "--arg",
+                                     "monitor=--duration=" + std::to_string(duration), "--arg",
+                                     "recorder=--output=" + (dir / "run.mcap").string()};
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  }
   hov::test::StackObserver& observer() { return observer_; }
   const std::vector<hov::test::Observed>& timeline() { return observer_.timeline(); }
   std::string log() const { return launch_.err(); }
@@ -365,6 +373,23 @@ class RealtimeStack {
     if (!tracking) std::printf("not tracking before killing %s\n", component.c_str());
     HOV_EXPECT_REAL_TIME(tracking);
     DisruptionOutcome outcome = signal(component, SIGKILL, "SIGKILL " + component + ", restarted");
+    wait_outcome(outcome, kOutcomeTimeout);
+    return outcome;
+  }
+  /// SIGSTOP until the launcher has restarted it (its `watchdog:` expired), and the measured outcome.
+  DisruptionOutcome freeze_until_restarted(const std::string& component) {
+    const bool tracking = wait_tracking(kSettleTimeout);
+    if (!tracking) std::printf("not tracking before freezing %s\n", component.c_str());
+    HOV_EXPECT_REAL_TIME(tracking);
+    const std::size_t starts = hov::test::started_pids(log(), component).size();
+    DisruptionOutcome outcome = signal(component, SIGSTOP, "SIGSTOP " + component + " until its watchdog");
+    const bool restarted = hov::test::eventually(
+        [&] {
+          observer_.drain();
+          return hov::test::started_pids(log(), component).size() > starts;
+        },
+        kOutcomeTimeout);
+    EXPECT_TRUE(restarted) << component << " was not restarted\n" << log();
     wait_outcome(outcome, kOutcomeTimeout);
     return outcome;
   }

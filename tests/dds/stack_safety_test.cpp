@@ -12,7 +12,10 @@
 //     command of the other's incarnation.
 //   - a 3 kHz flood of another vehicle's states: every zero thrust a reported stop, tracking after.
 //   - the NMPC stack: a frozen reference and a killed NMPC, the same rules.
-// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 71, 73-76, 189.
+//   - a stage frozen for good (SIGSTOP, standing in for a deadlock in the middleware): its
+//     `watchdog:` (5 s) aborts and restarts it; a stage starved of an input by a frozen stage
+//     (--starved-exit) exits with status 3 and is restarted; the same rules once it is back.
+// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 71, 73-76, 86, 189.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -219,6 +222,53 @@ TEST(StackSafety, ReferenceAndObserverLossesStopTheVehicleAndTrackingReturns) {
   const auto kill_observer = stack.kill_and_measure("observer");
   expect_safe_and_recovered(stack, kill_observer, msg::STAGE_KINEMATICS, msg::TRACE_CURRENT_ESTIMATE);
   expect_thrust_bounded(stack.timeline());
+}
+
+/// s of vehicle time from zero thrust to thrust again after a freeze for good: the watchdog (5 s),
+/// the restart delay (0.5 s) and a restarted node's start (participant, discovery: 1-3 s).
+constexpr double kWatchdogOutageSeconds = 15.0;
+
+TEST(StackSafety, FrozenStagesAreRestartedByTheirWatchdogAndStarvedOnesByThemselves) {
+  // The kinematics controller exits when starved 2.5 s (ten input deadlines): by the observer's
+  // freeze below. The resilient stack's watchdog is 5 s.
+  RealtimeStack stack(86, "watchdog", 150.0, hov::test::resilient_stack(), {"--arg", "kinematics=--starved-exit=2.5"});
+  ASSERT_TRUE(stack.wait_tracking(120s)) << stack.log();
+  const auto& t = stack.timeline();
+  const auto outage = [&](const DisruptionOutcome& o) {
+    return o.zero && o.back ? kPeriod * static_cast<double>(t[*o.back].sequence - t[*o.zero].sequence) : -1.0;
+  };
+
+  // The allocator frozen for good: the vehicle's deadline gives zero thrust, the watchdog restarts it.
+  const auto frozen_allocator = stack.freeze_until_restarted("allocator");
+  expect_safe_and_recovered(stack, frozen_allocator, msg::STAGE_VEHICLE, msg::TRACE_THRUSTER_COMMAND);
+  std::string log = stack.log();
+  EXPECT_NE(log.find("allocator: no keep-alive for 5.0 s (watchdog): frozen or stuck; SIGABRT, SIGKILL after stop_timeout"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("allocator killed by signal SIGABRT"), std::string::npos) << log;
+  EXPECT_EQ(hov::test::started_pids(log, "allocator").size(), 2u);
+  std::printf("frozen allocator: thrust back %.1f s after zero thrust\n", outage(frozen_allocator));
+  HOV_EXPECT_REAL_TIME(outage(frozen_allocator) <= kWatchdogOutageSeconds);
+
+  // The observer frozen for good: the kinematics controller stops (its estimate is stale) and,
+  // starved, exits with status 3; the observer's watchdog restarts it; both come back.
+  const auto frozen_observer = stack.freeze_until_restarted("observer");
+  expect_safe_and_recovered(stack, frozen_observer, msg::STAGE_KINEMATICS, msg::TRACE_CURRENT_ESTIMATE);
+  log = stack.log();
+  EXPECT_NE(log.find("starved of its inputs for 2.5"), std::string::npos) << log;
+  EXPECT_NE(log.find("(first: hov/current_estimate): exiting with status 3 to be restarted (--starved-exit)"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("kinematics exited with status 3"), std::string::npos) << log;
+  EXPECT_GE(hov::test::started_pids(log, "kinematics").size(), 2u);
+  EXPECT_NE(log.find("observer: no keep-alive for 5.0 s (watchdog)"), std::string::npos) << log;
+  std::printf("frozen observer: thrust back %.1f s after zero thrust (kinematics started %zu times)\n",
+              outage(frozen_observer), hov::test::started_pids(log, "kinematics").size());
+  HOV_EXPECT_REAL_TIME(outage(frozen_observer) <= kWatchdogOutageSeconds);
+  // Nothing else was restarted.
+  for (const char* other : {"reference", "dynamics", "vehicle", "recorder"}) {
+    EXPECT_EQ(hov::test::started_pids(log, other).size(), 1u) << other;
+  }
+  expect_thrust_bounded(t);
 }
 
 TEST(StackSafety, ControllerAllocatorAndVehicleRestartsStopTheVehicleAndTrackingReturns) {

@@ -297,7 +297,7 @@ TEST(LaunchStackErrors, TopLevelMistakesNameTheFileTheKeyAndTheLine) {
           {"missing components", head, "components (line 1): missing required key"},
           {"unknown key", head + "domian: 3\ncomponents:\n" + kTwoComponents,
            "domian (line 3): unknown key; known keys here: components, discovery, domain, finish_timeout, hosts, "
-           "log_level, mode, name, scenario, security, stop_timeout, vehicle_id"},
+           "log_level, mode, name, scenario, security, startup_timeout, stop_timeout, vehicle_id"},
           {"bad mode", head + "mode: fast\ncomponents:\n" + kTwoComponents,
            "mode (line 3): unknown value 'fast'; expected one of: lockstep, realtime"},
           {"missing scenario file", "name: x\nscenario: nope.yaml\ncomponents:\n" + std::string(kTwoComponents),
@@ -328,7 +328,7 @@ TEST(LaunchStackErrors, ComponentMistakesNameTheComponentsKeyAndLine) {
            "components[2].name (line 8): duplicate component name 'a' (also components[0])"},
           {"unknown component key", head + kTwoComponents + "    restrat: always\n",
            "components[1].restrat (line 8): unknown key; known keys here: args, config, enabled, ends_stack, finish, "
-           "host, identity, max_restarts, name, program, realtime, restart, restart_delay"},
+           "host, identity, max_restarts, name, program, realtime, restart, restart_delay, starved_exit, watchdog"},
           {"bad restart", head + kTwoComponents + "    restart: sometimes\n",
            "components[1].restart (line 8): unknown value 'sometimes'; expected one of: never, on-failure, always"},
           {"args not a list", head + kTwoComponents + "    args: --x 1\n",
@@ -1443,6 +1443,62 @@ TEST(LaunchOutput, PrefixesArePaddedToTheLongestNameAndSignalsNamed) {
   EXPECT_EQ(hov::launch::signal_name(SIGINT), "SIGINT");
   EXPECT_EQ(hov::launch::signal_name(SIGKILL), "SIGKILL");
   EXPECT_EQ(hov::launch::signal_name(1000), "signal 1000");
+}
+
+}  // namespace
+
+namespace {
+
+TEST(LaunchWatchdog, TheNodeGetsStarvedExitAndTheUnitTheWatchdog) {
+  // `starved_exit:` travels as the node's --starved-exit (after the realtime flags, before the
+  // file's args); `watchdog:` is the launcher's own (no argument) and, in a unit, systemd's: ready
+  // at READY=1 within startup_timeout, WatchdogSec=, SIGABRT then SIGKILL after stop_timeout.
+  LaunchDir dir;
+  ScopedEnv profiles("FASTRTPS_DEFAULT_PROFILES_FILE", std::nullopt);
+  ScopedEnv data("HOV_DATA_DIR", std::nullopt);
+  const Stack s = dir.resolved("wd.yaml", "name: wd\nscenario: scenario.yaml\nstartup_timeout: 20\nstop_timeout: 2\n"
+                                          "components:\n"
+                                          "  - {name: a, program: ./fake_node.sh, watchdog: 5, starved_exit: 12.5,"
+                                          " realtime: {cpu: 1}, args: [--x]}\n"
+                                          "  - {name: b, program: ./fake_node.sh}\n");
+  EXPECT_DOUBLE_EQ(s.startup_timeout, 20.0);
+  EXPECT_DOUBLE_EQ(s.components[0].watchdog, 5.0);
+  EXPECT_DOUBLE_EQ(s.components[1].watchdog, 0.0);
+  EXPECT_DOUBLE_EQ(s.components[1].starved_exit, 0.0);
+  const std::string d = dir.str();
+  EXPECT_EQ(s.program_command(s.components[0]),
+            (std::vector<std::string>{d + "/fake_node.sh", "--scenario", d + "/scenario.yaml", "--domain", "0", "--vehicle-id",
+                                      "1", "--mode", "lockstep", "--log-level", "info", "--cpu", "1", "--starved-exit",
+                                      "12.5", "--x"}));
+  EXPECT_EQ(hov::launch::describe_policy(s.components[0]), "restart never, watchdog 5 s");
+  (void)hov::launch::emit_systemd(s, dir.path("units"));
+  const std::string a = read_text(dir.path("units/local/hov-wd-a.service"));
+  EXPECT_NE(a.find("\n[Service]\nType=notify\nNotifyAccess=main\nTimeoutStartSec=20s\nWatchdogSec=5s\nTimeoutAbortSec=2s\n"),
+            std::string::npos)
+      << a;
+  EXPECT_NE(a.find(" --cpu 1 --starved-exit 12.5 --x\n"), std::string::npos) << a;
+  const std::string b = read_text(dir.path("units/local/hov-wd-b.service"));
+  EXPECT_NE(b.find("\n[Service]\nType=exec\n"), std::string::npos) << b;
+  EXPECT_EQ(b.find("Watchdog"), std::string::npos) << b;
+}
+
+TEST(LaunchStackErrors, WatchdogMistakesNameTheKeyAndTheLine) {
+  LaunchDir dir;
+  const std::string head = "name: x\nscenario: scenario.yaml\ncomponents:\n  - name: a\n    program: ./fake_node.sh\n";
+  expect_errors(dir, {
+                         {"watchdog too short", head + "    watchdog: 0.1\n",
+                          "components[0].watchdog (line 6): value 0.1 out of range [0.5, 3600]"},
+                         {"starved_exit 0", head + "    starved_exit: 0\n",
+                          "components[0].starved_exit (line 6): value 0 out of range [0.1, 86400]"},
+                         {"startup_timeout 0", "name: x\nscenario: scenario.yaml\nstartup_timeout: 0\ncomponents:\n"
+                                               "  - {name: a, program: ./fake_node.sh}\n",
+                          "startup_timeout (line 3): value 0 out of range [1, 86400]"},
+                         {"on an ssh host", "name: x\nscenario: scenario.yaml\nhosts:\n  far: {ssh: pilot@far}\ncomponents:\n"
+                                            "  - name: a\n    program: ./fake_node.sh\n    host: far\n    watchdog: 5\n",
+                          "components[0].watchdog (line 9): not available on ssh host 'far': the keep-alive socket is on "
+                          "this computer (on the remote computer, use the systemd units of --emit-systemd: their "
+                          "WatchdogSec= is this value)"},
+                     });
 }
 
 }  // namespace

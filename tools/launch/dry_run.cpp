@@ -12,6 +12,7 @@ std::string describe_policy(const ComponentSpec& c) {
   if (c.restart != Restart::never) {
     out << ", max_restarts " << c.max_restarts << ", restart_delay " << c.restart_delay << " s";
   }
+  if (c.watchdog > 0.0) out << ", watchdog " << c.watchdog << " s";
   if (c.ends_stack) out << ", ends_stack";
   if (c.finish == Finish::wait) out << ", finish wait";
   return out.str();

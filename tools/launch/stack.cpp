@@ -3,6 +3,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <system_error>
@@ -36,6 +37,13 @@ fs::path existing_file(const ConfigNode& node, const std::string& key) {
   return p;
 }
 
+/// A number of seconds on a command line, as short as it is exact to 6 digits ("10", "2.5").
+std::string format_seconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", s);
+  return text;
+}
+
 RealtimeOptions read_realtime(const ConfigNode& component) {
   RealtimeOptions rt;
   const auto node = component.optional_child("realtime");
@@ -66,12 +74,24 @@ ComponentSpec read_component(const ConfigNode& node, const YAML::Node& raw, cons
   const std::string restart = node.get_choice("restart", "never", {"never", "on-failure", "always"});
   c.restart = restart == "always" ? Restart::always : restart == "on-failure" ? Restart::on_failure : Restart::never;
   c.max_restarts = node.get_int("max_restarts", 3, 0, 1000000);
+  // The keep-alive comes from the node's loop, which iterates at least every kStopCheck (0.1 s) in
+  // real time; a watchdog under 0.5 s would catch scheduling noise, not a freeze.
+  c.watchdog = node.get_double("watchdog", 0.0, 0.5, 3600.0);
+  c.starved_exit = node.get_double("starved_exit", 0.0, 0.1, 86400.0);
   c.restart_delay = node.get_double("restart_delay", 1.0, 0.0, 3600.0);
   c.ends_stack = node.get_bool("ends_stack", false);
   c.finish = node.get_choice("finish", "stop", {"stop", "wait"}) == "wait" ? Finish::wait : Finish::stop;
   c.enabled = node.get_bool("enabled", true);
   c.selected = c.enabled;
   read_host_key(node, hosts, c.host, c.host_where);
+  if (c.watchdog > 0.0) {
+    const Host* host = find_host(hosts, c.host);
+    if (host != nullptr && host->kind == HostKind::ssh) {
+      node.fail("watchdog", "not available on ssh host '" + c.host +
+                                "': the keep-alive socket is on this computer (on the remote computer, use the systemd "
+                                "units of --emit-systemd: their WatchdogSec= is this value)");
+    }
+  }
   c.identity = node.get_string("identity", c.name);
   c.identity_where = node.where("identity");
   if (!valid_file_name(c.identity)) {
@@ -117,6 +137,7 @@ std::vector<std::string> Stack::program_command(const ComponentSpec& c) const {
     append(discovery_client_args(*this));
     append(security_args(*this, c));
     append(realtime_flags(c.realtime));
+    if (c.starved_exit > 0.0) argv.insert(argv.end(), {"--starved-exit", format_seconds(c.starved_exit)});
   }
   append(c.args);
   return argv;
@@ -148,6 +169,7 @@ Stack load_stack(const fs::path& file) {
   s.log_level = root.get_choice("log_level", "info", {"trace", "debug", "info", "warn", "error"});
   s.stop_timeout = root.get_double("stop_timeout", 5.0, 0.0, 3600.0);
   s.finish_timeout = root.get_double("finish_timeout", 30.0, 0.0, 86400.0);
+  s.startup_timeout = root.get_double("startup_timeout", 60.0, 1.0, 86400.0);
   s.hosts = read_hosts(root, raw);
   if (root.optional_child("security")) {  // "security:" alone is an error
     s.security = absolute_normal(root.get_path("security"));

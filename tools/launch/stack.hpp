@@ -56,6 +56,15 @@ struct ComponentSpec {
   /// Not for discovery servers.
   RealtimeOptions realtime;
   Restart restart = Restart::never;
+  /// `watchdog:` (s, 0: none): the component must send a keep-alive (sd_notify "WATCHDOG=1": the
+  /// nodes and the tools built on NodeStatus do, from their loops) at least this often; it gets
+  /// NOTIFY_SOCKET and WATCHDOG_USEC, and one that falls silent is frozen or stuck: SIGABRT (its
+  /// backtrace), SIGKILL after stop_timeout, then restarted as a failure. Before its first
+  /// keep-alive (READY=1) it has the stack's startup_timeout. Not on ssh hosts.
+  double watchdog = 0.0;
+  /// `starved_exit:` (s, 0: none): passed to the node as --starved-exit (middleware/node_app.hpp):
+  /// a node starved of its inputs that long exits with status 3, a failure to restart.
+  double starved_exit = 0.0;
   int max_restarts = 3;
   double restart_delay = 1.0;
   bool ends_stack = false;
@@ -85,6 +94,8 @@ struct Stack {
   std::string log_level = "info";
   double stop_timeout = 5.0;
   double finish_timeout = 30.0;
+  /// s from the start of a component with a `watchdog:` to its first keep-alive (READY=1).
+  double startup_timeout = 60.0;
   std::vector<ComponentSpec> components;  ///< the discovery servers first, then the file's list
   std::string components_where;           ///< "file: components (line N)"
   std::vector<Host> hosts;                ///< hosts[0] is the implicit "local"; then the file's `hosts:`
@@ -102,7 +113,7 @@ struct Stack {
   /// What runs on the component's host, with local paths and no ip netns / ssh wrapper (argv[0]
   /// is the resolved program path): the program, the node options (--scenario ... --log-level),
   /// --interface, --discovery-server..., --security, the `realtime:` options (--cpu, --fifo,
-  /// --mlockall), then the file's args and the --arg values.
+  /// --mlockall), --starved-exit, then the file's args and the --arg values.
   /// A discovery server: fast-discovery-server -i ID -l ADDRESS -p PORT, then its --arg values.
   std::vector<std::string> program_command(const ComponentSpec& component) const;
   /// The argument vector the launcher executes: program_command() wrapped for the host

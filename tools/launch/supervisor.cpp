@@ -5,6 +5,8 @@
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/signalfd.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -152,8 +154,102 @@ Supervisor::~Supervisor() {
     for (Stream* s : {&c.out, &c.err}) {
       if (s->fd >= 0) ::close(s->fd);
     }
+    if (c.notify_fd >= 0) {
+      ::close(c.notify_fd);
+      ::unlink(c.notify_path.c_str());
+    }
   }
+  if (!watch_dir_.empty()) ::rmdir(watch_dir_.c_str());
   if (dev_null_ >= 0) ::close(dev_null_);
+}
+
+// ---- the watchdog ---------------------------------------------------------------------------
+
+std::string Supervisor::open_notify_socket(Child& c) {
+  if (c.notify_fd >= 0) return {};
+  if (watch_dir_.empty()) {
+    // Private to this launcher (mode 0700): no other user can pet a component's watchdog. A path,
+    // not an abstract socket: abstract sockets belong to a network namespace, paths reach the
+    // components on netns test hosts too.
+    const char* tmp = std::getenv("TMPDIR");
+    std::string pattern = std::string(tmp != nullptr && tmp[0] == '/' ? tmp : "/tmp") + "/hov_launch.XXXXXX";
+    if (::mkdtemp(pattern.data()) == nullptr) return std::string("mkdtemp ") + pattern + ": " + std::strerror(errno);
+    watch_dir_ = pattern;
+  }
+  const std::string path = watch_dir_ + "/" + c.spec->name + ".sock";
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  if (path.size() >= sizeof address.sun_path) return "socket path too long: " + path;
+  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (fd < 0) return std::string("socket: ") + std::strerror(errno);
+  ::unlink(path.c_str());
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+    const std::string why = std::string("bind ") + path + ": " + std::strerror(errno);
+    ::close(fd);
+    return why;
+  }
+  c.notify_fd = fd;
+  c.notify_path = path;
+  return {};
+}
+
+std::vector<std::string> Supervisor::child_environment(const Child& c) const {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view entry(*e);
+    // The launcher's own supervisor (systemd) is not the component's.
+    if (entry.starts_with("NOTIFY_SOCKET=") || entry.starts_with("WATCHDOG_USEC=") || entry.starts_with("WATCHDOG_PID=")) {
+      continue;
+    }
+    env.emplace_back(entry);
+  }
+  if (c.notify_fd >= 0) {
+    env.push_back("NOTIFY_SOCKET=" + c.notify_path);
+    env.push_back("WATCHDOG_USEC=" + std::to_string(static_cast<long long>(std::llround(c.spec->watchdog * 1e6))));
+  }
+  return env;
+}
+
+void Supervisor::read_notify(Child& c) {
+  char datagram[4096];
+  for (;;) {
+    const ssize_t n = ::recv(c.notify_fd, datagram, sizeof datagram - 1, MSG_DONTWAIT);
+    if (n < 0) return;  // EAGAIN: all read
+    if (!c.alive || c.reaped || c.watchdog_expired) continue;  // from a process already gone or given up
+    const std::string_view text(datagram, static_cast<std::size_t>(n));
+    bool alive = false, ready = false;
+    std::size_t start = 0;
+    while (start < text.size()) {  // newline-separated assignments (sd_notify(3))
+      const std::size_t end = std::min(text.find('\n', start), text.size());
+      const std::string_view line = text.substr(start, end - start);
+      if (line == "WATCHDOG=1") alive = true;
+      if (line == "READY=1") ready = true;
+      start = end + 1;
+    }
+    if (ready && !c.ready) {
+      c.ready = true;
+      output_.event(c.spec->name + " is ready: watchdog " + seconds(c.spec->watchdog) + " s armed");
+    }
+    if (c.ready && (alive || ready)) {
+      c.watchdog_due = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(c.spec->watchdog));
+    }
+  }
+}
+
+void Supervisor::watchdog_expired(Child& c, Clock::time_point now) {
+  c.watchdog_expired = true;
+  c.watchdog_due.reset();
+  c.watchdog_kill_at = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(stack_.stop_timeout));
+  const std::string why = c.ready ? "no keep-alive for " + seconds(c.spec->watchdog) + " s (watchdog)"
+                                  : "not ready within startup_timeout " + seconds(stack_.startup_timeout) + " s";
+  output_.event(c.spec->name + ": " + why + ": frozen or stuck; SIGABRT, SIGKILL after stop_timeout " +
+                seconds(stack_.stop_timeout) + " s");
+  // SIGABRT: the node's crash reporter prints where it was stuck. SIGCONT: a stopped process
+  // (SIGSTOP) acts on it at once instead of at the SIGKILL.
+  if (::kill(-c.pid, SIGABRT) != 0) ::kill(c.pid, SIGABRT);
+  if (::kill(-c.pid, SIGCONT) != 0) ::kill(c.pid, SIGCONT);
 }
 
 // ---- starting -------------------------------------------------------------------------------
@@ -164,6 +260,20 @@ bool Supervisor::start(Child& c) {
   for (const auto& a : argv_strings) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   const char* path = argv_strings.front().c_str();
+  if (c.spec->watchdog > 0.0) {
+    if (const std::string why = open_notify_socket(c); !why.empty()) {
+      c.failed = true;
+      c.outcome = "FAILED: could not be started (" + why + ")";
+      output_.event("cannot start " + c.spec->name + ": watchdog socket: " + why);
+      return false;
+    }
+    while (::recv(c.notify_fd, buffer_.data(), buffer_.size(), MSG_DONTWAIT) >= 0) {  // from an earlier start
+    }
+  }
+  const std::vector<std::string> env_strings = child_environment(c);
+  std::vector<char*> envp;
+  for (const auto& e : env_strings) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
 
   int out[2] = {-1, -1}, err[2] = {-1, -1}, exec_status[2] = {-1, -1};
   auto close_all = [&] {
@@ -212,7 +322,7 @@ bool Supervisor::start(Child& c) {
       if (s != SIGKILL && s != SIGSTOP) ::sigaction(s, &dfl, nullptr);
     }
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
-    ::execve(path, argv.data(), environ);
+    ::execve(path, argv.data(), envp.data());
     const int e = errno;
     [[maybe_unused]] const ssize_t n = ::write(exec_status[1], &e, sizeof e);
     ::_exit(127);
@@ -246,6 +356,13 @@ bool Supervisor::start(Child& c) {
   c.out = Stream{out[0], {}};
   c.err = Stream{err[0], {}};
   c.term_sent = c.kill_sent = false;
+  c.ready = c.watchdog_expired = false;
+  c.watchdog_kill_at.reset();
+  c.watchdog_due.reset();
+  if (c.notify_fd >= 0) {
+    c.watchdog_due = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(stack_.startup_timeout));
+  }
   c.ever_started = true;
   c.outcome = "running";
   output_.event("started " + c.spec->name + " (pid " + std::to_string(pid) + "): " + shell_join(argv_strings));
@@ -339,8 +456,11 @@ void Supervisor::report(Child& c) {
 
 void Supervisor::on_exit(Child& c) {
   const int st = c.status;
-  const bool clean = WIFEXITED(st) && WEXITSTATUS(st) == 0;
-  const std::string what = short_describe(st);
+  c.watchdog_due.reset();
+  c.watchdog_kill_at.reset();
+  // Ended by its watchdog: a failure, whatever the status its SIGABRT handler left.
+  const bool clean = WIFEXITED(st) && WEXITSTATUS(st) == 0 && !c.watchdog_expired;
+  const std::string what = (c.watchdog_expired ? "watchdog expired, " : "") + short_describe(st);
   const ComponentSpec& spec = *c.spec;
 
   if (c.term_sent) {  // stopped by the launcher: whatever the status, not a failure of its own
@@ -477,6 +597,7 @@ void Supervisor::send(Child& c, int signal) {
 
 void Supervisor::begin_stop() {
   phase_ = Phase::stopping;
+  for (auto& c : children_) c.watchdog_due.reset();  // from now on stop_timeout rules
   std::vector<std::string> names;
   for (auto it = children_.rbegin(); it != children_.rend(); ++it) {
     if (it->alive && it->pid > 0) names.push_back(it->spec->name);
@@ -523,6 +644,18 @@ void Supervisor::handle_deadlines() {
       report(c);
     }
   }
+  for (auto& c : children_) {
+    if (!c.alive || c.reaped || c.pid <= 0) continue;
+    if (c.watchdog_due && now >= *c.watchdog_due && (phase_ == Phase::running || phase_ == Phase::finishing)) {
+      watchdog_expired(c, now);
+    }
+    if (c.watchdog_kill_at && now >= *c.watchdog_kill_at) {
+      c.watchdog_kill_at.reset();
+      output_.event(c.spec->name + ": still running stop_timeout " + seconds(stack_.stop_timeout) +
+                    " s after its watchdog expired: SIGKILL");
+      if (::kill(-c.pid, SIGKILL) != 0) ::kill(c.pid, SIGKILL);
+    }
+  }
   if (phase_ == Phase::running) {
     for (auto& c : children_) {
       if (phase_ != Phase::running) break;
@@ -559,6 +692,8 @@ std::optional<Supervisor::Clock::time_point> Supervisor::next_deadline() const {
   for (const auto& c : children_) {
     if (c.restart_at) consider(*c.restart_at);
     if (c.alive && c.reaped) consider(c.reaped_at + kDrainGrace);
+    if (c.alive && !c.reaped && c.watchdog_due) consider(*c.watchdog_due);
+    if (c.alive && !c.reaped && c.watchdog_kill_at) consider(*c.watchdog_kill_at);
   }
   if (phase_ == Phase::finishing) consider(finish_deadline_);
   if (phase_ == Phase::stopping) consider(stop_deadline_);
@@ -619,6 +754,7 @@ int Supervisor::run() {
   struct Ref {
     Child* child;
     bool from_stderr;
+    bool notify = false;  ///< the child's keep-alive socket
   };
   std::vector<Ref> refs;
   for (;;) {
@@ -637,6 +773,10 @@ int Supervisor::run() {
         fds.push_back({c.err.fd, POLLIN, 0});
         refs.push_back({&c, true});
       }
+      if (c.notify_fd >= 0) {
+        fds.push_back({c.notify_fd, POLLIN, 0});
+        refs.push_back({&c, false, true});
+      }
     }
     int timeout_ms = -1;
     if (const auto deadline = next_deadline()) {
@@ -654,6 +794,10 @@ int Supervisor::run() {
     for (std::size_t i = 1; ready > 0 && i < fds.size(); ++i) {
       if (fds[i].revents == 0) continue;
       Child& c = *refs[i].child;
+      if (refs[i].notify) {
+        read_notify(c);
+        continue;
+      }
       read_stream(c, refs[i].from_stderr ? c.err : c.out, refs[i].from_stderr);
     }
     if (ready > 0 && (fds[0].revents & POLLIN)) {

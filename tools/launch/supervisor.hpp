@@ -1,7 +1,9 @@
 #pragma once
 // Runs the selected components of a stack as child processes and supervises them until the run
 // is over (the rules are in deploy/stacks/README.md). One thread: poll() on a signalfd
-// (SIGCHLD, SIGINT, SIGTERM, SIGHUP) and on the stdout and stderr pipes of every child.
+// (SIGCHLD, SIGINT, SIGTERM, SIGHUP), on the stdout and stderr pipes of every child and on the
+// keep-alive socket of every child with a `watchdog:` (sd_notify(3) datagrams, in a directory of
+// its own made at start and removed at the end).
 #include <sys/types.h>
 
 #include <chrono>
@@ -68,9 +70,24 @@ class Supervisor {
     bool failed = false;
     bool finish_timed_out = false;
     std::string outcome = "not started";
+    // `watchdog:` (ComponentSpec::watchdog > 0)
+    int notify_fd = -1;       ///< its keep-alive socket (NOTIFY_SOCKET), bound for the whole run
+    std::string notify_path;  ///< the socket's path
+    bool ready = false;       ///< READY=1 received from this start
+    std::optional<Clock::time_point> watchdog_due;  ///< the next keep-alive is due by then
+    std::optional<Clock::time_point> watchdog_kill_at;  ///< expired: SIGKILL then, if still alive
+    bool watchdog_expired = false;  ///< this start ended by the watchdog: a failure
   };
 
   bool start(Child& c);
+  /// Binds c's keep-alive socket (once, in watch_dir_). Returns an error text, empty on success.
+  std::string open_notify_socket(Child& c);
+  /// Reads c's keep-alive datagrams: READY=1 arms the watchdog, WATCHDOG=1 re-arms it.
+  void read_notify(Child& c);
+  /// The environment of c's process: the launcher's, without NOTIFY_SOCKET, WATCHDOG_USEC and
+  /// WATCHDOG_PID, plus c's own NOTIFY_SOCKET and WATCHDOG_USEC when it has a watchdog.
+  std::vector<std::string> child_environment(const Child& c) const;
+  void watchdog_expired(Child& c, Clock::time_point now);
   void reap();
   static bool as_stderr(const Child& c, bool from_stderr);
   void read_stream(Child& c, Stream& s, bool from_stderr);
@@ -100,6 +117,7 @@ class Supervisor {
   Clock::time_point finish_deadline_{}, stop_deadline_{};
   int stop_signal_ = 0;
   std::vector<char> buffer_;
+  std::string watch_dir_;  ///< the keep-alive sockets' directory (mode 0700), when any child has a watchdog
 };
 
 std::string signal_name(int signal);

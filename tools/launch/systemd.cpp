@@ -100,8 +100,19 @@ std::string service_text(const Stack& stack, const ComponentSpec& c, const std::
     u << "StartLimitIntervalSec=" << timespan(window) << "\n"
       << "StartLimitBurst=" << c.max_restarts + 1 << "\n";
   }
-  u << "\n[Service]\n"
-    << "Type=exec\n";
+  u << "\n[Service]\n";
+  if (c.watchdog > 0.0) {
+    // As under hov_launch: ready at its first keep-alive (READY=1, within startup_timeout), then a
+    // keep-alive at least every WatchdogSec=, else SIGABRT (WatchdogSignal=), SIGKILL after
+    // TimeoutAbortSec=, and Restart= applies.
+    u << "Type=notify\n"
+      << "NotifyAccess=main\n"
+      << "TimeoutStartSec=" << timespan(stack.startup_timeout) << "\n"
+      << "WatchdogSec=" << timespan(c.watchdog) << "\n"
+      << "TimeoutAbortSec=" << timespan(stack.stop_timeout) << "\n";
+  } else {
+    u << "Type=exec\n";
+  }
   for (const auto& env : forwarded_environment(host)) u << "Environment=" << unit_quote(env, false) << "\n";
   if (host.kind == HostKind::netns) u << "NetworkNamespacePath=/run/netns/" << host.netns << "\n";
   std::vector<std::string> exec;

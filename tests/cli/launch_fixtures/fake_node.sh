@@ -21,12 +21,18 @@
 #                stdout and stderr open, write its pid to pid_NAME, print a line, exit 0
 #      where     write the argv to argv_NAME, its network namespace (readlink /proc/self/ns/net)
 #                to netns_NAME and its pid to pid_NAME, then like vehicle
+#      watched   a component with a `watchdog:` (keep-alives by systemd-notify to NOTIFY_SOCKET),
+#                counting runs in count_NAME. Run 1: READY=1 and 5 keep-alives 50 ms apart, touch
+#                silent_NAME, then no keep-alive: --then hang (sleep on) or --then stubborn (ignore
+#                SIGTERM and SIGABRT as well: only SIGKILL ends it) or --then never (no READY=1
+#                at all, from the start). Later runs: touch ready_NAME and send keep-alives every
+#                50 ms until SIGTERM
 # Every kind except argv/lines/quiet touches ready_NAME once its SIGTERM handling is in place.
 # Waits poll every 20 ms and give up after about 30 s (exit 99): a safety net, never the expected path.
 set -u
 dir="${LAUNCH_TEST_DIR:?LAUNCH_TEST_DIR must be set}"
 all=("$0" "$@")
-name=unnamed behave=quiet wait_for="" status=0 fail_times=0
+name=unnamed behave=quiet wait_for="" status=0 fail_times=0 then=hang
 while [ $# -gt 0 ]; do
   case "$1" in
     --name) name=$2; shift 2 ;;
@@ -34,6 +40,7 @@ while [ $# -gt 0 ]; do
     --wait-for) wait_for=$2; shift 2 ;;
     --status) status=$2; shift 2 ;;
     --fail-times) fail_times=$2; shift 2 ;;
+    --then) then=$2; shift 2 ;;
     --scenario | --config | --domain | --vehicle-id | --mode | --log-level) shift 2 ;;
     --interface | --discovery-server | --security) shift 2 ;;
     *) shift ;;
@@ -122,6 +129,30 @@ case "$behave" in
     touch "$dir/ready_$name"
     wait_files ready "$wait_for"
     exit "$status"
+    ;;
+  watched)
+    count=$(($(cat "$dir/count_$name" 2>/dev/null || echo 0) + 1))
+    echo "$count" > "$dir/count_$name"
+    pet() { systemd-notify --no-block "$@" || echo "$name: systemd-notify failed" >&2; }
+    if [ "$count" -eq 1 ]; then
+      if [ "$then" != never ]; then
+        for ((i = 0; i < 5; ++i)); do
+          pet --ready WATCHDOG=1
+          sleep 0.05
+        done
+      fi
+      [ "$then" = stubborn ] && trap '' TERM ABRT
+      touch "$dir/silent_$name"
+      while :; do sleep 5; done
+    fi
+    trap 'echo TERM > "$dir/term_$name"; exit 0' TERM
+    pet --ready WATCHDOG=1  # before ready_NAME: the launcher has READY=1 before the run can end
+    touch "$dir/ready_$name"
+    while :; do
+      pet --ready WATCHDOG=1
+      sleep 0.05 &
+      wait $!
+    done
     ;;
   escape)
     # The helper says when it is in its own session (before that, it is still in our group).
