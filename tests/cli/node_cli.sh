@@ -64,6 +64,14 @@ if [ $status -ne 1 ] || ! grep -qF -- "--rate needs --mode realtime" <<<"$out"; 
 else
   echo "ok   --rate in lockstep: $out"
 fi
+# --starved-exit below two input deadlines would end a node on one late sample: refused (real
+# time at 10 Hz: deadline 0.25 s, so at least 0.5 s).
+out="$("$bin/hov_kinematics" --scenario "$scenario" --mode realtime --starved-exit 0.4 --domain "$domain" 2>&1)"; status=$?
+if [ $status -ne 1 ] || ! grep -qF -- "--starved-exit 0.4 s is shorter than two input deadlines (0.5 s in realtime mode): one late sample would end the node" <<<"$out"; then
+  fail "--starved-exit too short (status $status)" "$out"
+else
+  echo "ok   --starved-exit too short: $out"
+fi
 # Every latency program has --help.
 for program in hov_latency hov_latency_probe hov_pingpong; do
   out="$("$bin/$program" --help 2>&1)"; status=$?
