@@ -102,7 +102,18 @@ for n in "${names[@]}"; do for f in "${files[@]}"; do [ -f "$dir/identities/$n/$
 check "init created all files (12 identities x 7 + CA + governance)${missing:+; missing:$missing}" test -z "$missing"
 check "exactly the policy's 12 identities" test "$(ls "$dir/identities" | sort | tr '\n' ' ')" = \
   "$(printf '%s\n' "${names[@]}" | sort | tr '\n' ' ')"
-check "CA subject is CN=HOV pki CA,O=HOV" test "$(subject "$dir/ca/ca.cert.pem")" = "CN=HOV pki CA,O=HOV"
+# The deployment's name: the directory's and a random suffix, recorded (issue 21: two PKIs made in
+# directories of the same name had identical CA and OU names).
+dep="$(sed -n 's/^deployment=//p' "$dir/hov_pki.conf")"
+check "the deployment is recorded as pki-XXXXXXXX (got '$dep')" grep -qxE 'pki-[0-9a-f]{8}' <<<"$dep"
+check "CA subject is CN=HOV $dep CA,O=HOV" test "$(subject "$dir/ca/ca.cert.pem")" = "CN=HOV $dep CA,O=HOV"
+mkdir -p "$tmp/other"
+"$pki" init "$tmp/other/pki" >/dev/null 2>&1
+dep2="$(sed -n 's/^deployment=//p' "$tmp/other/pki/hov_pki.conf")"
+check "a second PKI in a directory of the same name: other CA and OU names ($dep2)" \
+  test -n "$dep2" -a "$dep2" != "$dep" -a "$(subject "$tmp/other/pki/ca/ca.cert.pem")" != "$(subject "$dir/ca/ca.cert.pem")" \
+  -a "$(subject "$tmp/other/pki/identities/vehicle/cert.pem")" = "CN=vehicle,OU=$dep2,O=HOV"
+rm -rf "$tmp/other"
 check "CA key is ECDSA P-256" grep -q 'ASN1 OID: prime256v1' <<<"$(openssl pkey -in "$dir/ca/ca.key.pem" -noout -text)"
 check "CA certificate is a CA" grep -q 'CA:TRUE' <<<"$(openssl x509 -in "$dir/ca/ca.cert.pem" -noout -text)"
 check "vehicle key is ECDSA P-256" grep -q 'ASN1 OID: prime256v1' <<<"$(openssl pkey -in "$dir/identities/vehicle/key.pem" -noout -text)"
@@ -115,11 +126,11 @@ bad_subjects=""
 for n in "${names[@]}"; do
   d="$dir/identities/$n"
   s="$(subject "$d/cert.pem")"
-  [ "$s" = "CN=$n,OU=pki,O=HOV" ] && [ "$(subject_name "$d/permissions.xml")" = "$s" ] &&
+  [ "$s" = "CN=$n,OU=$dep,O=HOV" ] && [ "$(subject_name "$d/permissions.xml")" = "$s" ] &&
     [ "$(signed_content "$d/permissions.p7s" "$d/permissions_ca.pem" | subject_name /dev/stdin)" = "$s" ] ||
     bad_subjects="$bad_subjects $n(cert '$s', permissions '$(subject_name "$d/permissions.xml")')"
 done
-check "every certificate's subject is CN=NAME,OU=pki,O=HOV and its permissions' subject_name${bad_subjects:+:$bad_subjects}" \
+check "every certificate's subject is CN=NAME,OU=$dep,O=HOV and its permissions' subject_name${bad_subjects:+:$bad_subjects}" \
   test -z "$bad_subjects"
 bad_chain=""
 for n in "${names[@]}"; do
@@ -188,6 +199,7 @@ check "second init keeps every key" test "$(key_sums)" = "$keys1"
 check "second init keeps certificates and signatures" \
   test "$(cd "$dir" && sha256sum governance.p7s identities/*/cert.pem identities/*/permissions.p7s)" = "$sums1"
 check "second init says what it kept" grep -q '^kept    ca/ca.key.pem, kept ca/ca.cert.pem' <<<"$out"
+check "second init keeps the deployment name" test "$(sed -n 's/^deployment=//p' "$dir/hov_pki.conf")" = "$dep"
 check "second init created nothing" test -z "$(grep 'created' <<<"$out")"
 
 # --- a changed policy regenerates only the permissions that changed ---
@@ -239,8 +251,8 @@ missing=""; for f in "${files[@]}"; do [ -f "$d/$f" ] || missing="$missing $f"; 
 check "intruder has all files${missing:+; missing:$missing}" test -z "$missing"
 check "intruder publishes exactly hov/wrench and hov/component_status" \
   test "$(published "$d/permissions.xml" | tr '\n' ' ')" = "hov/wrench hov/component_status "
-check "intruder subject CN=intruder,OU=pki,O=HOV = its subject_name" \
-  test "$(subject "$d/cert.pem")|$(subject_name "$d/permissions.xml")" = "CN=intruder,OU=pki,O=HOV|CN=intruder,OU=pki,O=HOV"
+check "intruder subject CN=intruder,OU=$dep,O=HOV = its subject_name" \
+  test "$(subject "$d/cert.pem")|$(subject_name "$d/permissions.xml")" = "CN=intruder,OU=$dep,O=HOV|CN=intruder,OU=$dep,O=HOV"
 check "intruder chains to the CA" chains "$d/cert.pem" "$dir/ca/ca.cert.pem"
 check "list marks intruder" grep -qx 'intruder: \[hov/wrench, hov/component_status\]   # added with hov_pki identity' <<<"$("$pki" list "$dir")"
 ikey="$(sha256sum <"$d/key.pem")"
@@ -290,7 +302,7 @@ check "verify names a missing key.pem" test "$st" = 1 -a -n "$(grep -F "FAIL $di
 out="$("$pki" verify "$dir" 2>&1)"; st=$?
 check "init repairs it (new key, reissued certificate): verify passes" test "$st" = 0
 # A certificate of another CA (self-signed, same subject, same key) in place of one of ours.
-openssl req -x509 -new -key "$dir/identities/dynamics/key.pem" -subj "/O=HOV/OU=pki/CN=dynamics" -days 10 \
+openssl req -x509 -new -key "$dir/identities/dynamics/key.pem" -subj "/O=HOV/OU=$dep/CN=dynamics" -days 10 \
   -out "$dir/identities/dynamics/cert.pem" >/dev/null 2>&1
 out="$("$pki" verify "$dir" 2>&1)"; st=$?
 check "verify names a certificate of another CA" test "$st" = 1 -a -n "$(grep -F "FAIL $dir/identities/dynamics/cert.pem: does not chain" <<<"$out")"
@@ -302,6 +314,7 @@ fp1="$(fingerprint "$dir/ca/ca.cert.pem")"; keys1="$(key_sums)"
 out="$("$pki" init "$dir" --force 2>&1)"; st=$?
 check "init --force: exit 0" test "$st" = 0
 check "--force: a new CA (fingerprint changed)" test "$(fingerprint "$dir/ca/ca.cert.pem")" != "$fp1"
+check "--force: a new deployment name" test "$(sed -n 's/^deployment=//p' "$dir/hov_pki.conf")" != "$dep"
 check "--force: every key changed" test -z "$(comm -12 <(sort <<<"$keys1" | cut -c1-64) <(key_sums | sort | cut -c1-64))"
 check "--force: the added identity is regenerated too" chains "$dir/identities/intruder/cert.pem" "$dir/ca/ca.cert.pem"
 out="$("$pki" verify "$dir" 2>&1)"; st=$?
