@@ -229,6 +229,19 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
   }
   EXPECT_FALSE(refusal.empty()) << "access control let identity 'intruder' create a thruster-command writer";
   std::printf("unpermitted writer: %s\n", refusal.c_str());
+  // `hov_fault list` reads only: a read-only identity lists the fault state (issue 21: it made a
+  // health writer, which the permissions refuse to all but the fault tool and the vehicle).
+  {
+    hov::test::ChildProcess list(kBin + "/hov_fault",
+                                 {"list", "--domain", std::to_string(domain), "--security",
+                                  (pki / "identities" / "topic_tool").string(), "--timeout", "20"},
+                                 dir / "list_out.txt", dir / "list_err.txt");
+    EXPECT_EQ(list.wait_exit(60s), 0) << list.err();
+    const std::string table = list.out();
+    EXPECT_NE(table.find("thruster  handled (allocator)"), std::string::npos) << table << list.err();
+    EXPECT_NE(table.find("\n6 "), std::string::npos) << table;  // a row for each of the six thrusters
+    EXPECT_EQ(table.find("fault"), std::string::npos) << table;   // and none of them at fault
+  }
   // What security does not stop: a permitted identity's stray sample (one wrench 5000 periods
   // ahead, issue 12). The allocator's SourceGuard rejects it (another writer for this vehicle id).
   hov::mw::Writer<hov::msg::WrenchPubSubType> permitted(restricted, hov::mw::topic::wrench);

@@ -58,9 +58,10 @@ struct FaultEventSpec {
 
 class FaultClient {
  public:
-  FaultClient(const mw::ParticipantOptions& network, unsigned vehicle_id)
+  /// `publishes` false (list): no health writer, so that a read-only identity (topic_tool, monitor)
+  /// may list under DDS Security, whose permissions refuse the writer to all but the fault tool.
+  FaultClient(const mw::ParticipantOptions& network, unsigned vehicle_id, bool publishes)
       : participant_(network),
-        health_out_(participant_, mw::topic::thruster_health),
         allocation_in_(participant_, mw::topic::allocation_status, mw::queue(mw::topic::allocation_status.monitor_profile)),
         state_in_(participant_, mw::topic::state, mw::queue(mw::topic::state.monitor_profile)),
         health_in_(participant_, mw::topic::thruster_health, mw::queue()),
@@ -68,6 +69,7 @@ class FaultClient {
     allocation_in_.accept_only_vehicle(vehicle_id);
     state_in_.accept_only_vehicle(vehicle_id);
     health_in_.accept_only_vehicle(vehicle_id);
+    if (publishes) health_out_.emplace(participant_, mw::topic::thruster_health);
   }
 
   /// Drains until `quiet` has passed since the health reader last matched a writer (or `until`).
@@ -140,7 +142,7 @@ class FaultClient {
     h.source(msg::HEALTH_OPERATOR);
     for (int t : c.thrusters) {
       h.thruster(static_cast<unsigned>(t));
-      health_out_.write(h);
+      health_out_->write(h);
     }
   }
 
@@ -173,11 +175,11 @@ class FaultClient {
 
  private:
   mw::Participant participant_;
-  mw::Writer<msg::ThrusterHealthPubSubType> health_out_;
   mw::Reader<msg::AllocationStatusPubSubType> allocation_in_;
   mw::Reader<msg::VehicleStatePubSubType> state_in_;
   mw::Reader<msg::ThrusterHealthPubSubType> health_in_;
   std::map<std::pair<unsigned, int>, msg::ThrusterHealth> last_told_;  // (thruster, source)
+  std::optional<mw::Writer<msg::ThrusterHealthPubSubType>> health_out_;  // none for list
   unsigned vehicle_id_;
   std::optional<msg::AllocationStatus> allocation_;
   std::optional<msg::VehicleState> state_;
@@ -344,7 +346,7 @@ int main(int argc, char** argv) {
     if (*clear && all && !thrusters_words.empty()) throw std::invalid_argument("clear: thrusters or --all, not both");
 
     network.domain = domain;
-    FaultClient client(network, static_cast<unsigned>(vehicle_id));
+    FaultClient client(network, static_cast<unsigned>(vehicle_id), !*list);
     const auto wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
     if (!client.wait_for_allocator(Clock::now() + wait)) {
       std::fprintf(stderr, "error: no allocator status for vehicle %d on domain %d within %.1f s\n", vehicle_id, domain,
