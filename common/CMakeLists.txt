@@ -21,5 +21,8 @@ target_include_directories(hov_middleware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # libsystemd: sd_notify(3), the keep-alive the nodes send to hov_launch or systemd (service_notify.hpp).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HOV_SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+# OpenSSL (libssl-dev, which libfastrtps-dev needs too): the identity files checked before Fast DDS
+# reads them (identity_check.hpp).
+find_package(OpenSSL REQUIRED)
 target_link_libraries(hov_middleware PUBLIC hov_core hov_idl fastrtps fastcdr spdlog::spdlog CLI11::CLI11 Threads::Threads
-                                            PkgConfig::HOV_SYSTEMD)
+                                            PkgConfig::HOV_SYSTEMD OpenSSL::Crypto)

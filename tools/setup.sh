@@ -10,7 +10,7 @@ PACKAGES=(
   libglpk-dev libzstd-dev zlib1g-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   iproute2 openssl procps util-linux libxml2-utils
-  dpkg-dev systemd libsystemd-dev
+  dpkg-dev systemd libsystemd-dev libssl-dev
   gnuplot-nox stress-ng chromium
   nlohmann-json3-dev libboost-math-dev
   clang libclang-rt-14-dev

@@ -1,4 +1,6 @@
 #include "middleware/dds.hpp"
+#include "middleware/fastdds_log.hpp"
+#include "middleware/identity_check.hpp"
 
 #include <arpa/inet.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -165,6 +167,7 @@ void apply_security(DomainParticipantQos& qos, const ParticipantOptions& o) {
       {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
   };
   for (const auto& [name, value] : settings) properties.emplace_back(name, value);
+  check_identity(o.security_dir);  // what Fast DDS would refuse, named by file and check
 }
 
 /// Unicast-only discovery for secured participants (see participant_qos() in dds.hpp).
@@ -256,6 +259,7 @@ Participant::Participant(int domain, const std::string& profiles_file, const std
     : Participant(ParticipantOptions{domain, profiles_file, participant_profile, {}, {}, {}, {}, {}}, listener) {}
 
 Participant::Participant(const ParticipantOptions& o, DomainParticipantListener* listener) : domain_(o.domain) {
+  route_fastdds_log();  // Fast DDS's errors on stderr, named by program, from the profiles on
   DomainParticipantQos qos = participant_qos(o);  // the property is validated there
   const std::string* sharing = eprosima::fastrtps::rtps::PropertyPolicyHelper::find_property(qos.properties(), kDataSharingProperty);
   data_sharing_ = sharing != nullptr && *sharing == "on";

@@ -11,15 +11,21 @@
 //     and a wrench 5000 periods ahead): authentication stops them before any stage sees them. The
 //     permitted identity's one stray wrench does get through security and is rejected by the
 //     allocator's SourceGuard instead (another writer for this vehicle id).
-// Own DDS domain ids (98, 99).
+//   - operator-facing errors (issue 21): a broken identity file is an error naming the file and
+//     the check; Fast DDS's own errors go to stderr with the program's prefix (never stdout); a
+//     peer of another CA is reported by the side that refuses it.
+// Own DDS domain ids (98, 99, 87, 88).
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <fstream>
 #include <cstdlib>
 
 #include "hov_msgsPubSubTypes.h"
 #include "lockstep_compare.hpp"
 #include "middleware/dds.hpp"
+#include "middleware/fastdds_log.hpp"
+#include "middleware/identity_check.hpp"
 #include "middleware/topics.hpp"
 #include "stack_observer.hpp"
 
@@ -319,6 +325,140 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
               static_cast<unsigned long long>(observer.statuses().at("vehicle").samples_rejected()),
               observer.allocations().size());
   fs::remove_all(dir);
+}
+
+
+// ---- operator-facing errors ------------------------------------------------------------------
+
+/// The message of the participant `identity` cannot make ("" if it was made).
+std::string participant_error(const fs::path& identity) {
+  try {
+    hov::mw::Participant participant(secured(87, identity));
+  } catch (const hov::mw::MiddlewareError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SecurityErrors, EachBrokenIdentityFileIsNamedWithTheCheckItFailed) {
+  const auto dir = hov::test::temp_dir("identity_errors");
+  const fs::path pki = make_pki(dir / "pki");
+  const fs::path other = make_pki(dir / "other");
+  const fs::path good = pki / "identities" / "topic_tool";
+  const fs::path id = dir / "id";
+  auto fresh = [&] {
+    fs::remove_all(id);
+    fs::copy(good, id);
+  };
+  const std::string tail = " (hov_pki verify DIR checks a whole PKI; hov_pki init DIR repairs it)";
+  const std::string head = "--security " + id.string() + ": " + id.string() + "/";
+  fresh();
+  EXPECT_EQ(participant_error(id), "");
+  // Signed content changed by one byte (what Fast DDS reported as an initialization error).
+  {
+    fresh();
+    std::string text = hov::test::read_file(id / "permissions.p7s");
+    text.replace(text.find("DENY"), 4, "DENX");
+    std::ofstream(id / "permissions.p7s", std::ios::binary) << text;
+    EXPECT_EQ(participant_error(id), head + "permissions.p7s: signature does not verify against " + id.string() +
+                                         "/permissions_ca.pem: error:10800069:PKCS7 routines::signature failure" + tail);
+  }
+  // Another CA's certificate, key or permissions in the directory.
+  fresh();
+  fs::copy_file(other / "identities" / "topic_tool" / "cert.pem", id / "cert.pem", fs::copy_options::overwrite_existing);
+  EXPECT_EQ(participant_error(id), head + "cert.pem: not a valid certificate of " + id.string() +
+                                       "/identity_ca.pem: unable to get local issuer certificate" + tail);
+  fresh();
+  fs::copy_file(other / "identities" / "topic_tool" / "key.pem", id / "key.pem", fs::copy_options::overwrite_existing);
+  EXPECT_EQ(participant_error(id), head + "key.pem: not the private key of " + id.string() + "/cert.pem" + tail);
+  fresh();
+  fs::copy_file(other / "identities" / "topic_tool" / "permissions.p7s", id / "permissions.p7s",
+                fs::copy_options::overwrite_existing);
+  EXPECT_EQ(participant_error(id).find(head + "permissions.p7s: signature does not verify against "), 0u) << participant_error(id);
+  // Another identity's permissions of the same CA.
+  fresh();
+  fs::copy_file(pki / "identities" / "vehicle" / "permissions.p7s", id / "permissions.p7s", fs::copy_options::overwrite_existing);
+  const std::string subject = hov::mw::certificate_subject(id / "cert.pem");
+  const std::string vehicle = hov::mw::certificate_subject(pki / "identities" / "vehicle" / "cert.pem");
+  EXPECT_EQ(participant_error(id),
+            head + "permissions.p7s: no grant for this identity's subject '" + subject + "': it grants " + vehicle + tail);
+  // Garbage and unreadable files.
+  fresh();
+  std::ofstream(id / "governance.p7s") << "garbage\n";
+  EXPECT_EQ(participant_error(id), head + "governance.p7s: not an S/MIME document: error:068000D1:asn1 encoding routines::no content type" + tail);
+  fresh();
+  std::ofstream(id / "identity_ca.pem") << "-----BEGIN CERTIFICATE-----\nAAAA\n-----END CERTIFICATE-----\n";
+  EXPECT_EQ(participant_error(id).find(head + "identity_ca.pem: not a PEM certificate: "), 0u) << participant_error(id);
+  fresh();
+  std::ofstream(id / "key.pem") << "not a key\n";
+  EXPECT_EQ(participant_error(id).find(head + "key.pem: not a PEM private key"), 0u) << participant_error(id);
+  fs::remove_all(dir);
+}
+
+TEST(SecurityErrors, FastDdsErrorsGoToStderrWithTheProgramsPrefix) {
+  const auto dir = hov::test::temp_dir("fastdds_stderr");
+  const fs::path pki = make_pki(dir / "pki");
+  // A tool (no named logger): "hov_fault: Fast DDS [CATEGORY] ...". The read-only identity may not
+  // publish thruster health: the writer is refused locally, before any peer is needed.
+  hov::test::ChildProcess tool(kBin + "/hov_fault",
+                               {"set", "1", "0.5", "--domain", "87", "--security", (pki / "identities" / "topic_tool").string()},
+                               dir / "tool_out.txt", dir / "tool_err.txt");
+  EXPECT_NE(tool.wait_exit(60s), 0);
+  EXPECT_NE(tool.err().find("hov_fault: Fast DDS [SECURITY] hov/thruster_health topic not found in allow rule."),
+            std::string::npos)
+      << tool.err();
+  EXPECT_EQ(tool.out(), "");  // before: Fast DDS's coloured "[SECURITY Error]" lines on stdout
+  // A node: the line carries its spdlog prefix ("[time] [observer] [error]").
+  hov::test::ChildProcess node(kBin + "/hov_observer",
+                               {"--scenario", kScenarioA, "--config", kSource + "/deploy/config/observer.yaml", "--domain",
+                                "87", "--mode", "realtime", "--security", (pki / "identities" / "topic_tool").string()},
+                               dir / "node_out.txt", dir / "node_err.txt");
+  EXPECT_EQ(node.wait_exit(60s), 2) << node.err();
+  EXPECT_NE(node.err().find("[observer] [error] Fast DDS [SECURITY] hov/current_estimate topic not found in allow rule."),
+            std::string::npos)
+      << node.err();
+  EXPECT_EQ(node.out(), "");
+  fs::remove_all(dir);
+}
+
+TEST(SecurityErrors, APeerOfAnotherCaIsReportedByTheSideThatRefusesIt) {
+  const auto dir = hov::test::temp_dir("foreign_peer");
+  const fs::path pki = make_pki(dir / "pki");
+  const fs::path other = make_pki(dir / "other");
+  // Two topic tools on one domain, each of its own CA: the handshake fails, and the side that
+  // verifies the other's certificate says so (Fast DDS 2.9.1 reports it only as a warning).
+  hov::test::ChildProcess a(kBin + "/hov_topic", {"echo", "hov/state", "--domain", "88", "--security", (pki / "identities" / "topic_tool").string()},
+                            dir / "a_out.txt", dir / "a_err.txt");
+  hov::test::ChildProcess b(kBin + "/hov_topic", {"echo", "hov/state", "--domain", "88", "--security", (other / "identities" / "topic_tool").string()},
+                            dir / "b_out.txt", dir / "b_err.txt");
+  const std::string refusal = "hov_topic: Fast DDS [SECURITY_AUTHENTICATION] Invalidation error of certificate  (unable to get local issuer certificate)";
+  EXPECT_TRUE(hov::test::eventually(
+      [&] { return a.err().find(refusal) != std::string::npos || b.err().find(refusal) != std::string::npos; }, 30s))
+      << "a:\n" << a.err() << "b:\n" << b.err();
+  ::kill(a.pid(), SIGTERM);
+  ::kill(b.pid(), SIGTERM);
+  a.wait_exit(30s);
+  b.wait_exit(30s);
+  EXPECT_EQ(a.out().find("Fast DDS"), std::string::npos);
+  EXPECT_EQ(b.out().find("Fast DDS"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(FastDdsLog, AtMostABurstPerCategoryPerWindowThenTheCountOfWhatWasLeftOut) {
+  hov::mw::FastDdsLogLimit limit;
+  const auto t0 = std::chrono::steady_clock::time_point{} + std::chrono::hours(1);
+  std::uint64_t left_out = 0;
+  for (int i = 0; i < hov::mw::FastDdsLogLimit::burst; ++i) {
+    EXPECT_TRUE(limit.admit("SECURITY", t0 + std::chrono::milliseconds(i), left_out));
+    EXPECT_EQ(left_out, 0u);
+  }
+  for (int i = 0; i < 500; ++i) EXPECT_FALSE(limit.admit("SECURITY", t0 + std::chrono::seconds(1), left_out));
+  EXPECT_TRUE(limit.admit("RTPS_PDP", t0 + std::chrono::seconds(1), left_out));  // another category has its own
+  EXPECT_EQ(left_out, 0u);
+  EXPECT_TRUE(limit.admit("SECURITY", t0 + hov::mw::FastDdsLogLimit::window, left_out));
+  EXPECT_EQ(left_out, 500u);
+  EXPECT_TRUE(limit.admit("SECURITY", t0 + hov::mw::FastDdsLogLimit::window, left_out));
+  EXPECT_EQ(left_out, 0u);
 }
 
 }  // namespace
