@@ -167,7 +167,7 @@ void apply_security(DomainParticipantQos& qos, const ParticipantOptions& o) {
       {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
   };
   for (const auto& [name, value] : settings) properties.emplace_back(name, value);
-  check_identity(o.security_dir);  // what Fast DDS would refuse, named by file and check
+  check_identity(o.security_dir, o.domain);  // what Fast DDS would refuse (or not check), named by file and check
 }
 
 /// Unicast-only discovery for secured participants (see participant_qos() in dds.hpp).

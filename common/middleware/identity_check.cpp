@@ -100,6 +100,40 @@ class Checker {
   std::string dir_;
 };
 
+/// The domain ids of every `<domains>` element inside `block`, as text ("0-232", "5"), and whether
+/// `domain` is among them (an id_range without max is unbounded).
+bool domain_listed(const std::string& block, int domain, std::string& listed) {
+  bool in = false;
+  auto number = [](const std::string& text, std::size_t from, std::size_t to, const char* tag, long& value) {
+    const std::string open = std::string("<") + tag + ">";
+    const std::size_t at = text.find(open, from);
+    if (at == std::string::npos || at >= to) return false;
+    value = std::strtol(text.c_str() + at + open.size(), nullptr, 10);
+    return true;
+  };
+  for (std::size_t at = block.find("<domains>"); at != std::string::npos; at = block.find("<domains>", at + 1)) {
+    const std::size_t end = block.find("</domains>", at);
+    if (end == std::string::npos) break;
+    // <id>N</id> and <id_range><min>A</min>[<max>B</max>]</id_range>, in any number.
+    for (std::size_t item = block.find('<', at + 9); item != std::string::npos && item < end; item = block.find('<', item + 1)) {
+      if (block.compare(item, 4, "<id>") == 0) {
+        long id = -1;
+        number(block, item, end, "id", id);
+        in = in || id == domain;
+        listed += (listed.empty() ? "" : ", ") + std::to_string(id);
+      } else if (block.compare(item, 10, "<id_range>") == 0) {
+        const std::size_t range_end = std::min(block.find("</id_range>", item), end);
+        long lo = 0, hi = -1;
+        number(block, item, range_end, "min", lo);
+        const bool bounded = number(block, item, range_end, "max", hi);
+        in = in || (domain >= lo && (!bounded || domain <= hi));
+        listed += (listed.empty() ? "" : ", ") + std::to_string(lo) + "-" + (bounded ? std::to_string(hi) : std::string());
+      }
+    }
+  }
+  return in;
+}
+
 std::string subject_text(X509* cert) {
   Bio out(BIO_new(BIO_s_mem()));
   X509_NAME_print_ex(out.get(), X509_get_subject_name(cert), 0, XN_FLAG_RFC2253);
@@ -121,7 +155,7 @@ std::string certificate_subject(const fs::path& certificate) {
   return cert ? subject_text(cert.get()) : "";
 }
 
-void check_identity(const std::string& security_dir) {
+void check_identity(const std::string& security_dir, int domain) {
   const Checker c(security_dir);
   for (const char* file : {"identity_ca.pem", "cert.pem", "key.pem", "permissions_ca.pem", "governance.p7s", "permissions.p7s"}) {
     (void)c.read(file);
@@ -144,22 +178,38 @@ void check_identity(const std::string& security_dir) {
   }
 
   const Store permissions_store = Checker::store_of(permissions_ca.get());
-  (void)c.signed_content("governance.p7s", permissions_store.get(), "permissions_ca.pem");
+  const std::string governance = c.signed_content("governance.p7s", permissions_store.get(), "permissions_ca.pem");
   const std::string permissions = c.signed_content("permissions.p7s", permissions_store.get(), "permissions_ca.pem");
   const std::string subject = subject_text(cert.get());
-  bool granted = false;
-  std::string found;
+  std::string grant, found;
   for (std::size_t at = permissions.find("<subject_name>"); at != std::string::npos;
        at = permissions.find("<subject_name>", at + 1)) {
     const std::size_t begin = at + 14, end = permissions.find("</subject_name>", begin);
     if (end == std::string::npos) break;
     const std::string name = permissions.substr(begin, end - begin);
-    granted = granted || name == subject;
+    if (name == subject && grant.empty()) {
+      const std::size_t grant_end = permissions.find("</grant>", end);
+      grant = permissions.substr(end, grant_end == std::string::npos ? std::string::npos : grant_end - end);
+    }
     found += (found.empty() ? "" : ", ") + name;
   }
-  if (!granted) {
+  if (grant.empty()) {
     c.fail("permissions.p7s", "no grant for this identity's subject '" + subject + "'",
            found.empty() ? "it has no subject_name" : "it grants " + found);
+  }
+  // The grant's allow rules (a deny rule's domains grant nothing).
+  std::string allowed, listed;
+  for (std::size_t at = grant.find("<allow_rule>"); at != std::string::npos; at = grant.find("<allow_rule>", at + 1)) {
+    allowed += grant.substr(at, grant.find("</allow_rule>", at) - at);
+  }
+  if (!domain_listed(allowed, domain, listed)) {
+    c.fail("permissions.p7s", "domain " + std::to_string(domain) + " is not one this identity may join",
+           listed.empty() ? "it allows none" : "it allows " + listed);
+  }
+  std::string governed;
+  if (!domain_listed(governance, domain, governed)) {
+    c.fail("governance.p7s", "domain " + std::to_string(domain) + " has no domain rule",
+           governed.empty() ? "it has none" : "it governs " + governed);
   }
 }
 

@@ -17,8 +17,12 @@ namespace hov::mw {
 ///   - key.pem is the private key of cert.pem;
 ///   - governance.p7s and permissions.p7s are S/MIME documents signed by permissions_ca.pem (as
 ///     Fast DDS reads them: PKCS7_TEXT);
-///   - the permissions have a grant whose subject_name is cert.pem's subject (RFC 2253).
-void check_identity(const std::string& security_dir);
+///   - the permissions have a grant whose subject_name is cert.pem's subject (RFC 2253);
+///   - `domain` is among the domains of that grant's allow rules and of the governance's domain
+///     rules. Fast DDS 2.9.1 checks neither (check_subject_name erases the rules of other domains
+///     from a grant it has already moved away; check_create_participant ignores its domain_id), so
+///     a PKI's --domains would restrict nothing without this.
+void check_identity(const std::string& security_dir, int domain);
 
 /// cert.pem's subject as RFC 2253 text (what the permissions' subject_name must be); "" if unreadable.
 std::string certificate_subject(const std::filesystem::path& certificate);

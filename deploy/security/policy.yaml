@@ -16,4 +16,4 @@ recorder: []                                 # hov_record only reads
 fault_tool: [hov/thruster_health]            # hov_fault injects thruster faults at run time
 detector: [hov/thruster_health, hov/diagnosis]   # hov_fdi, the fault detector: its diagnosis each period, and the faults it finds as health (the stacks run it as component fdi, identity detector)
 topic_tool: []                               # hov_topic (list, echo, hz) only reads
-player: [hov/state, hov/reference, hov/current_estimate, hov/speed_command, hov/wrench]   # hov_bag play re-publishes recorded topics
+player: {publish: [hov/state, hov/reference, hov/current_estimate, hov/speed_command, hov/wrench], domains: replay}   # hov_bag play re-publishes recorded topics: only on the replay domains (hov_pki init --replay-domains), never on a live stack's

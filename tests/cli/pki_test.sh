@@ -24,6 +24,8 @@ check() {  # DESCRIPTION COMMAND...: the command must succeed
 
 policy="$root/deploy/security/policy.yaml"
 names=(vehicle reference observer kinematics dynamics allocator monitor recorder fault_tool detector topic_tool player)
+# A PKI for live stacks (the default) issues all but the replay-only player (issue 21).
+live_names=(vehicle reference observer kinematics dynamics allocator monitor recorder fault_tool detector topic_tool)
 files=(identity_ca.pem permissions_ca.pem governance.p7s cert.pem key.pem permissions.xml permissions.p7s)
 dir="$tmp/pki"
 
@@ -70,8 +72,10 @@ check "hov_pki_policy --help: exit 0, usage, the topic table's topics" \
 out="$("$policy_tool" "$policy")"; st=$?
 check "hov_pki_policy prints the project's policy: one line per identity, in order" \
   test "$st" = 0 -a "$(cut -d' ' -f1 <<<"$out" | tr '\n' ' ')" = "${names[*]} "
-check "... NAME LINE TOPIC...: allocator" \
-  test "$(grep '^allocator ' <<<"$out")" = "allocator $(grep -n '^allocator:' "$policy" | cut -d: -f1) hov/thruster_command hov/allocation_status"
+check "... NAME LINE DOMAINS TOPIC...: allocator" \
+  test "$(grep '^allocator ' <<<"$out")" = "allocator $(grep -n '^allocator:' "$policy" | cut -d: -f1) all hov/thruster_command hov/allocation_status"
+check "... the player is for replay PKIs only" \
+  test "$(grep '^player ' <<<"$out")" = "player $(grep -n '^player:' "$policy" | cut -d: -f1) replay hov/state hov/reference hov/current_estimate hov/speed_command hov/wrench"
 expect_policy_output() {  # NAME EXPECTED_OUTPUT CONTENT: hov_pki_policy accepts it, silently, printing exactly that
   local f="$tmp/good_$1.yaml" out st
   printf '%s' "$3" >"$f"
@@ -79,29 +83,37 @@ expect_policy_output() {  # NAME EXPECTED_OUTPUT CONTENT: hov_pki_policy accepts
   if [ "$st" = 0 ] && [ "$out" = "$2" ] && [ ! -s "$tmp/stderr" ]; then ok "policy ($1) read as: ${out//$'\n'/; }"
   else bad "policy ($1): exit $st, expected 0, '$2', nothing on stderr; got '$out', stderr: $(cat "$tmp/stderr")"; fi
 }
-expect_policy_output flow $'vehicle 1 hov/state hov/thruster_health\nmonitor 3' \
+expect_policy_output flow $'vehicle 1 all hov/state hov/thruster_health\nmonitor 3 all' \
   $'vehicle: [hov/state, hov/thruster_health]   # comment\n\nmonitor: []\n'
 # YAML's other spellings of the same list (block style, quotes) and the long form {publish: [...]}.
-expect_policy_output block $'vehicle 1 hov/state hov/thruster_health\nmonitor 4' \
+expect_policy_output block $'vehicle 1 all hov/state hov/thruster_health\nmonitor 4 all' \
   $'vehicle:\n  - hov/state\n  - "hov/thruster_health"\nmonitor: []\n'
-expect_policy_output long_form $'vehicle 1 hov/state\nmonitor 2' $'vehicle: {publish: [hov/state]}\nmonitor: {}\n'
+expect_policy_output long_form $'vehicle 1 all hov/state\nmonitor 2 all\nplayer 3 replay hov/state' \
+  $'vehicle: {publish: [hov/state]}\nmonitor: {}\nplayer: {publish: [hov/state], domains: replay}\n'
 expect_policy_output empty '' $'# nobody\n'
 out="$("$policy_tool" "$root/deploy/security/governance.xml.in" 2>&1)"; st=$?
 check "hov_pki_policy refuses a file that is not a policy (exit 1)" test "$st" = 1
 out="$("$policy_tool" --identity x --publish 'hov/wrench,hov/state,hov/wrench' 2>&1)"; st=$?
-check "hov_pki_policy --identity: the topics once each ($out)" test "$st|$out" = "0|x - hov/wrench hov/state"
+check "hov_pki_policy --identity: the topics once each ($out)" test "$st|$out" = "0|x - all hov/wrench hov/state"
 out="$("$policy_tool" --identity x --publish '' 2>&1)"; st=$?
-check "hov_pki_policy --identity --publish '': no topics ($out)" test "$st|$out" = "0|x -"
+check "hov_pki_policy --identity --publish '': no topics ($out)" test "$st|$out" = "0|x - all"
+printf 'player: {publish: [hov/state], domains: live}\n' >"$tmp/bad_scope.yaml"
+out="$("$policy_tool" "$tmp/bad_scope.yaml" 2>&1)"; st=$?
+check "a domains value other than all or replay is an error naming file, key and line ($out)" \
+  test "$st|$out" = "1|error: $tmp/bad_scope.yaml: player.domains (line 1): unknown value 'live'; expected one of: all, replay"
 
 # --- init (default policy) ---
 out="$("$pki" init "$dir" 2>&1)"; st=$?
 if [ "$st" = 0 ]; then ok "init exit 0"; else bad "init exit $st: $out"; fi
 missing=""
 for f in ca/ca.key.pem ca/ca.cert.pem governance.xml governance.p7s; do [ -f "$dir/$f" ] || missing="$missing $f"; done
-for n in "${names[@]}"; do for f in "${files[@]}"; do [ -f "$dir/identities/$n/$f" ] || missing="$missing $n/$f"; done; done
-check "init created all files (12 identities x 7 + CA + governance)${missing:+; missing:$missing}" test -z "$missing"
-check "exactly the policy's 12 identities" test "$(ls "$dir/identities" | sort | tr '\n' ' ')" = \
-  "$(printf '%s\n' "${names[@]}" | sort | tr '\n' ' ')"
+for n in "${live_names[@]}"; do for f in "${files[@]}"; do [ -f "$dir/identities/$n/$f" ] || missing="$missing $n/$f"; done; done
+check "init created all files (11 identities x 7 + CA + governance)${missing:+; missing:$missing}" test -z "$missing"
+check "exactly the policy's 11 identities for live stacks" test "$(ls "$dir/identities" | sort | tr '\n' ' ')" = \
+  "$(printf '%s\n' "${live_names[@]}" | sort | tr '\n' ' ')"
+check "the player is not issued, and init says why" \
+  test -n "$(grep -x 'player       not issued: replay only (hov_pki init OTHER_DIR --purpose replay)' <<<"$out")" -a ! -e "$dir/identities/player"
+check "init says what it made" grep -q "^done: $dir (11 of the 12 identities of $policy, 0 added; domains 0-232; for live stacks)$" <<<"$out"
 # The deployment's name: the directory's and a random suffix, recorded (issue 21: two PKIs made in
 # directories of the same name had identical CA and OU names).
 dep="$(sed -n 's/^deployment=//p' "$dir/hov_pki.conf")"
@@ -123,7 +135,7 @@ check "key.pem is private (mode 600)" test "$(stat -c %a "$dir/identities/vehicl
 
 # Certificates and their permissions.
 bad_subjects=""
-for n in "${names[@]}"; do
+for n in "${live_names[@]}"; do
   d="$dir/identities/$n"
   s="$(subject "$d/cert.pem")"
   [ "$s" = "CN=$n,OU=$dep,O=HOV" ] && [ "$(subject_name "$d/permissions.xml")" = "$s" ] &&
@@ -133,7 +145,7 @@ done
 check "every certificate's subject is CN=NAME,OU=$dep,O=HOV and its permissions' subject_name${bad_subjects:+:$bad_subjects}" \
   test -z "$bad_subjects"
 bad_chain=""
-for n in "${names[@]}"; do
+for n in "${live_names[@]}"; do
   openssl verify -CAfile "$dir/identities/$n/identity_ca.pem" "$dir/identities/$n/cert.pem" >/dev/null 2>&1 || bad_chain="$bad_chain $n"
 done
 check "every certificate chains to its identity_ca.pem (openssl verify)${bad_chain:+:$bad_chain}" test -z "$bad_chain"
@@ -157,7 +169,7 @@ check "governance.xml has the contract's values (domains 0-232, no unauthenticat
 check "governance has one domain_rule and one topic_rule" test "$(grep -c '<domain_rule>' "$g")$(grep -c '<topic_rule>' "$g")" = 11
 check "governance.p7s holds governance.xml (verified against the CA)" \
   cmp -s <(signed_content "$dir/governance.p7s" "$dir/ca/ca.cert.pem") "$g"
-check "each identity's governance.p7s is the CA-signed governance" cmp -s "$dir/identities/player/governance.p7s" "$dir/governance.p7s"
+check "each identity's governance.p7s is the CA-signed governance" cmp -s "$dir/identities/topic_tool/governance.p7s" "$dir/governance.p7s"
 if command -v xmllint >/dev/null; then
   check "governance.xml and permissions.xml are well-formed XML" xmllint --noout "$g" "$dir"/identities/*/permissions.xml
 fi
@@ -174,7 +186,7 @@ check "monitor publishes only hov/component_status" test "$(published "$dir/iden
 check "vehicle publishes hov/state and hov/thruster_health" \
   test "$(published "$dir/identities/vehicle/permissions.xml" | sort | tr '\n' ' ')" = "hov/component_status hov/state hov/thruster_health "
 check "every identity subscribes to hov/* and only that" \
-  test "$(for n in "${names[@]}"; do subscribed "$dir/identities/$n/permissions.xml"; done | sort -u)" = "hov/*"
+  test "$(for n in "${live_names[@]}"; do subscribed "$dir/identities/$n/permissions.xml"; done | sort -u)" = "hov/*"
 check "permissions default DENY" grep -q '<default>DENY</default>' "$p"
 check "permissions domains 0-232" grep -q '<max>232</max>' "$p"
 nb="$(sed -n 's/^ *<not_before>\(.*\)<\/not_before>$/\1/p' "$p")"; na="$(sed -n 's/^ *<not_after>\(.*\)<\/not_after>$/\1/p' "$p")"
@@ -187,7 +199,26 @@ out="$("$pki" verify "$dir" 2>&1)"; st=$?
 if [ "$st" = 0 ]; then ok "verify passes: $out"; else bad "verify exit $st: $out"; fi
 out="$("$pki" list "$dir")"
 check "list: allocator's line" grep -qx 'allocator: \[hov/thruster_command, hov/allocation_status, hov/component_status\]' <<<"$out"
-check "list: 12 identities" test "$(grep -vc '^#' <<<"$out")" = 12
+check "list: 11 identities" test "$(grep -vc '^#' <<<"$out")" = 11
+
+# --- a PKI for replay: the player too, with a CA of its own; the purpose is the CA's ---
+out="$("$pki" init "$tmp/replay" --purpose replay --domains 200-232 2>&1)"; st=$?
+check "init --purpose replay: exit 0, all 12 identities" \
+  test "$st|$(ls "$tmp/replay/identities" | wc -l)|$(sed -n 's/^purpose=//p' "$tmp/replay/hov_pki.conf")" = "0|12|replay"
+check "... the player publishes the recorded topics" \
+  test "$(published "$tmp/replay/identities/player/permissions.xml" | tr '\n' ' ')" = "hov/state hov/reference hov/current_estimate hov/speed_command hov/wrench hov/component_status "
+check "... its CA is not the live PKI's" bash -c "! openssl verify -CAfile '$dir/ca/ca.cert.pem' '$tmp/replay/identities/player/cert.pem' >/dev/null 2>&1"
+out="$("$pki" init "$tmp/replay" 2>&1)"; st=$?
+check "... a re-run keeps the purpose" test "$st|$(grep -c '^player       kept' <<<"$out")" = "0|1"
+out="$("$pki" init "$dir" --purpose replay 2>&1)"; st=$?
+check "a live PKI does not become one for replay without a new CA ($out)" \
+  test "$st|$out" = "1|hov_pki: $dir: a PKI for live stacks; one for replay needs its own CA: another DIR, or --force (a new CA, every identity redeployed)"
+# A live PKI made before the purpose existed may hold a player: init says it must be revoked.
+cp -r "$tmp/replay/identities/player" "$dir/identities/player"
+out="$("$pki" init "$dir" 2>&1)"; st=$?
+check "a player left in a live PKI is named, with how to revoke it" \
+  test "$st" = 0 -a -n "$(grep -F "warning: $dir/identities/player: 'player' is for replay only" <<<"$out" | grep -F 'revoke it with --force (a new CA)')"
+rm -rf "$dir/identities/player" "$tmp/replay"
 
 # --- a second init keeps the CA and the keys, and everything else ---
 fp1="$(fingerprint "$dir/ca/ca.cert.pem")"; keys1="$(key_sums)"
@@ -284,7 +315,7 @@ check "... and nothing was made for them" test ! -e "$dir/identities/x" -a ! -e 
 
 # --- verify names a tampered file ---
 out="$("$pki" verify "$dir" 2>&1)"; st=$?
-check "verify passes with 13 identities" test "$st" = 0 -a -n "$(grep -F '13 identities' <<<"$out")"
+check "verify passes with 12 identities (11 and the one added)" test "$st" = 0 -a -n "$(grep -F "12 identities" <<<"$out")"
 t="$dir/identities/allocator/permissions.p7s"
 cp "$t" "$tmp/saved.p7s"
 sed -i 's|<topic>hov/thruster_command</topic>|<topic>hov/thruster_commanx</topic>|' "$t"
@@ -361,7 +392,7 @@ expect_policy_error unclosed "hov_pki: @F@: line 3: YAML syntax error: end of se
   $'vehicle: []\nreference: [hov/reference\n'
 expect_policy_error not_a_mapping "hov_pki: @F@: <top level> (line 1): expected a mapping, one identity per line: name: [topic, ...]" \
   $'- vehicle: [hov/state]\n'
-expect_policy_error unknown_key "hov_pki: @F@: vehicle.subscribe (line 2): unknown key; known keys here: publish" \
+expect_policy_error unknown_key "hov_pki: @F@: vehicle.subscribe (line 2): unknown key; known keys here: domains, publish" \
   $'reference: [hov/reference]\nvehicle: {publish: [hov/state], subscribe: [hov/wrench]}\n'
 expect_policy_error wrong_type "hov_pki: @F@: vehicle (line 2): expected the list of topics it may publish, [topic, ...], got 'hov/state'" \
   $'\nvehicle: hov/state\n'

@@ -13,8 +13,9 @@
 //     allocator's SourceGuard instead (another writer for this vehicle id).
 //   - operator-facing errors (issue 21): a broken identity file is an error naming the file and
 //     the check; Fast DDS's own errors go to stderr with the program's prefix (never stdout); a
-//     peer of another CA is reported by the side that refuses it.
-// Own DDS domain ids (98, 99, 87, 88).
+//     peer of another CA is reported by the side that refuses it; an identity does not start on a
+//     domain its permissions do not grant (which Fast DDS 2.9.1 does not check).
+// Own DDS domain ids (98, 99, 87, 88, 89, 110).
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -39,9 +40,9 @@ const std::string kScenarioA = kSource + "/deploy/scenarios/a_qpso_mpc_hybrid.ya
 
 using hov::test::run_quietly;
 
-/// A deployment's PKI in a temporary directory (hov_pki init with the project's policy).
-fs::path make_pki(const fs::path& dir) {
-  EXPECT_EQ(run_quietly(kBin + "/hov_pki init " + dir.string()), 0);
+/// A deployment's PKI in a temporary directory (hov_pki init with the project's policy, and `options`).
+fs::path make_pki(const fs::path& dir, const std::string& options = "") {
+  EXPECT_EQ(run_quietly(kBin + "/hov_pki init " + dir.string() + " " + options), 0);
   return dir;
 }
 
@@ -441,6 +442,28 @@ TEST(SecurityErrors, APeerOfAnotherCaIsReportedByTheSideThatRefusesIt) {
   b.wait_exit(30s);
   EXPECT_EQ(a.out().find("Fast DDS"), std::string::npos);
   EXPECT_EQ(b.out().find("Fast DDS"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(SecurityErrors, AnIdentityDoesNotStartOnADomainItsPermissionsDoNotGrant) {
+  // A PKI for domains 100-119 (e.g. the replay PKI, hov_pki init --purpose replay --domains
+  // 100-119): Fast DDS 2.9.1 would create its participants on any domain.
+  const auto dir = hov::test::temp_dir("identity_domains");
+  const fs::path pki = make_pki(dir / "pki", "--purpose replay --domains 100-119");
+  const fs::path player = pki / "identities" / "player";
+  EXPECT_EQ(participant_error(player), "--security " + player.string() + ": " + player.string() +
+                                           "/permissions.p7s: domain 87 is not one this identity may join: it allows "
+                                           "100-119 (hov_pki verify DIR checks a whole PKI; hov_pki init DIR repairs it)");
+  std::string error;
+  try {
+    hov::mw::Participant participant(secured(110, player));
+    hov::mw::Writer<hov::msg::VehicleStatePubSubType> states(participant, hov::mw::topic::state);
+  } catch (const hov::mw::MiddlewareError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, "");  // on a replay domain the player publishes recorded states
+  // A live PKI (the default purpose) has no player at all.
+  EXPECT_FALSE(fs::exists(make_pki(dir / "live") / "identities" / "player"));
   fs::remove_all(dir);
 }
 

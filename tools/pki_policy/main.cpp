@@ -7,14 +7,16 @@
 //   hov_pki_policy --identity NAME --publish L   check one identity given on the command line
 //
 // A policy is a YAML mapping, one identity per key: `name: [topic, ...]`, the topics it may
-// publish, or equivalently `name: {publish: [topic, ...]}`. It is read strictly (core/config.hpp):
+// publish, or equivalently `name: {publish: [topic, ...]}`; the long form may add `domains: replay`
+// (the identity publishes its topics only on the PKI's replay domains, hov_pki init
+// --replay-domains: the player) or `domains: all` (the default). It is read strictly (core/config.hpp):
 // every error names the file, the key and the line. A topic that is not one of the system's
 // (common/middleware/topics.hpp, the one topic table) is a warning, not an error: most likely a
 // typo, but a policy may grant a topic ahead of its code.
 //
-// Output, on success: one line per identity, in the file's order, `NAME LINE [TOPIC ...]`
-// (space-separated; LINE is the line of NAME in the file, "-" for --identity; duplicates of
-// --publish dropped). Messages on stderr: `warning: ...` (exit status unchanged), `error: ...`.
+// Output, on success: one line per identity, in the file's order, `NAME LINE DOMAINS [TOPIC ...]`
+// (space-separated; LINE is the line of NAME in the file, "-" for --identity; DOMAINS `all` or
+// `replay`, always `all` for --identity; duplicates of --publish dropped). Messages on stderr: `warning: ...` (exit status unchanged), `error: ...`.
 // Exit 0 valid, 1 invalid, 2 bad command line.
 #include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
@@ -40,6 +42,7 @@ struct Identity {
   std::string name;
   std::string line;  ///< of its name in the file; "-" when given on the command line
   std::vector<std::string> topics;
+  std::string domains = "all";  ///< where it may publish them: "all" the PKI's domains, "replay" its replay domains
 };
 
 constexpr const char* kNameRule = "expected a letter, then letters, digits, _ or - (at most 63)";
@@ -131,7 +134,7 @@ std::vector<Identity> read_policy(const std::string& file) {
     if (!entry.first.IsScalar()) {
       throw ConfigError(file + ": <top level> (line " + line + "): an identity's name must be a plain name, not a list or mapping");
     }
-    Identity identity{entry.first.Scalar(), line, {}};
+    Identity identity{entry.first.Scalar(), line, {}, "all"};
     const std::string where = file + ": " + printable(identity.name) + " (line " + line + ")";
     if (!valid_identity_name(identity.name)) {
       throw ConfigError(where + ": identity name '" + printable(identity.name) + "': " + kNameRule);
@@ -145,8 +148,9 @@ std::vector<Identity> read_policy(const std::string& file) {
                         ": []' for an identity that publishes only its status");
     }
     const ConfigNode value = root.child(identity.name);
-    if (value.is_map()) {  // the long form, {publish: [...]}
+    if (value.is_map()) {  // the long form, {publish: [...], domains: all | replay}
       const std::optional<ConfigNode> publish = value.optional_child("publish");
+      identity.domains = value.get_choice("domains", "all", {"all", "replay"});
       value.finish();
       if (publish) identity.topics = read_topics(*publish);
     } else {
@@ -162,7 +166,7 @@ std::vector<Identity> read_policy(const std::string& file) {
 /// comma-separated, a topic listed twice counts once, '' is none.
 Identity read_command_line_identity(const std::string& name, const std::string& publish) {
   if (!valid_identity_name(name)) throw ConfigError("identity name '" + printable(name) + "': " + kNameRule);
-  Identity identity{name, "-", {}};
+  Identity identity{name, "-", {}, "all"};
   if (publish.empty()) return identity;
   std::vector<std::string> items;
   std::string item;
@@ -184,7 +188,7 @@ Identity read_command_line_identity(const std::string& name, const std::string& 
 void print(const std::vector<Identity>& identities) {
   std::string out;
   for (const auto& identity : identities) {
-    out += identity.name + " " + identity.line;
+    out += identity.name + " " + identity.line + " " + identity.domains;
     for (const auto& t : identity.topics) out += " " + t;
     out += "\n";
   }
@@ -205,13 +209,15 @@ int main(int argc, char** argv) {
   publish_option->needs(identity_option);
   app.footer(
       "A policy is a YAML mapping, one identity per key: `name: [topic, ...]`, the topics it may publish\n"
-      "(or `name: {publish: [topic, ...]}`). Names: a letter, then letters, digits, _ or - (at most 63).\n"
+      "(or `name: {publish: [topic, ...], domains: replay}`: only on the PKI's replay domains). Names: a\n"
+      "letter, then letters, digits, _ or - (at most 63).\n"
       "Every error names the file, the key and the line; a topic that is not one of the system's is a\n"
       "warning. The system's topics (common/middleware/topics.hpp, mw::for_each_topic):\n  " +
       hov::mw::topic_names() +
       "\n\n"
-      "Prints, when the policy is valid, one line per identity in the file's order: NAME LINE [TOPIC ...]\n"
-      "(LINE: the line of NAME in the file; \"-\" for --identity, whose duplicate topics are dropped).\n"
+      "Prints, when the policy is valid, one line per identity in the file's order: NAME LINE DOMAINS\n"
+      "[TOPIC ...] (LINE: the line of NAME in the file; \"-\" for --identity, whose duplicate topics are\n"
+      "dropped; DOMAINS: all or replay).\n"
       "Messages on stderr (\"warning: ...\", \"error: ...\"). Exit 0 valid, 1 invalid, 2 bad command line.\n"
       "hov_pki (tools/pki/hov_pki) runs this program from its own directory, or $HOV_PKI_POLICY.");
   try {
