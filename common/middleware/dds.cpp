@@ -247,7 +247,16 @@ DomainParticipantQos participant_qos(const ParticipantOptions& o) {
     throw MiddlewareError(o.profiles_file + ": no participant profile '" + o.profile + "'");
   }
   check_data_sharing(qos, o);  // checked first: a bad value or security with it is an error
-  if (!o.interfaces.empty()) apply_interfaces(qos, o);
+  if (!o.interfaces.empty()) {
+    apply_interfaces(qos, o);
+  } else if (!o.security_dir.empty()) {
+    // A secured participant binds only what it needs: without --interface, loopback (the
+    // addresses it announces and listens on; other hosts need --interface ADDR and --peer). Issue
+    // 21: secured programs bound 0.0.0.0, open to the LAN.
+    ParticipantOptions loopback = o;
+    loopback.interfaces = {kLoopback};
+    apply_interfaces(qos, loopback);
+  }
   if (!o.discovery_servers.empty()) apply_discovery_servers(qos, o);
   if (!o.security_dir.empty()) apply_security(qos, o);
   if (o.discovery_servers.empty() && (!o.security_dir.empty() || !o.peers.empty())) apply_unicast_discovery(qos, o);

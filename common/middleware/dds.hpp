@@ -74,7 +74,7 @@ struct ParticipantOptions {
   std::string profiles_file = default_profiles_file();
   std::string profile = "hov_participant";
   /// IPv4 addresses the UDPv4 transports may use (Fast DDS interfaceWhiteList), plus loopback for
-  /// participants of the same host; empty = all.
+  /// participants of the same host; empty = all, or with security loopback only.
   std::vector<std::string> interfaces;
   /// Discovery servers "IP:PORT", in server-id order (id 0 first, as `fast-discovery-server -i 0`).
   /// Empty: simple (multicast) discovery, unless ROS_DISCOVERY_SERVER is set (Fast DDS's own rule).

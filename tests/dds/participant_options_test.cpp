@@ -7,6 +7,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -93,12 +94,18 @@ TEST(ParticipantOptions, TheXmlDiscoveryClientVariantNamesServerZero) {
   EXPECT_EQ(locator.port, 11811u);
 }
 
+/// A real identity directory at `dir` (hov_pki's topic_tool): the participant checks its files
+/// (identity_check.hpp) before Fast DDS would read them.
+void make_identity(const fs::path& dir) {
+  const fs::path pki = dir.string() + "_pki";
+  ASSERT_EQ(std::system((std::string(HOV_BIN_DIR) + "/hov_pki init " + pki.string() + " >/dev/null 2>&1").c_str()), 0);
+  fs::copy(pki / "identities" / "topic_tool", dir);
+  fs::remove_all(pki);
+}
+
 TEST(ParticipantOptions, SecurityDirectoryGivesTheBuiltinPluginsWithItsFiles) {
   const fs::path dir = fs::temp_directory_path() / ("hov_identity_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  for (const char* f : {"identity_ca.pem", "cert.pem", "key.pem", "permissions_ca.pem", "governance.p7s", "permissions.p7s"}) {
-    std::ofstream(dir / f) << "x";
-  }
+  make_identity(dir);
   ParticipantOptions o;
   o.security_dir = dir.string();
   const auto qos = participant_qos(o);
@@ -108,6 +115,9 @@ TEST(ParticipantOptions, SecurityDirectoryGivesTheBuiltinPluginsWithItsFiles) {
   EXPECT_EQ(property(qos, "dds.sec.auth.builtin.PKI-DH.identity_certificate"), "file://" + (dir / "cert.pem").string());
   EXPECT_EQ(property(qos, "dds.sec.access.builtin.Access-Permissions.permissions"),
             "file://" + (dir / "permissions.p7s").string());
+  // Without --interface a secured participant uses loopback only (issue 21: it bound 0.0.0.0).
+  EXPECT_EQ(std::dynamic_pointer_cast<UDPv4TransportDescriptor>(qos.transport().user_transports.at(0))->interfaceWhiteList,
+            std::vector<std::string>{"127.0.0.1"});
 
   fs::remove(dir / "permissions.p7s");
   EXPECT_NE(error_of(o).find("missing " + (dir / "permissions.p7s").string()), std::string::npos) << error_of(o);
@@ -117,10 +127,7 @@ TEST(ParticipantOptions, SecurityDirectoryGivesTheBuiltinPluginsWithItsFiles) {
 
 TEST(ParticipantOptions, SecurityMakesDiscoveryUnicastToTheOwnAddressesAndThePeers) {
   const fs::path dir = fs::temp_directory_path() / ("hov_identity_peers_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  for (const char* f : {"identity_ca.pem", "cert.pem", "key.pem", "permissions_ca.pem", "governance.p7s", "permissions.p7s"}) {
-    std::ofstream(dir / f) << "x";
-  }
+  make_identity(dir);
   auto addresses = [](const eprosima::fastrtps::rtps::LocatorList_t& list) {
     std::string out;
     for (const auto& l : list) out += eprosima::fastrtps::rtps::IPLocator::toIPv4string(l) + " ";

@@ -20,6 +20,8 @@
 
 #include <csignal>
 #include <fstream>
+#include <set>
+#include <sstream>
 #include <cstdlib>
 
 #include "hov_msgsPubSubTypes.h"
@@ -44,6 +46,32 @@ using hov::test::run_quietly;
 fs::path make_pki(const fs::path& dir, const std::string& options = "") {
   EXPECT_EQ(run_quietly(kBin + "/hov_pki init " + dir.string() + " " + options), 0);
   return dir;
+}
+
+/// The local IPv4 addresses of the UDP sockets of process `pid` ("127.0.0.1:7410", ...), from
+/// /proc/PID/fd and /proc/PID/net/udp.
+std::vector<std::string> udp_bindings(pid_t pid) {
+  std::set<std::string> inodes;
+  std::error_code ec;
+  for (const auto& fd : fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
+    const std::string target = fs::read_symlink(fd.path(), ec).string();
+    if (target.rfind("socket:[", 0) == 0) inodes.insert(target.substr(8, target.size() - 9));
+  }
+  std::vector<std::string> out;
+  std::ifstream udp("/proc/" + std::to_string(pid) + "/net/udp");
+  std::string line;
+  std::getline(udp, line);  // header
+  while (std::getline(udp, line)) {
+    std::istringstream fields(line);
+    std::string slot, local, remote, state, queues, timer, retransmits, uid, timeout, inode;
+    fields >> slot >> local >> remote >> state >> queues >> timer >> retransmits >> uid >> timeout >> inode;
+    if (!inodes.count(inode)) continue;
+    const unsigned long address = std::stoul(local.substr(0, 8), nullptr, 16);  // little-endian hex
+    const unsigned long port = std::stoul(local.substr(9), nullptr, 16);
+    out.push_back(std::to_string(address & 0xff) + "." + std::to_string((address >> 8) & 0xff) + "." +
+                  std::to_string((address >> 16) & 0xff) + "." + std::to_string(address >> 24) + ":" + std::to_string(port));
+  }
+  return out;
 }
 
 std::string describe_statuses(const hov::test::StackObserver& observer) {
@@ -213,6 +241,15 @@ TEST(Security, UnauthenticatedAndForeignParticipantsGetNothingInAndAnUnpermitted
     FAIL() << kFormationRace << "no thrust in the first 40 states\n" << launch.err();
   }
 
+  // Every process of the stack binds only loopback (the launcher passes --interface 127.0.0.1 to a
+  // secured stack without hosts; issue 21: they bound 0.0.0.0, reachable from the LAN).
+  for (const char* component : {"vehicle", "observer", "reference", "kinematics", "dynamics", "allocator"}) {
+    const auto pids = hov::test::started_pids(launch.err(), component);
+    ASSERT_FALSE(pids.empty()) << component;
+    const auto bindings = udp_bindings(pids.back());
+    EXPECT_GE(bindings.size(), 2u) << component;  // discovery and user traffic at least
+    for (const auto& b : bindings) EXPECT_EQ(b.rfind("127.0.0.1:", 0), 0u) << component << " bound " << b;
+  }
   // The authorised-but-not-permitted identity: reading is allowed, writing thruster commands is not.
   hov::mw::Participant restricted(secured(domain, pki / "identities" / "intruder"));
   hov::mw::Reader<hov::msg::VehicleStatePubSubType> restricted_states(restricted, "hov/state", hov::mw::queue("monitor_reader"));

@@ -999,7 +999,8 @@ TEST(LaunchDiscovery, ServerMistakesNameTheKeyAndTheLine) {
 TEST(LaunchSecurity, EveryNodeGetsItsIdentityAndEveryHostAddressAsPeer) {
   // With `security: SECDIR` every component but a discovery server runs with --security
   // SECDIR/identities/IDENTITY (its name by default) and --peer for every distinct host address,
-  // after the discovery options and before its args.
+  // after the discovery options and before its args; on a stack without hosts it binds only
+  // loopback (--interface 127.0.0.1; issue 21: it bound 0.0.0.0).
   LaunchDir dir;
   fs::create_directories(dir.path("sec/identities/vehicle"));
   fs::create_directories(dir.path("sec/identities/ctl_id"));
@@ -1014,7 +1015,7 @@ TEST(LaunchSecurity, EveryNodeGetsItsIdentityAndEveryHostAddressAsPeer) {
   EXPECT_EQ(s.security_where, dir.str("s.yaml") + ": security (line 3)");
   EXPECT_EQ(error_of([&] { hov::launch::apply_security(s, std::nullopt); }), "no error");  // spare is not checked
   const Args program = concat({{dir.str("fake_node.sh"), "--scenario", dir.str("scenario.yaml")}, kDefaultNodeOptions,
-                               {"--discovery-server", "127.0.0.1:11811"}});
+                               {"--interface", "127.0.0.1", "--discovery-server", "127.0.0.1:11811"}});
   EXPECT_EQ(s.command(component(s, "vehicle")),
             concat({program, {"--security", dir.str("sec/identities/vehicle"), "--name", "vehicle"}}));
   EXPECT_EQ(s.command(component(s, "ctl")), concat({program, {"--security", dir.str("sec/identities/ctl_id")}}));
@@ -1027,11 +1028,30 @@ TEST(LaunchSecurity, EveryNodeGetsItsIdentityAndEveryHostAddressAsPeer) {
                                "components:\n  - {name: vehicle, host: c, program: ./fake_node.sh}\n");
   EXPECT_EQ(hov::launch::security_args(m, m.components[0]),
             (Args{"--security", dir.str("sec/identities/vehicle"), "--peer", "10.77.0.1", "--peer", "10.77.0.2"}));
-  // Without security: nothing.
+  EXPECT_EQ(hov::launch::interface_args(m, m.components[0]), (Args{"--interface", "10.77.0.2"}));
+  // With hosts, a secured component's host needs an address (it would bind every interface).
+  fs::create_directories(dir.path("sec/identities/monitor"));
+  Stack no_address = dir.load("na.yaml", "name: x\nscenario: scenario.yaml\nsecurity: sec\n"
+                                         "hosts:\n  a: {netns: n1, address: 10.77.0.1}\n  b: {netns: n2}\n"
+                                         "components:\n  - {name: vehicle, host: a, program: ./fake_node.sh}\n"
+                                         "  - {name: monitor, host: b, program: ./fake_node.sh}\n");
+  EXPECT_EQ(error_of([&] { hov::launch::apply_security(no_address, std::nullopt); }),
+            dir.str("na.yaml") + ": components[1].host (line 9): with security every component binds only its host's address, "
+                                 "and host 'b' has none (give it an `address`)");
+  Stack local = dir.load("lo.yaml", "name: x\nscenario: scenario.yaml\nsecurity: sec\n"
+                                    "hosts:\n  a: {netns: n1, address: 10.77.0.1}\n"
+                                    "components:\n  - {name: vehicle, host: a, program: ./fake_node.sh}\n"
+                                    "  - {name: monitor, program: ./fake_node.sh}\n");
+  EXPECT_EQ(error_of([&] { hov::launch::apply_security(local, std::nullopt); }),
+            dir.str("lo.yaml") + ": components[1].host (line 8): with security every component binds only its host's address, and "
+                                 "host 'local' has none (give it an `address`, or put the component on a host of this computer "
+                                 "that has one)");
+  // Without security: nothing (Fast DDS binds every interface, as before).
   Stack off = dir.load("off.yaml", "name: x\nscenario: scenario.yaml\ncomponents:\n" + std::string(kTwoComponents));
   hov::launch::apply_security(off, std::nullopt);
   EXPECT_FALSE(off.security);
   EXPECT_TRUE(hov::launch::security_args(off, off.components[0]).empty());
+  EXPECT_TRUE(hov::launch::interface_args(off, off.components[0]).empty());
 }
 
 TEST(LaunchSecurity, TheSecurityOptionOverridesTheFileAndSwitchesSecurityOn) {

@@ -4,6 +4,7 @@
 #include <system_error>
 
 #include "core/config.hpp"
+#include "placement.hpp"
 #include "reading.hpp"
 
 namespace hov::launch {
@@ -32,12 +33,24 @@ void apply_security(Stack& stack, const std::optional<fs::path>& option) {
   }
   for (const auto& c : stack.components) {
     if (!c.selected || c.server) continue;
+    if (stack.has_hosts() && !stack.host_of(c).address) {
+      throw ConfigError((c.host_where.empty() ? c.where : c.host_where) + ": with security every component binds only its host's "
+                        "address, and host '" + c.host + "' has none (give it an `address`" +
+                        (c.host == "local" ? std::string(", or put the component on a host of this computer that has one") : "") +
+                        ")");
+    }
     const fs::path dir = identity_dir(secdir, c);
     if (!fs::is_directory(dir, ec)) {
       throw ConfigError(c.identity_where + ": no identity '" + c.identity + "' in " + secdir.string() + " (no directory " +
                         dir.string() + "; make the identities with: hov_pki init " + secdir.string() + ")");
     }
   }
+}
+
+std::vector<std::string> interface_args(const Stack& stack, const ComponentSpec& c) {
+  std::vector<std::string> args = interface_args(stack.host_of(c));
+  if (args.empty() && stack.security && !c.server && !stack.has_hosts()) args = {"--interface", "127.0.0.1"};
+  return args;
 }
 
 std::vector<std::string> security_args(const Stack& stack, const ComponentSpec& c) {

@@ -133,7 +133,7 @@ std::vector<std::string> Stack::program_command(const ComponentSpec& c) const {
     if (c.config) argv.insert(argv.end(), {"--config", c.config->string()});
     argv.insert(argv.end(), {"--domain", std::to_string(domain), "--vehicle-id", std::to_string(vehicle_id), "--mode",
                              mode, "--log-level", log_level});
-    append(interface_args(host_of(c)));
+    append(interface_args(*this, c));
     append(discovery_client_args(*this));
     append(security_args(*this, c));
     append(realtime_flags(c.realtime));
