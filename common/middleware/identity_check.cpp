@@ -46,10 +46,10 @@ class Checker {
  public:
   explicit Checker(const std::string& dir) : dir_(dir) {}
 
-  [[noreturn]] void fail(const char* file, const std::string& check, const std::string& detail = "") const {
+  [[noreturn]] void fail(const char* file, const std::string& check, const std::string& detail = "",
+                          const char* hint = "hov_pki verify DIR checks a whole PKI; hov_pki init DIR repairs it") const {
     throw MiddlewareError("--security " + dir_ + ": " + path(file).string() + ": " + check +
-                          (detail.empty() ? std::string() : ": " + detail) +
-                          " (hov_pki verify DIR checks a whole PKI; hov_pki init DIR repairs it)");
+                          (detail.empty() ? std::string() : ": " + detail) + " (" + hint + ")");
   }
   fs::path path(const char* file) const { return fs::path(dir_) / file; }
 
@@ -134,6 +134,9 @@ bool domain_listed(const std::string& block, int domain, std::string& listed) {
   return in;
 }
 
+constexpr const char* kOtherDomains =
+    "a PKI's domains are set by hov_pki init DIR --domains LO-HI; use one of them, or a PKI made for this domain";
+
 std::string subject_text(X509* cert) {
   Bio out(BIO_new(BIO_s_mem()));
   X509_NAME_print_ex(out.get(), X509_get_subject_name(cert), 0, XN_FLAG_RFC2253);
@@ -204,12 +207,12 @@ void check_identity(const std::string& security_dir, int domain) {
   }
   if (!domain_listed(allowed, domain, listed)) {
     c.fail("permissions.p7s", "domain " + std::to_string(domain) + " is not one this identity may join",
-           listed.empty() ? "it allows none" : "it allows " + listed);
+           listed.empty() ? "it allows none" : "it allows " + listed, kOtherDomains);
   }
   std::string governed;
   if (!domain_listed(governance, domain, governed)) {
     c.fail("governance.p7s", "domain " + std::to_string(domain) + " has no domain rule",
-           governed.empty() ? "it has none" : "it governs " + governed);
+           governed.empty() ? "it has none" : "it governs " + governed, kOtherDomains);
   }
 }
 

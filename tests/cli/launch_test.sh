@@ -341,18 +341,18 @@ case_watchdog() {
     expect_file "$run_dir/term_$name" TERM  # the healthy second run, stopped at the end
   done
   # Each gets its own NOTIFY_SOCKET and WATCHDOG_USEC; READY=1 arms the watchdog.
-  expect_count 2 "launch | hung is ready: watchdog 0.5 s armed" "$tmp/errn"
-  expect_count 1 "launch | never_ready is ready: watchdog 0.5 s armed" "$tmp/errn"
+  expect_count 2 "launch | hung is ready: watchdog 2.0 s armed" "$tmp/errn"
+  expect_count 1 "launch | never_ready is ready: watchdog 2.0 s armed" "$tmp/errn"
   # Frozen: SIGABRT ends it.
-  expect_before "launch | hung: no keep-alive for 0.5 s (watchdog): frozen or stuck; SIGABRT, SIGKILL after stop_timeout 0.5 s" \
+  expect_before "launch | hung: no keep-alive for 2.0 s (watchdog): frozen or stuck; SIGABRT, SIGKILL after stop_timeout 0.5 s" \
     "launch | hung killed by signal SIGABRT" "$tmp/errn"
   # Ignores SIGTERM and SIGABRT: SIGKILL after stop_timeout, and the run goes on.
-  expect_before "launch | stubborn: no keep-alive for 0.5 s (watchdog): frozen or stuck; SIGABRT, SIGKILL after stop_timeout 0.5 s" \
+  expect_before "launch | stubborn: no keep-alive for 2.0 s (watchdog): frozen or stuck; SIGABRT, SIGKILL after stop_timeout 0.5 s" \
     "launch | stubborn: still running stop_timeout 0.5 s after its watchdog expired: SIGKILL" "$tmp/errn"
   expect_before "launch | stubborn: still running stop_timeout 0.5 s after its watchdog expired: SIGKILL" \
     "launch | stubborn killed by signal SIGKILL" "$tmp/errn"
   # No READY=1 within startup_timeout.
-  expect_before "launch | never_ready: not ready within startup_timeout 2.0 s: frozen or stuck; SIGABRT, SIGKILL after stop_timeout 0.5 s" \
+  expect_before "launch | never_ready: not ready within startup_timeout 4.0 s: frozen or stuck; SIGABRT, SIGKILL after stop_timeout 0.5 s" \
     "launch | never_ready killed by signal SIGABRT" "$tmp/errn"
   expect_line "launch | summary: hung restarted 1 time then stopped (exited 0), stubborn restarted 1 time then stopped (exited 0), never_ready restarted 1 time then stopped (exited 0), vehicle exited 0; exit status 0" "$tmp/errn"
   expect_no_line_matching "systemd-notify failed" "$tmp/errn"

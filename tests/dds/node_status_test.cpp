@@ -118,18 +118,19 @@ struct NotifySocket {
 };
 
 TEST(ServiceNotifier, SendsReadyThenAKeepAliveAtMostOncePerQuarterOfTheTimeout) {
+  // (The only timing it relies on: two calls in a row take less than a second.)
   NotifySocket socket;
   ASSERT_TRUE(socket.bound);
   ::setenv("NOTIFY_SOCKET", socket.path.c_str(), 1);
-  ::setenv("WATCHDOG_USEC", "400000", 1);
+  ::setenv("WATCHDOG_USEC", "4000000", 1);  // 4 s: a keep-alive at most once a second
   mw::ServiceNotifier notifier;  // (sd_notify reads NOTIFY_SOCKET at every call)
   ASSERT_TRUE(notifier.watchdog_enabled());
-  EXPECT_EQ(notifier.timeout(), std::chrono::microseconds(400000));
+  EXPECT_EQ(notifier.timeout(), std::chrono::microseconds(4000000));
   notifier.keep_alive();
   EXPECT_EQ(socket.next(), "READY=1\nWATCHDOG=1");
-  notifier.keep_alive();  // within 100 ms: nothing
+  notifier.keep_alive();  // within the second: nothing
   EXPECT_EQ(socket.next(), "");
-  std::this_thread::sleep_for(110ms);
+  std::this_thread::sleep_for(1100ms);
   notifier.keep_alive();
   EXPECT_EQ(socket.next(), "WATCHDOG=1");
   notifier.stopping();

@@ -490,7 +490,8 @@ TEST(SecurityErrors, AnIdentityDoesNotStartOnADomainItsPermissionsDoNotGrant) {
   const fs::path player = pki / "identities" / "player";
   EXPECT_EQ(participant_error(player), "--security " + player.string() + ": " + player.string() +
                                            "/permissions.p7s: domain 87 is not one this identity may join: it allows "
-                                           "100-119 (hov_pki verify DIR checks a whole PKI; hov_pki init DIR repairs it)");
+                                           "100-119 (a PKI's domains are set by hov_pki init DIR --domains LO-HI; use one "
+                                           "of them, or a PKI made for this domain)");
   std::string error;
   try {
     hov::mw::Participant participant(secured(110, player));

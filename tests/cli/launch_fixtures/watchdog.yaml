@@ -5,24 +5,24 @@
 name: watchdog_test
 scenario: scenario.yaml
 stop_timeout: 0.5
-startup_timeout: 2
+startup_timeout: 4
 components:
   - name: hung
     program: ./fake_node.sh
     args: [--name, hung, --behave, watched, --then, hang]
-    watchdog: 0.5
+    watchdog: 2
     restart: on-failure
     restart_delay: 0.05
   - name: stubborn
     program: ./fake_node.sh
     args: [--name, stubborn, --behave, watched, --then, stubborn]
-    watchdog: 0.5
+    watchdog: 2
     restart: on-failure
     restart_delay: 0.05
   - name: never_ready
     program: ./fake_node.sh
     args: [--name, never_ready, --behave, watched, --then, never]
-    watchdog: 0.5
+    watchdog: 2
     restart: on-failure
     restart_delay: 0.05
   - name: vehicle
