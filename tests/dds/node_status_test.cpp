@@ -90,7 +90,8 @@ TEST(NodeStatus, AStopPassedOnFromUpstreamFeedsTheNode) {
   }
   EXPECT_FALSE(allocator.starved());
   EXPECT_FALSE(vehicle.starved());
-  EXPECT_FALSE(mw::stop_requested());
+  // (Not mw::stop_requested(): it is the process's, and the test above sets it when the whole
+  // binary runs in one process.)
 }
 
 /// A datagram socket bound at a fresh path, as hov_launch makes one per watched component.
