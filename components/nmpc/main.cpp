@@ -51,11 +51,20 @@ int main(int argc, char** argv) {
                          scenario.control_period);
     ref::ReferencePreview preview;
 
-    mw::Input state_in(app, participant, status, mw::topic::state);
+    // The state and the health wake the loop: a fault is applied and acknowledged at once, as the
+    // allocator does. Without it the health waited for the next state, which in lockstep the
+    // vehicle holds back until the acknowledgement: after its ack timeout the NMPC stepped state k
+    // either with the old fault state or the new one, whichever 10 s wait ended first (a
+    // distributed run then differed from the in-process one at the fault's step).
+    mw::Wakeup wakeup;
+    mw::InputOptions state_options;
+    state_options.wakeup = &wakeup;
+    mw::Input state_in(app, participant, status, mw::topic::state, state_options);
     mw::Input reference_in(app, participant, status, mw::topic::reference);
     mw::Input estimate_in(app, participant, status, mw::topic::current_estimate);
     mw::Reader health_in(participant, mw::topic::thruster_health, mw::queue());
     health_in.accept_only_vehicle(app.vehicle_id());
+    health_in.set_wakeup(&wakeup);
     mw::Writer command_out(participant, mw::topic::thruster_command,
                                                            app.deadline());
     mw::Writer allocation_out(participant, mw::topic::allocation_status,
@@ -88,6 +97,7 @@ int main(int argc, char** argv) {
     std::uint64_t incarnation = 0;
 
     mw::TriggeredStage<msg::VehicleStatePubSubType> stage;
+    stage.wakeup = &wakeup;  // a fault is acted on at once, not at the next state
     stage.report = [&] {
       mw::report_inputs(status, state_in, reference_in, estimate_in, health_in);
       status.publish_if_due();

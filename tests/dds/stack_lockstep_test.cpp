@@ -33,6 +33,10 @@ void expect_stack_equals_in_process(const std::string& stack, const std::string&
   ASSERT_TRUE(launch.running());
   const int status = launch.wait_exit(600s);
   ASSERT_EQ(status, 0) << launch.err();
+  // Every fault was acknowledged by the stage that handles it before the vehicle's ack timeout
+  // (the NMPC stage served the health only at its next state, which the vehicle held back for the
+  // acknowledgement: 2 of 3 runs waited out the timeout, and one then differed at the fault's step).
+  EXPECT_EQ(launch.err().find("did not acknowledge the fault state in time"), std::string::npos) << launch.err();
 
   const hov::sim::Scenario scenario = hov::sim::Scenario::load(scenario_file);
   const std::string table = hov::test::in_process(scenario, dir / "in_process.csv");
