@@ -30,6 +30,10 @@ if(HOV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# The announcement flood of issue 21 (tests/support/spdp_flood.cpp): a test program in bin/, not installed.
+add_executable(hov_spdp_flood ${CMAKE_CURRENT_SOURCE_DIR}/support/spdp_flood.cpp)
+target_link_libraries(hov_spdp_flood PRIVATE CLI11::CLI11 Threads::Threads)
+
 # Tests that talk over Fast DDS: each test uses its own domain id (see the test files).
 # (Under ASan, one check is off for everything that links the middleware: common/middleware/dds.cpp.)
 set(HOV_DDS_TEST_ENV SKIP_DEFAULT_XML_FILE=1)
@@ -44,7 +48,7 @@ foreach(test_source ${HOV_DDS_TESTS})
   target_link_libraries(${test_name} PRIVATE hov_core hov_test_support)
   add_dependencies(${test_name} hov_allocator hov_vehicle hov_reference hov_observer hov_kinematics hov_dynamics
                    hov_monitor hov_launch hov_fault hov_topic hov_record hov_bag hov_latency hov_latency_probe hov_pingpong
-                   hov_pki_policy hov_fdi)
+                   hov_pki_policy hov_fdi hov_spdp_flood)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds ENVIRONMENT "${HOV_DDS_TEST_ENV}")
 endforeach()
 
@@ -57,6 +61,11 @@ set_tests_properties(mcap_recording_independent_reader PROPERTIES LABELS dds ENV
 # Test hosts (network namespaces) for multi-host runs (DDS domain 91; needs root).
 add_test(NAME test_hosts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hosts.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 91)
 set_tests_properties(test_hosts PROPERTIES LABELS cli ENVIRONMENT "${HOV_DDS_TEST_ENV}" TIMEOUT 120)
+
+# Host firewall rules (deploy/firewall/hov_nft.sh) against issue 21's flood on test hosts hovfw1-3
+# (10.77.82.0/24, DDS domain 82; needs root and nft).
+add_test(NAME firewall_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/firewall_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 82)
+set_tests_properties(firewall_rules PROPERTIES LABELS cli ENVIRONMENT "${HOV_DDS_TEST_ENV}" TIMEOUT 240)
 
 # Command-line behaviour of the scenario runner.
 add_test(NAME scenario_cli_errors

@@ -9,7 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglpk-dev libzstd-dev zlib1g-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  iproute2 openssl procps util-linux libxml2-utils
+  iproute2 nftables openssl procps util-linux libxml2-utils
   dpkg-dev systemd libsystemd-dev libssl-dev
   gnuplot-nox stress-ng chromium
   nlohmann-json3-dev libboost-math-dev

@@ -14,6 +14,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "core/config.hpp"
@@ -53,7 +54,6 @@ using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
 using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
 
 constexpr const char* kLoopback = "127.0.0.1";
-constexpr std::uint32_t kPeersPerHost = 32;
 constexpr const char* kDataSharingProperty = "hov.data_sharing";
 
 void load_profiles(const std::string& profiles_file) {
@@ -195,8 +195,56 @@ void apply_unicast_discovery(DomainParticipantQos& qos, const ParticipantOptions
   // A peer address is tried at the ports of participant ids 0..maxInitialPeersRange-1: room for
   // every process of a stack and its tools on one host.
   modify_udp_transports(qos, [](UDPv4TransportDescriptor& udp) {
-    udp.maxInitialPeersRange = std::max<std::uint32_t>(udp.maxInitialPeersRange, kPeersPerHost);
+    udp.maxInitialPeersRange = std::max<std::uint32_t>(udp.maxInitialPeersRange, static_cast<std::uint32_t>(kPeersPerHost));
   });
+}
+
+/// Whether `address` is in the /24 of one of `own` (Fast DDS 2.9 gives every listening UDPv4
+/// locator a mask of 24 bits: ExternalLocatorsProcessor::set_listening_locators).
+bool in_own_subnet(const std::string& address, const std::vector<std::string>& own) {
+  in_addr a{};
+  ::inet_pton(AF_INET, address.c_str(), &a);
+  return std::any_of(own.begin(), own.end(), [&](const std::string& mine) {
+    in_addr m{};
+    ::inet_pton(AF_INET, mine.c_str(), &m);
+    return (ntohl(a.s_addr) >> 8) == (ntohl(m.s_addr) >> 8);
+  });
+}
+
+/// What an announcement can make a participant keep or send (issue 21: a flood of copies of one
+/// secured announcement, each with a new GUID and its locators pointed at a third address, made
+/// every process keep a proxy, resend a handshake every 0.5 s and announce itself to each copy):
+///   - at most max_participants participants (see ParticipantOptions): PDP::add_participant_proxy_data
+///     drops the announcement of one more before it is authenticated or answered;
+///   - with security, remote locators outside the /24 of every address this participant binds
+///     (its --interface addresses or loopback; 127.0.0.1 always passes) are dropped as the
+///     announcement is read (wire_protocol.ignore_non_matching_locators), so nothing is sent to
+///     them. Only when every --peer is in one of those subnets: routed hosts keep Fast DDS's
+///     default, and the host firewall (deploy/firewall) stands in.
+/// The number of endpoints a participant may announce is bounded in the XML profiles
+/// (allocation total_readers / total_writers).
+void apply_resource_limits(DomainParticipantQos& qos, const ParticipantOptions& o) {
+  std::vector<std::string> own = o.interfaces;
+  if (own.empty()) own.push_back(kLoopback);
+  int maximum = o.max_participants;
+  if (maximum == 0 && !o.security_dir.empty()) {
+    std::size_t hosts = 1;
+    for (const auto& peer : o.peers) hosts += std::find(own.begin(), own.end(), peer) == own.end() ? 1 : 0;
+    maximum = std::min<int>(kMaxParticipants, kSecuredParticipantsPerHost * static_cast<int>(hosts));
+  }
+  if (maximum != 0) {
+    if (maximum < kMinParticipants || maximum > kMaxParticipants) {
+      throw MiddlewareError("--max-participants " + std::to_string(maximum) + ": expected " +
+                            std::to_string(kMinParticipants) + ".." + std::to_string(kMaxParticipants) +
+                            " (this participant and the others of the domain it may know)");
+    }
+    qos.allocation().participants = eprosima::fastrtps::ResourceLimitedContainerConfig(
+        0, static_cast<std::size_t>(maximum), 1);
+  }
+  if (!o.security_dir.empty()) {
+    qos.wire_protocol().ignore_non_matching_locators =
+        std::all_of(o.peers.begin(), o.peers.end(), [&](const std::string& peer) { return in_own_subnet(peer, own); });
+  }
 }
 
 }  // namespace
@@ -260,12 +308,13 @@ DomainParticipantQos participant_qos(const ParticipantOptions& o) {
   if (!o.discovery_servers.empty()) apply_discovery_servers(qos, o);
   if (!o.security_dir.empty()) apply_security(qos, o);
   if (o.discovery_servers.empty() && (!o.security_dir.empty() || !o.peers.empty())) apply_unicast_discovery(qos, o);
+  apply_resource_limits(qos, o);
   return qos;
 }
 
 Participant::Participant(int domain, const std::string& profiles_file, const std::string& participant_profile,
                          DomainParticipantListener* listener)
-    : Participant(ParticipantOptions{domain, profiles_file, participant_profile, {}, {}, {}, {}, {}}, listener) {}
+    : Participant(ParticipantOptions{domain, profiles_file, participant_profile, {}, {}, {}, {}, {}, 0}, listener) {}
 
 Participant::Participant(const ParticipantOptions& o, DomainParticipantListener* listener) : domain_(o.domain) {
   route_fastdds_log();  // Fast DDS's errors on stderr, named by program, from the profiles on
@@ -283,9 +332,33 @@ Participant::Participant(const ParticipantOptions& o, DomainParticipantListener*
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) throw MiddlewareError("cannot create publisher/subscriber");
+  if (qos.allocation().participants.maximum != std::numeric_limits<std::size_t>::max()) {
+    reannouncer_ = std::thread([this] { reannounce_periodically(); });
+  }
+}
+
+void Participant::reannounce_periodically() {
+  std::uint32_t count = 0;
+  std::unique_lock<std::mutex> lock(reannounce_mutex_);
+  while (!reannounce_wake_.wait_for(lock, std::chrono::seconds(kReannouncePeriodSeconds), [this] { return stopping_; })) {
+    DomainParticipantQos qos = participant_->get_qos();
+    ++count;
+    // "hov" and a counter: nothing reads it, it only makes the announcement a new sample.
+    qos.user_data().data_vec({'h', 'o', 'v', static_cast<unsigned char>(count >> 24), static_cast<unsigned char>(count >> 16),
+                              static_cast<unsigned char>(count >> 8), static_cast<unsigned char>(count)});
+    participant_->set_qos(qos);
+  }
 }
 
 Participant::~Participant() {
+  if (reannouncer_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(reannounce_mutex_);
+      stopping_ = true;
+    }
+    reannounce_wake_.notify_all();
+    reannouncer_.join();
+  }
   if (participant_ != nullptr) {
     participant_->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant_);

@@ -42,8 +42,10 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "middleware/participant_limits.hpp"
 #include "safety/source_guard.hpp"
 
 namespace hov::mw {
@@ -89,7 +91,14 @@ struct ParticipantOptions {
   /// participant_qos()), which is also on without peers when security is; this host's own
   /// addresses are always peers.
   std::vector<std::string> peers;
+  /// The most participants of the domain this one keeps, itself included (Fast DDS
+  /// allocation.participants.maximum): the announcement of one more is dropped before it costs a
+  /// proxy, a handshake or any traffic. 0: with security kSecuredParticipantsPerHost per host (this
+  /// one and each --peer), without it Fast DDS's default (no bound). hov_launch sizes it from the
+  /// stack file.
+  int max_participants = 0;
 };
+
 
 /// The DomainParticipantQos that `options` describes: the profile's QoS with the allow-list, the
 /// discovery servers and the security properties applied. Throws MiddlewareError naming the
@@ -155,6 +164,18 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+
+  /// With a bound on participants (ParticipantOptions::max_participants): a new announcement every
+  /// kReannouncePeriod. Fast DDS 2.9 reads a participant's announcement once per sequence number:
+  /// one that arrives while the receiver is full is dropped, and its periodic repeats (the same
+  /// sequence number) are ignored as duplicates, so a participant that joined during a flood was
+  /// never discovered by the flooded side (issue 21). A changed user data makes the next
+  /// announcement a new sample (RTPSParticipantImpl::update_attributes), read again everywhere.
+  void reannounce_periodically();
+  std::thread reannouncer_;
+  std::mutex reannounce_mutex_;
+  std::condition_variable reannounce_wake_;
+  bool stopping_ = false;
 };
 
 /// Fast DDS 2.9 can deliver samples of PubSubType by data sharing: bounded and not keyed.

@@ -22,6 +22,12 @@ void add_participant_options(CLI::App& app, ParticipantOptions& o) {
                  "always unicast with --security, and hov_launch then passes every host of the stack)")
       ->type_name("ADDR")
       ->allow_extra_args(false);
+  app.add_option("--max-participants", o.max_participants,
+                 "The most participants of the domain this one keeps, itself included: announcements beyond "
+                 "are dropped (default with --security " + std::to_string(kSecuredParticipantsPerHost) +
+                 " per host; hov_launch sizes it from the stack file)")
+      ->type_name("N")
+      ->check(CLI::Range(kMinParticipants, kMaxParticipants));
 }
 
 }  // namespace hov::mw

@@ -7,6 +7,7 @@
 //   --discovery-server IP:PORT  use these Discovery Servers instead of multicast (repeatable, id order)
 //   --security DIR              DDS Security identity directory (hov_pki init SECDIR → SECDIR/identities/NAME)
 //   --peer ADDR                 discovery by unicast to this host's address (always unicast with --security)
+//   --max-participants N        the most participants of the domain it keeps (default with --security 16 per host)
 // The domain stays each program's own --domain option.
 #include <CLI/CLI.hpp>
 

@@ -20,6 +20,14 @@
     <participant profile_name="hov_participant">
       <rtps>
         <name>hov</name>
+        <!-- Bounds on what one remote participant may announce (issue 21): at most 64 readers and
+             64 writers each (the widest program, the recorder, has one reader per topic, 10). One
+             more is not matched; a flood of endpoints cannot grow memory without bound. The number
+             of participants is set per program (--max-participants, sized by hov_launch). -->
+        <allocation>
+          <total_readers><initial>0</initial><maximum>64</maximum><increment>1</increment></total_readers>
+          <total_writers><initial>0</initial><maximum>64</maximum><increment>1</increment></total_writers>
+        </allocation>
         <userTransports><transport_id>hov_udp</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
@@ -41,6 +49,11 @@
     <participant profile_name="hov_participant_discovery_client">
       <rtps>
         <name>hov</name>
+        <!-- the endpoint bounds of hov_participant -->
+        <allocation>
+          <total_readers><initial>0</initial><maximum>64</maximum><increment>1</increment></total_readers>
+          <total_writers><initial>0</initial><maximum>64</maximum><increment>1</increment></total_writers>
+        </allocation>
         <builtin>
           <discovery_config>
             <discoveryProtocol>CLIENT</discoveryProtocol>

@@ -4,6 +4,7 @@
 #include <system_error>
 
 #include "core/config.hpp"
+#include "middleware/participant_limits.hpp"
 #include "placement.hpp"
 #include "reading.hpp"
 
@@ -23,6 +24,12 @@ void apply_security(Stack& stack, const std::optional<fs::path>& option) {
     stack.security_where = "--security";
   }
   if (!stack.security) return;
+  if (stack.max_participants() > mw::kMaxParticipants) {
+    throw ConfigError(stack.file.string() + ": with security each component keeps at most " +
+                      std::to_string(mw::kMaxParticipants) + " participants, and this stack needs " +
+                      std::to_string(stack.max_participants()) + " (its components plus spare_participants: "
+                      "lower spare_participants or split the stack across domains)");
+  }
   const fs::path& secdir = *stack.security;
   const std::string hint = "make it with: hov_pki init " + secdir.string();
   std::error_code ec;
@@ -63,6 +70,8 @@ std::vector<std::string> security_args(const Stack& stack, const ComponentSpec& 
     if (h.address && std::find(peers.begin(), peers.end(), *h.address) == peers.end()) peers.push_back(*h.address);
   }
   for (const auto& peer : peers) args.insert(args.end(), {"--peer", peer});
+  // A flood of announcements costs each process at most this many proxies (mw::ParticipantOptions).
+  args.insert(args.end(), {"--max-participants", std::to_string(stack.max_participants())});
   return args;
 }
 

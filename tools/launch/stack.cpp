@@ -122,6 +122,11 @@ const Host& Stack::host_of(const ComponentSpec& c) const {
   return host ? *host : hosts.front();  // load_stack() admits only known hosts
 }
 
+int Stack::max_participants() const {
+  const auto participants = std::count_if(components.begin(), components.end(), [](const ComponentSpec& c) { return !c.server; });
+  return static_cast<int>(participants) + spare_participants;
+}
+
 std::vector<std::string> Stack::program_command(const ComponentSpec& c) const {
   std::vector<std::string> argv;
   auto append = [&argv](const std::vector<std::string>& more) { argv.insert(argv.end(), more.begin(), more.end()); };
@@ -170,6 +175,7 @@ Stack load_stack(const fs::path& file) {
   s.stop_timeout = root.get_double("stop_timeout", 5.0, 0.0, 3600.0);
   s.finish_timeout = root.get_double("finish_timeout", 30.0, 0.0, 86400.0);
   s.startup_timeout = root.get_double("startup_timeout", 60.0, 1.0, 86400.0);
+  s.spare_participants = root.get_int("spare_participants", 4, 0, 80);
   s.hosts = read_hosts(root, raw);
   if (root.optional_child("security")) {  // "security:" alone is an error
     s.security = absolute_normal(root.get_path("security"));

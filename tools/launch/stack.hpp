@@ -96,6 +96,9 @@ struct Stack {
   double finish_timeout = 30.0;
   /// s from the start of a component with a `watchdog:` to its first keep-alive (READY=1).
   double startup_timeout = 60.0;
+  /// With security: participants of the domain beyond the stack's own that each component keeps
+  /// (tools, and restarted components whose old proxy has not expired). See max_participants().
+  int spare_participants = 4;
   std::vector<ComponentSpec> components;  ///< the discovery servers first, then the file's list
   std::string components_where;           ///< "file: components (line N)"
   std::vector<Host> hosts;                ///< hosts[0] is the implicit "local"; then the file's `hosts:`
@@ -110,6 +113,10 @@ struct Stack {
   const Host& host_of(const ComponentSpec& component) const;
   /// True when the file has a `hosts:` mapping (the dry run then says where each component runs).
   bool has_hosts() const { return hosts.size() > 1; }
+  /// With security, each component's --max-participants: the stack's components plus
+  /// spare_participants (tools; a restarted component is a new participant while its old proxy
+  /// lives out its lease). Each place left free is one a flood of forged announcements can take.
+  int max_participants() const;
   /// What runs on the component's host, with local paths and no ip netns / ssh wrapper (argv[0]
   /// is the resolved program path): the program, the node options (--scenario ... --log-level),
   /// --interface, --discovery-server..., --security, the `realtime:` options (--cpu, --fifo,
