@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "middleware/dds.hpp"
@@ -155,6 +156,45 @@ TEST(ParticipantOptions, SecurityMakesDiscoveryUnicastToTheOwnAddressesAndThePee
   plain.peers = {"127.0.0.1"};
   EXPECT_EQ(addresses(participant_qos(plain).wire_protocol().builtin.initialPeersList), "127.0.0.1 ");
   EXPECT_TRUE(participant_qos(ParticipantOptions{}).wire_protocol().builtin.initialPeersList.empty());
+  fs::remove_all(dir);
+}
+
+TEST(ParticipantOptions, SecuredParticipantsAreBoundedInParticipantsEndpointsAndRemoteLocators) {
+  const fs::path dir = fs::temp_directory_path() / ("hov_identity_limits_" + std::to_string(::getpid()));
+  make_identity(dir);
+  constexpr std::size_t unbounded = std::numeric_limits<std::size_t>::max();
+  // Without security and without a bound: Fast DDS's default, no bound on participants.
+  EXPECT_EQ(participant_qos(ParticipantOptions{}).allocation().participants.maximum, unbounded);
+  EXPECT_FALSE(participant_qos(ParticipantOptions{}).wire_protocol().ignore_non_matching_locators);
+  // The XML profile bounds what one participant may announce: 64 readers, 64 writers.
+  EXPECT_EQ(participant_qos(ParticipantOptions{}).allocation().readers.maximum, 64u);
+  EXPECT_EQ(participant_qos(ParticipantOptions{}).allocation().writers.maximum, 64u);
+
+  ParticipantOptions o;
+  o.security_dir = dir.string();
+  auto qos = participant_qos(o);
+  EXPECT_EQ(qos.allocation().participants.maximum, 16u);  // one host
+  EXPECT_TRUE(qos.wire_protocol().ignore_non_matching_locators);
+  o.interfaces = {"10.77.0.2"};
+  o.peers = {"10.77.0.1", "10.77.0.3"};
+  qos = participant_qos(o);
+  EXPECT_EQ(qos.allocation().participants.maximum, 48u);  // three hosts
+  EXPECT_TRUE(qos.wire_protocol().ignore_non_matching_locators);  // every peer in 10.77.0.0/24
+  o.peers = {"10.77.0.1", "10.78.0.3"};
+  // A routed peer (outside every /24 this participant binds) would lose its locators: Fast DDS's
+  // default then, and the host firewall stands in.
+  EXPECT_FALSE(participant_qos(o).wire_protocol().ignore_non_matching_locators);
+  o.max_participants = 11;  // as hov_launch sizes it
+  EXPECT_EQ(participant_qos(o).allocation().participants.maximum, 11u);
+  // Given without security, the bound applies too.
+  ParticipantOptions plain;
+  plain.max_participants = 5;
+  EXPECT_EQ(participant_qos(plain).allocation().participants.maximum, 5u);
+  for (int bad : {1, 91, -3}) {
+    plain.max_participants = bad;
+    EXPECT_NE(error_of(plain).find("--max-participants " + std::to_string(bad) + ": expected 2..90"), std::string::npos)
+        << error_of(plain);
+  }
   fs::remove_all(dir);
 }
 

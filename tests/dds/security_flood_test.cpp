@@ -10,8 +10,9 @@
 //   - no process crashes or is restarted, and the run ends normally;
 //   - no state is without thrust later than kRecoveryBound after the flood, and a legitimate
 //     participant that joins when the flood ends reads hov/state within kRecoveryBound.
-// And the limit itself, in effect: a participant allowed 3 participants knows 2 of its 3 peers.
-// Own DDS domain ids (72, 79).
+// And the limit itself, in effect: a participant allowed 3 participants knows 2 of its 3 peers; and
+// a participant refused while the receiver was full is discovered once there is room.
+// Own DDS domain ids (72, 79, 92).
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -81,6 +82,31 @@ TEST(SecurityFlood, AParticipantAllowedThreeParticipantsKnowsTwoOfItsThreePeers)
   std::this_thread::sleep_for(4s);  // more than an announcement period: the third peer was heard
   EXPECT_EQ(limited_seen.count(), 2u);
   EXPECT_EQ(open_seen.count(), 3u);
+  fs::remove_all(dir);
+}
+
+// Fast DDS 2.9 reads an announcement once per sequence number: a participant dropped while the
+// receiver was full was never discovered by it afterwards, its repeats ignored as duplicates (the
+// joiner of the flood test read nothing for 90 s). Now every bounded participant announces itself
+// as a new sample every kReannouncePeriodSeconds.
+TEST(SecurityFlood, AParticipantRefusedWhileTheReceiverWasFullIsDiscoveredOnceThereIsRoom) {
+  const int domain = 92;
+  const auto dir = hov::test::temp_dir("flood_room");
+  const fs::path identity = make_pki(dir / "pki") / "identities" / "topic_tool";
+  DiscoveryCount receiver_seen;
+  hov::mw::Participant receiver(secured(domain, identity, 2), &receiver_seen);  // itself and one other
+  auto first = std::make_unique<hov::mw::Participant>(secured(domain, identity));
+  ASSERT_TRUE(hov::test::eventually([&] { return receiver_seen.count() == 1; }, 30s));
+  hov::mw::Participant late(secured(domain, identity));  // refused: the receiver is full
+  std::this_thread::sleep_for(4s);
+  ASSERT_EQ(receiver_seen.count(), 1u);
+  first.reset();  // leaves cleanly: its place is free at once
+  const auto freed = std::chrono::steady_clock::now();
+  ASSERT_TRUE(hov::test::eventually([&] { return receiver_seen.count() == 2; }, 30s))
+      << "the late participant was never discovered";
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - freed).count();
+  std::printf("discovered %.1f s after a place was freed\n", took);
+  HOV_EXPECT_REAL_TIME(took < hov::mw::kReannouncePeriodSeconds + 5);
   fs::remove_all(dir);
 }
 

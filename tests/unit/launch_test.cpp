@@ -297,7 +297,7 @@ TEST(LaunchStackErrors, TopLevelMistakesNameTheFileTheKeyAndTheLine) {
           {"missing components", head, "components (line 1): missing required key"},
           {"unknown key", head + "domian: 3\ncomponents:\n" + kTwoComponents,
            "domian (line 3): unknown key; known keys here: components, discovery, domain, finish_timeout, hosts, "
-           "log_level, mode, name, scenario, security, startup_timeout, stop_timeout, vehicle_id"},
+           "log_level, mode, name, scenario, security, spare_participants, startup_timeout, stop_timeout, vehicle_id"},
           {"bad mode", head + "mode: fast\ncomponents:\n" + kTwoComponents,
            "mode (line 3): unknown value 'fast'; expected one of: lockstep, realtime"},
           {"missing scenario file", "name: x\nscenario: nope.yaml\ncomponents:\n" + std::string(kTwoComponents),
@@ -1016,9 +1016,12 @@ TEST(LaunchSecurity, EveryNodeGetsItsIdentityAndEveryHostAddressAsPeer) {
   EXPECT_EQ(error_of([&] { hov::launch::apply_security(s, std::nullopt); }), "no error");  // spare is not checked
   const Args program = concat({{dir.str("fake_node.sh"), "--scenario", dir.str("scenario.yaml")}, kDefaultNodeOptions,
                                {"--interface", "127.0.0.1", "--discovery-server", "127.0.0.1:11811"}});
+  // --max-participants: the stack's three components (a disabled one too: it may run elsewhere)
+  // and the default four spare places (issue 21: a flood of announcements takes only those).
   EXPECT_EQ(s.command(component(s, "vehicle")),
-            concat({program, {"--security", dir.str("sec/identities/vehicle"), "--name", "vehicle"}}));
-  EXPECT_EQ(s.command(component(s, "ctl")), concat({program, {"--security", dir.str("sec/identities/ctl_id")}}));
+            concat({program, {"--security", dir.str("sec/identities/vehicle"), "--max-participants", "7", "--name", "vehicle"}}));
+  EXPECT_EQ(s.command(component(s, "ctl")),
+            concat({program, {"--security", dir.str("sec/identities/ctl_id"), "--max-participants", "7"}}));
   EXPECT_EQ(s.command(component(s, "discovery_server_0")),
             (Args{dir.str("bin/fast-discovery-server"), "-i", "0", "-l", "127.0.0.1", "-p", "11811"}));
   // Peers: every host's address once, in host order (hosts without address add none).
@@ -1027,7 +1030,8 @@ TEST(LaunchSecurity, EveryNodeGetsItsIdentityAndEveryHostAddressAsPeer) {
                                "  c: {netns: n3, address: 10.77.0.2}\n  d: {address: 10.77.0.1}\n"
                                "components:\n  - {name: vehicle, host: c, program: ./fake_node.sh}\n");
   EXPECT_EQ(hov::launch::security_args(m, m.components[0]),
-            (Args{"--security", dir.str("sec/identities/vehicle"), "--peer", "10.77.0.1", "--peer", "10.77.0.2"}));
+            (Args{"--security", dir.str("sec/identities/vehicle"), "--peer", "10.77.0.1", "--peer", "10.77.0.2",
+                  "--max-participants", "5"}));
   EXPECT_EQ(hov::launch::interface_args(m, m.components[0]), (Args{"--interface", "10.77.0.2"}));
   // With hosts, a secured component's host needs an address (it would bind every interface).
   fs::create_directories(dir.path("sec/identities/monitor"));
@@ -1054,6 +1058,33 @@ TEST(LaunchSecurity, EveryNodeGetsItsIdentityAndEveryHostAddressAsPeer) {
   EXPECT_TRUE(hov::launch::interface_args(off, off.components[0]).empty());
 }
 
+TEST(LaunchSecurity, SpareParticipantsSizeEachComponentsBoundOnParticipants) {
+  LaunchDir dir;
+  fs::create_directories(dir.path("sec/identities/a"));
+  fs::create_directories(dir.path("sec/identities/b"));
+  const std::string head = "name: x\nscenario: scenario.yaml\nsecurity: sec\n";
+  const std::string two = "components:\n  - {name: a, program: ./fake_node.sh}\n  - {name: b, program: ./fake_node.sh}\n";
+  Stack s = dir.load("s.yaml", head + "spare_participants: 10\n" + two);
+  EXPECT_EQ(s.spare_participants, 10);
+  EXPECT_EQ(s.max_participants(), 12);
+  EXPECT_EQ(hov::launch::security_args(s, s.components[0]),
+            (Args{"--security", dir.str("sec/identities/a"), "--max-participants", "12"}));
+  expect_errors(dir, {{"spare_participants -1", head + "spare_participants: -1\n" + two,
+                       "spare_participants (line 4): value -1 out of range [0, 80]"},
+                      {"spare_participants 81", head + "spare_participants: 81\n" + two,
+                       "spare_participants (line 4): value 81 out of range [0, 80]"}});
+  // More than a participant can keep (90): an error naming the file, not a refused start.
+  Stack big = dir.load("big.yaml", head + "spare_participants: 80\ncomponents:\n" + [] {
+    std::string list;
+    for (int i = 0; i < 11; ++i) list += "  - {name: a" + std::to_string(i) + ", program: ./fake_node.sh, identity: a}\n";
+    return list;
+  }());
+  EXPECT_EQ(error_of([&] { hov::launch::apply_security(big, std::nullopt); }),
+            dir.str("big.yaml") + ": with security each component keeps at most 90 participants, and this stack needs 91 "
+                                  "(its components plus spare_participants: lower spare_participants or split the stack "
+                                  "across domains)");
+}
+
 TEST(LaunchSecurity, TheSecurityOptionOverridesTheFileAndSwitchesSecurityOn) {
   // --security DIR (relative to the working directory) replaces the file's SECDIR, or switches
   // security on for a stack without it; errors then name --security.
@@ -1064,7 +1095,7 @@ TEST(LaunchSecurity, TheSecurityOptionOverridesTheFileAndSwitchesSecurityOn) {
   hov::launch::apply_security(s, dir.path("other"));
   EXPECT_EQ(s.security, dir.path("other"));
   EXPECT_EQ(s.security_where, "--security");
-  EXPECT_EQ(hov::launch::security_args(s, s.components[1]), (Args{"--security", dir.str("other/identities/b")}));
+  EXPECT_EQ(hov::launch::security_args(s, s.components[1]), (Args{"--security", dir.str("other/identities/b"), "--max-participants", "6"}));
   Stack r = dir.load("r.yaml", "name: x\nscenario: scenario.yaml\ncomponents:\n" + std::string(kTwoComponents));
   const std::string relative = "hov_launch_unit_no_such_secdir";
   const std::string absolute = (fs::current_path() / relative).string();
