@@ -40,9 +40,11 @@ on 1 "$bin/hov_reference" --scenario "$root/deploy/scenarios/a_qpso_mpc_hybrid.y
 wait "$capture" || fail "no announcement captured: $(cat "$work/capture.out") $(tail -3 "$work/reference.log")"
 cat "$work/capture.out"
 
-flood() {  # prints the victim's packet count; the flood's lines go to $work/flood_$1.out
+flood() {  # FLOOD_NAME SEED VICTIM_PORT: prints the victim's packet count; the flood's lines go to $work/flood_NAME.out
+  # (each flood its own victim port: the copies of an earlier one are answered until their lease
+  # of 20 s runs out, at the earlier port)
   on 3 "$bin/hov_spdp_flood" flood --in "$work/announcement.bin" --domain "$domain" --target "$subnet.1" --ports all \
-    --victim "$subnet.3:40$domain" --rate 100 --count 300 --listen 5 --seed "$2" >"$work/flood_$1.out" 2>/dev/null ||
+    --victim "$subnet.3:$3" --rate 100 --count 300 --listen 5 --seed "$2" >"$work/flood_$1.out" 2>/dev/null ||
     fail "flood $1: $(cat "$work/flood_$1.out")"
   sed -n 's/^victim \([0-9]*\) packets.*/\1/p' "$work/flood_$1.out"
 }
@@ -52,14 +54,13 @@ topic_list() {
 }
 
 # 1. No rules: host 1 answers the copies (handshake requests, announcements) at host 3.
-open_packets="$(flood open 1)"
+open_packets="$(flood open 1 41001)"
 echo "without the rules: host 3 got $open_packets packets for 300 copies ($(head -1 "$work/flood_open.out"))"
 [ "${open_packets:-0}" -gt 0 ] || fail "without the rules nothing came back: the flood did not reach host 1"
 
 # 2. The rules on host 1 (the deployment: hosts 1 and 2): nothing comes back, the copies are dropped.
 on 1 "$nft_rules" apply --domain "$domain" --allow "$subnet.1" --allow "$subnet.2" >/dev/null || fail "apply"
-sleep 21  # the copies of step 1 outlive their lease (20 s) on host 1
-walled_packets="$(flood walled 2)"
+walled_packets="$(flood walled 2 41002)"
 dropped="$(on 1 nft list table inet "hov_dds_$domain" | sed -n 's/.*counter packets \([0-9]*\) .*outside the deployment.*/\1/p')"
 echo "with the rules: host 3 got $walled_packets packets, host 1 dropped $dropped datagrams of domain $domain"
 [ "$walled_packets" = 0 ] || fail "with the rules host 3 still got $walled_packets packets"
@@ -70,9 +71,8 @@ grep -qE "^hov/reference +hov::msg::Reference +1 " <<<"$out" || fail "host 2 did
 # 3. --user: the stack's UDP goes only to the deployment (a copy sent from an allowed address still
 # cannot reflect traffic at host 3). Host 2 is allowed in; the copies point at host 3.
 on 1 "$nft_rules" apply --domain "$domain" --allow "$subnet.1" --allow "$subnet.2" --user root >/dev/null || fail "apply --user"
-sleep 21
 on 2 "$bin/hov_spdp_flood" flood --in "$work/announcement.bin" --domain "$domain" --target "$subnet.1" --ports all \
-  --victim "$subnet.3:40$domain" --rate 100 --count 300 >/dev/null 2>&1 || fail "flood from host 2"
+  --victim "$subnet.3:41003" --rate 100 --count 300 >/dev/null 2>&1 || fail "flood from host 2"
 sleep 3
 reflected="$(on 1 nft list table inet "hov_dds_$domain" | sed -n 's/.*counter packets \([0-9]*\) .*stack UDP to outside.*/\1/p')"
 echo "with --user: host 1 dropped $reflected datagrams its programs sent outside the deployment"

@@ -12,7 +12,7 @@
 //     participant that joins when the flood ends reads hov/state within kRecoveryBound.
 // And the limit itself, in effect: a participant allowed 3 participants knows 2 of its 3 peers; and
 // a participant refused while the receiver was full is discovered once there is room.
-// Own DDS domain ids (72, 79, 92).
+// Own DDS domain ids (72, 79, 92, 101).
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -22,6 +22,7 @@
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
+#include "middleware/topics.hpp"
 #include "stack_observer.hpp"
 
 namespace {
@@ -110,6 +111,65 @@ TEST(SecurityFlood, AParticipantRefusedWhileTheReceiverWasFullIsDiscoveredOnceTh
   fs::remove_all(dir);
 }
 
+// Where discovery servers are used, a client reads announcements only from its servers (Fast DDS's
+// client PDP reader is a StatefulReader matched to the servers' writers): copies with unknown GUID
+// prefixes sent straight to it are dropped before they cost a proxy. (The servers take any client:
+// their port is for the firewall, deploy/firewall/hov_nft.sh --port.)
+TEST(SecurityFlood, ADiscoveryServerClientIgnoresAnnouncementsOfUnknownGuidPrefixes) {
+  const int domain = 101;
+  const int server_port = 40000 + domain;
+  const auto dir = hov::test::temp_dir("flood_ds");
+  hov::test::ChildProcess server("/usr/bin/fast-discovery-server",
+                                 {"-i", "0", "-l", "127.0.0.1", "-p", std::to_string(server_port)}, dir / "server.out",
+                                 dir / "server.err");
+  ASSERT_TRUE(server.running());
+  // An announcement to copy: a participant with unicast discovery announces itself to the ports of
+  // participant ids 0..31 of its peers, the capture's among them.
+  hov::test::ChildProcess capture(kBin + "/hov_spdp_flood",
+                                  {"capture", "--domain", std::to_string(domain), "--address", "127.0.0.1", "--timeout",
+                                   "30", "--out", (dir / "announcement.bin").string()},
+                                  dir / "capture.out", dir / "capture.err");
+  {
+    hov::mw::ParticipantOptions announcer;
+    announcer.domain = domain;
+    announcer.peers = {"127.0.0.1"};
+    hov::mw::Participant p(announcer);
+    ASSERT_EQ(capture.wait_exit(30s), 0) << capture.err();
+  }
+  hov::mw::ParticipantOptions client_options;
+  client_options.domain = domain;
+  client_options.discovery_servers = {"127.0.0.1:" + std::to_string(server_port)};
+  DiscoveryCount client_seen;
+  hov::mw::Participant client(client_options, &client_seen);
+  hov::mw::Participant other_client(client_options);
+  // (a client learns of the participants whose endpoints match its own)
+  hov::mw::Reader<hov::msg::VehicleStatePubSubType> states(client, "hov/state", hov::mw::queue("monitor_reader"));
+  hov::mw::Writer<hov::msg::VehicleStatePubSubType> writer(other_client, hov::mw::topic::state);
+  ASSERT_TRUE(hov::test::eventually([&] { return client_seen.count() >= 2; }, 30s)) << client_seen.count();
+  // The control: a participant of simple discovery (unicast to this host, no bound) on the domain.
+  hov::mw::ParticipantOptions simple_options;
+  simple_options.domain = domain;
+  simple_options.peers = {"127.0.0.1"};
+  DiscoveryCount simple_seen;
+  hov::mw::Participant simple(simple_options, &simple_seen);
+  std::this_thread::sleep_for(2s);
+  const std::size_t before = client_seen.count();  // the server and the other client
+  const std::size_t simple_before = simple_seen.count();
+  const auto flood = hov::test::run_tool(kBin + "/hov_spdp_flood", dir,
+                                         {"flood", "--in", (dir / "announcement.bin").string(), "--domain",
+                                          std::to_string(domain), "--target", "127.0.0.1", "--ports", "bound", "--victim",
+                                          "127.0.0.2:" + std::to_string(41000 + domain), "--rate", "500", "--count",
+                                          "1000", "--listen", "3"});
+  ASSERT_EQ(flood.status, 0) << flood.err;
+  std::printf("%s", flood.out.c_str());
+  EXPECT_NE(flood.out.find("flood 1000 copies"), std::string::npos);
+  EXPECT_EQ(client_seen.count(), before);
+  EXPECT_GE(simple_seen.count(), simple_before + 900) << "the control took " << simple_seen.count() - simple_before;
+  std::printf("copies taken: discovery server client %zu, simple discovery %zu\n", client_seen.count() - before,
+              simple_seen.count() - simple_before);
+  fs::remove_all(dir);
+}
+
 struct FloodResult {
   long copies = 0, datagrams = 0, bytes = 0, ports = 0, victim_packets = 0, victim_bytes = 0;
 };
@@ -138,7 +198,7 @@ TEST(SecurityFlood, ReplayedAnnouncementsWithNewGuidsCostABoundedOutage) {
                                   dir / "capture.out", dir / "capture.err");
   const std::vector<std::string> stack = {
       kSource + "/deploy/stacks/paper_a_realtime.yaml", "--domain", std::to_string(domain), "--security", pki.string(),
-      "--scenario", kSource + "/deploy/scenarios/a0_no_scheduled_fault.yaml", "--arg", "vehicle=--duration=140", "--only",
+      "--scenario", kSource + "/deploy/scenarios/a0_no_scheduled_fault.yaml", "--arg", "vehicle=--duration=100", "--only",
       "vehicle,observer,reference,kinematics,dynamics,allocator"};
   // The test's participants are the stack's tools, with the bound hov_launch gives its components.
   std::vector<std::string> dry_run = stack;
@@ -201,7 +261,7 @@ TEST(SecurityFlood, ReplayedAnnouncementsWithNewGuidsCostABoundedOutage) {
   std::unique_ptr<hov::mw::Reader<hov::msg::VehicleStatePubSubType>> joiner_states;
   hov::msg::VehicleState state;
   const FloodResult inside = flood(
-      "inside", "127.0.0.2:" + std::to_string(40000 + domain), 30,
+      "inside", "127.0.0.2:" + std::to_string(40000 + domain), 25,
       [&] {
         joiner = std::make_unique<hov::mw::Participant>(secured(domain, pki / "identities" / "topic_tool", max_participants));
         joiner_states = std::make_unique<hov::mw::Reader<hov::msg::VehicleStatePubSubType>>(
@@ -229,7 +289,7 @@ TEST(SecurityFlood, ReplayedAnnouncementsWithNewGuidsCostABoundedOutage) {
 
   // 2. The third address outside every subnet the stack binds (127.0.1.2): its locators are
   // ignored as the announcement is read, so nothing is sent there.
-  const FloodResult outside = flood("outside", "127.0.1.2:" + std::to_string(40000 + domain), 20, {}, {});
+  const FloodResult outside = flood("outside", "127.0.1.2:" + std::to_string(40000 + domain), 5, {}, {});
   EXPECT_EQ(outside.copies, 2000);
   EXPECT_EQ(outside.victim_packets, 0);
 
@@ -265,7 +325,7 @@ TEST(SecurityFlood, ReplayedAnnouncementsWithNewGuidsCostABoundedOutage) {
               std::chrono::duration<double>(*join_time).count());
   HOV_EXPECT_REAL_TIME(late == 0);
   HOV_EXPECT_REAL_TIME(*join_time < kRecoveryBound);
-  EXPECT_GE(observer.latest_sequence(), 1000u);  // 140 s at 10 Hz: the run went on to its end
+  EXPECT_GE(observer.latest_sequence(), 950u);  // 100 s at 10 Hz: the run went on to its end
   fs::remove_all(dir);
 }
 

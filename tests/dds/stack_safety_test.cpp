@@ -18,6 +18,8 @@
 // The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 71, 73-76, 86, 189.
 #include <gtest/gtest.h>
 
+#include <regex>
+
 #include <cmath>
 #include <thread>
 
@@ -255,7 +257,10 @@ TEST(StackSafety, FrozenStagesAreRestartedByTheirWatchdogAndStarvedOnesByThemsel
   const auto frozen_observer = stack.freeze_until_restarted("observer");
   expect_safe_and_recovered(stack, frozen_observer, msg::STAGE_KINEMATICS, msg::TRACE_CURRENT_ESTIMATE);
   log = stack.log();
-  EXPECT_NE(log.find("starved of its inputs for 2.5"), std::string::npos) << log;
+  // It exits once starved for --starved-exit (2.5 s), never before; the log gives the time measured.
+  std::smatch starved;
+  ASSERT_TRUE(std::regex_search(log, starved, std::regex(R"(starved of its inputs for ([0-9.]+) s)"))) << log;
+  EXPECT_GE(std::stod(starved[1]), 2.5) << starved[0];
   EXPECT_NE(log.find("(first: hov/current_estimate): exiting with status 3 to be restarted (--starved-exit)"), std::string::npos)
       << log;
   EXPECT_NE(log.find("kinematics exited with status 3"), std::string::npos) << log;
