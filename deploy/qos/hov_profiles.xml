@@ -20,10 +20,11 @@
     <participant profile_name="hov_participant">
       <rtps>
         <name>hov</name>
-        <!-- Bounds on what one remote participant may announce (issue 21): at most 64 readers and
-             64 writers each (the widest program, the recorder, has one reader per topic, 10). One
-             more is not matched; a flood of endpoints cannot grow memory without bound. The number
-             of participants is set per program (--max-participants, sized by hov_launch). -->
+        <!-- Bounds on the endpoints participants may announce (issue 21): 64 readers and 64
+             writers per participant (the widest program, the recorder, has one reader per topic,
+             10). Fast DDS 2.9 enforces them on the total, 64 x the participants it keeps (its
+             proxy pools), so they bound memory where the participants are bounded: every secured
+             program (--max-participants, sized by hov_launch). One more is not matched. -->
         <allocation>
           <total_readers><initial>0</initial><maximum>64</maximum><increment>1</increment></total_readers>
           <total_writers><initial>0</initial><maximum>64</maximum><increment>1</increment></total_writers>

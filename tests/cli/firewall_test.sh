@@ -65,8 +65,14 @@ dropped="$(on 1 nft list table inet "hov_dds_$domain" | sed -n 's/.*counter pack
 echo "with the rules: host 3 got $walled_packets packets, host 1 dropped $dropped datagrams of domain $domain"
 [ "$walled_packets" = 0 ] || fail "with the rules host 3 still got $walled_packets packets"
 [ "${dropped:-0}" -ge 9600 ] || fail "the input rule dropped ${dropped:-0} datagrams, expected the 300 copies x 32 ports"
-out="$(topic_list)"
-grep -qE "^hov/reference +hov::msg::Reference +1 " <<<"$out" || fail "host 2 did not discover host 1's writer with the rules on: $out"
+# The deployment still discovers itself: a new tool on host 2 finds host 1's writer once the copies
+# of step 1 (which took host 1's free places before the rules) have outlived their lease (20 s)
+# and the tool's re-announcement (every 5 s) is read: within 30 s, as docs/DEPLOYMENT.md states.
+start=$SECONDS
+until out="$(topic_list)"; grep -qE "^hov/reference +hov::msg::Reference +1 " <<<"$out"; do
+  [ $((SECONDS - start)) -lt 40 ] || fail "host 2 did not discover host 1's writer with the rules on within 40 s: $out"
+done
+echo "with the rules: host 2's tool discovered host 1's writer within $((SECONDS - start)) s of starting to look"
 
 # 3. --user: the stack's UDP goes only to the deployment (a copy sent from an allowed address still
 # cannot reflect traffic at host 3). Host 2 is allowed in; the copies point at host 3.
