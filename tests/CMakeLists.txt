@@ -32,7 +32,7 @@ endif()
 
 # The announcement flood of issue 21 (tests/support/spdp_flood.cpp): a test program in bin/, not installed.
 add_executable(hov_spdp_flood ${CMAKE_CURRENT_SOURCE_DIR}/support/spdp_flood.cpp)
-target_link_libraries(hov_spdp_flood PRIVATE CLI11::CLI11 Threads::Threads)
+target_link_libraries(hov_spdp_flood PRIVATE hov_core CLI11::CLI11 Threads::Threads)  # hov_core: middleware/participant_limits.hpp
 
 # Tests that talk over Fast DDS: each test uses its own domain id (see the test files).
 # (Under ASan, one check is off for everything that links the middleware: common/middleware/dds.cpp.)

@@ -23,6 +23,7 @@
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
 #include "middleware/topics.hpp"
+#include "security_support.hpp"
 #include "stack_observer.hpp"
 
 namespace {
@@ -36,18 +37,8 @@ const std::string kBin = HOV_BIN_DIR;
 constexpr double kAmplificationBound = 2.0;  // bytes to the third address / bytes of the flood
 constexpr auto kRecoveryBound = 30s;         // the lease of an announcement (20 s) and a handshake
 
-fs::path make_pki(const fs::path& dir) {
-  EXPECT_EQ(hov::test::run_quietly(kBin + "/hov_pki init " + dir.string()), 0);
-  return dir;
-}
-
-hov::mw::ParticipantOptions secured(int domain, const fs::path& identity, int max_participants = 0) {
-  hov::mw::ParticipantOptions options;
-  options.domain = domain;
-  options.security_dir = identity.string();
-  options.max_participants = max_participants;
-  return options;
-}
+using hov::test::make_pki;
+using hov::test::secured;
 
 /// The participants a participant was told of (DISCOVERED), by GUID prefix.
 class DiscoveryCount : public eprosima::fastdds::dds::DomainParticipantListener {

@@ -30,6 +30,7 @@
 #include "middleware/fastdds_log.hpp"
 #include "middleware/identity_check.hpp"
 #include "middleware/topics.hpp"
+#include "security_support.hpp"
 #include "stack_observer.hpp"
 
 namespace {
@@ -42,11 +43,8 @@ const std::string kScenarioA = kSource + "/deploy/scenarios/a_qpso_mpc_hybrid.ya
 
 using hov::test::run_quietly;
 
-/// A deployment's PKI in a temporary directory (hov_pki init with the project's policy, and `options`).
-fs::path make_pki(const fs::path& dir, const std::string& options = "") {
-  EXPECT_EQ(run_quietly(kBin + "/hov_pki init " + dir.string() + " " + options), 0);
-  return dir;
-}
+using hov::test::make_pki;
+using hov::test::secured;
 
 /// The local IPv4 addresses of the UDP sockets of process `pid` ("127.0.0.1:7410", ...), from
 /// /proc/PID/fd and /proc/PID/net/udp.
@@ -102,13 +100,6 @@ bool lockstep_did_not_form(hov::test::ChildProcess& launch, std::string* symptom
     std::this_thread::sleep_for(100ms);
   }
   return false;
-}
-
-hov::mw::ParticipantOptions secured(int domain, const fs::path& identity) {
-  hov::mw::ParticipantOptions options;
-  options.domain = domain;
-  options.security_dir = identity.string();  // empty: no security
-  return options;
 }
 
 TEST(Security, SecuredLockstepAEqualsTheInProcessRun) {

@@ -41,10 +41,12 @@
 #include <thread>
 #include <vector>
 
+#include "middleware/participant_limits.hpp"
+
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
-constexpr int kPeersPerHost = 32;
+using hov::mw::kPeersPerHost;  // the participant ids a stack's participants announce themselves to
 
 int metatraffic_port(int domain, int id) { return 7400 + 250 * domain + 10 + 2 * id; }
 
