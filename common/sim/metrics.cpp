@@ -1,0 +1,250 @@
+#include "sim/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "core/latency_stats.hpp"
+#include "sim/closed_loop.hpp"
+
+namespace hov::sim {
+
+TimingSummary TimingSummary::of(std::vector<double> seconds) {
+  TimingSummary s;
+  if (seconds.empty()) return s;
+  std::sort(seconds.begin(), seconds.end());
+  double sum = 0;
+  for (double v : seconds) sum += v;
+  s.mean_us = sum / seconds.size() * 1e6;
+  s.p50_us = nearest_rank(seconds, 50.0) * 1e6;  // the latency tool's percentiles (core/latency_stats.hpp)
+  s.p99_us = nearest_rank(seconds, 99.0) * 1e6;
+  s.max_us = seconds.back() * 1e6;
+  return s;
+}
+
+void MetricsAccumulator::Sums::add(double p, double h) {
+  sq_pos += p * p;
+  max_pos = std::max(max_pos, p);
+  sq_head += h * h;
+  max_head = std::max(max_head, std::abs(h));
+  ++n;
+}
+
+ErrorSummary MetricsAccumulator::Sums::summary() const {
+  ErrorSummary e;
+  e.samples = n;
+  if (n == 0) return e;
+  e.rms_position = std::sqrt(sq_pos / n);
+  e.max_position = max_pos;
+  e.rms_heading = std::sqrt(sq_head / n);
+  e.max_heading = max_head;
+  return e;
+}
+
+MetricsAccumulator::MetricsAccumulator(const Scenario& scenario)
+    : scenario_(scenario), windows_(scenario.settle_windows.size()), dt_(scenario.control_period) {
+  if (scenario.controller != ControllerType::kCascade) return;
+  vehicle::HydrodynamicModel truth, nominal;
+  truth.configure(scenario.vehicle);
+  nominal.configure(scenario.nominal_vehicle());
+  for (int i = 0; i < truth.num_parameters(); ++i) {
+    parameters_.push_back({truth.parameter_name(i), 0.0, truth.parameters()(i), nominal.parameters()(i), nominal.parameters()(i)});
+  }
+  steps_at_bound_.assign(parameters_.size(), 0);
+}
+
+void MetricsAccumulator::add(const StepRecord& r) {
+  const double p = r.position_error, h = r.heading_error;
+  whole_.add(p, h);
+  const double fault_time = scenario_.first_fault_time();
+  if (fault_time < 0 || r.time < fault_time - 1e-9) {
+    before_.add(p, h);
+  } else {
+    after_.add(p, h);
+    last_sample_outside_band_ = p >= 0.1;
+    if (last_sample_outside_band_) last_time_outside_band_ = r.time;
+  }
+  for (std::size_t i = 0; i < windows_.size(); ++i) {
+    const TimeWindow& w = scenario_.settle_windows[i];
+    if (r.time >= w.start - 1e-9 && r.time < w.end - 1e-9) windows_[i].add(p, h);
+  }
+  metrics_.max_thrust = std::max(metrics_.max_thrust, r.thrust_inf_norm);
+  if (r.thrust_inf_norm > 1.0 + 1e-9) metrics_.time_thrust_above_one += dt_;
+  const auto& k = scenario_.kinematics;
+  bool command_outside = false, speed_outside = false;
+  for (int d = 0; d < 4; ++d) {
+    const double tol = 1e-9;
+    if (r.speed_command(d) < k.speed_min(d) - tol || r.speed_command(d) > k.speed_max(d) + tol) command_outside = true;
+    if (r.speed_through_water(d) < k.speed_min(d) - tol || r.speed_through_water(d) > k.speed_max(d) + tol) {
+      speed_outside = true;
+    }
+  }
+  metrics_.commanded_speed_violations += command_outside ? 1 : 0;
+  metrics_.speed_violations += speed_outside ? 1 : 0;
+  // The speed's change over the period against the kinematics MPC's increment limits (eq. 16):
+  // what the NMPC baseline, which has no such constraint, does with its freedom.
+  if (have_previous_speed_) {
+    bool change_outside = false;
+    for (int d = 0; d < 4; ++d) {
+      const double change = std::abs(r.speed_through_water(d) - previous_speed_(d));
+      if (change > k.increment_max(d) + 1e-9) change_outside = true;
+      metrics_.max_speed_change(d) = std::max(metrics_.max_speed_change(d), change);
+      if (k.increment_max(d) > 0.0) {
+        metrics_.max_speed_change_ratio = std::max(metrics_.max_speed_change_ratio, change / k.increment_max(d));
+      }
+    }
+    metrics_.speed_change_violations += change_outside ? 1 : 0;
+  }
+  previous_speed_ = r.speed_through_water;
+  have_previous_speed_ = true;
+  if (!parameters_.empty() && static_cast<std::size_t>(r.parameters.size()) == parameters_.size()) {
+    for (std::size_t i = 0; i < parameters_.size(); ++i) {
+      parameters_[i].final = r.parameters(static_cast<int>(i));
+      steps_at_bound_[i] += r.parameters_at_bound[i] ? 1 : 0;
+    }
+    steps_any_at_bound_ += r.parameters_at_bound.any() ? 1 : 0;
+    ++parameter_steps_;
+  }
+  metrics_.reallocations += r.reallocated ? 1 : 0;
+  metrics_.max_unallocated = std::max(metrics_.max_unallocated, r.unallocated_norm);
+  metrics_.kinematics_solver_failures += r.kinematics_solver_ok ? 0 : 1;
+  metrics_.allocator_fallbacks = r.allocator_fallbacks;
+  kinematics_times_.push_back(r.kinematics_seconds);
+  allocation_times_.push_back(r.allocation_seconds);
+  if (scenario_.diagnosis_enabled && r.diagnosed.size() == r.efficiency.size()) {
+    metrics_.diagnosis = true;
+    const double faulted_below = 1.0 - scenario_.diagnosis.min_loss;
+    for (int i = 0; i < r.diagnosed.size(); ++i) {
+      const bool diagnosed = r.diagnosed(i) < 1.0;
+      const bool was_diagnosed = last_diagnosed_.size() == r.diagnosed.size() && last_diagnosed_(i) < 1.0;
+      const bool faulted = r.efficiency(i) < faulted_below;
+      if (diagnosed && !was_diagnosed && !faulted) ++metrics_.false_diagnoses;
+      if (diagnosed && faulted && metrics_.diagnosis_delay < 0.0 && scenario_.first_fault_time() >= 0.0) {
+        metrics_.diagnosis_delay = r.time - scenario_.first_fault_time();  // the first step that handles it
+      }
+    }
+    const double fault_time = scenario_.first_fault_time();
+    if (fault_time >= 0.0 && r.time >= fault_time + Metrics::kDiagnosisConvergenceTime - 1e-9) {
+      const double error = (r.diagnosed - r.efficiency).cwiseAbs().maxCoeff();
+      metrics_.diagnosis_efficiency_error_converged = std::max(metrics_.diagnosis_efficiency_error_converged, error);
+    }
+    last_diagnosed_ = r.diagnosed;
+    last_efficiency_ = r.efficiency;
+  }
+}
+
+Metrics MetricsAccumulator::finish() const {
+  Metrics m = metrics_;
+  m.whole = whole_.summary();
+  m.before_fault = before_.summary();
+  m.after_fault = after_.summary();
+  for (std::size_t i = 0; i < windows_.size(); ++i) m.windows.emplace_back(scenario_.settle_windows[i], windows_[i].summary());
+  if (parameter_steps_ > 0) {
+    m.parameters = parameters_;
+    for (std::size_t i = 0; i < parameters_.size(); ++i) {
+      m.parameters[i].fraction_at_bound = static_cast<double>(steps_at_bound_[i]) / parameter_steps_;
+    }
+    m.fraction_any_at_bound = static_cast<double>(steps_any_at_bound_) / parameter_steps_;
+  }
+  m.kinematics_time = TimingSummary::of(kinematics_times_);
+  m.allocation_time = TimingSummary::of(allocation_times_);
+  if (m.diagnosis && last_diagnosed_.size() == last_efficiency_.size()) {
+    m.diagnosis_isolated = true;
+    m.diagnosis_efficiency_error = 0.0;
+    for (int i = 0; i < last_diagnosed_.size(); ++i) {
+      const bool faulted = last_efficiency_(i) < 1.0 - scenario_.diagnosis.min_loss;
+      if ((last_diagnosed_(i) < 1.0) != faulted) m.diagnosis_isolated = false;
+      m.diagnosis_efficiency_error = std::max(m.diagnosis_efficiency_error, std::abs(last_diagnosed_(i) - last_efficiency_(i)));
+    }
+  }
+  const double fault_time = scenario_.first_fault_time();
+  if (fault_time >= 0 && after_.n > 0 && !last_sample_outside_band_) {
+    m.settled_after_fault = true;
+    m.settle_time_after_fault = last_time_outside_band_ < 0 ? 0.0 : last_time_outside_band_ + dt_ - fault_time;
+  }
+  return m;
+}
+
+std::string format_metrics(const Scenario& scenario, const Metrics& m) {
+  std::ostringstream out;
+  char line[256];
+  out << "scenario: " << scenario.name << "\n";
+  if (!scenario.description.empty()) out << "  " << scenario.description << "\n";
+  if (scenario.controller == ControllerType::kNmpc) {
+    out << "  NMPC (Np " << scenario.nmpc.prediction_horizon << ", " << scenario.nmpc.sqp_iterations
+        << " SQP iteration(s) a step), seed " << scenario.seed << "\n\n";
+  } else {
+    out << "  kinematics " << kin::to_string(scenario.kinematics.type) << ", dynamics kd " << scenario.dynamics.kd
+        << ", allocator " << alloc::to_string(scenario.allocator.method) << ", seed " << scenario.seed << "\n\n";
+  }
+  std::snprintf(line, sizeof line, "%-22s %12s %12s %14s %14s\n", "tracking error", "RMS pos (m)", "max pos (m)",
+                "RMS head (rad)", "max head (rad)");
+  out << line;
+  auto row = [&](const char* name, const ErrorSummary& e) {
+    if (e.samples == 0) {
+      std::snprintf(line, sizeof line, "%-22s %12s %12s %14s %14s\n", name, "-", "-", "-", "-");
+    } else {
+      std::snprintf(line, sizeof line, "%-22s %12.4f %12.4f %14.4f %14.4f\n", name, e.rms_position, e.max_position,
+                    e.rms_heading, e.max_heading);
+    }
+    out << line;
+  };
+  row("whole run", m.whole);
+  row("before fault", m.before_fault);
+  row("after fault", m.after_fault);
+  for (const auto& [w, e] : m.windows) {
+    char name[64];
+    std::snprintf(name, sizeof name, "window %.0f-%.0f s", w.start, w.end);
+    row(name, e);
+  }
+  out << "\n";
+  auto field = [&](const char* name, const char* format, auto value) {
+    char text[64];
+    std::snprintf(text, sizeof text, format, value);
+    std::snprintf(line, sizeof line, "%-34s %10s\n", name, text);
+    out << line;
+  };
+  field("max |T| (normalised thrust)", "%.4f", m.max_thrust);
+  field("time with |T| > 1 (s)", "%.1f", m.time_thrust_above_one);
+  field("commanded speed-limit violations", "%d", m.commanded_speed_violations);
+  field("speed-limit violations (vehicle)", "%d", m.speed_violations);
+  field("speed changes beyond increment limits", "%d", m.speed_change_violations);
+  field("max speed change / increment limit", "%.2f", m.max_speed_change_ratio);
+  field("steps with re-allocation", "%d", m.reallocations);
+  field("max unallocated |tau_bar|", "%.4f", m.max_unallocated);
+  if (scenario.first_fault_time() >= 0) {
+    if (m.settled_after_fault) {
+      field("settle after fault (< 0.1 m) (s)", "%.1f", m.settle_time_after_fault);
+    } else {
+      field("settle after fault (< 0.1 m) (s)", "%s", "never");
+    }
+  }
+  if (m.diagnosis) {
+    if (m.diagnosis_delay >= 0.0) {
+      field("fault diagnosed after (s)", "%.1f", m.diagnosis_delay);
+    } else {
+      field("fault diagnosed after (s)", "%s", scenario.first_fault_time() >= 0 ? "never" : "-");
+    }
+    field("right thrusters diagnosed (end)", "%s", m.diagnosis_isolated ? "yes" : "no");
+    field("diagnosed efficiency error (end)", "%.3f", m.diagnosis_efficiency_error);
+    if (m.diagnosis_efficiency_error_converged >= 0.0) {
+      field("efficiency error after 10 s (max)", "%.3f", m.diagnosis_efficiency_error_converged);
+    }
+    field("false diagnoses", "%d", m.false_diagnoses);
+  }
+  field("exact MPC solver failures", "%d", m.kinematics_solver_failures);
+  field("allocator LP fallbacks", "%llu", static_cast<unsigned long long>(m.allocator_fallbacks));
+  out << "\n";
+  std::snprintf(line, sizeof line, "%-22s %10s %10s %10s %10s\n", "solve time (us)", "mean", "p50", "p99", "max");
+  out << line;
+  auto timing = [&](const char* name, const TimingSummary& t) {
+    std::snprintf(line, sizeof line, "%-22s %10.1f %10.1f %10.1f %10.1f\n", name, t.mean_us, t.p50_us, t.p99_us, t.max_us);
+    out << line;
+  };
+  timing("kinematics", m.kinematics_time);
+  timing("allocation", m.allocation_time);
+  return out.str();
+}
+
+}  // namespace hov::sim
