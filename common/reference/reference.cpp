@@ -287,6 +287,80 @@ ReferencePoint ReferenceGenerator::at(double t) const {
   return type_ == ReferenceParams::Type::kHelix ? helix_at(t) : path_at(t);
 }
 
+double ReferenceGenerator::distance_to_path(const Vec3& position) const {
+  if (!position.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  return type_ == ReferenceParams::Type::kHelix ? helix_distance(position) : polyline_distance(position);
+}
+
+double ReferenceGenerator::polyline_distance(const Vec3& position) const {
+  double best2 = (position - positions_.front()).squaredNorm();
+  for (std::size_t i = 0; i + 1 < positions_.size(); ++i) {
+    const Vec3& a = positions_[i];
+    const Vec3 along = positions_[i + 1] - a;
+    const double length2 = along.squaredNorm();
+    const double u = length2 > 0.0 ? std::clamp((position - a).dot(along) / length2, 0.0, 1.0) : 0.0;
+    best2 = std::min(best2, (position - (a + u * along)).squaredNorm());
+  }
+  return std::sqrt(best2);
+}
+
+double ReferenceGenerator::helix_distance(const Vec3& position) const {
+  // f(s): the squared distance to the helix point at time s in [0, end_time_] (start_time_ is 0).
+  auto f = [&](double s) {
+    const double theta = theta0_ + omega_ * s;
+    const double dx = position.x() - centre_.x() - radius_ * std::cos(theta);
+    const double dy = position.y() - centre_.y() - radius_ * std::sin(theta);
+    const double dz = position.z() - centre_.z() - descent_ * s;
+    return dx * dx + dy * dy + dz * dz;
+  };
+  const double end = end_time_;
+  if (!(end > 0.0)) return std::sqrt(f(0.0));
+  // The window of two turns about the time whose depth is the point's (header).
+  const double period = 2.0 * std::numbers::pi / std::abs(omega_);
+  const double depth_time = descent_ != 0.0 ? (position.z() - centre_.z()) / descent_ : 0.0;
+  const double s1 = std::clamp(std::isfinite(depth_time) ? depth_time : 0.0, 0.0, end);
+  const double lo = std::max(0.0, s1 - period), hi = std::min(end, s1 + period);
+  const int intervals = std::max(1, static_cast<int>(std::ceil((hi - lo) / period * kHelixSamplesPerTurn)));
+  const double step = (hi - lo) / intervals;
+  // Golden-section search for a local minimum of f on [a, b].
+  auto refine = [&](double a, double b) {
+    constexpr double kInvPhi = 0.6180339887498949;
+    double c = b - kInvPhi * (b - a), d = a + kInvPhi * (b - a);
+    double fc = f(c), fd = f(d);
+    for (int k = 0; k < 60 && b - a > 1e-12 * (1.0 + std::abs(b)); ++k) {
+      if (fc <= fd) {  // a local minimum in [a, d]
+        b = d;
+        d = c;
+        fd = fc;
+        c = b - kInvPhi * (b - a);
+        fc = f(c);
+      } else {  // in [c, b]
+        a = c;
+        c = d;
+        fc = fd;
+        d = a + kInvPhi * (b - a);
+        fd = f(d);
+      }
+    }
+    return std::min(fc, fd);
+  };
+  // Samples s_k = lo + k step, k = 0..intervals; each sampled local minimum refined on [s_k-1, s_k+1].
+  double best2 = std::numeric_limits<double>::infinity();
+  double previous = std::numeric_limits<double>::infinity(), current = f(lo);
+  for (int k = 0; k <= intervals; ++k) {
+    const double next = k < intervals ? f(k + 1 == intervals ? hi : lo + (k + 1) * step)
+                                      : std::numeric_limits<double>::infinity();
+    best2 = std::min(best2, current);
+    if (current <= previous && current <= next) {
+      const double a = std::max(lo, lo + (k - 1) * step), b = std::min(hi, lo + (k + 1) * step);
+      best2 = std::min(best2, refine(a, b));
+    }
+    previous = current;
+    current = next;
+  }
+  return std::sqrt(best2);
+}
+
 void ReferenceGenerator::preview(double t, double dt, int count, ReferencePreview& out) const {
   out.count = std::clamp(count, 0, kMaxPreview);
   for (int k = 0; k < out.count; ++k) out.points[static_cast<std::size_t>(k)] = at(t + k * dt);

@@ -32,8 +32,28 @@
 // o, o+[0 0 L], o+[L 0 L], o+[L L L], o+[0 L L] with headings 0, 0, pi/2, pi, pi, step mode,
 // times 0, T, 2T, 3T, 4T (tests/data/waypoints_square.yaml).
 //
+// Distance to the path (distance_to_path): the distance from a point to the reference's path as a
+// curve in space, {p_d(t) : start_time <= t <= duration}, whatever the time (not |p - p_d(t)|, the
+// time-indexed tracking error). Polygon and waypoints: exact, the least distance to the segments
+// [p_i, p_i+1] (the held ends are the first and last points). Helix: the squared distance to the
+// point at time s,
+//     f(s) = R^2 + rho^2 - 2 R rho cos(theta_0 + omega s - phi) + (dz - w s)^2
+// (rho, phi: the point's distance from the axis and its angle about it; dz: its depth below the
+// centre at t = 0), is minimised over s in [0, duration]. Only a window of two turns can hold the
+// minimum: with s_1 the time whose depth is the point's, clamped to [0, duration], and P = 2 pi /
+// |omega|, every s with |s - s_1| > P has (dz - w s)^2 larger than the depth term of the closest
+// point of the turn nearest s_1 (some s* with |s* - s_1| <= P lies at the horizontal minimum
+// |R - rho|), so the minimiser lies in [s_1 - P, s_1 + P] (and with w = 0, f has period P: one
+// turn). The window is sampled at kHelixSamplesPerTurn points a turn and every sampled local
+// minimum is refined by golden-section search over its two neighbouring intervals: the result is
+// the exact minimum (to ~1e-9 m) whenever the closest point's basin holds a sampled local minimum,
+// and never more than half the arc between two samples, pi sqrt(R^2 + (w / omega)^2) /
+// kHelixSamplesPerTurn, above it otherwise. It is the distance to a point of the path, so never
+// below the true distance.
+//
 // Design rules: configure() may allocate and throws std::invalid_argument on bad parameters;
-// at()/preview()/duration() never allocate and never throw (non-finite t gives the start pose).
+// at()/preview()/duration()/distance_to_path() never allocate and never throw (non-finite t gives
+// the start pose; a non-finite point gives NaN).
 #include <array>
 #include <cmath>
 #include <limits>
@@ -124,10 +144,17 @@ class ReferenceGenerator {
   double duration() const { return end_time_; }
   /// Start of the trajectory (s): before it the first pose is held with zero rate.
   double start_time() const { return start_time_; }
+  /// The distance (m) from `position` (inertial NED) to the path as a curve in space (header:
+  /// "Distance to the path"): exact for the polygon and waypoints, sampled and refined for the helix.
+  double distance_to_path(const Vec3& position) const;
+  /// Helix samples a turn for distance_to_path (header).
+  static constexpr int kHelixSamplesPerTurn = 64;
 
  private:
   ReferencePoint helix_at(double t) const;
   ReferencePoint path_at(double t) const;
+  double helix_distance(const Vec3& position) const;
+  double polyline_distance(const Vec3& position) const;
 
   ReferenceParams::Type type_ = ReferenceParams::Type::kPolygon;
   // Piecewise-linear path (polygon and waypoints).

@@ -81,6 +81,7 @@ const StepRecord& ClosedLoop::step() {
   record_.current = current_.velocity();
   record_.current_estimate = estimate;
   record_.position_error = (state.pose.head<3>() - reference.pose.head<3>()).norm();
+  record_.path_distance = reference_.distance_to_path(state.pose.head<3>());
   record_.heading_error = wrap_angle(state.pose(3) - reference.pose(3));
 
   // Vehicle: integrate over the period with the current held, then advance the current.

@@ -10,6 +10,7 @@
 // thruster command k).
 #include <bitset>
 #include <chrono>
+#include <limits>
 #include <vector>
 
 #include "sim/fault_state.hpp"
@@ -34,6 +35,9 @@ struct StepRecord {
   Vec3 current = Vec3::Zero();
   Vec3 current_estimate = Vec3::Zero();
   double position_error = 0.0;       ///< |p - p_d| (m)
+  /// Distance from p to the reference's path as a curve in space (m; ref::ReferenceGenerator::
+  /// distance_to_path), not to the point of this time; NaN: not recorded (the metrics compute it).
+  double path_distance = std::numeric_limits<double>::quiet_NaN();
   double heading_error = 0.0;        ///< wrap(psi - psi_d) (rad)
   double thrust_inf_norm = 0.0;
   double unallocated_norm = 0.0;     ///< |unallocated normalised wrench|_inf

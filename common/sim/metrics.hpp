@@ -2,10 +2,17 @@
 // The metrics of a closed-loop run (the scenario runner's table, the study's named metrics):
 // MetricsAccumulator takes the StepRecord of every step (sim/closed_loop.hpp) and finish() gives
 // the Metrics; format_metrics prints them.
+//
+// Fault events: every entry of Scenario::faults (in file order, 1-based in the table and the study's
+// keys events.N.*) gets figures of its own, measured from its own time: the settle time, the
+// detector's delay for the thrusters that event faulted, and the distance to the path from 30 s
+// after it. A thruster is "faulted by an event" when the event changes its efficiency to below
+// 1 - diagnosis.min_loss.
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "reference/reference.hpp"
 #include "sim/scenario.hpp"
 
 namespace hov::sim {
@@ -23,34 +30,77 @@ struct ErrorSummary {
   int samples = 0;
 };
 
+/// The figures of one fault event (Scenario::faults[i]), each measured from the event's own time.
+struct EventMetrics {
+  double time = 0.0;     ///< s
+  bool reported = true;  ///< told to the allocator (false: silent)
+  /// 0-based thrusters this event faulted: its efficiency changed by the event to below
+  /// 1 - diagnosis.min_loss.
+  std::vector<int> faulted;
+  /// s from the event until the position error is below Metrics::kSettleBand and stays below it for
+  /// Metrics::kSettleHoldTime, or until the next event or the end of the run if that comes first;
+  /// -1: not below the band so by the next event or the end.
+  double settle_time = -1.0;
+  /// With the detector, for an event that faulted thrusters: s from the event to the first step
+  /// whose handled diagnosis has every one of `faulted` diagnosed (reported below 1) while still
+  /// faulted, and to the first step with one of them so; -1: never.
+  double diagnosis_delay = -1.0;
+  double first_diagnosis_delay = -1.0;
+  /// max distance to the path (m) over the steps from the event + kPathDistanceSettleTime to the end
+  /// of the run; -1 when the run ends before.
+  double max_path_distance_after = -1.0;
+};
+
 struct Metrics {
+  /// The band and the hold of the settle times (EventMetrics::settle_time).
+  static constexpr double kSettleBand = 0.1;      ///< m
+  static constexpr double kSettleHoldTime = 5.0;  ///< s
+  /// The max distance to the path is taken from this long after each event (the goal "with both
+  /// main thrusters lost, the distance to the path stays below 0.5 m from 30 s after the loss").
+  static constexpr double kPathDistanceSettleTime = 30.0;  ///< s
+
   ErrorSummary whole, before_fault, after_fault;
   std::vector<std::pair<TimeWindow, ErrorSummary>> windows;
+  /// The distance from the vehicle to the reference's path as a curve in space (StepRecord::
+  /// path_distance), RMS and max over the run (m).
+  double rms_path_distance = 0.0, max_path_distance = 0.0;
   double max_thrust = 0.0;            ///< max over steps of ||T||_inf (commanded)
   double time_thrust_above_one = 0.0; ///< s with ||T||_inf > 1
   int commanded_speed_violations = 0; ///< steps whose commanded speed is outside the limits
   int speed_violations = 0;           ///< steps whose speed through the water is outside the limits
-  /// steps whose speed through the water changed by more than the kinematics MPC's increment_max
-  /// (per period, on any axis) since the step before
-  int speed_change_violations = 0;
-  /// max over steps of |nu_r,d(k) - nu_r,d(k-1)| per axis (m/s, rad/s), and the largest of these
-  /// changes as a multiple of the axis' increment_max (<= 1 would mean every change obeyed eq. 16)
+  /// steps whose speed through the water (the vehicle's, not the command's) changed by more than the
+  /// kinematics MPC's increment_max (per period, on any axis) since the step before
+  int vehicle_speed_change_violations = 0;
+  /// steps whose commanded speed changed by more than increment_max (per period, on any axis) since
+  /// the step before (the first step: since the initial speed, where the MPC starts); the MPC's
+  /// constraint (eq. 16), so 0 for the cascade; with the NMPC the "command" is the vehicle's speed
+  int command_speed_change_violations = 0;
+  /// max over steps of |nu_r(k) - nu_r(k-1)| per axis (m/s, rad/s: the vehicle's speed through the
+  /// water), and the largest of these changes as a multiple of the axis' increment_max (<= 1 would
+  /// mean every change of the vehicle's speed obeyed eq. 16)
   BodySpeed max_speed_change = BodySpeed::Zero();
   double max_speed_change_ratio = 0.0;
-  int reallocations = 0;
+  /// Steps the allocator re-allocated (StepRecord::reallocated) and delivered the whole demand
+  /// (|unallocated|_inf <= alloc::kSaturationTolerance), and steps whose demand was beyond the
+  /// thrusters' capacity (|unallocated|_inf > kSaturationTolerance: not delivered, whatever the
+  /// method did).
+  int reallocations_within_limits = 0;
+  int demands_beyond_capacity = 0;
   double max_unallocated = 0.0;
   TimingSummary kinematics_time, allocation_time;
-  /// s after the first fault until the position error stays < 0.1 m to the end of the run;
-  /// -1 when it is >= 0.1 m at the end (not settled) or there is no fault.
-  double settle_time_after_fault = -1;
-  bool settled_after_fault = false;
+  /// The whole-run figure: s from the first fault to the end of the last step whose position error
+  /// is >= kSettleBand (0: none); -1 when the last step's is (or there is no fault). Not the fault's
+  /// settle time: later transients (the polygon's heading steps) set it; see events.
+  double last_above_band_after_fault = -1.0;
+  /// Per fault event, in Scenario::faults' order.
+  std::vector<EventMetrics> events;
   int kinematics_solver_failures = 0;   ///< steps whose exact QP failed (command held)
   std::uint64_t allocator_fallbacks = 0;  ///< allocations where the LP failed and a fallback was used
   /// With the fault detector (scenario diagnosis.enabled). A thruster is "faulted" when its true
-  /// efficiency is below 1 - diagnosis.min_loss, "diagnosed" when the detector reports it below 1.
+  /// efficiency is below
+  /// 1 - diagnosis.min_loss, "diagnosed" when the detector reports it below 1. The delays are per
+  /// event (EventMetrics).
   bool diagnosis = false;
-  /// s from the first fault to the first step a faulted thruster is diagnosed (-1: never, or no fault)
-  double diagnosis_delay = -1.0;
   /// at the end, the diagnosed thrusters are exactly the faulted ones
   bool diagnosis_isolated = false;
   /// at the end, max over thrusters of |reported - true efficiency|
@@ -78,6 +128,8 @@ struct Metrics {
 class MetricsAccumulator {
  public:
   explicit MetricsAccumulator(const Scenario& scenario);
+  /// A record whose path_distance is NaN (one made from the stack's topics) has it computed here
+  /// from its pose and the scenario's reference.
   void add(const StepRecord& record);
   Metrics finish() const;
 
@@ -88,6 +140,13 @@ class MetricsAccumulator {
     void add(double p, double h);
     ErrorSummary summary() const;
   };
+  /// Per event: where its settle time and detector delay stand.
+  struct EventState {
+    double below_since = -1.0;  ///< first step of the current run of steps below the band
+    bool closed = false;        ///< settle time decided (or the next event came)
+  };
+  void add_event_steps(const StepRecord& record, double path_distance);
+
   const Scenario& scenario_;
   Sums whole_, before_, after_;
   std::vector<Sums> windows_;
@@ -95,8 +154,13 @@ class MetricsAccumulator {
   std::vector<double> kinematics_times_, allocation_times_;
   BodySpeed previous_speed_ = BodySpeed::Zero();
   bool have_previous_speed_ = false;
+  BodySpeed previous_command_ = BodySpeed::Zero();
   double last_time_outside_band_ = -1;
-  ThrusterVector last_diagnosed_, last_efficiency_;
+  ThrusterVector last_diagnosed_, last_efficiency_, net_;  // net_: the last record's efficiency
+  std::vector<EventState> event_states_;
+  ref::ReferenceGenerator path_;          // for records without path_distance
+  double sq_path_ = 0.0;
+  int path_samples_ = 0;
   std::vector<Metrics::Parameter> parameters_;  // truth and nominal from the scenario
   std::vector<int> steps_at_bound_;
   int steps_any_at_bound_ = 0, parameter_steps_ = 0;

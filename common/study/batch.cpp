@@ -71,11 +71,15 @@ class ObserverMetrics {
 
 bool metric_lower_is_better(const std::string& name) {
   // Every metric of the table is an error, a violation count, a thrust, a time or a cost, but for
-  // the detector's yes/no metrics (1: the fault was found, the right thrusters).
+  // the detector's yes/no metrics (1: the event's fault was found, the right thrusters).
   // final_over_truth has no direction (1 is best); it is never compared, so it is not "lower".
   const std::string ratio = ".final_over_truth";
   if (name.size() > ratio.size() && name.compare(name.size() - ratio.size(), ratio.size(), ratio) == 0) return false;
-  return !(name == "diagnosis.detected" || name == "diagnosis.isolated");
+  const std::string diagnosed = ".diagnosed";  // events.N.diagnosed
+  if (name.size() > diagnosed.size() && name.compare(name.size() - diagnosed.size(), diagnosed.size(), diagnosed) == 0) {
+    return false;
+  }
+  return name != "diagnosis.isolated";
 }
 
 bool metric_deterministic(const std::string& name) {
@@ -98,27 +102,44 @@ std::vector<NamedMetric> named_metrics(const sim::Metrics& m, const sim::Scenari
   errors("before_fault", m.before_fault);
   errors("after_fault", m.after_fault);
   for (const auto& [window, summary] : m.windows) errors(window_name(window), summary);
+  add("path_distance.rms", m.rms_path_distance);
+  add("path_distance.max", m.max_path_distance);
   add("max_thrust", m.max_thrust);
   add("time_thrust_above_one", m.time_thrust_above_one);
   add("commanded_speed_violations", m.commanded_speed_violations);
   add("speed_violations", m.speed_violations);
-  add("speed_change_violations", m.speed_change_violations);
+  add("command_speed_change_violations", m.command_speed_change_violations);
+  add("vehicle_speed_change_violations", m.vehicle_speed_change_violations);
   add("max_speed_change.u", m.max_speed_change(0));
   add("max_speed_change.v", m.max_speed_change(1));
   add("max_speed_change.w", m.max_speed_change(2));
   add("max_speed_change.r", m.max_speed_change(3));
   add("max_speed_change_ratio", m.max_speed_change_ratio);
-  add("reallocations", m.reallocations);
+  add("reallocations_within_limits", m.reallocations_within_limits);
+  add("demands_beyond_capacity", m.demands_beyond_capacity);
   add("max_unallocated", m.max_unallocated);
-  const bool settled = scenario.first_fault_time() >= 0 && m.settled_after_fault;
-  add("settle_time_after_fault", settled ? std::optional<double>(m.settle_time_after_fault) : std::nullopt);
+  auto defined = [](double v) { return v >= 0.0 ? std::optional<double>(v) : std::nullopt; };
+  add("last_above_band_after_fault", defined(m.last_above_band_after_fault));
+  // Per fault event (1-based, file order): each measured from its own time (sim/metrics.hpp).
+  // settle_time: undefined when it never settles; the detector's: for an event that faulted
+  // thrusters, diagnosed 1/0, the delays undefined when never diagnosed.
+  char path_key[64];
+  std::snprintf(path_key, sizeof path_key, "max_path_distance_after_%gs", sim::Metrics::kPathDistanceSettleTime);
+  for (std::size_t j = 0; j < m.events.size(); ++j) {
+    const sim::EventMetrics& e = m.events[j];
+    const std::string prefix = "events." + std::to_string(j + 1) + ".";
+    add(prefix + "settle_time", defined(e.settle_time));
+    if (m.diagnosis && !e.faulted.empty()) {
+      add(prefix + "diagnosed", e.diagnosis_delay >= 0.0 ? 1.0 : 0.0);
+      add(prefix + "diagnosis_delay", defined(e.diagnosis_delay));
+      add(prefix + "first_diagnosis_delay", defined(e.first_diagnosis_delay));
+    }
+    add(prefix + path_key, defined(e.max_path_distance_after));
+  }
   add("kinematics_solver_failures", m.kinematics_solver_failures);
   add("allocator_fallbacks", static_cast<double>(m.allocator_fallbacks));
   if (m.diagnosis) {
     const bool fault = scenario.first_fault_time() >= 0.0;
-    // delay: undefined for a run whose fault is never diagnosed; detected (1/0) counts those runs.
-    add("diagnosis.delay", m.diagnosis_delay >= 0.0 ? std::optional<double>(m.diagnosis_delay) : std::nullopt);
-    add("diagnosis.detected", fault ? std::optional<double>(m.diagnosis_delay >= 0.0 ? 1.0 : 0.0) : std::nullopt);
     add("diagnosis.isolated", m.diagnosis_isolated ? 1.0 : 0.0);
     add("diagnosis.efficiency_error", m.diagnosis_efficiency_error);
     add("diagnosis.efficiency_error_after_10s",
@@ -454,10 +475,10 @@ std::vector<DiagnosisRow> diagnosis_rows(const Aggregate& aggregate) {
     DiagnosisRow d;
     d.label = row.label;
     d.runs = isolated->n;
-    const Summary detected = summary("diagnosis.detected");
+    const Summary detected = summary("events.1.diagnosed");  // the first fault event's
     d.with_fault = detected.n;
     d.detected = ones(&detected);
-    d.delay = summary("diagnosis.delay");
+    d.delay = summary("events.1.diagnosis_delay");
     d.isolated = ones(isolated);
     d.error_after_10s = summary("diagnosis.efficiency_error_after_10s");
     const Summary false_alarms = summary("diagnosis.false_alarms");
@@ -492,7 +513,7 @@ std::string format_diagnosis_table(const std::vector<DiagnosisRow>& rows) {
                   detected, isolated_percent, error, alarms);
     out += line;
   }
-  out += "(delay over the detected runs; isolated: the diagnosed thrusters at the end are the faulted ones; eff err: "
+  out += "(the first fault event's: delay from it until every thruster it faulted is diagnosed, over the detected runs; isolated: the diagnosed thrusters at the end are the faulted ones; eff err: "
          "max |diagnosed - true efficiency| from the fault + 10 s on; false /h: per hour of the fault-free runs, "
          "(n): false diagnoses in the runs with a fault)\n";
   return out;

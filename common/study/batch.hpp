@@ -33,7 +33,13 @@ std::vector<NamedMetric> named_metrics(const sim::Metrics& metrics, const sim::S
 
 /// The version of what a record holds (its metrics): a record of another version is run again on
 /// resume (the later line of a run wins when the file is read), so a batch never mixes metric sets.
-inline constexpr int kRecordVersion = 3;  // 3: diagnosis.detected, .efficiency_error_after_10s, .false_alarms_per_hour
+/// 3: diagnosis.detected, .efficiency_error_after_10s, .false_alarms_per_hour.
+/// 4 (issue 31): per fault event events.N.{settle_time, diagnosed, diagnosis_delay,
+/// first_diagnosis_delay, max_path_distance_after_30s} replace settle_time_after_fault (kept as
+/// last_above_band_after_fault), diagnosis.delay and diagnosis.detected; speed_change_violations is
+/// vehicle_speed_change_violations, with command_speed_change_violations beside it; reallocations is
+/// reallocations_within_limits and demands_beyond_capacity; path_distance.rms and .max.
+inline constexpr int kRecordVersion = 4;
 
 /// What a finished run leaves: its identity, whether it completed, and its metrics.
 struct RunRecord {
@@ -128,8 +134,12 @@ std::vector<std::pair<std::uint64_t, double>> values_by_seed(const std::vector<R
 struct DiagnosisRow {
   std::string label;
   int runs = 0;                   ///< ok runs with the detector
-  int with_fault = 0, detected = 0;  ///< runs with a scheduled fault; of those, diagnosed
-  Summary delay;                  ///< s, over the detected runs only (a missed fault has no delay)
+  /// runs whose first fault event faulted thrusters; of those, the runs where all of them were
+  /// diagnosed (events.1.diagnosed)
+  int with_fault = 0, detected = 0;
+  /// s from the first fault event until all its thrusters are diagnosed (events.1.diagnosis_delay),
+  /// over the detected runs only (a missed fault has no delay)
+  Summary delay;
   int isolated = 0;               ///< runs whose diagnosed thrusters at the end are the faulted ones
   Summary error_after_10s;        ///< diagnosis.efficiency_error_after_10s (runs with a fault)
   int false_alarms = 0;           ///< over all runs

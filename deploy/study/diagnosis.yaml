@@ -118,9 +118,9 @@ comparisons:
 figures:
   - id: diagnosis_delay
     kind: distribution
-    caption: "Diagnosis delay (s) over seeds, runs where the fault was diagnosed."
+    caption: "Diagnosis delay (s) over seeds, from the fault until all its thrusters are diagnosed, runs where they were."
     runs: [paper, paper_tv10, t1_e0, t2_e0, t5_e0, t6_e0, t1_e05, t2_e05, t5_e05, t6_e05]
-    metric: diagnosis.delay
+    metric: events.1.diagnosis_delay
   - id: diagnosis_rms_after_fault
     kind: distribution
     caption: "RMS position error after the silent paper fault: detector, none, told."

@@ -53,7 +53,7 @@ comparisons:
   - {a: g_exact, b: g_exact_scaling, metric: after_fault.rms_position, title: "time-varying current: against scaling"}
   - {a: g_exact, b: g_exact_truncation, metric: after_fault.rms_position, title: "time-varying current: against truncation"}
   - {a: a, b: i, metric: before_fault.rms_position, title: "proposed against NMPC, before the fault"}
-  - {a: a, b: i, metric: speed_change_violations, title: "proposed against NMPC: steps whose speed changes beyond the increment limits"}
+  - {a: a, b: i, metric: vehicle_speed_change_violations, title: "proposed against NMPC: steps whose vehicle speed (through the water) changes beyond the increment limits"}
   - {a: a, b: c, metric: after_fault.rms_position, title: "proposed against the clipped traditional law"}
   - {a: a_exact_model, b: a, metric: after_fault.rms_position, title: "proposed: exact model against the default model error"}
 

@@ -3,9 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -121,13 +124,19 @@ TEST(Reference, PreviewAndAtDoNotAllocate) {
   }
 }
 
-TEST(Reference, Helix) {
+/// A helix of radius 10 m, 0.02 rad/s, 0.1 m/s down, centred on [-10 0 5].
+ReferenceParams test_helix() {
   ReferenceParams p;
   p.type = ReferenceParams::Type::kHelix;
   p.radius = 10.0;
   p.angular_rate = 0.02;
   p.descent_rate = 0.1;
   p.centre = Vec3(-10.0, 0.0, 5.0);
+  return p;
+}
+
+TEST(Reference, Helix) {
+  ReferenceParams p = test_helix();
   ReferenceGenerator gen;
   gen.configure(p);
   EXPECT_NEAR(gen.duration(), 2 * kPi / 0.02, 1e-9);  // default: one revolution
@@ -156,6 +165,102 @@ TEST(Reference, Helix) {
   EXPECT_NEAR(nu(0), 0.5, 1e-12);
   EXPECT_NEAR(nu(1), 0.0, 1e-12);
   EXPECT_NEAR(gen.at(12.0).pose_rate(3), -0.05, 1e-15);
+}
+
+// distance_to_path: the distance to the path as a curve, not to the point of the same time. The
+// polygon's legs (origin o, L = 15 m): o -> o+[0 0 L] -> o+[L 0 L] -> o+[L L L] -> o+[0 L L].
+TEST(Reference, DistanceToThePolygonIsExactPerSegment) {
+  ReferenceParams p;
+  p.origin = Vec3(1.0, 2.0, 3.0);
+  ReferenceGenerator gen;
+  gen.configure(p);
+  const Vec3 o = p.origin;
+  const double l = 15.0;
+  for (double t = -5.0; t < 260.0; t += 3.7) {  // every point of the path (held ends too) is on it
+    EXPECT_NEAR(gen.distance_to_path(gen.at(t).pose.head<3>()), 0.0, 1e-12) << "t = " << t;
+  }
+  EXPECT_NEAR(gen.distance_to_path(o + Vec3(0.0, 0.0, 7.0) + Vec3(0.3, 0.4, 0.0)), 0.5, 1e-12);  // beside the descent
+  EXPECT_NEAR(gen.distance_to_path(o + Vec3(6.0, 0.0, l) + Vec3(0.0, 0.0, -2.0)), 2.0, 1e-12);   // above leg 2
+  EXPECT_NEAR(gen.distance_to_path(o + Vec3(0.0, 0.0, -3.0)), 3.0, 1e-12);                       // before the start
+  EXPECT_NEAR(gen.distance_to_path(o + Vec3(-4.0, l, l) + Vec3(0.0, 3.0, 0.0)), 5.0, 1e-12);     // past the end
+  // The square's centre at depth L: 7.5 m from each of the three horizontal legs (the closest),
+  // whatever the time; the time-indexed error at t = 0 would be |[7.5 7.5 15]|.
+  EXPECT_NEAR(gen.distance_to_path(o + Vec3(7.5, 7.5, l)), 7.5, 1e-12);
+  EXPECT_TRUE(std::isnan(gen.distance_to_path(Vec3(std::nan(""), 0.0, 0.0))));
+}
+
+TEST(Reference, DistanceToWaypointsHandlesAHeldLeg) {
+  ReferenceParams p;
+  p.type = ReferenceParams::Type::kWaypoints;
+  p.waypoints.resize(4);
+  p.waypoints[0].position = Vec3(0.0, 0.0, 0.0);
+  p.waypoints[1].position = Vec3(10.0, 0.0, 0.0);
+  p.waypoints[2].position = Vec3(10.0, 0.0, 0.0);  // a hold: same position, given a time
+  p.waypoints[2].time = 100.0;
+  p.waypoints[3].position = Vec3(10.0, 10.0, 5.0);
+  ReferenceGenerator gen;
+  gen.configure(p);
+  EXPECT_NEAR(gen.distance_to_path(Vec3(5.0, -2.0, 0.0)), 2.0, 1e-12);
+  EXPECT_NEAR(gen.distance_to_path(Vec3(12.0, 0.0, 0.0)), 2.0, 1e-12);
+  // Beside the last leg: its direction is [0 10 5] / sqrt(125); the offset [1 0 0] is normal to it.
+  EXPECT_NEAR(gen.distance_to_path(Vec3(11.0, 4.0, 2.0)), 1.0, 1e-12);
+}
+
+/// The brute-force reference: the least distance over `samples` points of the helix.
+double helix_distance_sampled(const ReferenceGenerator& gen, const Vec3& p, int samples) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= samples; ++k) {
+    best = std::min(best, (gen.at(gen.duration() * k / samples).pose.head<3>() - p).norm());
+  }
+  return best;
+}
+
+// The helix (R 10 m, 0.02 rad/s, 0.1 m/s down: 31.4 m of descent a turn; and a flat circle):
+// points on it are at 0, a point on the axis at R, a point radially outside at the offset; and
+// random points agree with a brute-force search over 200 000 samples of the whole path (1e-3 m
+// apart), within 1e-4 m.
+TEST(Reference, DistanceToTheHelixMatchesABruteForceSearch) {
+  ReferenceParams p = test_helix();
+  p.duration = 3.0 * 2.0 * kPi / 0.02;  // three turns
+  ReferenceGenerator gen;
+  gen.configure(p);
+  for (double t = 0.0; t <= gen.duration(); t += 11.3) {
+    const Vec3 on = gen.at(t).pose.head<3>();
+    EXPECT_NEAR(gen.distance_to_path(on), 0.0, 1e-6) << "t = " << t;
+    EXPECT_NEAR(gen.distance_to_path(Vec3(-10.0, 0.0, on.z())), 10.0, 1e-9) << "t = " << t;  // on the axis
+    const Vec3 radial = (on - Vec3(-10.0, 0.0, on.z())).normalized();
+    EXPECT_NEAR(gen.distance_to_path(on + 0.7 * radial), 0.7, 1e-9) << "t = " << t;
+  }
+  std::uint64_t state = 12345;
+  auto uniform = [&state](double lo, double hi) {  // a fixed LCG: the same points on every run
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + (hi - lo) * static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  ReferenceParams flat = p;  // a circle, turning the other way
+  flat.descent_rate = 0.0;
+  flat.angular_rate = -0.05;
+  flat.duration = 0.0;
+  for (const ReferenceParams& q : {p, flat}) {
+    gen.configure(q);
+    for (int i = 0; i < 40; ++i) {
+      const Vec3 point(uniform(-30.0, 10.0), uniform(-20.0, 20.0), uniform(-20.0, 110.0));
+      EXPECT_NEAR(gen.distance_to_path(point), helix_distance_sampled(gen, point, 200'000), 1e-4) << point.transpose();
+    }
+  }
+}
+
+TEST(Reference, DistanceToPathDoesNotAllocate) {
+  ReferenceParams helix;
+  helix.type = ReferenceParams::Type::kHelix;
+  for (const ReferenceParams& p : {ReferenceParams{}, helix}) {
+    ReferenceGenerator gen;
+    gen.configure(p);
+    test::AllocationScope scope;
+    double sum = 0.0;
+    for (double x = -20.0; x < 20.0; x += 0.37) sum += gen.distance_to_path(Vec3(x, 0.5 * x, 3.0));
+    EXPECT_EQ(scope.count(), 0u);
+    EXPECT_TRUE(std::isfinite(sum));
+  }
 }
 
 std::string data_dir() { return std::string(HOV_SOURCE_DIR) + "/tests/data"; }

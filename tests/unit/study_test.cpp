@@ -365,16 +365,18 @@ TEST(DiagnosisMetrics, DelayDetectionErrorAfterTenSecondsAndFalseAlarmsPerHour) 
     return std::optional<double>();
   };
   const sim::Metrics with_fault = run(scenario);
-  EXPECT_NEAR(with_fault.diagnosis_delay, 1.0, 1e-9);  // first handled at the step of 2.0 s
+  EXPECT_NEAR(with_fault.events.at(0).diagnosis_delay, 1.0, 1e-9);  // first handled at the step of 2.0 s
   EXPECT_NEAR(with_fault.diagnosis_efficiency_error_converged, 0.3, 1e-12);
   EXPECT_EQ(with_fault.false_diagnoses, 1);
   const std::vector<NamedMetric> named = named_metrics(with_fault, scenario);
-  EXPECT_EQ(value(named, "diagnosis.detected"), std::optional<double>(1.0));
+  EXPECT_EQ(value(named, "events.1.diagnosed"), std::optional<double>(1.0));
+  EXPECT_NEAR(*value(named, "events.1.diagnosis_delay"), 1.0, 1e-9);
   EXPECT_NEAR(*value(named, "diagnosis.efficiency_error_after_10s"), 0.3, 1e-12);
   EXPECT_FALSE(value(named, "diagnosis.false_alarms_per_hour").has_value());
-  EXPECT_FALSE(metric_lower_is_better("diagnosis.detected"));
+  EXPECT_FALSE(metric_lower_is_better("events.1.diagnosed"));
   EXPECT_FALSE(metric_lower_is_better("diagnosis.isolated"));
-  EXPECT_TRUE(metric_lower_is_better("diagnosis.delay"));
+  EXPECT_TRUE(metric_lower_is_better("events.1.diagnosis_delay"));
+  EXPECT_TRUE(metric_lower_is_better("events.2.settle_time"));
   EXPECT_NE(sim::format_metrics(scenario, with_fault).find("efficiency error after 10 s (max)       0.300"),
             std::string::npos)
       << sim::format_metrics(scenario, with_fault);
@@ -382,8 +384,7 @@ TEST(DiagnosisMetrics, DelayDetectionErrorAfterTenSecondsAndFalseAlarmsPerHour) 
   sim::Scenario fault_free = scenario;
   fault_free.faults.clear();
   const std::vector<NamedMetric> none = named_metrics(run(fault_free), fault_free);
-  EXPECT_FALSE(value(none, "diagnosis.delay").has_value());
-  EXPECT_FALSE(value(none, "diagnosis.detected").has_value());
+  for (const NamedMetric& m : none) EXPECT_NE(m.name.rfind("events.", 0), 0u) << m.name;  // no event, no figures
   EXPECT_FALSE(value(none, "diagnosis.efficiency_error_after_10s").has_value());
   EXPECT_NEAR(*value(none, "diagnosis.false_alarms_per_hour"), 360.0, 1e-9);  // 2 in 20 s
 }
@@ -403,8 +404,8 @@ TEST(DiagnosisMetrics, TheTableCountsDetectedRunsAndSummarisesTheirDelays) {
   auto add = [](Aggregate::Row& row, const std::string& name, const std::vector<double>& values) {
     row.metrics.push_back({{name, {}, metric_lower_is_better(name), true}, summarise(values)});
   };
-  add(fault, "diagnosis.delay", delays);
-  add(fault, "diagnosis.detected", detected);
+  add(fault, "events.1.diagnosis_delay", delays);
+  add(fault, "events.1.diagnosed", detected);
   add(fault, "diagnosis.isolated", isolated);
   add(fault, "diagnosis.efficiency_error_after_10s", errors);
   add(fault, "diagnosis.false_alarms", std::vector<double>(30, 0.0));

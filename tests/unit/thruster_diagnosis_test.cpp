@@ -320,11 +320,11 @@ TEST(ThrusterDiagnosis, InTheLoopTheDetectorClosesMostOfTheGapToTheToldFault) {
   const sim::Metrics told = run("a_qpso_mpc_hybrid");
   std::printf("RMS position error after the fault: detector %.4f m, none %.4f m, told %.4f m; diagnosed after %.1f s\n",
               detected.after_fault.rms_position, undetected.after_fault.rms_position, told.after_fault.rms_position,
-              detected.diagnosis_delay);
+              detected.events.at(0).diagnosis_delay);
   ASSERT_TRUE(detected.diagnosis);
   EXPECT_FALSE(undetected.diagnosis);
-  EXPECT_GE(detected.diagnosis_delay, 0.0);
-  EXPECT_LE(detected.diagnosis_delay, 3.0);
+  EXPECT_GE(detected.events.at(0).diagnosis_delay, 0.0);
+  EXPECT_LE(detected.events.at(0).diagnosis_delay, 3.0);
   EXPECT_TRUE(detected.diagnosis_isolated);
   EXPECT_LE(detected.diagnosis_efficiency_error, 0.05);
   EXPECT_EQ(detected.false_diagnoses, 0);

@@ -50,7 +50,8 @@ std::vector<std::string> key_metrics(const study::Aggregate::Row& row) {
   }
   if (!last_window.empty()) names.push_back(last_window);
   for (const char* name : {"max_thrust", "time_thrust_above_one", "commanded_speed_violations",
-                           "speed_change_violations", "reallocations", "settle_time_after_fault"}) {
+                           "vehicle_speed_change_violations", "reallocations_within_limits", "demands_beyond_capacity",
+                           "events.1.settle_time", "path_distance.max"}) {
     names.push_back(name);
   }
   return names;
