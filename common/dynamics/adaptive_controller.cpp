@@ -23,6 +23,22 @@ AdaptiveParams AdaptiveParams::from_yaml(const ConfigNode& node) {
     node.fail("gamma", "replaced by adaptation_rate (1/s, per parameter in relative units; Table 1's Gamma = 1 "
                        "acted on SI regressors and drove the estimates onto their bounds: docs/MODEL.md)");
   }
+  if (node.has("bandwidth")) {
+    for (const char* key : {"kd", "lambda"}) {
+      if (node.has(key)) node.fail(key, "kd and lambda follow from bandwidth and damping: give one or the other");
+    }
+    // rad/s: above ~5 the 0.1 s loop no longer resolves the pole (omega T > 0.5).
+    const std::vector<double> w = node.get_doubles("bandwidth", 4);
+    for (std::size_t d = 0; d < 4; ++d) {
+      if (!(w[d] >= kMinBandwidth && w[d] <= kMaxBandwidth)) {
+        node.fail("bandwidth", "each entry must be in [" + std::to_string(kMinBandwidth) + ", " + std::to_string(kMaxBandwidth) + "] rad/s");
+      }
+    }
+    p.bandwidth = Vec4(w[0], w[1], w[2], w[3]);
+    p.damping = node.get_double("damping", p.damping, 1.0, 10.0);
+  } else if (node.has("damping")) {
+    node.fail("damping", "damping goes with bandwidth");
+  }
   p.lambda = node.get_double("lambda", p.lambda, 0.0, 100.0);
   p.kd = node.get_double("kd", p.kd, 0.0, 1e9);
   p.parameter_bound = node.get_double("parameter_bound", p.parameter_bound, 0.0, 100.0);
@@ -46,6 +62,7 @@ AdaptiveParams AdaptiveParams::from_yaml(const ConfigNode& node) {
   p.leakage = node.get_double("leakage", p.leakage, 0.0, kMaxAdaptationRate);
   p.adapt = node.get_bool("adapt", p.adapt);
   p.anti_windup = node.get_bool("anti_windup", p.anti_windup);
+  p.anti_windup_per_axis = node.get_bool("anti_windup_per_axis", p.anti_windup_per_axis);
   node.finish();
   return p;
 }
@@ -65,9 +82,25 @@ void AdaptiveDynamicsController::configure(const AdaptiveParams& params, const v
       !(params.characteristic_sliding.minCoeff() > 0)) {
     throw std::invalid_argument("dynamics: characteristic speed, acceleration and sliding must be > 0");
   }
+  const bool from_bandwidth = params.bandwidth.cwiseAbs().maxCoeff() > 0.0;
+  if (from_bandwidth && (!(params.bandwidth.minCoeff() >= kMinBandwidth) || !(params.bandwidth.maxCoeff() <= kMaxBandwidth) ||
+                         !(params.damping >= 1.0) || !(params.damping <= 10.0))) {
+    throw std::invalid_argument("dynamics: bandwidth must be in [0.01, 5] rad/s per axis and damping in [1, 10]");
+  }
   params_ = params;
   model_ = &nominal;
   dt_ = dt;
+  if (from_bandwidth) {
+    // Header, "Gains from bandwidth": Kd_d = M_dd w (z + sqrt(z^2 - 1)), Lambda_d = w (z - sqrt(z^2 - 1)).
+    const double root = std::sqrt(params.damping * params.damping - 1.0);
+    for (int d = 0; d < 4; ++d) {
+      kd_(d) = nominal.mass_matrix()(d, d) * params.bandwidth(d) * (params.damping + root);
+      lambda_(d) = params.bandwidth(d) * (params.damping - root);
+    }
+  } else {
+    kd_.setConstant(params.kd);
+    lambda_.setConstant(params.lambda);
+  }
   theta_ = nominal.parameters();
   theta_min_ = theta_ - params.parameter_bound * theta_.cwiseAbs();
   theta_max_ = theta_ + params.parameter_bound * theta_.cwiseAbs();
@@ -103,21 +136,39 @@ void AdaptiveDynamicsController::reset() {
 
 const DynamicsOutput& AdaptiveDynamicsController::step(const BodySpeed& command, const BodySpeed& command_rate,
                                                        const BodySpeed& nu_r, bool actuator_saturated) {
+  return step(command, command_rate, nu_r, {actuator_saturated, actuator_saturated, actuator_saturated, actuator_saturated});
+}
+
+const DynamicsOutput& AdaptiveDynamicsController::step(const BodySpeed& command, const BodySpeed& command_rate,
+                                                       const BodySpeed& nu_r, const std::array<bool, 4>& saturated_axes) {
   if (!command.allFinite() || !command_rate.allFinite() || !nu_r.allFinite()) {
     output_ = DynamicsOutput{};
     return output_;
   }
   const BodySpeed error = nu_r - command;
-  const bool frozen = params_.anti_windup && actuator_saturated;
-  if (!frozen) integral_ += error * dt_;
-  const BodySpeed sliding = error + params_.lambda * integral_;
-  const BodySpeed reference_acceleration = command_rate - params_.lambda * error;
+  const bool any_saturated = saturated_axes[0] || saturated_axes[1] || saturated_axes[2] || saturated_axes[3];
+  // Which axes freeze (header, "Anti-windup"): all on any saturation, or each saturated one alone.
+  std::array<bool, 4> frozen_axis{};
+  for (std::size_t d = 0; d < 4; ++d) {
+    frozen_axis[d] = params_.anti_windup && (params_.anti_windup_per_axis ? saturated_axes[d] : any_saturated);
+  }
+  const bool frozen = frozen_axis[0] && frozen_axis[1] && frozen_axis[2] && frozen_axis[3];
+  for (int d = 0; d < 4; ++d) {
+    if (!frozen_axis[static_cast<std::size_t>(d)]) integral_(d) += error(d) * dt_;
+  }
+  const BodySpeed sliding = error + lambda_.cwiseProduct(integral_);
+  const BodySpeed reference_acceleration = command_rate - lambda_.cwiseProduct(error);
 
   model_->regressor(reference_acceleration, nu_r, regressor_);
-  Wrench tau = regressor_ * theta_ - params_.kd * sliding;
+  Wrench tau = regressor_ * theta_ - kd_.cwiseProduct(sliding);
   if (params_.adapt && !frozen) {
-    // theta_hat' = -Gamma Phi^T s (eq. 31), Gamma = diag(gain_), then the projection.
-    update_.noalias() = dt_ * gain_.cwiseProduct(regressor_.transpose() * sliding);
+    // theta_hat' = -Gamma Phi^T s (eq. 31), Gamma = diag(gain_), then the projection; the sliding
+    // of a frozen axis does not drive it.
+    BodySpeed learning = sliding;
+    for (int d = 0; d < 4; ++d) {
+      if (frozen_axis[static_cast<std::size_t>(d)]) learning(d) = 0.0;
+    }
+    update_.noalias() = dt_ * gain_.cwiseProduct(regressor_.transpose() * learning);
     if (params_.leakage > 0.0) update_ += (dt_ * params_.leakage) * (theta_ - model_->parameters());
     if (update_.allFinite()) theta_ = (theta_ - update_).cwiseMax(theta_min_).cwiseMin(theta_max_);
   }

@@ -37,13 +37,33 @@
 // theta_nom), which keeps the estimate near the nominal model where the motion does not excite it
 // (V' <= -Kd s's - sigma theta~' Gamma^-1 (theta_hat - theta_nom): bounded, not asymptotic). Off by
 // default: it stops the estimates short of the truth (docs/RESULTS.md, "Adaptation", measures it).
-// Anti-windup: while the allocator reports saturation, the integral and the adaptation are frozen.
+// Anti-windup: while the allocator reports saturation, the integral and the adaptation are frozen
+// (anti_windup); with anti_windup_per_axis only on the axes whose wrench was not delivered: the
+// integral of a saturated axis d holds, and the adaptation uses the sliding with s_d set to 0, so the
+// delivered axes go on learning.
+//
+// Gains from bandwidth (beyond the paper; key `bandwidth`). Table 1's Kd = 100 N/(m/s) against the
+// vehicle's 28-68 t of inertia (added mass included) puts the speed loop's pole at about 0.002-0.004
+// rad/s: the inner loop is then model feed-forward and a steady error stays. With an exact model the
+// closed loop of axis d is M_dd s_d' = -Kd_d s_d (the coupling m24 neglected), and with x = int(e_d),
+// s_d = x' + Lambda_d x:
+//     M_dd x'' + (M_dd Lambda_d + Kd_d) x' + Kd_d Lambda_d x = 0,
+// i.e. omega_n^2 = a Lambda_d and 2 zeta omega_n = a + Lambda_d with a = Kd_d / M_dd. For a stated
+// bandwidth omega_n,d (rad/s) and damping zeta >= 1 (real poles: the integral does not overshoot):
+//     Kd_d     = M_dd omega_n,d (zeta + sqrt(zeta^2 - 1))
+//     Lambda_d =      omega_n,d (zeta - sqrt(zeta^2 - 1))
+// (zeta = 1: a double pole at -omega_n,d, Kd_d = M_dd omega_n,d, Lambda_d = omega_n,d). M_dd is the
+// diagonal of the nominal model's mass matrix (rigid body + added mass), computed at configure time;
+// kd_axis() and lambda_axis() report the result. Without `bandwidth` every axis has Table 1's
+// scalar Kd and Lambda (the paper's law, bit for bit).
 // Parameter projection keeps each estimate within nominal +/- bound * |nominal| (and the inertias
 // m11..m44 and the rigid-body mass m_rb above 0.1 x nominal), applied after each adaptation step.
 // An update that is not finite (an overflow from extreme but finite inputs) is skipped.
+#include <array>
 #include <map>
 #include <string>
 
+#include "allocation/allocator.hpp"
 #include "core/config.hpp"
 #include "core/types.hpp"
 #include "vehicle/hydrodynamics.hpp"
@@ -52,6 +72,8 @@ namespace hov::dyn {
 
 /// Bounds on what a scenario may say of the adaptive law (AdaptiveParams::from_yaml).
 inline constexpr double kMaxAdaptationRate = 10.0;  ///< gamma_i (1/s): 10 x the nominal size per second
+/// bandwidth omega_n (rad/s): above 5 the 0.1 s loop no longer resolves the pole (omega T > 0.5)
+inline constexpr double kMinBandwidth = 0.01, kMaxBandwidth = 5.0;
 
 struct AdaptiveParams {
   double lambda = 1.0;   ///< Lambda (1/s), Table 1
@@ -74,10 +96,27 @@ struct AdaptiveParams {
   double leakage = 0.0;
   bool adapt = true;
   bool anti_windup = true;
+  /// Freeze the integral and the adaptation only on the saturated axes (header).
+  bool anti_windup_per_axis = false;
+  /// omega_n per axis u v w r (rad/s); all 0: not set (kd and lambda apply). Header, "Gains from bandwidth".
+  Vec4 bandwidth = Vec4::Zero();
+  double damping = 1.0;  ///< zeta >= 1 of the bandwidth design
   static AdaptiveParams from_yaml(const ConfigNode& node);
   /// gamma_i of parameter `name`.
   double rate_of(const std::string& name) const;
 };
+
+/// Per axis u v w r (the first four rows X Y Z N of the normalised wrench): |unallocated_d| above
+/// alloc::kSaturationTolerance, the per-axis anti-windup's flags. Any range of doubles.
+template <class Values>
+std::array<bool, 4> saturated_axes(const Values& unallocated) {
+  std::array<bool, 4> saturated{};
+  std::size_t d = 0;
+  for (double u : unallocated) {
+    if (d < saturated.size()) saturated[d++] = std::abs(u) > alloc::kSaturationTolerance;
+  }
+  return saturated;
+}
 
 struct DynamicsOutput {
   Wrench wrench = Wrench::Zero();           ///< tau = [X Y Z N] (N, N m)
@@ -101,6 +140,13 @@ class AdaptiveDynamicsController {
   /// and leave the estimate and the integral untouched.
   const DynamicsOutput& step(const BodySpeed& speed_command, const BodySpeed& command_rate,
                              const BodySpeed& speed_through_water, bool actuator_saturated = false);
+  /// The same with the saturation per axis (u v w r: true where the allocator did not deliver the
+  /// axis' wrench); the whole vector's "any" is the flag above unless anti_windup_per_axis.
+  const DynamicsOutput& step(const BodySpeed& speed_command, const BodySpeed& command_rate,
+                             const BodySpeed& speed_through_water, const std::array<bool, 4>& saturated_axes);
+  /// Kd_d and Lambda_d per axis in effect (Table 1's scalars, or from the bandwidth).
+  const Vec4& kd_axis() const { return kd_; }
+  const Vec4& lambda_axis() const { return lambda_; }
   const vehicle::ParameterVector& parameters() const { return theta_; }
   /// Gamma_ii (primed units per (N m/s) s).
   const vehicle::ParameterVector& gains() const { return gain_; }
@@ -118,6 +164,7 @@ class AdaptiveDynamicsController {
   vehicle::ParameterVector theta_, theta_min_, theta_max_, gain_, update_;
   vehicle::Regressor regressor_;
   BodySpeed integral_ = BodySpeed::Zero();
+  Vec4 kd_ = Vec4::Zero(), lambda_ = Vec4::Zero();
   DynamicsOutput output_;
 };
 

@@ -58,6 +58,17 @@ KinematicsParams KinematicsParams::from_yaml(const ConfigNode& node) {
   p.traditional_rate_time_constant =
       node.get_double("traditional_rate_time_constant", p.traditional_rate_time_constant, 0.0, kMaxRateTimeConstant);
   p.linearise_at_vehicle_heading = node.get_bool("linearise_at_vehicle_heading", p.linearise_at_vehicle_heading);
+  p.linearise_along_prediction = node.get_bool("linearise_along_prediction", p.linearise_along_prediction);
+  // s; that it is a multiple of the control period is checked by the scenario, which knows T.
+  p.prediction_step = node.get_double("prediction_step", p.prediction_step, 0.0, kMaxPredictionStep);
+  if (auto disturbance = node.optional_child("disturbance")) {
+    p.disturbance.enabled = disturbance->get_bool("enabled", true);
+    p.disturbance.time_constant =
+        disturbance->get_double("time_constant", p.disturbance.time_constant, 0.1, kMaxDisturbanceTimeConstant);
+    p.disturbance.max = disturbance->get_double("max", p.disturbance.max, 0.0, kMaxSpeedLimit);
+    disturbance->finish();
+  }
+  if (auto fault_aware = node.optional_child("fault_aware")) p.fault_aware = FaultAwareParams::from_yaml(*fault_aware);
   node.finish();
   return p;
 }
@@ -73,8 +84,22 @@ void KinematicsController::configure(const KinematicsParams& params, double dt) 
   if (!(params.traditional_rate_time_constant >= 0.0) || !(params.traditional_rate_time_constant <= kMaxRateTimeConstant)) {
     throw std::invalid_argument("kinematics: traditional_rate_time_constant must be in [0, 100] s");
   }
+  const double step = preview_spacing(params, dt);
+  const double ratio = step / dt;
+  if (!(step <= kMaxPredictionStep + 1e-12) || !(ratio >= 1.0 - 1e-9) || std::abs(ratio - std::round(ratio)) > 1e-6) {
+    throw std::invalid_argument("kinematics: prediction_step must be a multiple of the control period, at most 2 s");
+  }
+  if (params.disturbance.enabled && (!(params.disturbance.time_constant >= 0.1) || !(params.disturbance.max >= 0.0))) {
+    throw std::invalid_argument("kinematics: disturbance time_constant must be >= 0.1 s and max >= 0");
+  }
   params_ = params;
   dt_ = dt;
+  step_ = step;
+  step_ratio_ = std::round(ratio);
+  ramp_ = step_ratio_ > 1.0 ? 0.5 : 1.0;
+  speed_min_ = params.speed_min;
+  speed_max_ = params.speed_max;
+  increment_max_ = params.increment_max;
   const int np = params.prediction_horizon, nc = params.control_horizon;
   num_vars_ = 4 * nc;
   const int n = num_vars_;
@@ -110,10 +135,7 @@ void KinematicsController::configure(const KinematicsParams& params, double dt) 
   scratch_.setZero(8 * np);
   lower_.setZero(n);
   upper_.setZero(n);
-  for (int j = 0; j < nc; ++j) {
-    lower_.segment<4>(4 * j) = -params.increment_max;
-    upper_.segment<4>(4 * j) = params.increment_max;
-  }
+  set_limits(params.speed_max.cwiseMax(-params.speed_min), params.increment_max);
   initial_particles_.setZero(n, 2);
   qp_.configure(n, 0, 4 * n);
   qpso_.configure(n, params.qpso);
@@ -121,11 +143,29 @@ void KinematicsController::configure(const KinematicsParams& params, double dt) 
   reset();
 }
 
+void KinematicsController::set_limits(const Vec4& speed_limit, const Vec4& increment_limit) {
+  for (int d = 0; d < 4; ++d) {
+    // Narrowed into the configured limits, never widened; NaN keeps the configured one.
+    const double speed = std::isnan(speed_limit(d)) ? params_.speed_max(d) : std::max(0.0, speed_limit(d));
+    speed_min_(d) = std::max(params_.speed_min(d), -speed);
+    speed_max_(d) = std::min(params_.speed_max(d), speed);
+    const double increment = std::isnan(increment_limit(d)) ? params_.increment_max(d) : std::max(0.0, increment_limit(d));
+    increment_max_(d) = std::min(params_.increment_max(d), increment);
+  }
+  const int nc = params_.control_horizon;
+  for (int j = 0; j < nc; ++j) {
+    lower_.segment<4>(4 * j) = -step_ratio_ * increment_max_;
+    upper_.segment<4>(4 * j) = step_ratio_ * increment_max_;
+  }
+}
+
 void KinematicsController::reset(const BodySpeed& previous_command) {
   for (int d = 0; d < 4; ++d) {
     const double v = std::isfinite(previous_command(d)) ? previous_command(d) : 0.0;
     previous_command_(d) = std::clamp(v, params_.speed_min(d), params_.speed_max(d));
   }
+  disturbance_.setZero();
+  have_last_ = false;
   increments_.setZero();
   output_ = KinematicsOutput{};
   output_.speed_command = previous_command_;
@@ -143,8 +183,9 @@ void KinematicsController::repair(Eigen::Ref<Eigen::VectorXd> x) const {
     double speed = previous_command_(d);
     for (int j = 0; j < nc; ++j) {
       const int i = 4 * j + d;
-      const double lo = std::max(-params_.increment_max(d), params_.speed_min(d) - speed);
-      const double hi = std::min(params_.increment_max(d), params_.speed_max(d) - speed);
+      const double increment = step_ratio_ * increment_max_(d);
+      const double lo = std::max(-increment, std::min(speed_min_(d) - speed, increment));
+      const double hi = std::min(increment, std::max(speed_max_(d) - speed, -increment));
       double value = std::isfinite(x(i)) ? x(i) : 0.0;
       value = std::clamp(value, lo, hi);
       x(i) = value;
@@ -158,6 +199,8 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
   const ref::ReferencePreview& preview = *input.preview;
   Vec4 current;
   current << input.current_estimate, 0.0;
+  if (params_.disturbance.enabled) current += disturbance_;  // c_hat + d_hat (header, part 3)
+  const double dt = step_;  // the model's step T_p
 
   Vec4 error = input.pose - preview.points[0].pose;
   error(3) = wrap_angle(error(3));
@@ -168,10 +211,18 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
   // the 1 s horizon). With heading_offset = 0 this is the paper's linearisation about the reference
   // point; the offset keeps the position feedback in the vehicle's own body frame, which matters
   // when the heading error is large (a heading step, or a start far off the track).
-  const double heading_offset = params_.linearise_at_vehicle_heading ? error(3) : 0.0;
+  double heading_offset = params_.linearise_at_vehicle_heading ? error(3) : 0.0;
+  // Along the prediction (header, part 3): the heading the last plan predicts for node i.
+  double predicted_heading = input.pose(3);
+  double predicted_rate = previous_command_(3);
   for (int i = 0; i < np; ++i) {
     const ref::ReferencePoint& point = preview.points[static_cast<std::size_t>(i)];
     const ref::ReferencePoint& next = preview.points[static_cast<std::size_t>(i + 1)];
+    if (params_.linearise_along_prediction) {
+      heading_offset = wrap_angle(predicted_heading - point.pose(3));
+      if (i < nc) predicted_rate += increments_(4 * i + 3);
+      predicted_heading += dt * (predicted_rate + current(3));
+    }
     const double psi = point.pose(3) + heading_offset;
     const double c = std::cos(psi), s = std::sin(psi);
     const Mat4 jacobian = kinematic_jacobian(psi);
@@ -179,11 +230,11 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
     if (i == 0) output_.reference_speed = reference_speed;
     // Column psi of A_i - I (eq. 8), times T.
     Vec4 a_column;
-    a_column << dt_ * (-reference_speed(0) * s - reference_speed(1) * c),
-        dt_ * (reference_speed(0) * c - reference_speed(1) * s), 0.0, 0.0;
-    Vec4 offset = point.pose + dt_ * point.pose_rate - next.pose;
+    a_column << dt * (-reference_speed(0) * s - reference_speed(1) * c),
+        dt * (reference_speed(0) * c - reference_speed(1) * s), 0.0, 0.0;
+    Vec4 offset = point.pose + dt * point.pose_rate - next.pose;
     offset(3) = wrap_angle(offset(3));
-    const Mat4 b = dt_ * jacobian;
+    const Mat4 b = dt * jacobian;
     // Free response: f(i+1) = f(i) + a_i (f_psi(i) - offset_psi) + B_i (v(k-1) - v_d,i) + d_i
     const double free_psi = free(3);
     free = free + a_column * (free_psi - heading_offset) + b * (previous_command_ - reference_speed) + offset;
@@ -198,7 +249,7 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
       block = prediction_gain_.middleRows<4>(8 * (i - 1));
       block.noalias() += a_column * prediction_gain_.row(8 * (i - 1) + 3);  // rows differ: no aliasing
     }
-    for (int j = 0; j <= last; ++j) block.middleCols<4>(4 * j) += b;
+    for (int j = 0; j <= last; ++j) block.middleCols<4>(4 * j) += j == i ? ramp_ * b : b;  // ramp: dv_i counts half
   }
   weighted_gain_.noalias() = weights_.asDiagonal() * prediction_gain_;
   hessian_.noalias() = prediction_gain_.transpose() * weighted_gain_;
@@ -208,15 +259,19 @@ void KinematicsController::build_problem(const KinematicsInput& input) {
   gradient_.noalias() = prediction_gain_.transpose() * scratch_;
   gradient_ *= 2.0;
   constant_cost_ = prediction_free_.dot(scratch_);
-  // Speed limits relative to v(k-1).
+  // Speed limits relative to v(k-1); a node the increments cannot bring inside yet gets the bound
+  // they can reach (header, part 3: fault-aware limits), which leaves the limits in effect unchanged
+  // whenever v(k-1) lies within them.
   const int n = num_vars_;
   for (int j = 0; j < nc; ++j) {
     for (int d = 0; d < 4; ++d) {
       const int row = 4 * j + d;
-      constraint_bound_(row) = -params_.increment_max(d);
-      constraint_bound_(n + row) = -params_.increment_max(d);
-      constraint_bound_(2 * n + row) = params_.speed_min(d) - previous_command_(d);
-      constraint_bound_(3 * n + row) = previous_command_(d) - params_.speed_max(d);
+      const double increment = step_ratio_ * increment_max_(d);
+      const double reach = (j + 1) * increment;
+      constraint_bound_(row) = -increment;
+      constraint_bound_(n + row) = -increment;
+      constraint_bound_(2 * n + row) = std::min(speed_min_(d), previous_command_(d) + reach) - previous_command_(d);
+      constraint_bound_(3 * n + row) = previous_command_(d) - std::max(speed_max_(d), previous_command_(d) - reach);
     }
   }
 }
@@ -289,6 +344,7 @@ const KinematicsOutput& KinematicsController::step(const KinematicsInput& input)
     return output_;
   }
   if (params_.type == KinematicsType::kTraditional) return step_traditional(input);
+  if (params_.disturbance.enabled) update_disturbance(input);
   build_problem(input);
   candidate_.setZero();
   if (!hessian_.allFinite() || !gradient_.allFinite()) {
@@ -304,11 +360,46 @@ const KinematicsOutput& KinematicsController::step(const KinematicsInput& input)
     output_.cost = solve_qpso_last(candidate_);
   }
   increments_ = candidate_;
-  // Receding horizon (eq. 20-21): v_c(k) = v_c(k-1) + dv_0, so v_c' = dv_0 / T exactly.
-  previous_command_ += increments_.head<4>();
+  // Receding horizon (eq. 20-21): v_c(k) = v_c(k-1) + dv_0, so v_c' = dv_0 / T exactly; with a
+  // prediction step T_p > T the ramp's first period, dv_0 T / T_p, and v_c' = dv_0 / T_p (header, part 3).
+  if (step_ratio_ > 1.0) {
+    output_.command_rate = increments_.head<4>() / step_;
+    for (int d = 0; d < 4; ++d) {
+      // Outside narrowed limits the ramp towards node 1 would approach them without end: the
+      // period's command is also kept within what one increment can reach of the limits.
+      const double before = previous_command_(d);
+      const double ramped = before + increments_(d) / step_ratio_;
+      const double lo = std::min(speed_min_(d), before + increment_max_(d));
+      const double hi = std::max(speed_max_(d), before - increment_max_(d));
+      previous_command_(d) = std::clamp(ramped, lo, hi);
+      if (previous_command_(d) != ramped) output_.command_rate(d) = (previous_command_(d) - before) / dt_;
+    }
+  } else {
+    previous_command_ += increments_.head<4>();
+    output_.command_rate = increments_.head<4>() / dt_;
+  }
   output_.speed_command = previous_command_;
-  output_.command_rate = increments_.head<4>() / dt_;
   return output_;
+}
+
+void KinematicsController::update_disturbance(const KinematicsInput& input) {
+  // d_hat(k) = sat(d_hat(k-1) + (eta(k) - eta_pred(k)) / tau_d) (header, part 3); previous_command_
+  // is still v_c(k-1), what acted over [t_k-1, t_k]. Non-finite
+  // inputs skip the update (the estimate is kept).
+  if (have_last_ && input.pose.allFinite() && input.current_estimate.allFinite()) {
+    Vec4 drift;
+    drift << last_current_, 0.0;
+    const Pose predicted = last_pose_ + dt_ * (kinematic_jacobian(last_pose_(3)) * previous_command_ + drift + disturbance_);
+    Vec4 innovation = input.pose - predicted;
+    innovation(3) = wrap_angle(innovation(3));
+    const Vec4 next = disturbance_ + innovation / params_.disturbance.time_constant;
+    if (next.allFinite()) {
+      disturbance_ = next.cwiseMax(-params_.disturbance.max).cwiseMin(params_.disturbance.max);
+    }
+  }
+  have_last_ = input.pose.allFinite() && input.current_estimate.allFinite();
+  last_pose_ = input.pose;
+  last_current_ = input.current_estimate;
 }
 
 }  // namespace hov::kin

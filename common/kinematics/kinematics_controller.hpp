@@ -37,6 +37,39 @@
 //    heading step into a yaw acceleration of 15.7 rad/s^2 for one period).
 //
 // Whenever a command is held (solver failure, missing preview) its derivative is 0.
+//
+// 3. Beyond the paper (each part off by default; the paper's scenarios are unchanged bit for bit):
+//  * Prediction step (key prediction_step = T_p, a multiple of the control period T). The model
+//    steps above use T_p instead of T, so Np steps see Np T_p ahead (the polygon's corners,
+//    known in advance, are met within the increment limits only if they are seen coming: a pi/2
+//    heading step at 0.1 rad/s^2 takes about 8 s). With T_p > T the speed is a ramp between the
+//    nodes (first-order hold): node i+1 = node i + dv_i, the speed over interval i is
+//    node i + dv_i / 2, so the forced response of eta~(i+1) takes B_i / 2 for dv_i and B_i for
+//    dv_j, j < i. The increment bound per model step is increment_max T_p / T, and the receding
+//    horizon applies the ramp's first control period: v_c(k) = v_c(k-1) + dv_0 T / T_p, with
+//    v_c'(k) = dv_0 / T_p (so every period's change is still within increment_max).
+//  * Linearisation along the prediction (key linearise_along_prediction): over a long horizon the
+//    heading changes (a corner's turn), and linearising every node at psi_d,i + the present heading
+//    error puts the nodes after a heading step a whole step off. Node i is linearised instead at
+//    psi_l,i = the heading the last plan predicts for it: psi_l,0 = psi(k), psi_l,i+1 = psi_l,i +
+//    T_p (r_i + d_psi), r_i the yaw rate of the last plan's node i (v_c(k-1) plus its increments);
+//    the model above holds with the per-node offset psi_l,i - psi_d,i in place of the common one.
+//  * Offset-free tracking (key disturbance): an inertial drift d_hat = [dx dy dz dpsi] (m/s, rad/s)
+//    on top of the observer's current, estimated from the one-step prediction error of the pose:
+//      eta_pred(k) = eta(k-1) + T (J(psi(k-1)) v_c(k-1) + [c_hat(k-1); 0] + d_hat(k-1))
+//      d_hat(k)    = sat_dmax( d_hat(k-1) + (eta(k) - eta_pred(k)) / tau_d )
+//    (the heading component wrapped), and the MPC predicts with c_hat + d_hat in place of c_hat.
+//    At rest on a leg, eta(k) = eta_pred(k) forces the drift the model misses (speed-loop error,
+//    a current estimate's bias, a model error) into d_hat, so the MPC's steady state has zero pose
+//    error: integral action on the pose, with time constant tau_d. Speed-loop lag in transients
+//    leaks into d_hat too; tau_d (several seconds) and the bound d_max keep it a slow correction.
+//  * Fault-aware limits (set_limits, fed by kin::SpeedEnvelope from the allocator's attainable
+//    wrench): the speed and increment limits in effect are the configured ones narrowed to what
+//    the thrusters can still do. When v_c(k-1) lies outside narrowed speed limits, node j's bound
+//    becomes max(speed_max, v_c(k-1) - (j+1) dv_max) (and its mirror), so the QP stays feasible
+//    and the command returns inside at the increment limit; with the ramp, the period's command is
+//    also clamped into [min(speed_min, v_c(k-1) + dv_max), max(speed_max, v_c(k-1) - dv_max)] (dv_max
+//    per period; a no-op inside the limits, where node 1 and v_c(k-1) are), with v_c' its change / T.
 #include <Eigen/Core>
 
 #include "core/config.hpp"
@@ -44,6 +77,7 @@
 #include "core/types.hpp"
 #include "optim/qpso.hpp"
 #include "qp/dense_qp.hpp"
+#include "kinematics/speed_envelope.hpp"
 #include "reference/reference.hpp"
 
 namespace hov::kin {
@@ -56,6 +90,8 @@ inline constexpr double kMaxWeight = 1e6;            ///< Q, S, R, rho (relative
 inline constexpr double kMinIncrementWeight = 1e-6;  ///< R > 0 keeps the QP strictly convex
 inline constexpr double kMaxSpeedLimit = 5.0;        ///< |speed_min|, |speed_max|, increment_max (m/s, rad/s)
 inline constexpr double kMaxRateTimeConstant = 100.0;  ///< traditional_rate_time_constant (s)
+inline constexpr double kMaxPredictionStep = 2.0;      ///< prediction_step (s)
+inline constexpr double kMaxDisturbanceTimeConstant = 1000.0;  ///< disturbance.time_constant (s)
 
 struct KinematicsParams {
   KinematicsType type = KinematicsType::kQpsoMpc;
@@ -75,6 +111,19 @@ struct KinematicsParams {
   double traditional_rate_time_constant = 1.0;
   /// Linearise at psi_d,i + the present heading error (true) or at psi_d,i as the paper does (false).
   bool linearise_at_vehicle_heading = true;
+  /// Linearise node i at the heading the last plan predicts for it (header, part 3); overrides the above.
+  bool linearise_along_prediction = false;
+  /// T_p (s): the model's step; 0 = the control period (the paper). A multiple of it (header, part 3).
+  double prediction_step = 0.0;
+  /// Offset-free tracking (header, part 3): enabled, tau_d (s), d_max (m/s, rad/s per axis).
+  struct Disturbance {
+    bool enabled = false;
+    double time_constant = 5.0;
+    double max = 0.2;
+  } disturbance;
+  /// Fault-aware limits from the allocator's attainable wrench (speed_envelope.hpp); the kinematics
+  /// node and the closed loop feed them through set_limits().
+  FaultAwareParams fault_aware;
 
   static KinematicsParams from_yaml(const ConfigNode& node);
 };
@@ -103,6 +152,18 @@ class KinematicsController {
   const KinematicsOutput& step(const KinematicsInput& input);
 
   int preview_points_needed() const { return preview_points_needed(params_); }
+  /// Spacing (s) of the preview points: T_p, or the control period T when prediction_step is 0.
+  static double preview_spacing(const KinematicsParams& params, double control_period) {
+    return params.prediction_step > 0.0 ? params.prediction_step : control_period;
+  }
+  /// The speed and increment limits in effect: |v_d| <= speed_limit(d) and |dv_d| <= increment_limit(d)
+  /// per control period, each narrowed into the configured ones (never widened). Never allocates.
+  void set_limits(const Vec4& speed_limit, const Vec4& increment_limit);
+  const Vec4& speed_min() const { return speed_min_; }
+  const Vec4& speed_max() const { return speed_max_; }
+  const Vec4& increment_max() const { return increment_max_; }
+  /// d_hat of the offset-free part (zero when disabled).
+  const Vec4& disturbance() const { return disturbance_; }
   /// Reference points one step needs: k .. k+Np (the reference node publishes this many).
   static int preview_points_needed(const KinematicsParams& params) { return params.prediction_horizon + 1; }
   const KinematicsParams& params() const { return params_; }
@@ -127,10 +188,19 @@ class KinematicsController {
   /// Holds v_c(k-1) with a zero derivative and solver_ok false.
   void hold_command();
   void repair(Eigen::Ref<Eigen::VectorXd> increments) const;
+  void update_disturbance(const KinematicsInput& input);
   const KinematicsOutput& step_traditional(const KinematicsInput& input);
 
   KinematicsParams params_;
   double dt_ = 0.1;
+  double step_ = 0.1;           // T_p
+  double ramp_ = 1.0;           // weight of dv_i on eta~(i+1): 1 (zero-order hold) or 1/2 (ramp)
+  double step_ratio_ = 1.0;     // T_p / T
+  Vec4 speed_min_ = Vec4::Zero(), speed_max_ = Vec4::Zero(), increment_max_ = Vec4::Zero();  // in effect, per T
+  Vec4 disturbance_ = Vec4::Zero();
+  Pose last_pose_ = Pose::Zero();
+  Vec3 last_current_ = Vec3::Zero();
+  bool have_last_ = false;
   int num_vars_ = 0;
   BodySpeed previous_command_ = BodySpeed::Zero();
   KinematicsOutput output_;

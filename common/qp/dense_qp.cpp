@@ -255,6 +255,9 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
   d_.head(n).noalias() = J.transpose() * g;
   d_.head(n) = -d_.head(n);
   xs.noalias() = J * d_.head(n);
+  // The scale of the iterates: x is built from -H^-1 g by steps, so its rounding error scales with
+  // the larger of ||x|| and this, not with ||x|| alone (an optimum at x ~ 0 reached from far away).
+  const double start_norm = xs.norm();
 
   Index q = 0;  // active-set size
   int iterations = 0;
@@ -330,7 +333,7 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
     // Violated iff s_i / ||a_i|| < -tol (|b_i| / ||a_i|| + ||x||); blocked_ is +inf for active
     // and zero rows so that they are never selected. Pick the most negative normalised slack
     // (lowest index on ties): vectorised masked minimum, then a scan for its first position.
-    const double tol_x = st.feasibility_tolerance * xs.norm();
+    const double tol_x = st.feasibility_tolerance * std::max(xs.norm(), start_norm);
     Index p = -1;
     {
       auto score = score_.head(mi).array();
@@ -416,7 +419,7 @@ QpResult DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const 
   // ---- Verify against the data before claiming optimality. ----
   {
     if (!all_finite(xs)) return finish(QpStatus::kNumericalFailure);
-    const double x_norm = xs.norm();
+    const double x_norm = std::max(xs.norm(), start_norm);
     const double vt = st.verification_tolerance;
     if (mi > 0) {
       s_.head(mi).noalias() = A_in * xs;

@@ -63,7 +63,8 @@
 //
 // Numerical safeguards
 // --------------------
-//  * "Satisfied" test is relative: a_i'x - b_i >= -feasibility_tolerance (|b_i| + ||a_i|| ||x||).
+//  * "Satisfied" test is relative: a_i'x - b_i >= -feasibility_tolerance (|b_i| + ||a_i|| x_scale),
+//    x_scale = max(||x||, ||H^-1 g||) (see the verification below for why not ||x|| alone).
 //  * A new normal is treated as linearly dependent on the active normals (z = 0) when
 //    ||d2|| <= dependence_tolerance * ||d||, a scale-free test (||d||^2 = n+' H^-1 n+).
 //  * In the ratio test r_k counts as positive only if r_k ||a_k|| > dual_tolerance ||n+||.
@@ -72,7 +73,11 @@
 //  * H is rejected (kInvalidInput) if not finite, not positive definite, or if the Cholesky
 //    diagonal shows cond(H) > ~1/(n eps).
 //  * Before kOptimal is returned every constraint is re-checked against the data with the
-//    looser verification_tolerance; failure gives kNumericalFailure, never a wrong optimum.
+//    looser verification_tolerance, relative to |b_i| + ||a_i|| max(||x||, ||H^-1 g||) (the
+//    iterates start at -H^-1 g, so their rounding error scales with it: an optimum at x ~ 0 with
+//    constraints through the origin, reached from a far unconstrained minimum, failed a test
+//    relative to ||x|| alone on rounding of 1e-16); failure gives kNumericalFailure, never a
+//    wrong optimum.
 //  * Finite data can overflow on the way (entries near the limits of double: -H^-1 g of
 //    g = 1e308, H = 1e-10 is infinite). The unconstrained minimum, every slack of a constraint
 //    being added and every step length are checked: a non-finite one ends the solve with

@@ -21,6 +21,14 @@ void ClosedLoop::configure(const Scenario& scenario) {
   observer_.configure(scenario_.observer, dt);
   kinematics_.configure(scenario_.kinematics, dt);
   nominal_model_.configure(scenario_.nominal_vehicle());
+  if (scenario_.kinematics.fault_aware.enabled) {
+    fault_aware_.configure(scenario_.kinematics.fault_aware, nominal_model_, scenario_.thrusters, scenario_.allocator,
+                           scenario_.kinematics.speed_max.cwiseMax(-scenario_.kinematics.speed_min),
+                           scenario_.kinematics.increment_max, dt);
+    kinematics_.set_limits(fault_aware_.speed_limit(), fault_aware_.increment_limit());
+  }
+  if (scenario_.governor.enabled) governor_.configure(scenario_.governor, reference_, dt);
+  last_estimate_.setZero();
   dynamics_.configure(scenario_.dynamics, nominal_model_, dt);
   allocator_.configure(scenario_.thrusters.normalised, scenario_.allocator);
   if (scenario_.controller == ControllerType::kNmpc) {
@@ -40,6 +48,8 @@ void ClosedLoop::configure(const Scenario& scenario) {
   observer_.reset(scenario_.initial_pose);
   kinematics_.reset(scenario_.initial_speed_through_water);
   last_saturated_ = false;
+  last_saturated_axes_ = {false, false, false, false};
+  limits_efficiency_ = handled_;
   total_steps_ = scenario_.total_steps();
   steps_done_ = 0;
   record_ = StepRecord{};
@@ -112,9 +122,24 @@ const StepRecord& ClosedLoop::step() {
 }
 
 const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& state, const Vec3& estimate, double t) {
-  const double dt = scenario_.control_period;
+  // The fault-aware limits and the path governor read what the stack's stages read: the fault state
+  // the allocator handled in the last step (hov/allocation_status k-1) and the current estimate of
+  // the last step (the reference runs beside the observer).
+  if (scenario_.kinematics.fault_aware.enabled && fault_aware_.update(limits_efficiency_)) {
+    kinematics_.set_limits(fault_aware_.speed_limit(), fault_aware_.increment_limit());
+  }
   // Kinematics (eq. 4-21).
-  reference_.preview(t, dt, scenario_.preview_points_needed(), preview_);
+  if (scenario_.governor.enabled) {
+    ref::GovernorInput governor_input;
+    governor_input.time = t;
+    governor_input.heading = state.pose(3);
+    governor_input.current_estimate = last_estimate_;
+    governor_input.speed_limit = fault_aware_.speed_limit();
+    governor_.step(governor_input, scenario_.preview_spacing(), scenario_.preview_points_needed(), preview_);
+  } else {
+    reference_.preview(t, scenario_.preview_spacing(), scenario_.preview_points_needed(), preview_);
+  }
+  last_estimate_ = estimate;
   kin::KinematicsInput kin_input;
   kin_input.pose = state.pose;
   kin_input.current_estimate = estimate;
@@ -125,7 +150,9 @@ const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& stat
 
   // Dynamics (eq. 28-31).
   const dyn::DynamicsOutput& dyn_output =
-      dynamics_.step(kin_output.speed_command, kin_output.command_rate, state.speed_through_water, last_saturated_);
+      scenario_.dynamics.anti_windup_per_axis
+          ? dynamics_.step(kin_output.speed_command, kin_output.command_rate, state.speed_through_water, last_saturated_axes_)
+          : dynamics_.step(kin_output.speed_command, kin_output.command_rate, state.speed_through_water, last_saturated_);
 
   // Allocation (eq. 33-38).
   const alloc::WrenchVector wrench_normalised = scenario_.thrusters.normalise(dyn_output.wrench);
@@ -134,6 +161,8 @@ const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& stat
   const double alloc_seconds = seconds_since(alloc_start);
   const double unallocated = allocation.unallocated.size() ? allocation.unallocated.cwiseAbs().maxCoeff() : 0.0;
   last_saturated_ = alloc::is_saturated(allocation.unallocated);
+  last_saturated_axes_ = dyn::saturated_axes(allocation.unallocated);
+  limits_efficiency_ = handled_;
 
   record_.speed_command = kin_output.speed_command;
   record_.command_rate = kin_output.command_rate;

@@ -115,6 +115,11 @@ class ClosedLoop {
   ThrusterVector diagnosed_, handled_;
   bool handled_changed_ = false;  // diagnosed_ changed in the last step: tell the allocator
   bool last_saturated_ = false;
+  std::array<bool, 4> last_saturated_axes_{};  // per axis u v w r (dynamics.anti_windup_per_axis)
+  kin::FaultAwareLimits fault_aware_;   // kinematics.fault_aware only
+  ref::PathGovernor governor_;          // path_governor only
+  ThrusterVector limits_efficiency_;    // what the allocator handled in the last step
+  Vec3 last_estimate_ = Vec3::Zero();   // the current estimate of the last step
   int total_steps_ = 0;
   int steps_done_ = 0;
   bool diverged_ = false;

@@ -92,7 +92,22 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
     s.use_true_current = observer->get_bool("use_true_current", false);
     s.observer = obs::ObserverParams::from_yaml(*observer);
   }
-  if (auto kinematics = node.optional_child("kinematics")) s.kinematics = kin::KinematicsParams::from_yaml(*kinematics);
+  if (auto kinematics = node.optional_child("kinematics")) {
+    s.kinematics = kin::KinematicsParams::from_yaml(*kinematics);
+    const double ratio = s.kinematics.prediction_step / s.control_period;
+    if (s.kinematics.prediction_step > 0.0 && (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-6)) {
+      kinematics->fail("prediction_step", "must be a multiple of control_period (" + std::to_string(s.control_period) + " s)");
+    }
+    if (s.kinematics.fault_aware.enabled && s.thrusters.rows() != 4) {
+      kinematics->fail("fault_aware", "needs a thruster configuration with the rows X Y Z N");
+    }
+  }
+  if (auto governor = node.optional_child("path_governor")) {
+    s.governor = ref::GovernorParams::from_yaml(*governor);
+    if (s.governor.enabled && !s.kinematics.fault_aware.enabled) {
+      governor->fail("enabled", "the path governor reads the fault-aware speed limits: enable kinematics.fault_aware");
+    }
+  }
   if (auto dynamics = node.optional_child("dynamics")) {
     if (dynamics->has("nominal_model_scale")) {
       dynamics->fail("nominal_model_scale", "replaced by model_error (e.g. model_error: {damping: [s, s, s, s], random: "

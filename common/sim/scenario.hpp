@@ -14,6 +14,7 @@
 #include "kinematics/kinematics_controller.hpp"
 #include "nmpc/nmpc_controller.hpp"
 #include "observer/current_observer.hpp"
+#include "reference/path_governor.hpp"
 #include "reference/reference.hpp"
 #include "vehicle/hydrodynamics.hpp"
 #include "vehicle/model_error.hpp"
@@ -62,6 +63,9 @@ struct Scenario {
   obs::ObserverParams observer;
   bool use_true_current = false;   ///< feed the true current to the kinematics (observer bypassed)
   kin::KinematicsParams kinematics;
+  /// The reference re-timed and re-headed to the fault-aware speed limits (key path_governor;
+  /// reference/path_governor.hpp). Off by default.
+  ref::GovernorParams governor;
   dyn::AdaptiveParams dynamics;
   /// The controllers' nominal model against the truth (key dynamics.model_error; the default is
   /// vehicle/model_error.hpp's documented error, `exact` the true model). Used by the adaptive
@@ -80,6 +84,12 @@ struct Scenario {
   int total_steps() const;
   /// Reference points the controller needs per step (k .. k + Np of the kinematics MPC or the NMPC):
   /// what the reference node publishes.
+  /// Spacing (s) of those points: the kinematics MPC's prediction step (the control period for the
+  /// paper's MPC and the NMPC).
+  double preview_spacing() const {
+    return controller == ControllerType::kNmpc ? control_period
+                                               : kin::KinematicsController::preview_spacing(kinematics, control_period);
+  }
   int preview_points_needed() const {
     return controller == ControllerType::kNmpc ? nmpc::NmpcController::preview_points_needed(nmpc)
                                                : kin::KinematicsController::preview_points_needed(kinematics);

@@ -660,4 +660,41 @@ TEST(DenseQp, OverflowingIteratesAreANumericalFailureNeverAnOptimum) {
   EXPECT_EQ(result.status, QpStatus::kNumericalFailure) << hov::qp::to_string(result.status) << ", x = " << x(0);
 }
 
+
+// An optimum at x = 0 pinned by constraint pairs through the origin (x_i >= 0 and -x_i >= 0),
+// reached from a far unconstrained minimum: the rounding of the steps (about 1e-13) was judged
+// against ||x|| alone, so the pair's second constraint looked violated and dependent (a false
+// "infeasible", 1972 of 2000 problems) or the final check failed (the MPC's held command with
+// narrowed speed limits, issue 31). Tolerances now scale with max(||x||, ||H^-1 g||).
+TEST(DenseQp, AnOptimumAtTheOriginFromFarAwayIsFound) {
+  std::mt19937 gen(1);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int n = 6;
+  DenseQpSolver qp;
+  qp.configure(n, 0, 2 * n);
+  int optimal = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    Eigen::MatrixXd m(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) m(i, j) = normal(gen);
+    const Eigen::MatrixXd h = m * m.transpose() + 0.1 * Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd g(n);
+    for (int i = 0; i < n; ++i) g(i) = 1e4 * normal(gen);
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * n, n);
+    for (int i = 0; i < n; ++i) {
+      a(i, i) = 1.0;
+      a(n + i, i) = -1.0;
+    }
+    const Eigen::VectorXd b = Eigen::VectorXd::Zero(2 * n);
+    Eigen::MatrixXd no_eq(0, n);
+    Eigen::VectorXd no_rhs(0), x(n);
+    const QpResult r = qp.solve(h, g, no_eq, no_rhs, a, b, x);
+    if (r.status == QpStatus::kOptimal) {
+      ++optimal;
+      ASSERT_LT(x.cwiseAbs().maxCoeff(), 1e-9) << trial;
+    }
+  }
+  EXPECT_EQ(optimal, 2000);
+}
+
 }  // namespace

@@ -2,6 +2,8 @@
 // with a wrong initial model thanks to adaptation, anti-windup, zero allocation.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "alloc_counter.hpp"
 #include "dynamics/adaptive_controller.hpp"
 #include "vehicle/hydrodynamics.hpp"
@@ -308,6 +310,108 @@ TEST(Adaptive, OneDofPlantWithOneWrongParameterConvergesToIt) {
   EXPECT_LT(final_error, 0.05);
   EXPECT_LT(final_error, relative_error_at);
   EXPECT_LT(std::abs(c.parameters()(0) / plant.parameters()(0) - 1.0), 0.02);
+}
+
+
+// Gains from bandwidth (header): Kd_d = M_dd w (z + sqrt(z^2 - 1)), Lambda_d = w (z - sqrt(z^2 - 1)),
+// and the closed loop on the true plant then has the stated speed: a step of the integral of the
+// speed error decays as a double pole at -w (zeta = 1).
+TEST(Adaptive, GainsFromBandwidthFollowTheInertia) {
+  vehicle::HydrodynamicModel model;
+  model.configure(vehicle::VehicleParams::load(kVehicleFile));
+  AdaptiveParams p;
+  p.bandwidth = Vec4(1.0, 0.5, 2.0, 0.8);
+  p.damping = 1.0;
+  AdaptiveDynamicsController c;
+  c.configure(p, model, 0.1);
+  for (int d = 0; d < 4; ++d) {
+    EXPECT_DOUBLE_EQ(c.kd_axis()(d), model.mass_matrix()(d, d) * p.bandwidth(d));
+    EXPECT_DOUBLE_EQ(c.lambda_axis()(d), p.bandwidth(d));
+  }
+  // Heave: about 68 t with added mass, so Kd_w = 2 rad/s x 68 t, against Table 1's 100.
+  EXPECT_GT(c.kd_axis()(2), 1.3e5);
+  p.damping = 2.0;
+  c.configure(p, model, 0.1);
+  const double root = std::sqrt(3.0);
+  EXPECT_NEAR(c.kd_axis()(0) / model.mass_matrix()(0, 0), 1.0 * (2.0 + root), 1e-12);
+  EXPECT_NEAR(c.lambda_axis()(0), 1.0 * (2.0 - root), 1e-12);
+  // product and sum: omega_n^2 and 2 zeta omega_n
+  EXPECT_NEAR(c.kd_axis()(1) / model.mass_matrix()(1, 1) * c.lambda_axis()(1), 0.25, 1e-12);
+  // Without bandwidth: Table 1's scalars on every axis.
+  c.configure(AdaptiveParams{}, model, 0.1);
+  EXPECT_EQ(c.kd_axis(), Vec4::Constant(100.0));
+  EXPECT_EQ(c.lambda_axis(), Vec4::Constant(1.0));
+}
+
+// A speed disturbance (a constant force the model does not know) is rejected at the designed speed:
+// with 1 rad/s the error is below 5 % of its peak 20 s after the push; with Table 1's Kd it is above half.
+TEST(Adaptive, BandwidthDesignRejectsAForceAtTheDesignedSpeed) {
+  vehicle::HydrodynamicModel model;
+  model.configure(vehicle::VehicleParams::load(kVehicleFile));
+  auto residual = [&](const AdaptiveParams& p) {
+    AdaptiveDynamicsController c;
+    c.configure(p, model, 0.1);
+    BodySpeed nu = BodySpeed::Zero();
+    Wrench push(0.0, 0.0, 2000.0, 0.0);  // 2 kN of heave the model does not know
+    double peak = 0.0, late = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      const Wrench tau = c.step(BodySpeed::Zero(), BodySpeed::Zero(), nu).wrench;
+      for (int s = 0; s < 10; ++s) nu += 0.01 * model.acceleration(tau + push, nu);
+      peak = std::max(peak, std::abs(nu(2)));
+      late = std::abs(nu(2));  // at the end, 20 s after the push began
+    }
+    return late / peak;
+  };
+  AdaptiveParams designed;
+  designed.adapt = false;
+  designed.bandwidth = Vec4::Constant(1.0);
+  AdaptiveParams paper;
+  paper.adapt = false;
+  EXPECT_LT(residual(designed), 0.05);
+  EXPECT_GT(residual(paper), 0.5);
+}
+
+TEST(Adaptive, BandwidthKeysAreCheckedWithTheKey) {
+  auto load = [](const std::string& text) { return AdaptiveParams::from_yaml(ConfigNode::load_string(text, "d.yaml")); };
+  EXPECT_EQ(load("bandwidth: [1, 1, 1, 0.5]\ndamping: 1.5\n").bandwidth(3), 0.5);
+  auto message = [&](const std::string& text) {
+    try {
+      load(text);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("bandwidth: [1, 1, 1, 9]\n").find("bandwidth"), std::string::npos);
+  EXPECT_NE(message("bandwidth: [1, 1, 1, 1]\nkd: 5\n").find("kd"), std::string::npos);
+  EXPECT_NE(message("bandwidth: [1, 1, 1, 1]\ndamping: 0.5\n").find("damping"), std::string::npos);
+  EXPECT_NE(message("damping: 2\n").find("damping"), std::string::npos);
+  EXPECT_NE(message("bandwidth: [1, 1]\n").find("bandwidth"), std::string::npos);
+}
+
+// Per-axis anti-windup: only the saturated axis holds its integral and stops driving the
+// adaptation; the others go on.
+TEST(Adaptive, PerAxisAntiWindupFreezesOnlyTheSaturatedAxis) {
+  vehicle::HydrodynamicModel model;
+  model.configure(vehicle::VehicleParams::load(kVehicleFile));
+  AdaptiveParams p;
+  p.anti_windup_per_axis = true;
+  AdaptiveDynamicsController c;
+  c.configure(p, model, 0.1);
+  const BodySpeed nu(0.1, 0.1, 0.1, 0.1);
+  const std::array<bool, 4> heave_saturated{false, false, true, false};
+  const BodySpeed s1 = c.step(BodySpeed::Zero(), BodySpeed::Zero(), nu, heave_saturated).sliding;
+  const BodySpeed s2 = c.step(BodySpeed::Zero(), BodySpeed::Zero(), nu, heave_saturated).sliding;
+  EXPECT_EQ(s1(2), s2(2));  // heave's integral held
+  EXPECT_GT(s2(0), s1(0));  // surge's integrates on
+  EXPECT_NE(c.parameters(), model.parameters());  // the delivered axes still adapt
+  // Without the per-axis option one saturated axis freezes everything (the paper's anti-windup).
+  p.anti_windup_per_axis = false;
+  c.configure(p, model, 0.1);
+  const BodySpeed t1 = c.step(BodySpeed::Zero(), BodySpeed::Zero(), nu, heave_saturated).sliding;
+  const BodySpeed t2 = c.step(BodySpeed::Zero(), BodySpeed::Zero(), nu, heave_saturated).sliding;
+  EXPECT_EQ(t1, t2);
+  EXPECT_EQ(c.parameters(), model.parameters());
 }
 
 }  // namespace
