@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace hov::fdi {
 
@@ -60,6 +61,36 @@ const char* to_string(ThrusterVerdict verdict) {
   return "invalid";
 }
 
+std::vector<std::vector<int>> collinear_groups(const alloc::EffectivenessMatrix& b, double tolerance) {
+  const int n = static_cast<int>(b.cols());
+  std::vector<int> root(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) root[static_cast<std::size_t>(i)] = i;
+  auto find = [&root](int i) {
+    while (root[static_cast<std::size_t>(i)] != i) i = root[static_cast<std::size_t>(i)];
+    return i;
+  };
+  for (int i = 0; i < n; ++i) {
+    const double ni = b.col(i).norm();
+    if (!(ni > 0.0)) continue;
+    for (int j = i + 1; j < n; ++j) {
+      const double nj = b.col(j).norm();
+      if (!(nj > 0.0) || std::abs(b.col(i).dot(b.col(j))) < (1.0 - tolerance) * ni * nj) continue;
+      const int ri = find(i), rj = find(j);  // joined under the lower root: a set's root is its first member
+      root[static_cast<std::size_t>(std::max(ri, rj))] = std::min(ri, rj);
+    }
+  }
+  std::vector<std::vector<int>> groups;
+  for (int i = 0; i < n; ++i) {
+    if (find(i) != i) continue;
+    std::vector<int> members;
+    for (int j = i; j < n; ++j) {
+      if (find(j) == i) members.push_back(j);
+    }
+    if (members.size() >= 2) groups.push_back(std::move(members));
+  }
+  return groups;
+}
+
 void ThrusterDiagnoser::configure(const DiagnosisParams& params, const vehicle::VehicleParams& nominal,
                                   const alloc::EffectivenessMatrix& effectiveness_si, double period) {
   params.validate();
@@ -106,6 +137,13 @@ void ThrusterDiagnoser::configure(const DiagnosisParams& params, const vehicle::
   a_eq_ = Eigen::MatrixXd::Zero(0, p_);
   b_eq_ = Eigen::VectorXd::Zero(0);
   qp_.configure(p_, 0, 2 * n_);
+  groups_.clear();
+  for (std::vector<int>& members : collinear_groups(b_)) {
+    Group g;
+    g.members = std::move(members);
+    g.weights = Eigen::VectorXd::Zero(p_);
+    groups_.push_back(std::move(g));
+  }
   reset();
   // Sizes the factorisation's storage now (step() then factorises in place). Not by assigning
   // LDLT(p): that copies its uninitialised status (UBSan: an invalid ComputationInfo).
@@ -124,9 +162,14 @@ void ThrusterDiagnoser::reset() {
   bias_.setZero();
   for (int i = 0; i < kMaxThrusters; ++i) {
     thrusters_[static_cast<std::size_t>(i)] = ThrusterDiagnosis{};
-    suspect_steps_[static_cast<std::size_t>(i)] = 0;
-    recover_steps_[static_cast<std::size_t>(i)] = 0;
-    renewed_[static_cast<std::size_t>(i)] = false;
+    own_[static_cast<std::size_t>(i)] = Decision{};
+    mean_thrust_[static_cast<std::size_t>(i)] = 0.0;
+  }
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    Group& group = groups_[g];
+    group.decision = Decision{};
+    group.diagnosis = GroupDiagnosis{};
+    for (int i : group.members) thrusters_[static_cast<std::size_t>(i)].group = static_cast<int>(g);
   }
   steps_ = skipped_ = solver_failures_ = renewals_ = 0;
 }
@@ -147,13 +190,16 @@ void ThrusterDiagnoser::resume(int thruster, double efficiency) {
   set_prior_mean(thruster, e);
   theta_(thruster) = e;
   ThrusterDiagnosis& t = thrusters_[static_cast<std::size_t>(thruster)];
+  Decision& own = own_[static_cast<std::size_t>(thruster)];
+  own.verdict = ThrusterVerdict::faulty;
+  own.reported = e;
+  own.suspect_steps = own.recover_steps = 0;
+  own.renewed = true;  // its evidence starts now
   t.verdict = ThrusterVerdict::faulty;
   t.efficiency = e;
   t.reported = e;
+  t.group_diagnosis = false;
   t.changed = false;  // what it was published as: nothing new to report
-  suspect_steps_[static_cast<std::size_t>(thruster)] = 0;
-  recover_steps_[static_cast<std::size_t>(thruster)] = 0;
-  renewed_[static_cast<std::size_t>(thruster)] = true;  // its evidence starts now
 }
 
 void ThrusterDiagnoser::forget_evidence(int i) {
@@ -203,6 +249,10 @@ bool ThrusterDiagnoser::step(const DiagnosisInput& input) {
 
   // R_k = lambda R + (1 - lambda) R_0 + Psi' W Psi;  r_k likewise.
   const double lambda = params_.forgetting;
+  for (int i = 0; i < n_; ++i) {  // a_i of the collinear groups' weights (header)
+    double& mean = mean_thrust_[static_cast<std::size_t>(i)];
+    mean = lambda * mean + (1.0 - lambda) * std::abs(input.thrust(i));
+  }
   information_ *= lambda;
   information_ += (1.0 - lambda) * prior_information_;
   information_vector_ *= lambda;
@@ -259,11 +309,42 @@ bool ThrusterDiagnoser::step(const DiagnosisInput& input) {
   return true;
 }
 
+bool ThrusterDiagnoser::apply_rules(Decision& d, double efficiency, double std, bool may_know) const {
+  const double loss = 1.0 - efficiency;
+  d.known = may_know && std <= params_.max_std;
+  const bool suspicious = d.known && loss >= params_.min_loss && loss >= z_alarm_ * std;
+  const bool recovered = d.known && loss < 0.5 * params_.min_loss;
+  d.suspect_steps = suspicious ? d.suspect_steps + 1 : 0;
+  d.recover_steps = recovered ? d.recover_steps + 1 : 0;
+  if (recovered) d.renewed = false;  // an episode ends when the estimate reads healthy again
+  if (d.verdict == ThrusterVerdict::faulty) {
+    if (d.recover_steps >= confirm_steps_) {
+      d.verdict = ThrusterVerdict::healthy;
+      d.reported = 1.0;
+    } else if (suspicious && std::abs(efficiency - d.reported) >= params_.report_step) {
+      d.reported = efficiency;
+    }
+  } else if (suspicious && !d.renewed) {
+    // A change suspected: the efficiency may have jumped, so the evidence from before it (the
+    // whole memory, mostly "healthy") is to be dropped and the decision made on the data from now
+    // on (header: "A jump").
+    d.renewed = true;
+    d.suspect_steps = 0;
+    return true;
+  } else if (d.suspect_steps >= confirm_steps_) {
+    d.verdict = ThrusterVerdict::faulty;
+    d.reported = efficiency;
+  } else if (!d.known) {
+    d.verdict = ThrusterVerdict::unknown;
+  } else if (!suspicious) {
+    d.verdict = ThrusterVerdict::healthy;
+  }
+  return false;
+}
+
 void ThrusterDiagnoser::decide() {
   for (int i = 0; i < n_; ++i) {
     ThrusterDiagnosis& t = thrusters_[static_cast<std::size_t>(i)];
-    int& suspect = suspect_steps_[static_cast<std::size_t>(i)];
-    int& recover = recover_steps_[static_cast<std::size_t>(i)];
     // sigma_i = sqrt([R^-1]_ii).
     unit_.setZero();
     unit_(i) = 1.0;
@@ -272,46 +353,67 @@ void ThrusterDiagnoser::decide() {
     t.efficiency = theta_(i);
     const double column_norm2 = b_.col(i).squaredNorm();
     t.stuck_force = column_norm2 > 0.0 ? b_.col(i).dot(bias_) / column_norm2 : 0.0;
-
-    const double loss = 1.0 - t.efficiency;
-    const bool known = t.std <= params_.max_std;
-    const bool suspicious = known && loss >= params_.min_loss && loss >= z_alarm_ * t.std;
-    const bool recovered = known && loss < 0.5 * params_.min_loss;
-    suspect = suspicious ? suspect + 1 : 0;
-    recover = recovered ? recover + 1 : 0;
-    bool& renewed = renewed_[static_cast<std::size_t>(i)];
-    if (recovered) renewed = false;  // an episode ends when the thruster reads healthy again
-
+    if (apply_rules(own_[static_cast<std::size_t>(i)], t.efficiency, t.std, true)) forget_evidence(i);
+  }
+  decide_groups();
+  // What is reported: a thruster's own decision, or its group's while the motion cannot tell it
+  // apart (header "Collinear groups").
+  for (int i = 0; i < n_; ++i) {
+    ThrusterDiagnosis& t = thrusters_[static_cast<std::size_t>(i)];
+    const Decision& own = own_[static_cast<std::size_t>(i)];
     const ThrusterVerdict before = t.verdict;
     const double reported_before = t.reported;
-    if (t.verdict == ThrusterVerdict::faulty) {
-      if (recover >= confirm_steps_) {
-        t.verdict = ThrusterVerdict::healthy;
-        t.reported = 1.0;
-      } else if (suspicious && std::abs(t.efficiency - t.reported) >= params_.report_step) {
-        t.reported = t.efficiency;
-      }
-    } else if (suspicious && !renewed) {
-      // A change suspected: the efficiency may have jumped, so the evidence from before it (the
-      // whole memory, mostly "healthy") is dropped for this thruster and the decision is made on
-      // the data from now on (header: "A jump").
-      forget_evidence(i);
-      renewed = true;
-      suspect = 0;
-    } else if (suspect >= confirm_steps_) {
-      t.verdict = ThrusterVerdict::faulty;
-      t.reported = t.efficiency;
-    } else if (!known) {
-      t.verdict = ThrusterVerdict::unknown;
-    } else if (!suspicious) {
-      t.verdict = ThrusterVerdict::healthy;
-    }
+    const bool by_group = t.group >= 0 && own.verdict != ThrusterVerdict::faulty && !own.known;
+    const Decision& d = by_group ? groups_[static_cast<std::size_t>(t.group)].decision : own;
+    t.verdict = d.verdict;
+    t.reported = d.verdict == ThrusterVerdict::faulty ? d.reported : 1.0;
+    t.group_diagnosis = by_group;
     // The prior follows the diagnosis: a faulty thruster's is its reported efficiency (with no
     // new evidence its estimate stays at the diagnosis instead of drifting back to 1), any
     // other's is 1.
     const double prior = t.verdict == ThrusterVerdict::faulty ? t.reported : 1.0;
     if (prior_mean_(i) != prior) set_prior_mean(i, prior);
     t.changed = t.verdict != before || t.reported != reported_before;
+  }
+}
+
+void ThrusterDiagnoser::decide_groups() {
+  for (Group& group : groups_) {
+    GroupDiagnosis& d = group.diagnosis;
+    // w_i = |c_i| a_i / sum |c_l| a_l (|c_i| = |b_i|), or |c_i| / sum |c_l| before any thrust.
+    double total = 0.0, norms = 0.0;
+    bool active = true;
+    for (int i : group.members) {
+      total += b_.col(i).norm() * mean_thrust_[static_cast<std::size_t>(i)];
+      norms += b_.col(i).norm();
+      active = active && !own_[static_cast<std::size_t>(i)].known;
+    }
+    for (int i : group.members) {
+      const double norm = b_.col(i).norm();
+      group.weights(i) = total > 0.0 ? norm * mean_thrust_[static_cast<std::size_t>(i)] / total : norm / norms;
+    }
+    d.efficiency = group.weights.dot(theta_);
+    column_ = factor_.solve(group.weights);
+    d.std = std::sqrt(variance_factor_ * std::max(0.0, group.weights.dot(column_)));
+    d.active = active;
+    // The rules of a thruster's decision on (e_hat_G, sigma_G), while the group decides; its renewal
+    // drops each member's evidence.
+    if (apply_rules(group.decision, d.efficiency, d.std, active)) {
+      for (int i : group.members) forget_evidence(i);
+    }
+    d.verdict = group.decision.verdict;
+    d.reported = group.decision.reported;
+    // A member faulty on its own but unknown on its own (resumed) is withdrawn on the group's
+    // evidence of health.
+    if (group.decision.recover_steps >= confirm_steps_) {
+      for (int i : group.members) {
+        Decision& own = own_[static_cast<std::size_t>(i)];
+        if (own.verdict == ThrusterVerdict::faulty && !own.known) {
+          own.verdict = ThrusterVerdict::healthy;
+          own.reported = 1.0;
+        }
+      }
+    }
   }
 }
 

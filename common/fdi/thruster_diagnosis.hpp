@@ -92,13 +92,51 @@
 // the whole vehicle (n thrusters), each decision may err with alpha = a / (m n):
 //     z_alarm = Phi^-1(1 - alpha)       (one-sided; e.g. a = 0.01, N_eff T_s = 10 s, n = 6: alpha = 4.6e-6, z_alarm = 4.43)
 // plus the min_loss margin, which guards against model errors the noise model does not cover.
+// Collinear groups (the vertical pair)
+// -----------------------------------
+// Two thrusters whose columns of B are parallel (or antiparallel), b_j = c_j u and b_k = c_k u, push
+// along one direction u. In the default geometry (deploy/vehicles/thrusters_default.yaml) the
+// vertical pair, thrusters 3 and 4, have the same column [0 0 8000 0] N in the 4-DOF model (their
+// opposite moment arms act in pitch, which is not modelled), and the allocator, a weighted
+// pseudo-inverse, tells them the same thrust. Their part of the observation is then
+//     b_j T_j e_j + b_k T_k e_k = u (c_j T_j e_j + c_k T_k e_k),
+// one number per period: the data inform the direction v = [c_j T_j, c_k T_k] of [e_j, e_k] and
+// nothing across it, so [R^-1]_jj and [R^-1]_kk stay of the prior's size (sigma_i of the order of
+// prior_std: "unknown", never diagnosed on its own, and a loss of either would be absorbed by the
+// bias and the adaptive controller). What the motion does say is the group's net efficiency, the
+// efficiency that the pair, told alike, delivers along u:
+//     e_G = sum_i |c_i| a_i e_i / sum_i |c_i| a_i = w' e,     w_i = |c_i| a_i / sum_l |c_l| a_l,
+// a_i the mean |T_i| over the memory (lambda, as the estimator; w_i = |c_i| / sum |c_l| before any
+// thrust), i.e. w is v normalised to sum 1 when the members are told in fixed proportion. Its
+// estimate and standard error come from the same fit,
+//     e_hat_G = w' e_hat,      sigma_G = sqrt(c w' R^-1 w),
+// and sigma_G is small exactly when v has been excited (w' R^-1 w is R's inverse along the informed
+// direction, whatever is unknown across it); e_hat_G is the net efficiency whatever the split of the
+// individual estimates (the prior, isotropic, splits the deviation along v, and v' e_hat = v' e is
+// what the data fix). The groups are found at configure(): thrusters i, j with
+// |b_i . b_j| >= (1 - kCollinearTolerance) |b_i| |b_j| (the angle between the columns below ~1.4e-3
+// rad; zero columns in none), joined transitively.
+// Decision of a group: the rules above on (e_hat_G, sigma_G), in force while every member is
+// unknown on its own (sigma_i > max_std: the motion cannot tell them apart); its first suspicion of
+// an episode renews each member (their old evidence dropped, "A jump"). Each member then reports:
+// its own verdict when it is faulty on its own or known on its own (the motion tells it apart, e.g.
+// when the members are told different thrusts); else the group's, flagged group_diagnosis, with the
+// group's reported efficiency e_G when the group is faulty (what heave needs: the allocator, told
+// e_G for each member, gives the pair what the lost share requires). The prior follows the reported
+// diagnosis (a group-diagnosed member's theta_0,i = e_G). A member that is faulty on its own but
+// unknown on its own (a diagnosis resumed by resume()) is found healthy again on its group's evidence
+// (the group known and its loss < min_loss / 2 for confirm_time: a net efficiency near 1 needs
+// every member near 1). The alarm threshold still counts n decisions: a group decides only while
+// its members, unknown, cannot alarm, so no more than n decisions are live at a time.
 // Stuck thrusters (the fault tool's `stuck`): a thruster that gives a constant force whatever it
 // is told has no response to T_i, so e_hat_i -> 0 and it is diagnosed as failed (the allocator
 // gives a stuck thruster weight 0 too); its constant force b_i s_i goes into the bias d, and
 // s_hat_i = b_i' d_hat / |b_i|^2 (the part of the bias along its column) is reported with it.
 #include <Eigen/Dense>
 
+#include <array>
 #include <cstdint>
+#include <vector>
 
 #include "allocation/thruster_geometry.hpp"
 #include "core/config.hpp"
@@ -138,7 +176,28 @@ struct ThrusterDiagnosis {
   double reported = 1.0;          ///< the efficiency last reported (1 until a fault is diagnosed)
   double stuck_force = 0.0;       ///< s_hat_i: normalised thrust its column explains in the bias
   bool changed = false;           ///< the last step changed what is to be reported (verdict or reported)
+  /// The thruster's collinear group (ThrusterDiagnoser::group(), header "Collinear groups"), -1: none.
+  int group = -1;
+  /// verdict and reported are its group's (the motion cannot tell the members apart); efficiency and
+  /// std stay the thruster's own.
+  bool group_diagnosis = false;
 };
+
+/// A collinear group's diagnosis (header "Collinear groups").
+struct GroupDiagnosis {
+  ThrusterVerdict verdict = ThrusterVerdict::unknown;
+  double efficiency = 1.0;  ///< e_hat_G, the net efficiency
+  double std = 1.0;         ///< sigma_G
+  double reported = 1.0;    ///< the net efficiency last reported (1 until a fault is diagnosed)
+  bool active = false;      ///< the group decides: every member is unknown on its own
+};
+
+/// Two columns are collinear when |b_i . b_j| >= (1 - kCollinearTolerance) |b_i| |b_j|.
+inline constexpr double kCollinearTolerance = 1e-6;
+/// The collinear groups of `effectiveness`' columns (header): each of 2 or more thrusters, 0-based
+/// and ascending, the groups in the order of their first member; a zero column is in none.
+std::vector<std::vector<int>> collinear_groups(const alloc::EffectivenessMatrix& effectiveness,
+                                               double tolerance = kCollinearTolerance);
 
 /// One period's data: state k and state k + 1 of the vehicle and the thrust told over it.
 struct DiagnosisInput {
@@ -159,7 +218,8 @@ class ThrusterDiagnoser {
   /// reset() and before any step(), thruster `thruster` (0-based) starts faulty with reported =
   /// efficiency, and the estimator's prior for its efficiency is that value instead of 1 (header:
   /// theta_0,i = efficiency), so its estimate starts there and an unexcited thruster drifts back to
-  /// it, not to 1. The prior returns to 1 when the thruster is found healthy again. `efficiency` is
+  /// it, not to 1. The prior returns to 1 when the thruster is found healthy again (a member of a
+  /// collinear group: on its own or on its group's evidence, header). `efficiency` is
   /// clamped to [0, 1]; an out-of-range thruster or a non-finite efficiency is ignored. Never
   /// throws, never allocates.
   void resume(int thruster, double efficiency);
@@ -169,6 +229,10 @@ class ThrusterDiagnoser {
 
   int num_thrusters() const { return n_; }
   const ThrusterDiagnosis& thruster(int i) const { return thrusters_[static_cast<std::size_t>(i)]; }
+  /// The collinear groups (header), found at configure(): members and diagnosis.
+  int num_groups() const { return static_cast<int>(groups_.size()); }
+  const std::vector<int>& group_members(int g) const { return groups_[static_cast<std::size_t>(g)].members; }
+  const GroupDiagnosis& group(int g) const { return groups_[static_cast<std::size_t>(g)].diagnosis; }
   /// d_hat (N, N m): what the model does not explain.
   const Vec4& bias() const { return bias_; }
   double z_alarm() const { return z_alarm_; }
@@ -181,8 +245,30 @@ class ThrusterDiagnoser {
 
  private:
   void decide();
+  /// The decision of the collinear groups (header), after the members' own.
+  void decide_groups();
   /// Drops what the data so far say of e_i (header: "A jump"); the prior stays.
   void forget_evidence(int i);
+
+  /// The state of the decision rules (header "Decision") on one estimate: a thruster's own or a
+  /// group's (thrusters_ holds what is reported).
+  struct Decision {
+    ThrusterVerdict verdict = ThrusterVerdict::unknown;
+    double reported = 1.0;
+    bool known = false;  // its standard error <= max_std (a group's: and it decides) at the last step
+    int suspect_steps = 0, recover_steps = 0;
+    bool renewed = false;  // evidence dropped in this episode of suspicion
+  };
+  /// One step of the rules for an estimate `efficiency` of standard error `std` (`may_know` false:
+  /// unknown whatever std). Returns true on the first suspicion of an episode: the caller drops the
+  /// old evidence (header "A jump"), the decision waits for the data after it.
+  bool apply_rules(Decision& decision, double efficiency, double std, bool may_know) const;
+  struct Group {
+    std::vector<int> members;
+    Eigen::VectorXd weights;  // w (p entries, zero but for the members)
+    Decision decision;
+    GroupDiagnosis diagnosis;
+  };
 
   DiagnosisParams params_;
   vehicle::HydrodynamicModel model_;
@@ -204,8 +290,9 @@ class ThrusterDiagnoser {
   Vec4 noise_var_ = Vec4::Ones();
   Vec4 bias_ = Vec4::Zero();
   std::array<ThrusterDiagnosis, kMaxThrusters> thrusters_{};
-  std::array<int, kMaxThrusters> suspect_steps_{}, recover_steps_{};
-  std::array<bool, kMaxThrusters> renewed_{};  // evidence dropped in this episode of suspicion
+  std::array<Decision, kMaxThrusters> own_{};  // each thruster's own decision
+  std::array<double, kMaxThrusters> mean_thrust_{};  // a_i: the mean |T_i| over the memory
+  std::vector<Group> groups_;
   std::uint64_t steps_ = 0, skipped_ = 0, solver_failures_ = 0, renewals_ = 0;
 };
 

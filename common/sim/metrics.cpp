@@ -7,6 +7,7 @@
 
 #include "allocation/allocator.hpp"
 #include "core/latency_stats.hpp"
+#include "fdi/thruster_diagnosis.hpp"
 #include "sim/closed_loop.hpp"
 
 namespace hov::sim {
@@ -48,8 +49,9 @@ MetricsAccumulator::MetricsAccumulator(const Scenario& scenario)
   path_.configure(scenario.reference);
   previous_command_ = scenario.initial_speed_through_water;
   const int n = scenario.thrusters.size();
+  if (n > 0) groups_ = fdi::collinear_groups(scenario.thrusters.effectiveness);
   net_ = ThrusterVector::Ones(n);
-  // The thrusters each event faults: its efficiency changed by it to below 1 - min_loss.
+  // The thrusters each event faults: its efficiency changed by it to below 1 - min_loss (net, header).
   const double faulted_below = 1.0 - scenario.diagnosis.min_loss;
   ThrusterVector before = ThrusterVector::Ones(n), after(n);
   for (const FaultEvent& event : scenario.faults) {
@@ -59,6 +61,7 @@ MetricsAccumulator::MetricsAccumulator(const Scenario& scenario)
     for (int i = 0; i < n && static_cast<std::size_t>(i) < event.efficiency.size(); ++i) {
       after(i) = event.efficiency[static_cast<std::size_t>(i)];
     }
+    net_efficiency(after);
     for (int i = 0; i < n; ++i) {
       if (after(i) < faulted_below && after(i) != before(i)) e.faulted.push_back(i);
     }
@@ -74,6 +77,21 @@ MetricsAccumulator::MetricsAccumulator(const Scenario& scenario)
     parameters_.push_back({truth.parameter_name(i), 0.0, truth.parameters()(i), nominal.parameters()(i), nominal.parameters()(i)});
   }
   steps_at_bound_.assign(parameters_.size(), 0);
+}
+
+void MetricsAccumulator::net_efficiency(ThrusterVector& efficiency) const {
+  const alloc::EffectivenessMatrix& b = scenario_.thrusters.effectiveness;
+  for (const std::vector<int>& group : groups_) {
+    double weighted = 0.0, weights = 0.0;
+    for (int i : group) {
+      if (i >= efficiency.size()) return;
+      const double w = b.col(i).norm();
+      weighted += w * efficiency(i);
+      weights += w;
+    }
+    if (!(weights > 0.0)) continue;
+    for (int i : group) efficiency(i) = weighted / weights;
+  }
 }
 
 void MetricsAccumulator::add_event_steps(const StepRecord& r, double path_distance) {
@@ -137,7 +155,10 @@ void MetricsAccumulator::add(const StepRecord& r) {
     metrics_.max_path_distance = std::max(metrics_.max_path_distance, path_distance);
     ++path_samples_;
   }
-  if (r.efficiency.size() == net_.size()) net_ = r.efficiency;
+  if (r.efficiency.size() == net_.size()) {
+    net_ = r.efficiency;
+    net_efficiency(net_);
+  }
   add_event_steps(r, path_distance);
   metrics_.max_thrust = std::max(metrics_.max_thrust, r.thrust_inf_norm);
   if (r.thrust_inf_norm > 1.0 + 1e-9) metrics_.time_thrust_above_one += dt_;

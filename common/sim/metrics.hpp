@@ -7,7 +7,11 @@
 // keys events.N.*) gets figures of its own, measured from its own time: the settle time, the
 // detector's delay for the thrusters that event faulted, and the distance to the path from 30 s
 // after it. A thruster is "faulted by an event" when the event changes its efficiency to below
-// 1 - diagnosis.min_loss.
+// 1 - diagnosis.min_loss; for the members of a collinear group of thrusters (fdi/thruster_diagnosis.hpp,
+// "Collinear groups": e.g. the default geometry's vertical pair, whose separate efficiencies the
+// 4-DOF motion cannot tell) the efficiency compared is the group's net efficiency, the mean of the
+// members' efficiencies weighted by their columns' norms (what the group delivers when told alike),
+// which is what the detector reports for them.
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,7 +39,7 @@ struct EventMetrics {
   double time = 0.0;     ///< s
   bool reported = true;  ///< told to the allocator (false: silent)
   /// 0-based thrusters this event faulted: its efficiency changed by the event to below
-  /// 1 - diagnosis.min_loss.
+  /// 1 - diagnosis.min_loss (a collinear group's members: the group's net efficiency; header).
   std::vector<int> faulted;
   /// s from the event until the position error is below Metrics::kSettleBand and stays below it for
   /// Metrics::kSettleHoldTime, or until the next event or the end of the run if that comes first;
@@ -97,7 +101,7 @@ struct Metrics {
   int kinematics_solver_failures = 0;   ///< steps whose exact QP failed (command held)
   std::uint64_t allocator_fallbacks = 0;  ///< allocations where the LP failed and a fallback was used
   /// With the fault detector (scenario diagnosis.enabled). A thruster is "faulted" when its true
-  /// efficiency is below
+  /// efficiency (a collinear group's member: the group's net efficiency; header) is below
   /// 1 - diagnosis.min_loss, "diagnosed" when the detector reports it below 1. The delays are per
   /// event (EventMetrics).
   bool diagnosis = false;
@@ -145,6 +149,8 @@ class MetricsAccumulator {
     double below_since = -1.0;  ///< first step of the current run of steps below the band
     bool closed = false;        ///< settle time decided (or the next event came)
   };
+  /// `efficiency` with each collinear group's members replaced by the group's net efficiency.
+  void net_efficiency(ThrusterVector& efficiency) const;
   void add_event_steps(const StepRecord& record, double path_distance);
 
   const Scenario& scenario_;
@@ -156,7 +162,8 @@ class MetricsAccumulator {
   bool have_previous_speed_ = false;
   BodySpeed previous_command_ = BodySpeed::Zero();
   double last_time_outside_band_ = -1;
-  ThrusterVector last_diagnosed_, last_efficiency_, net_;  // net_: the last record's efficiency
+  ThrusterVector last_diagnosed_, last_efficiency_, net_;
+  std::vector<std::vector<int>> groups_;  // collinear groups of thrusters (fdi::collinear_groups)
   std::vector<EventState> event_states_;
   ref::ReferenceGenerator path_;          // for records without path_distance
   double sq_path_ = 0.0;

@@ -443,6 +443,32 @@ TEST(Metrics, PathDistanceIsToTheCurveAndItsMaxIsTakenFrom30SecondsAfterEachEven
   EXPECT_NEAR(m.events.at(0).max_path_distance_after, 0.2, 1e-12);
 }
 
+// The vertical pair (thrusters 3 and 4, collinear columns): the detector reports the pair's net
+// efficiency for both, and the metrics judge both by it. Thruster 3 fails at 50 s (net 0.5), both
+// diagnosed at 0.5 from 52 s: the event faulted both (net), they are diagnosed 2 s after it, the
+// right thrusters at the end, no false diagnosis, no efficiency error. Before, thruster 4 (true
+// efficiency 1) counted as a false diagnosis with an error of 0.5.
+TEST(Metrics, ACollinearGroupsMembersAreJudgedByTheGroupsNetEfficiency) {
+  Scenario scenario = Scenario::load(scenario_path("k_silent_fault_detected"));
+  scenario.faults = {FaultEvent{50.0, {1, 1, 0.0, 1, 1, 1}, false}};
+  MetricsAccumulator metrics(scenario);
+  for (int k = 0; k < 1000; ++k) {
+    StepRecord r = hand_made(k, 0.0);
+    r.efficiency = ThrusterVector::Ones(6);
+    r.diagnosed = ThrusterVector::Ones(6);
+    if (k >= 500) r.efficiency(2) = 0.0;
+    if (k >= 520) r.diagnosed(2) = r.diagnosed(3) = 0.5;
+    metrics.add(r);
+  }
+  const Metrics m = metrics.finish();
+  EXPECT_EQ(m.events.at(0).faulted, (std::vector<int>{2, 3}));
+  EXPECT_NEAR(m.events[0].diagnosis_delay, 2.0, 1e-9);
+  EXPECT_EQ(m.false_diagnoses, 0);
+  EXPECT_TRUE(m.diagnosis_isolated);
+  EXPECT_NEAR(m.diagnosis_efficiency_error, 0.0, 1e-12);
+  EXPECT_NEAR(m.diagnosis_efficiency_error_converged, 0.0, 1e-12);
+}
+
 // (b) Each event's detector figures are about its own thrusters, from its own time
 // (tests/data/mixed_told_silent_faults.yaml): thrusters 1 and 2 lose 40 % at 50 s, told; thruster 5
 // loses half at 100 s, silent. Before, the run reported one "fault diagnosed after 2.0 s": the told

@@ -37,6 +37,7 @@ struct DiagnosedRun {
   std::vector<double> efficiency_end;   ///< e_hat at the end
   std::vector<double> std_end;          ///< sigma at the end
   std::vector<ThrusterVerdict> verdict_end;
+  std::vector<bool> group_diagnosis_end;  ///< the verdict at the end is its group's
   double fault_time = -1.0;
 };
 
@@ -103,6 +104,7 @@ DiagnosedRun diagnose(sim::Scenario scenario, const DiagnosisParams& params = {}
     run.efficiency_end.push_back(diagnoser.thruster(i).efficiency);
     run.std_end.push_back(diagnoser.thruster(i).std);
     run.verdict_end.push_back(diagnoser.thruster(i).verdict);
+    run.group_diagnosis_end.push_back(diagnoser.thruster(i).group_diagnosis);
   }
   return run;
 }
@@ -111,11 +113,42 @@ std::string describe(const DiagnosedRun& run) {
   std::string out;
   for (std::size_t i = 0; i < run.first_faulty.size(); ++i) {
     char line[160];  // not std::string + to_string(): GCC 12's -Wrestrict false positive
-    std::snprintf(line, sizeof line, "T%zu: faulty at %.1f s, e %.3f +- %.3f %s\n", i + 1, run.first_faulty[i],
-                  run.efficiency_end[i], run.std_end[i], to_string(run.verdict_end[i]));
+    char reported[48] = "";
+    if (run.first_faulty[i] >= 0.0) {
+      std::snprintf(reported, sizeof reported, ", reported %.3f-%.3f", run.reported_min[i], run.reported_max[i]);
+    }
+    std::snprintf(line, sizeof line, "T%zu: faulty at %.1f s, e %.3f +- %.3f %s%s%s\n", i + 1, run.first_faulty[i],
+                  run.efficiency_end[i], run.std_end[i], to_string(run.verdict_end[i]),
+                  run.group_diagnosis_end[i] ? " (group)" : "", reported);
     out += line;
   }
   return out;
+}
+
+/// A resumed diagnosis of `thrusters` withdrawn in a healthy run: healthy again no sooner than
+/// confirm_time and within 20 s, and never faulty again.
+void expect_withdrawn(const DiagnosedRun& recovered, const std::vector<std::size_t>& thrusters,
+                      const DiagnosisParams& params) {
+  for (std::size_t i : thrusters) {
+    EXPECT_GE(recovered.first_healthy[i], params.confirm_time - 1e-9) << describe(recovered);
+    EXPECT_LE(recovered.first_healthy[i], 20.0) << describe(recovered);
+    EXPECT_FALSE(recovered.faulty_after_healthy[i]) << describe(recovered);
+    EXPECT_EQ(recovered.verdict_end[i], ThrusterVerdict::healthy) << describe(recovered);
+  }
+}
+
+/// A restarted detector resuming `resumed` on scenario (a) with the exact MPC (fast; the detector
+/// sees only motion and thrust): the run with the silent fault `efficiency` from t = 0, and the run
+/// without a fault.
+std::pair<DiagnosedRun, DiagnosedRun> resumed_runs(const std::vector<double>& efficiency,
+                                                   const std::vector<std::pair<int, double>>& resumed,
+                                                   const DiagnosisParams& params) {
+  sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
+  scenario.kinematics.type = kin::KinematicsType::kQpMpc;
+  sim::Scenario persisting = scenario;
+  persisting.faults = {sim::FaultEvent{0.0, efficiency, false}};
+  scenario.faults.clear();
+  return {diagnose(persisting, params, resumed), diagnose(scenario, params, resumed)};
 }
 
 /// Open loop: the vehicle simulator (no disturbance, no current) and a diagnoser fed each period.
@@ -179,13 +212,17 @@ TEST(ThrusterDiagnosis, NoFalseAlarmWithTheTenPercentThrustDisturbance) {
 
 // Two thrusters always told the same thrust have collinear columns over any window: the motion
 // says what they give together, not each. In scenario (a) the allocator commands thrusters 3 and
-// 4 identically (the vertical pair), so both are unknown (standard error above max_std) and never
-// diagnosed, while thrusters 5 and 6 are known healthy.
-TEST(ThrusterDiagnosis, ThrustersWithCollinearColumnsAreUnknownNotGuessed) {
+// 4 identically (the vertical pair), so each is unknown on its own (standard error above max_std)
+// and never diagnosed on its own; their group, found at configure from their identical columns, is
+// known (its net efficiency's standard error below max_std) and healthy, and both report the
+// group's verdict. Thrusters 5 and 6 are known healthy on their own.
+TEST(ThrusterDiagnosis, ThrustersWithCollinearColumnsAreUnknownAloneAndKnownAsAGroup) {
   const sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
   const DiagnosisParams params;
   ThrusterDiagnoser diagnoser;
   diagnoser.configure(params, scenario.detector_vehicle(), scenario.thrusters.effectiveness, scenario.control_period);
+  ASSERT_EQ(diagnoser.num_groups(), 1);
+  EXPECT_EQ(diagnoser.group_members(0), (std::vector<int>{2, 3}));
   sim::ClosedLoop loop;
   loop.configure(scenario);
   const sim::StepRecord& first = loop.step();
@@ -200,6 +237,7 @@ TEST(ThrusterDiagnosis, ThrustersWithCollinearColumnsAreUnknownNotGuessed) {
     input.thrust = thrust;
     ASSERT_TRUE(diagnoser.step(input));
     EXPECT_NE(diagnoser.thruster(2).verdict, ThrusterVerdict::faulty);
+    EXPECT_NE(diagnoser.thruster(3).verdict, ThrusterVerdict::faulty);
     largest_difference = std::max(largest_difference, std::abs(thrust(2) - thrust(3)));
     largest_thrust = std::max(largest_thrust, std::abs(thrust(2)));
     before = record.speed_through_water;
@@ -207,13 +245,64 @@ TEST(ThrusterDiagnosis, ThrustersWithCollinearColumnsAreUnknownNotGuessed) {
   }
   ASSERT_LT(largest_difference, 1e-9) << "thrusters 3 and 4 were told different thrusts";
   ASSERT_GT(largest_thrust, 0.1) << "thrusters 3 and 4 were never told to push";
+  const GroupDiagnosis& pair = diagnoser.group(0);
+  std::printf("vertical pair: net e %.3f +- %.3f %s; alone +- %.3f and %.3f\n", pair.efficiency, pair.std,
+              to_string(pair.verdict), diagnoser.thruster(2).std, diagnoser.thruster(3).std);
+  EXPECT_TRUE(pair.active);
+  EXPECT_LT(pair.std, params.max_std);
+  EXPECT_EQ(pair.verdict, ThrusterVerdict::healthy);
   for (int i : {2, 3}) {
-    EXPECT_EQ(diagnoser.thruster(i).verdict, ThrusterVerdict::unknown);
     EXPECT_GT(diagnoser.thruster(i).std, params.max_std);
+    EXPECT_EQ(diagnoser.thruster(i).verdict, ThrusterVerdict::healthy);
+    EXPECT_TRUE(diagnoser.thruster(i).group_diagnosis);
+    EXPECT_EQ(diagnoser.thruster(i).group, 0);
   }
   for (int i : {4, 5}) {
     EXPECT_EQ(diagnoser.thruster(i).verdict, ThrusterVerdict::healthy);
     EXPECT_LT(diagnoser.thruster(i).std, params.max_std);
+    EXPECT_FALSE(diagnoser.thruster(i).group_diagnosis);
+    EXPECT_EQ(diagnoser.thruster(i).group, -1);
+  }
+}
+
+// The groups (header "Collinear groups"): parallel and antiparallel columns, joined transitively,
+// within kCollinearTolerance (1 - |cos| <= 1e-6: ~1.4e-3 rad); a zero column is in none.
+TEST(ThrusterDiagnosis, CollinearGroupsAreFoundFromTheColumns) {
+  EXPECT_EQ(collinear_groups(scenario_named("a_qpso_mpc_hybrid").thrusters.effectiveness),
+            (std::vector<std::vector<int>>{{2, 3}}));
+  alloc::EffectivenessMatrix b = alloc::EffectivenessMatrix::Zero(4, 7);
+  b.col(0) << 1, 0, 0, 0;
+  b.col(1) << 0, 1, 0, 2;
+  b.col(2) << -3, 0, 0, 0;              // antiparallel to 0
+  b.col(3) << 0, 2, 0, 4 + 1e-4;        // 1 - cos ~ 1e-10: with 1
+  b.col(4) << 0, 1, 0, 2.01;            // 1 - cos ~ 4e-6: not
+  b.col(5) << 2 + 1e-9, 0, 0, 1e-4;     // 1 - cos ~ 1e-9: with 0 and 2
+  // column 6 stays zero
+  EXPECT_EQ(collinear_groups(b), (std::vector<std::vector<int>>{{0, 2, 5}, {1, 3}}));
+  EXPECT_EQ(collinear_groups(b, 1e-2), (std::vector<std::vector<int>>{{0, 2, 5}, {1, 3, 4}}));
+}
+
+// A silent loss of one vertical thruster (3 at efficiency 0 from 50 s, scenario a): the pair,
+// told alike, delivers half of what it did; the detector cannot tell which one was lost, but it
+// diagnoses the group at its net efficiency 0.5 and reports it for both members (group_diagnosis),
+// within 0.05, within 5 s (2.1 s measured, reported 0.506); no other thruster is diagnosed. Then both lost half (3 and 4 at 0.5):
+// the same net efficiency, diagnosed alike.
+TEST(ThrusterDiagnosis, ASilentLossInTheVerticalPairIsDiagnosedAsThePairsNetEfficiency) {
+  for (const std::vector<double>& efficiency : {std::vector<double>{1, 1, 0.0, 1, 1, 1}, std::vector<double>{1, 1, 0.5, 0.5, 1, 1}}) {
+    sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
+    scenario.faults = {sim::FaultEvent{50.0, efficiency, false}};
+    const DiagnosedRun run = diagnose(scenario);
+    std::printf("efficiency %.1f %.1f:\n%s", efficiency[2], efficiency[3], describe(run).c_str());
+    for (std::size_t i : {2u, 3u}) {
+      EXPECT_GE(run.first_faulty[i], 50.0) << describe(run);
+      EXPECT_LE(run.first_faulty[i], 55.0) << describe(run);
+      EXPECT_EQ(run.verdict_end[i], ThrusterVerdict::faulty) << describe(run);
+      EXPECT_TRUE(run.group_diagnosis_end[i]) << describe(run);
+      EXPECT_NEAR(run.reported_min[i], 0.5, 0.05) << describe(run);
+      EXPECT_NEAR(run.reported_max[i], 0.5, 0.05) << describe(run);
+    }
+    EXPECT_EQ(run.first_faulty[2], run.first_faulty[3]);
+    for (std::size_t i : {0u, 1u, 4u, 5u}) EXPECT_EQ(run.first_faulty[i], -1.0) << describe(run);
   }
 }
 
@@ -432,14 +521,8 @@ TEST(ThrusterDiagnosis, ResumeStartsFaultyAtTheGivenEfficiencyAndIgnoresBadArgum
 // once excited, no sooner than confirm_time, and stay healthy. Exact MPC (fast; the detector sees
 // only motion and thrust).
 TEST(ThrusterDiagnosis, AResumedDiagnosisStandsWhileTheFaultPersistsAndIsWithdrawnWhenHealthy) {
-  sim::Scenario scenario = scenario_named("a_qpso_mpc_hybrid");
-  scenario.kinematics.type = kin::KinematicsType::kQpMpc;
   const DiagnosisParams params;
-  const std::vector<std::pair<int, double>> resumed{{0, 0.6}, {1, 0.6}};
-
-  sim::Scenario persisting = scenario;
-  persisting.faults.front().time = 0.0;  // thrusters 1 and 2 at 0.6 from the start
-  const DiagnosedRun faulty = diagnose(persisting, params, resumed);
+  const auto [faulty, recovered] = resumed_runs({0.6, 0.6, 1, 1, 1, 1}, {{0, 0.6}, {1, 0.6}}, params);
   for (std::size_t i : {0u, 1u}) {
     EXPECT_EQ(faulty.steps_not_faulty[i], 0) << describe(faulty);
     EXPECT_GE(faulty.reported_min[i], 0.55) << describe(faulty);
@@ -447,18 +530,31 @@ TEST(ThrusterDiagnosis, AResumedDiagnosisStandsWhileTheFaultPersistsAndIsWithdra
     EXPECT_NEAR(faulty.efficiency_end[i], 0.6, 0.05) << describe(faulty);
   }
   for (std::size_t i = 2; i < faulty.first_faulty.size(); ++i) EXPECT_EQ(faulty.first_faulty[i], -1.0) << describe(faulty);
-
-  sim::Scenario healthy = scenario;
-  healthy.faults.clear();
-  const DiagnosedRun recovered = diagnose(healthy, params, resumed);
   std::printf("resumed at 0.6: healthy again at %.1f s (thruster 1) and %.1f s (thruster 2)\n",
               recovered.first_healthy[0], recovered.first_healthy[1]);
-  for (std::size_t i : {0u, 1u}) {
-    EXPECT_GE(recovered.first_healthy[i], params.confirm_time - 1e-9) << describe(recovered);
-    EXPECT_LE(recovered.first_healthy[i], 20.0) << describe(recovered);
-    EXPECT_FALSE(recovered.faulty_after_healthy[i]) << describe(recovered);
-    EXPECT_EQ(recovered.verdict_end[i], ThrusterVerdict::healthy) << describe(recovered);
+  expect_withdrawn(recovered, {0u, 1u}, params);
+}
+
+}  // namespace hov::fdi
+
+namespace hov::fdi {
+
+// A restarted detector resumes the vertical pair's group diagnosis (both members at 0.5, what it
+// published). While the pair's loss persists (thruster 3 failed from the start: net 0.5) both stay
+// faulty; where the pair is in fact healthy, the members, faulty on their own but unknown on their
+// own, are found healthy on the group's evidence, no sooner than confirm_time. Exact MPC (fast).
+TEST(ThrusterDiagnosis, AResumedGroupDiagnosisStandsWhileThePairsLossPersistsAndIsWithdrawnWhenHealthy) {
+  const DiagnosisParams params;
+  const auto [faulty, recovered] = resumed_runs({1, 1, 0.0, 1, 1, 1}, {{2, 0.5}, {3, 0.5}}, params);
+  for (std::size_t i : {2u, 3u}) {
+    EXPECT_EQ(faulty.steps_not_faulty[i], 0) << describe(faulty);
+    EXPECT_NEAR(faulty.reported_min[i], 0.5, 0.05) << describe(faulty);
+    EXPECT_NEAR(faulty.reported_max[i], 0.5, 0.05) << describe(faulty);
   }
+  std::printf("resumed pair at 0.5: healthy again at %.1f s and %.1f s\n", recovered.first_healthy[2],
+              recovered.first_healthy[3]);
+  expect_withdrawn(recovered, {2u, 3u}, params);
+  for (std::size_t i : {0u, 1u, 4u, 5u}) EXPECT_EQ(recovered.first_faulty[i], -1.0) << describe(recovered);
 }
 
 }  // namespace hov::fdi
