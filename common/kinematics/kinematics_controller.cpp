@@ -345,6 +345,12 @@ const KinematicsOutput& KinematicsController::step(const KinematicsInput& input)
   }
   if (params_.type == KinematicsType::kTraditional) return step_traditional(input);
   if (params_.disturbance.enabled) update_disturbance(input);
+  for (int d = 0; d < 4; ++d) {
+    // A lost axis follows the vehicle (header, part 3).
+    if (axis_lost(d) && std::isfinite(input.speed_through_water(d))) {
+      previous_command_(d) = std::clamp(input.speed_through_water(d), params_.speed_min(d), params_.speed_max(d));
+    }
+  }
   build_problem(input);
   candidate_.setZero();
   if (!hessian_.allFinite() || !gradient_.allFinite()) {

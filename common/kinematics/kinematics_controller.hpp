@@ -70,7 +70,14 @@
 //    and the command returns inside at the increment limit; with the ramp, the period's command is
 //    also clamped into [min(speed_min, v_c(k-1) + dv_max), max(speed_max, v_c(k-1) - dv_max)] (dv_max
 //    per period; a no-op inside the limits, where node 1 and v_c(k-1) are), with v_c' its change / T.
+//    An axis narrowed to the floor (kMinSpeedLimit: the thrusters cannot drive it any more, e.g.
+//    surge with both main thrusters lost) is not commanded: v_c(k-1) on it is the measured speed
+//    through the water (KinematicsInput::speed_through_water), so the plan predicts the drift the
+//    vehicle really has (coupling, current) instead of a speed nothing can make, and the dynamics
+//    controller asks nothing of that axis.
 #include <Eigen/Core>
+
+#include <limits>
 
 #include "core/config.hpp"
 #include "core/random.hpp"
@@ -132,6 +139,8 @@ struct KinematicsInput {
   Pose pose = Pose::Zero();
   Vec3 current_estimate = Vec3::Zero();  ///< inertial
   const ref::ReferencePreview* preview = nullptr;  ///< points k .. k+Np (at least Np + 1)
+  /// nu_r measured (body, through the water); NaN: not given. Used only on lost axes (header, part 3).
+  BodySpeed speed_through_water = BodySpeed::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct KinematicsOutput {
@@ -189,6 +198,7 @@ class KinematicsController {
   void hold_command();
   void repair(Eigen::Ref<Eigen::VectorXd> increments) const;
   void update_disturbance(const KinematicsInput& input);
+  bool axis_lost(int d) const { return speed_max_(d) <= kMinSpeedLimit * (1.0 + 1e-12) && -speed_min_(d) <= kMinSpeedLimit * (1.0 + 1e-12); }
   const KinematicsOutput& step_traditional(const KinematicsInput& input);
 
   KinematicsParams params_;

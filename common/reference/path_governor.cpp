@@ -24,12 +24,16 @@ GovernorParams GovernorParams::from_yaml(const ConfigNode& node) {
   p.enabled = node.get_bool("enabled", true);
   p.margin = node.get_double("margin", p.margin, 0.0, 1.0);
   if (!(p.margin > 0.0)) node.fail("margin", "must be in (0, 1]");
+  p.wait_distance = node.get_double("wait_distance", p.wait_distance, 0.0, 100.0);
+  if (!(p.wait_distance > 0.0)) node.fail("wait_distance", "must be in (0, 100] m");
+  p.position_gain = node.get_double("position_gain", p.position_gain, 0.0, 10.0);
   node.finish();
   return p;
 }
 
 void PathGovernor::configure(const GovernorParams& params, const ReferenceGenerator& generator, double control_period) {
   if (!(params.margin > 0.0 && params.margin <= 1.0)) throw std::invalid_argument("path governor: margin must be in (0, 1]");
+  if (!(params.wait_distance > 0.0)) throw std::invalid_argument("path governor: wait_distance must be > 0");
   if (!(control_period > 0.0)) throw std::invalid_argument("path governor: control period must be > 0");
   params_ = params;
   generator_ = &generator;
@@ -114,14 +118,24 @@ void PathGovernor::step(const GovernorInput& input, double spacing, int count, R
       sigma = lo;
     }
   }
+  // 3. Path following: a vehicle behind its point holds the path back.
+  const double path_speed = now.pose_rate.head<3>().norm();
+  if (path_speed > kNoDirection && input.position.allFinite()) {
+    const double along = (input.position - now.pose.head<3>()).dot(now.pose_rate.head<3>()) / path_speed;
+    sigma *= std::clamp(1.0 + along / params_.wait_distance, 0.0, 1.0);
+  }
   const int n = std::clamp(count, 0, kMaxPreview);
   generator_->preview(tau, sigma * spacing, n, out);
   double neighbour = have_heading_ ? heading_ : input.heading;
+  // Guidance (header, 2): the heading carries the velocity the path needs plus k_p times the
+  // vehicle's offset from its point, so the drivable axes point where the error is closed.
+  Vec3 correction = Vec3::Zero();
+  if (input.position.allFinite()) correction = params_.position_gain * (now.pose.head<3>() - input.position);
   for (int i = 0; i < n; ++i) {
     ReferencePoint& point = out.points[static_cast<std::size_t>(i)];
     point.pose_rate *= sigma;
     point.pose_rate(3) = 0.0;
-    neighbour = best_heading(required_velocity(point, 1.0, current), limit, neighbour);
+    neighbour = best_heading(required_velocity(point, 1.0, current) + correction, limit, neighbour);
     point.pose(3) = neighbour;
     if (i == 0) heading_ = neighbour;
   }

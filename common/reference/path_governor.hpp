@@ -22,9 +22,17 @@
 //  2. Otherwise the heading is governed: psi = the psi* closest to the previous governed heading (the
 //     vehicle's at the first), and sigma = the largest value in [0, 1] with L*(sigma) <= margin
 //     (bisection; L* is convex in sigma: rho is the norm of an affine function). Each preview point i
-//     (path time tau + i sigma T_p) gets its own psi*_i from its own r_i, chained to point i-1's, with
+//     (path time tau + i sigma T_p) gets its own psi*_i from its own r_i + k_p (p_d(tau) - p) (a
+//     guidance term: the drivable axes are turned toward where the vehicle's offset closes, which is
+//     how an underactuated vehicle corrects what its lost axis cannot), chained to point i-1's, with
 //     zero heading rate; its pose rate is sigma p_d'.
-//  3. lag_k+1 = lag_k + (1 - sigma_k) T. No catch-up: a re-timed reference follows the path at the
+//  3. Path following: while governed, a vehicle behind its reference point slows the path down,
+//       sigma <- sigma clamp(1 + e_at / wait_distance, 0, 2),   e_at = (p - p_d(tau)) . t_hat
+//     (t_hat the path's unit tangent, e_at < 0 behind; a vehicle ahead, drifting on an axis it
+//     cannot drive any more, draws the path along at up to twice its pace), so the along-track error cannot build up
+//     (the vehicle cannot always close it: surge may be gone) and the MPC is left the cross-track
+//     error, which the governed heading's sway can correct without turning.
+//  4. lag_k+1 = lag_k + (1 - sigma_k) T. No catch-up: a re-timed reference follows the path at the
 //     speed the vehicle can make (the metric for it is the distance to the path, not to p_d(t)).
 // step() never allocates, never throws; the same inputs give the same preview.
 #include "core/config.hpp"
@@ -36,13 +44,16 @@ namespace hov::ref {
 struct GovernorParams {
   bool enabled = false;
   double margin = 0.8;  ///< the share of the speed limits the governed reference may load, (0, 1]
-  /// Keys enabled, margin; finish() called.
+  double wait_distance = 2.0;  ///< m: an along-track lag of this much stops the governed path (> 0)
+  double position_gain = 0.1;  ///< k_p (1/s) of the governed heading's guidance, [0, 10]
+  /// Keys enabled, margin, wait_distance, position_gain; finish() called.
   static GovernorParams from_yaml(const ConfigNode& node);
 };
 
 struct GovernorInput {
   double time = 0.0;                     ///< t_k (s)
   double heading = 0.0;                  ///< the vehicle's psi (rad): the first governed heading's neighbour
+  Vec3 position = Vec3::Zero();          ///< the vehicle's p (m): its along-track lag slows a governed path
   Vec3 current_estimate = Vec3::Zero();  ///< c_hat, inertial (m/s)
   Vec4 speed_limit = Vec4::Constant(1e9);  ///< u_lim v_lim w_lim (r unused) through the water (m/s)
 };

@@ -133,6 +133,7 @@ const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& stat
     ref::GovernorInput governor_input;
     governor_input.time = t;
     governor_input.heading = state.pose(3);
+    governor_input.position = state.pose.head<3>();
     governor_input.current_estimate = last_estimate_;
     governor_input.speed_limit = fault_aware_.speed_limit();
     governor_.step(governor_input, scenario_.preview_spacing(), scenario_.preview_points_needed(), preview_);
@@ -143,6 +144,7 @@ const ThrusterVector& ClosedLoop::step_cascade(const vehicle::VehicleState& stat
   kin::KinematicsInput kin_input;
   kin_input.pose = state.pose;
   kin_input.current_estimate = estimate;
+  kin_input.speed_through_water = state.speed_through_water;
   kin_input.preview = &preview_;
   const auto kin_start = std::chrono::steady_clock::now();
   const kin::KinematicsOutput& kin_output = kinematics_.step(kin_input);
