@@ -19,7 +19,32 @@ constexpr MethodName kMethodNames[] = {
     {Method::kExact, "exact"}, {Method::kHybridQpso, "hybrid_qpso"}, {Method::kHybridExact, "hybrid_exact"},
 };
 
+struct PolicyName {
+  BeyondCapacity policy;
+  const char* name;
+};
+constexpr PolicyName kPolicyNames[] = {{BeyondCapacity::kScale, "scale"}, {BeyondCapacity::kLeastError, "least_error"}};
+
+constexpr double kMinDemandWeight = 1e-6;
+constexpr double kMaxDemandWeight = 1e6;
+constexpr double kMaxThrustRegularisation = 1e-3;
+
 double inf_norm(const ThrusterVector& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
+
+/// out = t0 + N z for the row-major rows x k matrix N (out may be t0).
+void add_null_space(const double* n_rowmajor, int rows, int k, const double* t0, const double* z, double* out) {
+  for (int a = 0; a < rows; ++a) {
+    double v = t0[a];
+    for (int j = 0; j < k; ++j) v += n_rowmajor[a * k + j] * z[j];
+    out[a] = v;
+  }
+}
+
+/// The least-squares coefficient <achieved, projected> / ||projected||^2 (1 when projected = 0).
+double ls_coefficient(const WrenchVector& achieved, const WrenchVector& projected) {
+  const double pp = projected.squaredNorm();
+  return pp > 0.0 ? achieved.dot(projected) / pp : 1.0;
+}
 
 }  // namespace
 
@@ -39,6 +64,20 @@ const char* to_string(Method method) {
   return "unknown";
 }
 
+BeyondCapacity beyond_capacity_from_string(const std::string& name) {
+  for (const auto& p : kPolicyNames) {
+    if (name == p.name) return p.policy;
+  }
+  throw std::invalid_argument("unknown beyond-capacity policy '" + name + "'; expected one of: scale, least_error");
+}
+
+const char* to_string(BeyondCapacity policy) {
+  for (const auto& p : kPolicyNames) {
+    if (p.policy == policy) return p.name;
+  }
+  return "unknown";
+}
+
 AllocatorParams AllocatorParams::from_yaml(const ConfigNode& node) {
   AllocatorParams p;
   std::vector<std::string> names;
@@ -54,6 +93,18 @@ AllocatorParams AllocatorParams::from_yaml(const ConfigNode& node) {
   p.rank_tolerance = node.get_double("rank_tolerance", p.rank_tolerance, 0.0, 1e-2);
   if (!(p.rank_tolerance > 0.0)) node.fail("rank_tolerance", "must be positive");
   p.min_norm_tie_break = node.get_bool("min_norm_tie_break", p.min_norm_tie_break);
+  std::vector<std::string> policies;
+  for (const auto& q : kPolicyNames) policies.emplace_back(q.name);
+  p.beyond_capacity =
+      beyond_capacity_from_string(node.get_choice("beyond_capacity", to_string(p.beyond_capacity), policies));
+  const std::vector<double> weight = node.get_doubles("demand_weight", {}, 0, kMinDemandWeight, kMaxDemandWeight);
+  if (node.has("demand_weight") && (weight.empty() || weight.size() > static_cast<std::size_t>(kMaxWrenchRows))) {
+    node.fail("demand_weight", "expected 1.." + std::to_string(kMaxWrenchRows) + " numbers (one per wrench row), got " +
+                                   std::to_string(weight.size()));
+  }
+  p.demand_weight = Eigen::Map<const Eigen::VectorXd>(weight.data(), static_cast<Eigen::Index>(weight.size()));
+  p.thrust_regularisation =
+      node.get_double("thrust_regularisation", p.thrust_regularisation, 0.0, kMaxThrustRegularisation);
   node.finish();
   return p;
 }
@@ -73,6 +124,18 @@ void Allocator::configure(const EffectivenessMatrix& b_bar, const AllocatorParam
   if (!(params.rank_tolerance > 0.0) || !(params.rank_tolerance < 1.0)) {
     throw std::invalid_argument("Allocator::configure: rank_tolerance must be in (0, 1)");
   }
+  if (params.demand_weight.size() != 0 && params.demand_weight.size() != b_bar.rows()) {
+    throw std::invalid_argument("Allocator::configure: demand_weight has " + std::to_string(params.demand_weight.size()) +
+                                " entries for " + std::to_string(b_bar.rows()) + " wrench rows");
+  }
+  for (double q : params.demand_weight) {
+    if (!(q >= kMinDemandWeight && q <= kMaxDemandWeight)) {
+      throw std::invalid_argument("Allocator::configure: demand_weight entries must be in [1e-6, 1e6]");
+    }
+  }
+  if (!(params.thrust_regularisation >= 0.0 && params.thrust_regularisation <= kMaxThrustRegularisation)) {
+    throw std::invalid_argument("Allocator::configure: thrust_regularisation must be in [0, 1e-3]");
+  }
   configured_ = false;
   params_ = params;
   m_ = static_cast<int>(b_bar.rows());
@@ -81,6 +144,9 @@ void Allocator::configure(const EffectivenessMatrix& b_bar, const AllocatorParam
   b_e_ = b_bar;
   pinv_.setZero(n_, m_);
   compact_.setZero(m_, n_);
+  weighted_.setZero(m_, n_);
+  sqrt_weight_ = params.demand_weight.size() == 0 ? WrenchVector::Ones(m_) : WrenchVector(params.demand_weight.cwiseSqrt());
+  axis_capacity_.setZero(m_);
   qpso_.configure({params.qpso_population, params.qpso_iterations, params.qpso_beta_start, params.qpso_beta_end});
   rng_.reseed(params.seed);
   lp_.reset(1, 1);
@@ -119,9 +185,11 @@ void Allocator::set_efficiency(const ThrusterVector& w) {
   pinv_.setZero(n_, m_);
   rank_ = 0;
   k_ = 0;
+  axis_capacity_.setZero(m_);
   if (n_active_ == 0) return;
   compact_.resize(m_, n_active_);
   for (int a = 0; a < n_active_; ++a) compact_.col(a) = b_e_.col(active_[static_cast<std::size_t>(a)]);
+  weighted_ = sqrt_weight_.asDiagonal() * compact_;
   svd_.compute(compact_, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const auto& s = svd_.singularValues();
   const auto& u = svd_.matrixU();
@@ -144,6 +212,28 @@ void Allocator::set_efficiency(const ThrusterVector& w) {
   k_ = n_active_ - rank_;
   for (int a = 0; a < n_active_; ++a) {
     for (int c = 0; c < k_; ++c) null_[static_cast<std::size_t>(a * k_ + c)] = v(a, rank_ + c);
+  }
+  compute_axis_capacity();
+}
+
+void Allocator::compute_axis_capacity() {
+  const int na = n_active_;
+  for (int d = 0; d < m_; ++d) {
+    double tp[kMaxThrusters];
+    double z[kMaxThrusters];
+    WrenchVector miss = WrenchVector::Zero(m_);
+    miss(d) = -1.0;
+    for (int a = 0; a < na; ++a) {
+      tp[a] = pinv_(active_[static_cast<std::size_t>(a)], d);
+      miss += compact_.col(a) * tp[a];
+    }
+    // P e_d - e_d: e_d must be reachable exactly (within what counts as delivered).
+    if (!(miss.cwiseAbs().maxCoeff() <= kSaturationTolerance)) continue;
+    if (k_ > 0) {
+      solve_exact(tp, z);
+    }
+    const double t = linf_residual(tp, null_.data(), na, k_, z);
+    axis_capacity_(d) = t > 0.0 ? 1.0 / t : 0.0;
   }
 }
 
@@ -203,6 +293,32 @@ int Allocator::solve_qpso(const double* tp, double* z) {
   return params_.qpso_iterations;
 }
 
+void Allocator::solve_least_error(const WrenchVector& tau_bar, ThrusterVector& thrust) {
+  const int na = n_active_;
+  const int k = k_;
+  double x[kMaxThrusters];
+  for (int a = 0; a < na; ++a) x[a] = thrust(active_[static_cast<std::size_t>(a)]);
+  const WrenchVector h = sqrt_weight_.cwiseProduct(tau_bar);
+  const BoxLsResult res = box_ls_.solve(weighted_, h, params_.thrust_regularisation, params_.rank_tolerance, x);
+  if (!res.converged) ++solver_fallbacks_;
+  if (params_.min_norm_tie_break && k > 0) {
+    // Least 2-norm thrust of the same wrench: T = t0 + N z, t0 = T - N N'T (orthogonal to N).
+    double z[kMaxThrusters];
+    double minus_z[kMaxThrusters];
+    double t0[kMaxThrusters];
+    for (int j = 0; j < k; ++j) {
+      double acc = 0.0;
+      for (int a = 0; a < na; ++a) acc += null_[static_cast<std::size_t>(a * k + j)] * x[a];
+      z[j] = acc;
+      minus_z[j] = -acc;
+    }
+    add_null_space(null_.data(), na, k, x, minus_z, t0);
+    min_norm_in_slabs(t0, null_.data(), na, k, 1.0, z);
+    add_null_space(null_.data(), na, k, t0, z, x);
+  }
+  for (int a = 0; a < na; ++a) thrust(active_[static_cast<std::size_t>(a)]) = std::clamp(x[a], -1.0, 1.0);
+}
+
 AllocationResult Allocator::allocate(const WrenchVector& tau_bar) {
   AllocationResult r;
   r.method_used = params_.method;
@@ -232,6 +348,11 @@ AllocationResult Allocator::allocate(const WrenchVector& tau_bar) {
   }
   r.method_used = method;
   double alpha = 1.0;
+  bool least_error = false;
+  if (method == Method::kPseudoInverse || method == Method::kPseudoInverseTruncate ||
+      method == Method::kPseudoInverseScale) {
+    r.beyond_capacity = tp_norm > 1.0;
+  }
   switch (method) {
     case Method::kPseudoInverse:
       r.thrust = tp;
@@ -259,17 +380,22 @@ AllocationResult Allocator::allocate(const WrenchVector& tau_bar) {
         }
       }
       double t = 0.0;
+      double ta[kMaxThrusters];
+      add_null_space(null_.data(), n_active_, k_, tpa, z, ta);
       for (int a = 0; a < n_active_; ++a) {
-        double v = tpa[a];
-        for (int j = 0; j < k_; ++j) v += null_[static_cast<std::size_t>(a * k_ + j)] * z[j];
-        r.thrust(active_[static_cast<std::size_t>(a)]) = v;
-        t = std::max(t, std::abs(v));
+        r.thrust(active_[static_cast<std::size_t>(a)]) = ta[a];
+        t = std::max(t, std::abs(ta[a]));
       }
       if (t > 1.0) {
+        r.beyond_capacity = true;
         alpha = 1.0 / t;
         r.thrust *= alpha;
         // Rounding: T/t may exceed 1 by an ulp.
         r.thrust = r.thrust.cwiseMax(-1.0).cwiseMin(1.0);
+        if (params_.beyond_capacity == BeyondCapacity::kLeastError) {
+          solve_least_error(tau_bar, r.thrust);
+          least_error = true;
+        }
       }
       break;
     }
@@ -281,10 +407,8 @@ AllocationResult Allocator::allocate(const WrenchVector& tau_bar) {
   r.achieved = b_e_ * r.thrust;
   r.unallocated = tau_bar - r.achieved;
   r.thrust_inf_norm = inf_norm(r.thrust);
-  if (method == Method::kPseudoInverseTruncate) {
-    const WrenchVector projected = b_e_ * tp;
-    const double pp = projected.squaredNorm();
-    r.delivered_fraction = pp > 0.0 ? r.achieved.dot(projected) / pp : 1.0;
+  if (method == Method::kPseudoInverseTruncate || least_error) {
+    r.delivered_fraction = ls_coefficient(r.achieved, b_e_ * tp);
   } else {
     r.delivered_fraction = alpha;
   }

@@ -10,6 +10,8 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -60,6 +62,15 @@ AllocatorParams params_for(Method m, std::uint64_t seed = 1) {
   AllocatorParams p;
   p.method = m;
   p.seed = seed;
+  return p;
+}
+
+/// The least-error policy beyond capacity (issue 31) with weights q and regularisation eps.
+AllocatorParams least_error_params(Method m, const WrenchVector& q, double eps) {
+  AllocatorParams p = params_for(m);
+  p.beyond_capacity = BeyondCapacity::kLeastError;
+  p.demand_weight = q;
+  p.thrust_regularisation = eps;
   return p;
 }
 
@@ -162,6 +173,17 @@ TEST(AllocationMethod, NamesRoundTrip) {
   EXPECT_THROW(method_from_string("s_approximation"), std::invalid_argument);
 }
 
+/// AllocatorParams::from_yaml of `text` throws a ConfigError naming the file and `key`.
+void expect_params_error(const std::string& text, const std::string& key) {
+  try {
+    AllocatorParams::from_yaml(ConfigNode::load_string(text, "alloc.yaml"));
+    ADD_FAILURE() << "no error for " << text;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("alloc.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+}
+
 TEST(AllocatorParams, FromYaml) {
   const auto p = AllocatorParams::from_yaml(ConfigNode::load_string(
       "method: exact\nqpso_population: 30\nqpso_iterations: 40\nseed: 7\nrank_tolerance: 1.0e-8\n", "alloc.yaml"));
@@ -174,20 +196,11 @@ TEST(AllocatorParams, FromYaml) {
   const auto defaults = AllocatorParams::from_yaml(ConfigNode::load_string("{}", "alloc.yaml"));
   EXPECT_EQ(defaults.method, Method::kHybridQpso);
   EXPECT_EQ(defaults.qpso_population, 50);
-  auto expect_error = [](const std::string& text, const std::string& key) {
-    try {
-      AllocatorParams::from_yaml(ConfigNode::load_string(text, "alloc.yaml"));
-      ADD_FAILURE() << "no error for " << key;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("alloc.yaml"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
-  };
-  expect_error("method: s_approx\n", "method");
-  expect_error("qpso_population: 0\n", "qpso_population");
-  expect_error("qpso_beta_end: 0\n", "qpso_beta_end");
-  expect_error("sed: 3\n", "sed");
-  expect_error("seed: -1\n", "seed");
+  expect_params_error("method: s_approx\n", "method");
+  expect_params_error("qpso_population: 0\n", "qpso_population");
+  expect_params_error("qpso_beta_end: 0\n", "qpso_beta_end");
+  expect_params_error("sed: 3\n", "sed");
+  expect_params_error("seed: -1\n", "seed");
 }
 
 // ---------------------------------------------------------------- dense simplex
@@ -846,6 +859,14 @@ TEST(RealTime, NoHeapAllocationAfterConfigure) {
   const auto& cfg = default_config();
   Allocator alloc[std::size(kAllMethods)];
   for (std::size_t k = 0; k < std::size(kAllMethods); ++k) alloc[k].configure(cfg.normalised, params_for(kAllMethods[k]));
+  // The least-error policy (issue 31) with weights, with and without regularisation.
+  WrenchVector weights(4);
+  weights << 4.0, 1.0, 0.25, 2.0;
+  const Method reallocating[] = {Method::kHybridExact, Method::kHybridQpso, Method::kExact, Method::kQpso};
+  Allocator least[std::size(reallocating)];
+  for (std::size_t k = 0; k < std::size(reallocating); ++k) {
+    least[k].configure(cfg.normalised, least_error_params(reallocating[k], weights, k % 2 ? 1e-6 : 0.0));
+  }
   Allocator paper;
   paper.configure(paper_config().normalised, params_for(Method::kHybridExact));
   Random rng(3);
@@ -854,10 +875,12 @@ TEST(RealTime, NoHeapAllocationAfterConfigure) {
     Case c = random_case(rng, 1.0);
     if (i % 2) c.tau *= 3.0;
     if (i % 7 == 0) c.w(i % 6) = 0.0;
+    if (i % 9 == 0) c.w(0) = c.w(1) = 0.0;
     cases.push_back(c);
   }
   const WrenchVector paper_tau = WrenchVector::Constant(6, 0.3);
   double sink = 0.0;
+  int beyond = 0;
   std::size_t count = 0;
   {
     test::AllocationScope scope;
@@ -867,12 +890,19 @@ TEST(RealTime, NoHeapAllocationAfterConfigure) {
         const AllocationResult r = a.allocate(c.tau);
         sink += r.thrust_inf_norm;
       }
+      for (auto& a : least) {
+        a.set_efficiency(c.w);
+        const AllocationResult r = a.allocate(c.tau);
+        sink += r.thrust_inf_norm + a.axis_capacity().sum();
+        beyond += r.beyond_capacity ? 1 : 0;
+      }
       paper.set_efficiency(paper_fault());
       sink += paper.allocate(paper_tau).thrust_inf_norm;
     }
     count = scope.count();
   }
   EXPECT_EQ(count, 0u);
+  EXPECT_GT(beyond, 60);  // the least-error solve ran
   EXPECT_TRUE(std::isfinite(sink));
 }
 
@@ -899,6 +929,475 @@ TEST(Determinism, SameSeedGivesBitIdenticalResults) {
     if (std::memcmp(ra.thrust.data(), rc.thrust.data(), sizeof(double) * 6) != 0) any_difference = true;
   }
   EXPECT_TRUE(any_difference);  // the seed matters
+}
+
+// ---------------------------------------------------------------- beyond capacity: least error
+
+/// E(T) = (B_e T - tau)' Q (B_e T - tau), Q = diag(q).
+double weighted_error(const EffectivenessMatrix& be, const WrenchVector& q, const WrenchVector& tau,
+                      const ThrusterVector& t) {
+  const WrenchVector e = be * t - tau;
+  return e.cwiseProduct(q).dot(e);
+}
+
+/// Independent oracle for the least-error allocation: every pattern (free, +1, -1) of the active
+/// thrusters; the free ones solve the regularised least squares of the rest in long double by a
+/// complete orthogonal decomposition of [Q^(1/2) B_F; sqrt(eps) I] (least-norm for eps = 0). Each
+/// feasible candidate is a feasible point and the optimum is its own pattern's candidate, so the
+/// feasible candidate of least J = E + eps ||T||^2 is optimal.
+ThrusterVector least_error_oracle(const EffectivenessMatrix& be, const ThrusterVector& w, const WrenchVector& q,
+                                  const WrenchVector& tau, double eps) {
+  using Mat = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vec = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+  const int m = static_cast<int>(be.rows());
+  const int n = static_cast<int>(be.cols());
+  std::vector<int> active;
+  for (int i = 0; i < n; ++i) {
+    if (w(i) > kFailedEfficiency) active.push_back(i);
+  }
+  Mat g(m, n);
+  Vec h(m);
+  for (int d = 0; d < m; ++d) {
+    const long double sq = std::sqrt(static_cast<long double>(q(d)));
+    h(d) = sq * tau(d);
+    for (int i = 0; i < n; ++i) g(d, i) = sq * be(d, i);
+  }
+  const int na = static_cast<int>(active.size());
+  int patterns = 1;
+  for (int a = 0; a < na; ++a) patterns *= 3;
+  ThrusterVector best = ThrusterVector::Constant(n, std::numeric_limits<double>::quiet_NaN());
+  long double best_j = std::numeric_limits<long double>::infinity();
+  const int extra_rows = eps > 0.0 ? 1 : 0;
+  for (int code = 0; code < patterns; ++code) {
+    Vec x = Vec::Zero(n);
+    std::vector<int> free_cols;
+    int c = code;
+    for (int a = 0; a < na; ++a, c /= 3) {
+      const int i = active[static_cast<std::size_t>(a)];
+      if (c % 3 == 0) free_cols.push_back(i);
+      else x(i) = c % 3 == 1 ? 1.0L : -1.0L;
+    }
+    const int nf = static_cast<int>(free_cols.size());
+    if (nf > 0) {
+      Mat a(m + extra_rows * nf, nf);
+      a.setZero();
+      Vec rhs = Vec::Zero(m + extra_rows * nf);
+      rhs.head(m) = h - g * x;
+      for (int f = 0; f < nf; ++f) {
+        a.col(f).head(m) = g.col(free_cols[static_cast<std::size_t>(f)]);
+        if (extra_rows) a(m + f, f) = std::sqrt(static_cast<long double>(eps));
+      }
+      const Vec xf = a.completeOrthogonalDecomposition().solve(rhs);
+      for (int f = 0; f < nf; ++f) x(free_cols[static_cast<std::size_t>(f)]) = xf(f);
+    }
+    if (x.cwiseAbs().maxCoeff() > 1.0L + 1e-12L) continue;
+    const long double j = (g * x - h).squaredNorm() + static_cast<long double>(eps) * x.squaredNorm();
+    if (j < best_j) {
+      best_j = j;
+      for (int i = 0; i < n; ++i) best(i) = static_cast<double>(std::clamp(x(i), -1.0L, 1.0L));
+    }
+  }
+  return best;
+}
+
+/// The fault cases of issue 31: healthy, the paper's fault, each single thruster lost, both mains
+/// (thrusters 1 and 2) lost.
+std::vector<std::pair<std::string, ThrusterVector>> fault_cases() {
+  std::vector<std::pair<std::string, ThrusterVector>> cases;
+  cases.emplace_back("healthy", ThrusterVector::Ones(6));
+  cases.emplace_back("paper fault", paper_fault());
+  for (int lost = 0; lost < 6; ++lost) {
+    ThrusterVector w = ThrusterVector::Ones(6);
+    w(lost) = 0.0;
+    cases.emplace_back("thruster " + std::to_string(lost + 1) + " lost", w);
+  }
+  ThrusterVector mains = ThrusterVector::Ones(6);
+  mains(0) = mains(1) = 0.0;
+  cases.emplace_back("both mains lost", mains);
+  return cases;
+}
+
+/// A random demand beyond capacity: a random direction in all four rows (for both mains lost it
+/// has a surge part no thruster makes) scaled so that t* of P tau is in [1.05, 4]. probe: kExact,
+/// kScale, already told w. Returns false when P tau = 0.
+bool beyond_capacity_demand(Random& rng, Allocator& probe, WrenchVector& tau) {
+  tau.resize(4);
+  for (int d = 0; d < 4; ++d) tau(d) = rng.uniform(-1.0, 1.0);
+  const AllocationResult r = probe.allocate(tau);
+  const double t_star = r.beyond_capacity ? 1.0 / r.delivered_fraction : r.thrust_inf_norm;
+  if (!(t_star > 1e-9)) return false;
+  tau *= rng.uniform(1.05, 4.0) / t_star;
+  return true;
+}
+
+TEST(LeastError, MatchesTheEnumerationOracle) {
+  // Default geometry, every fault case, 40 random beyond-capacity demands each, for: the default
+  // (eps = 0, q = 1) with hybrid_exact and hybrid_qpso, non-uniform weights (eps = 0), no
+  // tie-break, eps = 1e-9, and eps = 1e-4 with weights. eps = 0: the wrench and E against the oracle's, the thrust against
+  // the brute-force least-norm thrust of that wrench (the tie-break); eps > 0: the thrust itself.
+  const auto& cfg = default_config();
+  WrenchVector ones = WrenchVector::Ones(4), weights(4);
+  weights << 4.0, 1.0, 0.25, 2.0;
+  struct Variant {
+    Method method;
+    WrenchVector q;
+    double eps;
+    bool tie_break;
+  };
+  const Variant variants[] = {{Method::kHybridExact, ones, 0.0, true},  {Method::kHybridQpso, ones, 0.0, true},
+                              {Method::kExact, weights, 0.0, true},     {Method::kHybridExact, ones, 0.0, false},
+                              {Method::kHybridExact, ones, 1e-9, true}, {Method::kQpso, weights, 1e-4, true}};
+  Allocator probe;
+  probe.configure(cfg.normalised, params_for(Method::kExact));
+  double worst_thrust = 0.0, worst_wrench = 0.0, worst_error = 0.0, worst_kkt = 0.0;
+  int cases = 0;
+  for (const Variant& v : variants) {
+    Allocator alloc;
+    AllocatorParams params = least_error_params(v.method, v.q, v.eps);
+    params.min_norm_tie_break = v.tie_break;
+    alloc.configure(cfg.normalised, params);
+    Random rng(3100);
+    for (const auto& [name, w] : fault_cases()) {
+      alloc.set_efficiency(w);
+      probe.set_efficiency(w);
+      const EffectivenessMatrix be = cfg.normalised * w.asDiagonal();
+      for (int trial = 0; trial < 40; ++trial) {
+        WrenchVector tau;
+        if (!beyond_capacity_demand(rng, probe, tau)) continue;
+        const std::string where = std::string(to_string(v.method)) + " eps " + std::to_string(v.eps) +
+                                  (v.tie_break ? "" : " no tie-break") + ", " + name + ", trial " + std::to_string(trial);
+        const AllocationResult r = alloc.allocate(tau);
+        ASSERT_TRUE(r.beyond_capacity) << where;
+        ASSERT_TRUE(r.reallocated) << where;
+        ASSERT_LE(r.thrust_inf_norm, 1.0) << where;
+        for (int i = 0; i < 6; ++i) {
+          if (w(i) == 0.0) {
+            ASSERT_EQ(r.thrust(i), 0.0) << where;
+          }
+        }
+        const ThrusterVector oracle = least_error_oracle(be, w, v.q, tau, v.eps);
+        ASSERT_TRUE(oracle.allFinite()) << where;
+        const double wrench = (be * r.thrust - be * oracle).cwiseAbs().maxCoeff();
+        const double error = std::abs(weighted_error(be, v.q, tau, r.thrust) - weighted_error(be, v.q, tau, oracle));
+        EXPECT_LT(wrench, 1e-9) << where;
+        EXPECT_LT(error, 1e-9) << where;
+        // eps = 0 without the tie-break: only the wrench is unique.
+        double thrust = 0.0;
+        if (v.eps > 0.0 || v.tie_break) {
+          const ThrusterVector expected = v.eps > 0.0 ? oracle : brute_force_min_norm(be, w, be * oracle, 1.0);
+          ASSERT_TRUE(expected.allFinite()) << where;
+          thrust = (r.thrust - expected).cwiseAbs().maxCoeff();
+          EXPECT_LT(thrust, 1e-9) << where;
+        }
+        // KKT of the regularised problem: g = B_e'Q(B_e T - tau) + eps T, sign conditions (a thrust
+        // within 1e-12 of a bound counts as on it: the tie-break's T = t0 + N z rounds).
+        const ThrusterVector grad =
+            be.transpose() * v.q.cwiseProduct(be * r.thrust - tau) + v.eps * r.thrust;
+        for (int i = 0; i < 6; ++i) {
+          if (w(i) == 0.0) continue;
+          double violation = 0.0;
+          if (r.thrust(i) >= 1.0 - 1e-12) violation = std::max(0.0, grad(i));
+          else if (r.thrust(i) <= -1.0 + 1e-12) violation = std::max(0.0, -grad(i));
+          else violation = std::abs(grad(i));
+          EXPECT_LT(violation, 1e-9) << where << " thruster " << i + 1;
+          worst_kkt = std::max(worst_kkt, violation);
+        }
+        // unallocated is the remaining error, and delivered_fraction its least-squares coefficient.
+        EXPECT_TRUE(r.unallocated.isApprox(tau - r.achieved, 1e-14)) << where;
+        const WrenchVector projected = be * alloc.pseudo_inverse() * tau;
+        EXPECT_NEAR(r.delivered_fraction, r.achieved.dot(projected) / projected.squaredNorm(), 1e-12) << where;
+        worst_thrust = std::max(worst_thrust, thrust);
+        worst_wrench = std::max(worst_wrench, wrench);
+        worst_error = std::max(worst_error, error);
+        ++cases;
+      }
+    }
+    EXPECT_EQ(alloc.solver_fallbacks(), 0) << to_string(v.method);
+  }
+  EXPECT_GT(cases, 1800);
+  std::printf("[ info     ] %d cases: worst |T - oracle| = %.3g, |wrench - oracle| = %.3g, |E - oracle| = %.3g, "
+              "KKT violation = %.3g\n",
+              cases, worst_thrust, worst_wrench, worst_error, worst_kkt);
+}
+
+TEST(LeastError, NeverWorseThanScalingAndBetterWhereItMatters) {
+  // Every fault case, 150 beyond-capacity demands each: E(least_error) <= E(scale) (eps = 0), and
+  // for Q = I the delivered fraction is at least scaling's 1/t* and at most 1 (allocator.hpp).
+  const auto& cfg = default_config();
+  const WrenchVector ones = WrenchVector::Ones(4);
+  Allocator scale, least, probe;
+  scale.configure(cfg.normalised, params_for(Method::kHybridExact));
+  least.configure(cfg.normalised, least_error_params(Method::kHybridExact, ones, 0.0));
+  probe.configure(cfg.normalised, params_for(Method::kExact));
+  Random rng(31);
+  std::vector<double> gains;
+  for (const auto& [name, w] : fault_cases()) {
+    for (Allocator* a : {&scale, &least, &probe}) a->set_efficiency(w);
+    const EffectivenessMatrix be = cfg.normalised * w.asDiagonal();
+    for (int trial = 0; trial < 150; ++trial) {
+      WrenchVector tau;
+      if (!beyond_capacity_demand(rng, probe, tau)) continue;
+      const AllocationResult rs = scale.allocate(tau);
+      const AllocationResult rl = least.allocate(tau);
+      ASSERT_TRUE(rs.beyond_capacity && rl.beyond_capacity) << name;
+      const double es = weighted_error(be, ones, tau, rs.thrust);
+      const double el = weighted_error(be, ones, tau, rl.thrust);
+      EXPECT_LE(el, es + 1e-12) << name << " trial " << trial;
+      EXPECT_GE(rl.delivered_fraction, rs.delivered_fraction - 1e-12) << name << " trial " << trial;
+      EXPECT_LE(rl.delivered_fraction, 1.0 + 1e-12) << name << " trial " << trial;
+      // Error norms relative to scaling's, over the part of the error the thrusters can act on
+      // (tau - P tau is left by both).
+      const WrenchVector projected = be * scale.pseudo_inverse() * tau;
+      const double floor = (tau - projected).squaredNorm();
+      if (es - floor > 1e-12) gains.push_back(std::sqrt((el - floor) / (es - floor)));
+    }
+  }
+  ASSERT_GT(gains.size(), 1000u);
+  std::sort(gains.begin(), gains.end());
+  const double median = gains[gains.size() / 2];
+  std::printf("[ info     ] %zu demands: ||error|| least_error / scale: median %.3f, min %.3f, max %.3f\n",
+              gains.size(), median, gains.front(), gains.back());
+  EXPECT_LT(median, 0.95);
+  EXPECT_LE(gains.back(), 1.0 + 1e-9);
+
+  // A named case: the paper's fault, surge 0.7 with heave 0.8. The mains give at most 0.6 of the
+  // surge row (t* = 0.7 / 0.6), so scaling delivers 6/7 of both rows and cuts the heave to 0.686
+  // although the verticals have room; least_error delivers surge 0.6 and all of the heave.
+  WrenchVector tau(4);
+  tau << 0.7, 0.0, 0.8, 0.0;
+  scale.set_efficiency(paper_fault());
+  least.set_efficiency(paper_fault());
+  const EffectivenessMatrix be = cfg.normalised * paper_fault().asDiagonal();
+  const AllocationResult rs = scale.allocate(tau);
+  const AllocationResult rl = least.allocate(tau);
+  ASSERT_TRUE(rs.beyond_capacity);
+  ASSERT_TRUE(rl.beyond_capacity);
+  const double es = std::sqrt(weighted_error(be, ones, tau, rs.thrust));
+  const double el = std::sqrt(weighted_error(be, ones, tau, rl.thrust));
+  std::printf("[ info     ] surge 0.7 + heave 0.8, paper fault: ||error|| scale %.4f, least_error %.4f\n", es, el);
+  EXPECT_NEAR(es, std::hypot(0.1, 0.8 / 7.0), 1e-9);
+  EXPECT_NEAR(el, 0.1, 1e-9);
+  EXPECT_LT(el, 0.7 * es);  // 34 % less error
+  ThrusterVector expected(6);
+  expected << 1.0, 1.0, 0.8, 0.8, 0.0, 0.0;  // mains full, heave split evenly, tunnels idle
+  EXPECT_LT((rl.thrust - expected).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(rs.delivered_fraction, 6.0 / 7.0, 1e-12);
+  // The least-squares coefficient of (0.6, 0, 0.8, 0) on (0.7, 0, 0.8, 0).
+  EXPECT_NEAR(rl.delivered_fraction, (0.42 + 0.64) / (0.49 + 0.64), 1e-12);
+}
+
+TEST(LeastError, WithinCapacityBitIdenticalToScale) {
+  // Reachable demands (and the hybrids' pseudo-inverse branch): the least-error policy changes
+  // nothing, bit for bit, for every method.
+  const auto& cfg = default_config();
+  WrenchVector weights(4);
+  weights << 4.0, 1.0, 0.25, 2.0;
+  Random rng(313);
+  for (Method m : kAllMethods) {
+    Allocator scale, least;
+    scale.configure(cfg.normalised, params_for(m));
+    least.configure(cfg.normalised, least_error_params(m, weights, 1e-6));
+    int reallocated = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      const Case c = random_case(rng, trial % 2 ? 0.999 : 0.5);
+      scale.set_efficiency(c.w);
+      least.set_efficiency(c.w);
+      const AllocationResult rs = scale.allocate(c.tau);
+      const AllocationResult rl = least.allocate(c.tau);
+      if (m != Method::kPseudoInverse && m != Method::kPseudoInverseTruncate && m != Method::kPseudoInverseScale) {
+        // QPSO may not find a within-capacity optimum; where it does, nothing may change.
+        if (rs.beyond_capacity) continue;
+        EXPECT_FALSE(rl.beyond_capacity) << to_string(m);
+      }
+      reallocated += rs.reallocated ? 1 : 0;
+      ASSERT_EQ(std::memcmp(rs.thrust.data(), rl.thrust.data(), sizeof(double) * 6), 0)
+          << to_string(m) << " trial " << trial;
+      ASSERT_EQ(std::memcmp(&rs.delivered_fraction, &rl.delivered_fraction, sizeof(double)), 0) << to_string(m);
+      EXPECT_EQ(rs.beyond_capacity, rl.beyond_capacity);
+    }
+    if (m == Method::kExact || m == Method::kQpso) {
+      EXPECT_GT(reallocated, 150) << to_string(m);
+    }
+  }
+}
+
+TEST(LeastError, BeyondCapacityFlag) {
+  const auto& cfg = reference_config();
+  // The hybrid re-allocates the saturating demand within bounds: not beyond capacity.
+  Allocator hybrid, scale, trunc, raw;
+  hybrid.configure(cfg.normalised, params_for(Method::kHybridExact));
+  scale.configure(cfg.normalised, params_for(Method::kPseudoInverseScale));
+  trunc.configure(cfg.normalised, params_for(Method::kPseudoInverseTruncate));
+  raw.configure(cfg.normalised, params_for(Method::kPseudoInverse));
+  for (Allocator* a : {&hybrid, &scale, &trunc, &raw}) a->set_efficiency(paper_fault());
+  const AllocationResult h1 = hybrid.allocate(saturating_demand());
+  EXPECT_TRUE(h1.reallocated);
+  EXPECT_FALSE(h1.beyond_capacity);
+  EXPECT_DOUBLE_EQ(h1.delivered_fraction, 1.0);
+  // The classical fallbacks only know that T_p is over the bounds.
+  for (Allocator* a : {&scale, &trunc, &raw}) {
+    const AllocationResult r = a->allocate(saturating_demand());
+    EXPECT_GT(r.pinv_inf_norm, 1.0);
+    EXPECT_TRUE(r.beyond_capacity) << to_string(r.method_used);
+  }
+  // Twice the demand: the surge alone needs T1 + T2 = 1.1 / 0.3 > 2.
+  const AllocationResult h2 = hybrid.allocate(2.0 * saturating_demand());
+  EXPECT_TRUE(h2.beyond_capacity);
+  EXPECT_LT(h2.delivered_fraction, 1.0);
+  WrenchVector small(4);
+  small << 0.1, 0.0, 0.05, 0.0;
+  for (Allocator* a : {&hybrid, &scale, &trunc, &raw}) EXPECT_FALSE(a->allocate(small).beyond_capacity);
+}
+
+TEST(LeastError, Deterministic) {
+  // Bit-identical for the same inputs; and, the optimum being unique, QPSO's seed (which moves the
+  // starting point T_s) does not change the answer beyond rounding.
+  const auto& cfg = default_config();
+  const WrenchVector ones = WrenchVector::Ones(4);
+  AllocatorParams p42 = least_error_params(Method::kQpso, ones, 0.0);
+  p42.seed = 42;
+  AllocatorParams p43 = p42;
+  p43.seed = 43;
+  Allocator a, b, c;
+  a.configure(cfg.normalised, p42);
+  b.configure(cfg.normalised, p42);
+  c.configure(cfg.normalised, p43);
+  Random rng(99);
+  double worst_seed = 0.0;
+  int compared = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    Case k = random_case(rng, 1.0);
+    k.tau *= 3.0;
+    for (Allocator* x : {&a, &b, &c}) x->set_efficiency(k.w);
+    const AllocationResult ra = a.allocate(k.tau);
+    const AllocationResult ra2 = a.allocate(k.tau);
+    const AllocationResult rb = b.allocate(k.tau);
+    const AllocationResult rc = c.allocate(k.tau);
+    ASSERT_EQ(std::memcmp(ra.thrust.data(), rb.thrust.data(), sizeof(double) * 6), 0) << "trial " << trial;
+    ASSERT_EQ(std::memcmp(ra.thrust.data(), ra2.thrust.data(), sizeof(double) * 6), 0) << "trial " << trial;
+    ASSERT_EQ(std::memcmp(a.axis_capacity().data(), b.axis_capacity().data(), sizeof(double) * 4), 0);
+    if (ra.beyond_capacity && rc.beyond_capacity) {
+      worst_seed = std::max(worst_seed, (ra.thrust - rc.thrust).cwiseAbs().maxCoeff());
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 50);
+  EXPECT_LT(worst_seed, 1e-9);
+}
+
+TEST(LeastError, ParametersFromYamlAndConfigure) {
+  const auto p = AllocatorParams::from_yaml(ConfigNode::load_string(
+      "beyond_capacity: least_error\ndemand_weight: [1, 2, 0.5, 1e-6]\nthrust_regularisation: 1.0e-9\n", "alloc.yaml"));
+  EXPECT_EQ(p.beyond_capacity, BeyondCapacity::kLeastError);
+  ASSERT_EQ(p.demand_weight.size(), 4);
+  EXPECT_DOUBLE_EQ(p.demand_weight(1), 2.0);
+  EXPECT_DOUBLE_EQ(p.demand_weight(3), 1e-6);
+  EXPECT_DOUBLE_EQ(p.thrust_regularisation, 1e-9);
+  const auto defaults = AllocatorParams::from_yaml(ConfigNode::load_string("{}", "alloc.yaml"));
+  EXPECT_EQ(defaults.beyond_capacity, BeyondCapacity::kScale);
+  EXPECT_EQ(defaults.demand_weight.size(), 0);
+  EXPECT_EQ(defaults.thrust_regularisation, 0.0);
+  EXPECT_STREQ(to_string(BeyondCapacity::kLeastError), "least_error");
+  EXPECT_EQ(beyond_capacity_from_string("scale"), BeyondCapacity::kScale);
+  EXPECT_THROW(beyond_capacity_from_string("clip"), std::invalid_argument);
+  expect_params_error("beyond_capacity: clip\n", "beyond_capacity");
+  expect_params_error("demand_weight: []\n", "demand_weight");
+  expect_params_error("demand_weight: [1, 1, 1, 1, 1, 1, 1]\n", "demand_weight");
+  expect_params_error("demand_weight: [1, 0, 1, 1]\n", "demand_weight[1]");
+  expect_params_error("demand_weight: [1, 1, 1, 2e6]\n", "demand_weight[3]");
+  expect_params_error("demand_weight: 1\n", "demand_weight");
+  expect_params_error("thrust_regularisation: 0.01\n", "thrust_regularisation");
+  expect_params_error("thrust_regularisation: -1e-9\n", "thrust_regularisation");
+  // The row count is the configuration's: configure() checks it, naming the key.
+  Allocator alloc;
+  AllocatorParams three = params_for(Method::kHybridExact);
+  three.demand_weight = WrenchVector::Ones(3);
+  try {
+    alloc.configure(default_config().normalised, three);
+    ADD_FAILURE() << "no error for 3 weights on 4 rows";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("demand_weight"), std::string::npos) << e.what();
+  }
+  AllocatorParams big = params_for(Method::kHybridExact);
+  big.thrust_regularisation = 1.0;
+  EXPECT_THROW(alloc.configure(default_config().normalised, big), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------- attainable capacity per axis
+
+TEST(AxisCapacity, MatchesGlpkForEveryFaultCase) {
+  // c_d = max c s.t. B_e T = c e_d, |T_i| <= 1, against GLPK; and the values that follow from the
+  // default geometry by hand: surge 1 healthy (both mains at +1 balance their yaw), 0.6 after the
+  // paper's fault, 0 with both mains lost; 12 kN of surge healthy.
+  const auto& cfg = default_config();
+  Allocator alloc;
+  alloc.configure(cfg.normalised, params_for(Method::kHybridQpso));
+  double worst = 0.0;
+  for (const auto& [name, w] : fault_cases()) {
+    alloc.set_efficiency(w);
+    const WrenchVector& cap = alloc.axis_capacity();
+    ASSERT_EQ(cap.size(), 4);
+#if HOV_HAVE_GLPK
+    const EffectivenessMatrix be = cfg.normalised * w.asDiagonal();
+    for (int d = 0; d < 4; ++d) {
+      const double expected = glpk_max_alpha(be, WrenchVector::Unit(4, d));
+      ASSERT_TRUE(std::isfinite(expected)) << name;
+      EXPECT_NEAR(cap(d), expected, 1e-9) << name << " row " << d;
+      worst = std::max(worst, std::abs(cap(d) - expected));
+      // Symmetric: the negative axis has the same capacity.
+      EXPECT_NEAR(glpk_max_alpha(be, -WrenchVector::Unit(4, d)), expected, 1e-9) << name << " row " << d;
+    }
+#endif
+    // The capacity is delivered exactly: allocating c_d e_d leaves nothing, a little more saturates.
+    Allocator exact;
+    exact.configure(cfg.normalised, params_for(Method::kHybridExact));
+    exact.set_efficiency(w);
+    for (int d = 0; d < 4; ++d) {
+      if (cap(d) == 0.0) continue;
+      const AllocationResult at = exact.allocate(cap(d) * WrenchVector::Unit(4, d));
+      EXPECT_LT(at.unallocated.cwiseAbs().maxCoeff(), 1e-9) << name << " row " << d;
+      EXPECT_LE(at.thrust_inf_norm, 1.0) << name << " row " << d;
+      EXPECT_TRUE(exact.allocate(-1.01 * cap(d) * WrenchVector::Unit(4, d)).beyond_capacity) << name;
+    }
+  }
+  alloc.set_efficiency(ThrusterVector::Ones(6));
+  EXPECT_NEAR(alloc.axis_capacity()(0), 1.0, 1e-12);
+  EXPECT_NEAR(cfg.to_si(alloc.axis_capacity())(0), 12000.0, 1e-6);  // N: two 6 kN mains
+  alloc.set_efficiency(paper_fault());
+  EXPECT_NEAR(alloc.axis_capacity()(0), 0.6, 1e-12);
+  ThrusterVector mains = ThrusterVector::Ones(6);
+  mains(0) = mains(1) = 0.0;
+  alloc.set_efficiency(mains);
+  EXPECT_EQ(alloc.axis_capacity()(0), 0.0);
+  EXPECT_GT(alloc.axis_capacity()(1), 0.0);
+  alloc.set_efficiency(ThrusterVector::Zero(6));
+  EXPECT_TRUE(alloc.axis_capacity().isZero(0.0));
+  EXPECT_EQ(alloc.solver_fallbacks(), 0);
+  std::printf("[ info     ] worst |axis capacity - glpk| = %.3g\n", worst);
+}
+
+TEST(AxisCapacity, PaperMatrixRankDeficient) {
+  // The paper's 6 x 6 B_bar has rank 5: an axis outside its range has capacity 0; the others
+  // against GLPK.
+  const auto& cfg = paper_config();
+  Allocator alloc;
+  alloc.configure(cfg.normalised, params_for(Method::kExact));
+  alloc.set_efficiency(paper_fault());
+  const EffectivenessMatrix be = cfg.normalised * paper_fault().asDiagonal();
+  int zero = 0;
+  for (int d = 0; d < 6; ++d) {
+    const WrenchVector e = WrenchVector::Unit(6, d);
+    const WrenchVector projected = be * alloc.pseudo_inverse() * e;
+    const bool in_range = (projected - e).cwiseAbs().maxCoeff() < 1e-9;
+    if (!in_range) {
+      EXPECT_EQ(alloc.axis_capacity()(d), 0.0) << "row " << d;
+      ++zero;
+    }
+#if HOV_HAVE_GLPK
+    EXPECT_NEAR(alloc.axis_capacity()(d), glpk_max_alpha(be, e), 1e-9) << "row " << d;
+#endif
+  }
+  EXPECT_GT(zero, 0);
 }
 
 }  // namespace
