@@ -35,18 +35,21 @@ kinematics:
   prediction_horizon: 20                     # Np T_p = 10 s
   control_horizon: 20
   linearise_along_prediction: true           # node i at the heading the last plan predicts for it
-  pose_weight: [10.0, 10.0, 10.0, 0.3]       # Q: position first; the heading may lag in a corner
+  # Q: position; the heading held hard (with both mains lost, turning while swaying builds a surge
+  # the vehicle cannot stop: the heading must follow the governor's, not serve the position)
+  pose_weight: [10.0, 10.0, 10.0, 1000.0]
   speed_error_weight: [10.0, 10.0, 10.0, 3.0]
   increment_weight: [1.0, 1.0, 1.0, 1.0]
   terminal_weight: 0.0                       # 10 s of horizon need no terminal weight (with 10 it turned 10 s early)
-  # Within section 4.2's limits; yaw rate 0.2 rad/s, not 1: the heave-yaw coupling Z'_rr r^2 at the
-  # 0.4 rad/s the MPC otherwise takes in a pi/2 step saturates the vertical thrusters (0.6 m of depth).
-  speed_min: [-1.6, -1.6, -2.0, -0.2]
-  speed_max: [1.6, 1.6, 2.0, 0.2]
+  # Within section 4.2's limits; yaw rate 0.05 rad/s, not 1: the heave-yaw coupling Z'_rr r^2 at the
+  # 0.4 rad/s the MPC otherwise takes in a pi/2 step saturates the vertical thrusters (0.6 m of
+  # depth), and a slow turn keeps the surge a lost main pair cannot stop small.
+  speed_min: [-1.6, -1.6, -2.0, -0.05]
+  speed_max: [1.6, 1.6, 2.0, 0.05]
   increment_max: [0.01, 0.005, 0.01, 0.01]   # per 0.1 s, as (a)
   disturbance: {enabled: true, time_constant: 5.0, max: 0.2}
   fault_aware: {enabled: true, speed_fraction: 0.6, acceleration_fraction: 0.5}
-path_governor: {enabled: true, margin: 0.8}
+path_governor: {enabled: true, margin: 0.8, wait_distance: 2.0, position_gain: 0.2}
 dynamics:
   bandwidth: [1.0, 1.0, 1.0, 1.0]            # omega_n (rad/s) per axis u v w r
   damping: 1.0
