@@ -116,14 +116,17 @@ namespace kin = hov::kin;
 namespace ref = hov::ref;
 namespace sim = hov::sim;
 
-/// 'a': a_qpso_mpc_hybrid.yaml, 'f': f_qp_mpc_exact.yaml (loaded once, on first use).
+/// 'a': a_qpso_mpc_hybrid.yaml, 'f': f_qp_mpc_exact.yaml, 'r': recommended_a.yaml (issue 31), else
+/// i_nmpc.yaml (loaded once, on first use).
 const sim::Scenario& scenario(char which) {
   static const sim::Scenario a =
       sim::Scenario::load(std::filesystem::path(HOV_SOURCE_DIR) / "deploy/scenarios/a_qpso_mpc_hybrid.yaml");
   static const sim::Scenario f =
       sim::Scenario::load(std::filesystem::path(HOV_SOURCE_DIR) / "deploy/scenarios/f_qp_mpc_exact.yaml");
   static const sim::Scenario i = sim::Scenario::load(std::filesystem::path(HOV_SOURCE_DIR) / "deploy/scenarios/i_nmpc.yaml");
-  return which == 'a' ? a : which == 'f' ? f : i;
+  static const sim::Scenario r =
+      sim::Scenario::load(std::filesystem::path(HOV_SOURCE_DIR) / "deploy/scenarios/recommended_a.yaml");
+  return which == 'a' ? a : which == 'f' ? f : which == 'r' ? r : i;
 }
 
 void report_allocations(benchmark::State& state, std::size_t allocations) {
@@ -138,7 +141,8 @@ void report_allocations(benchmark::State& state, std::size_t allocations) {
 /// The kinematics controller tracking the polygon on a kinematic vehicle (v = v_c exactly).
 class TrackingProblem {
  public:
-  explicit TrackingProblem(const sim::Scenario& s) : dt_(s.control_period), end_(s.duration) {
+  explicit TrackingProblem(const sim::Scenario& s)
+      : dt_(s.control_period), spacing_(s.preview_spacing()), end_(s.duration) {
     controller_.configure(s.kinematics, dt_);
     reference_.configure(s.reference);
     restart();
@@ -156,7 +160,7 @@ class TrackingProblem {
 
   /// One control period: preview, MPC step, kinematic integration.
   const kin::KinematicsOutput& step() {
-    reference_.preview(t_, dt_, controller_.preview_points_needed(), preview_);
+    reference_.preview(t_, spacing_, controller_.preview_points_needed(), preview_);
     kin::KinematicsInput input;
     input.pose = pose_;
     input.current_estimate = kCurrent;
@@ -181,7 +185,7 @@ class TrackingProblem {
   kin::KinematicsController controller_;
   ref::ReferenceGenerator reference_;
   ref::ReferencePreview preview_;
-  double dt_, end_;
+  double dt_, spacing_, end_;
   double t_ = 0.0;
   Pose pose_ = Pose::Zero();
   double position_error_ = 0.0;
@@ -215,8 +219,11 @@ void run_mpc_step(benchmark::State& state, char which) {
 
 void BM_QpsoMpcStep(benchmark::State& state) { run_mpc_step(state, 'a'); }
 void BM_QpMpcStep(benchmark::State& state) { run_mpc_step(state, 'f'); }
+// The recommended controller's MPC (issue 31): exact QP, 20 steps of 0.5 s, 80 increments.
+void BM_RecommendedMpcStep(benchmark::State& state) { run_mpc_step(state, 'r'); }
 BENCHMARK(BM_QpsoMpcStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_QpMpcStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RecommendedMpcStep)->Unit(benchmark::kMicrosecond);
 
 void BM_WholeControlStep(benchmark::State& state, char which) {
   const sim::Scenario& s = scenario(which);
@@ -268,6 +275,7 @@ void BM_WholeControlStep(benchmark::State& state, char which) {
 constexpr int kStepsPerRun = 2000;
 BENCHMARK_CAPTURE(BM_WholeControlStep, a, 'a')->Iterations(kStepsPerRun)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_WholeControlStep, f, 'f')->Iterations(kStepsPerRun)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_WholeControlStep, recommended, 'r')->Iterations(kStepsPerRun)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
