@@ -49,7 +49,8 @@ MetricsAccumulator::MetricsAccumulator(const Scenario& scenario)
   path_.configure(scenario.reference);
   previous_command_ = scenario.initial_speed_through_water;
   const int n = scenario.thrusters.size();
-  if (n > 0) groups_ = fdi::collinear_groups(scenario.thrusters.effectiveness);
+  // With the detector, a collinear group's members are judged by the group's net efficiency (header).
+  if (n > 0 && scenario.diagnosis_enabled) groups_ = fdi::collinear_groups(scenario.thrusters.effectiveness);
   net_ = ThrusterVector::Ones(n);
   // The thrusters each event faults: its efficiency changed by it to below 1 - min_loss (net, header).
   const double faulted_below = 1.0 - scenario.diagnosis.min_loss;

@@ -3,15 +3,16 @@
 // MetricsAccumulator takes the StepRecord of every step (sim/closed_loop.hpp) and finish() gives
 // the Metrics; format_metrics prints them.
 //
-// Fault events: every entry of Scenario::faults (in file order, 1-based in the table and the study's
-// keys events.N.*) gets figures of its own, measured from its own time: the settle time, the
-// detector's delay for the thrusters that event faulted, and the distance to the path from 30 s
-// after it. A thruster is "faulted by an event" when the event changes its efficiency to below
-// 1 - diagnosis.min_loss; for the members of a collinear group of thrusters (fdi/thruster_diagnosis.hpp,
-// "Collinear groups": e.g. the default geometry's vertical pair, whose separate efficiencies the
-// 4-DOF motion cannot tell) the efficiency compared is the group's net efficiency, the mean of the
-// members' efficiencies weighted by their columns' norms (what the group delivers when told alike),
-// which is what the detector reports for them.
+// Fault events: every entry of Scenario::faults (the file's, stably sorted by time; 1-based in the
+// table and the study's keys events.N.*) gets figures of its own, measured from its own time: the
+// settle time, the detector's delay for the thrusters that event faulted, and the distance to the
+// path from 30 s after it. A thruster is "faulted by an event" when the event changes its
+// efficiency to below 1 - diagnosis.min_loss. With the detector (diagnosis.enabled), for the
+// members of a collinear group of thrusters (fdi/thruster_diagnosis.hpp, "Collinear groups": e.g.
+// the default geometry's vertical pair, whose separate efficiencies the 4-DOF motion cannot tell)
+// the efficiency compared, here and in the detector's figures, is the group's net efficiency: the
+// mean of the members' efficiencies weighted by their columns' norms (what the group delivers when
+// told alike), which is what the detector reports for them.
 #include <string>
 #include <utility>
 #include <vector>
