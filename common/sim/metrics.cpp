@@ -273,8 +273,20 @@ std::string format_metrics(const Scenario& scenario, const Metrics& m) {
     out << "  NMPC (Np " << scenario.nmpc.prediction_horizon << ", " << scenario.nmpc.sqp_iterations
         << " SQP iteration(s) a step), seed " << scenario.seed << "\n\n";
   } else {
-    out << "  kinematics " << kin::to_string(scenario.kinematics.type) << ", dynamics kd " << scenario.dynamics.kd
-        << ", allocator " << alloc::to_string(scenario.allocator.method) << ", seed " << scenario.seed << "\n\n";
+    out << "  kinematics " << kin::to_string(scenario.kinematics.type);
+    if (scenario.kinematics.prediction_step > 0.0) {
+      out << " (" << scenario.kinematics.prediction_horizon << " x " << scenario.kinematics.prediction_step << " s)";
+    }
+    const Vec4& bandwidth = scenario.dynamics.bandwidth;
+    if (bandwidth.cwiseAbs().maxCoeff() > 0.0) {
+      out << ", dynamics bandwidth [" << bandwidth(0) << " " << bandwidth(1) << " " << bandwidth(2) << " " << bandwidth(3)
+          << "] rad/s, damping " << scenario.dynamics.damping;
+    } else {
+      out << ", dynamics kd " << scenario.dynamics.kd;
+    }
+    out << ", allocator " << alloc::to_string(scenario.allocator.method);
+    if (scenario.allocator.beyond_capacity == alloc::BeyondCapacity::kLeastError) out << " (least error beyond capacity)";
+    out << ", seed " << scenario.seed << "\n\n";
   }
   std::snprintf(line, sizeof line, "%-22s %12s %12s %14s %14s\n", "tracking error", "RMS pos (m)", "max pos (m)",
                 "RMS head (rad)", "max head (rad)");

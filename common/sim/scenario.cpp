@@ -116,7 +116,13 @@ Scenario Scenario::from_yaml(const ConfigNode& node) {
     if (auto model_error = dynamics->optional_child("model_error")) s.model_error = vehicle::ModelError::from_yaml(*model_error);
     s.dynamics = dyn::AdaptiveParams::from_yaml(*dynamics);
   }
-  if (auto allocator = node.optional_child("allocator")) s.allocator = alloc::AllocatorParams::from_yaml(*allocator);
+  if (auto allocator = node.optional_child("allocator")) {
+    s.allocator = alloc::AllocatorParams::from_yaml(*allocator);
+    if (s.allocator.demand_weight.size() != 0 && s.allocator.demand_weight.size() != s.thrusters.rows()) {
+      allocator->fail("demand_weight", "needs one weight per wrench row of the thruster configuration (" +
+                                           std::to_string(s.thrusters.rows()) + ")");
+    }
+  }
   if (auto controller = node.optional_child("controller")) {
     if (!controller->is_map()) controller->fail("", "expected a mapping with a key type (cascade or nmpc)");
     const std::string type = controller->get_choice("type", "cascade", {"cascade", "nmpc"});
