@@ -144,6 +144,9 @@ class NodeApp {
   safety::Freshness freshness() const;
   /// A reference with fewer points is rejected at the boundary (the kinematics node: Np + 1).
   void require_reference_points(int points) { params_.limits.min_reference_points = points; }
+  /// A reference whose points are spaced otherwise (step_period, s) is rejected at the boundary (the
+  /// kinematics node: the scenario's preview_spacing(), what its MPC predicts with).
+  void require_reference_spacing(double step_period) { params_.limits.reference_step_period = step_period; }
   /// Before init(): the scenario's controller must be `expected` (a stage of the cascade given an
   /// NMPC scenario, or the NMPC given a cascade one, would compute something nobody asked for);
   /// init() (and --check) then fails with the error naming the file and both controllers.
@@ -215,17 +218,25 @@ class Input {
  public:
   using Sample = typename PubSubType::type;
 
+  /// Called on the listener thread with every sample the checks admitted, before it enters the
+  /// mailbox: what a node must know of every sample, not only of the newest (a sample superseded in
+  /// the mailbox before the node took it is seen too; middleware/previous_step_input.hpp). Quick,
+  /// never blocking on the node's thread, never allocating.
+  using Observer = std::function<void(const Sample&)>;
+
   /// An input of `topic`, read with the table's stage profile (middleware/topics.hpp).
   Input(const NodeApp& app, Participant& participant, NodeStatus& status, const TopicSpec<PubSubType>& topic,
-        InputOptions options = {})
-      : Input(app, participant, status, topic.name, std::move(options)) {}
-  Input(const NodeApp& app, Participant& participant, NodeStatus& status, const char* topic, InputOptions options = {})
+        InputOptions options = {}, Observer observer = {})
+      : Input(app, participant, status, topic.name, std::move(options), std::move(observer)) {}
+  Input(const NodeApp& app, Participant& participant, NodeStatus& status, const char* topic, InputOptions options = {},
+        Observer observer = {})
       : status_(status),
         limits_(app.params().limits),
         topic_(topic),
         guard_(app.source_guard()),
         source_timeout_ns_(app.source_guard().source_timeout_ns),
         ceiling_(options.ceiling),
+        observer_(std::move(observer)),
         reader_(participant, topic, reader_options(app, options)) {}
 
   /// Takes what arrived (never blocks); true if a new valid sample is now latest().
@@ -312,7 +323,9 @@ class Input {
         duplicate_ = guard_.duplicate_source(origin.received_ns);
         last_conflict_ns_ = origin.received_ns;
       }
-      return safety::admitted(verdict) ? nullptr : safety::reason(verdict);
+      if (!safety::admitted(verdict)) return safety::reason(verdict);
+      if (observer_) observer_(sample);
+      return nullptr;
     };
     return o;
   }
@@ -356,6 +369,7 @@ class Input {
   std::atomic<std::uint64_t> conflicts_{0};
   std::atomic<bool> duplicate_{false};
   std::atomic<std::int64_t> last_conflict_ns_{0};
+  const Observer observer_;  // listener thread
   std::uint64_t reported_rejected_ = 0;
   const std::uint32_t trace_code_ = trace_topic_code(topic_);
   Sample candidate_{};
@@ -388,14 +402,19 @@ StaleInput first_stale(const msg::MessageHeader& state, bool lockstep, const Fir
   return {};
 }
 
-/// Joins the two inputs of state `state` (waits up to app.step_wait() for the samples of its
-/// sequence; lockstep needs them) and returns the first stale one, as first_stale().
+/// Joins the two inputs of state `state` (waits until `until` for the samples of its sequence;
+/// lockstep needs them) and returns the first stale one, as first_stale().
 template <class First, class Second>
-StaleInput join_inputs(const NodeApp& app, const msg::MessageHeader& state, First& first, Second& second) {
-  const auto until = std::chrono::steady_clock::now() + app.step_wait();
+StaleInput join_inputs(const NodeApp& app, const msg::MessageHeader& state, First& first, Second& second,
+                       std::chrono::steady_clock::time_point until) {
   const bool have_first = first.wait_for_sequence(state.source_sequence(), until);
   const bool have_second = second.wait_for_sequence(state.source_sequence(), until);
   return first_stale(state, app.mode() == RunMode::lockstep, first, have_first, second, have_second, app.freshness());
+}
+/// The same, waiting up to app.step_wait() from now.
+template <class First, class Second>
+StaleInput join_inputs(const NodeApp& app, const msg::MessageHeader& state, First& first, Second& second) {
+  return join_inputs(app, state, first, second, std::chrono::steady_clock::now() + app.step_wait());
 }
 
 /// Lockstep re-publication: the vehicle repeats state k when its command has not come back; a node

@@ -1,8 +1,8 @@
 #pragma once
-// The loop of every triggered stage, written once (the observer, the kinematics and dynamics
-// controllers, the allocator and the NMPC: components/<name>/main.cpp). A stage is stepped by one
-// input, its trigger (hov/state, hov/speed_command or hov/wrench); what it does with a sample is
-// the stage's own, the rest is this loop:
+// The loop of every triggered stage, written once (the reference, the observer, the kinematics and
+// dynamics controllers, the allocator and the NMPC: components/<name>/main.cpp). A stage is stepped
+// by one input, its trigger (hov/state, hov/speed_command or hov/wrench); what it does with a sample
+// is the stage's own, the rest is this loop:
 //
 //   repeat until a stop is requested:
 //     report the inputs' totals, publish ComponentStatus when due          stage.report

@@ -59,6 +59,10 @@ const char* check_sample(const msg::VehicleState& state, const NodeLimits& limit
 const char* check_sample(const msg::Reference& reference, const NodeLimits& limits) {
   if (const char* e = check_header(reference.header(), limits)) return e;
   if (!std::isfinite(reference.step_period()) || reference.step_period() <= 0.0) return "bad step period";
+  if (limits.reference_step_period > 0.0 &&
+      std::abs(reference.step_period() - limits.reference_step_period) > 1e-9 * limits.reference_step_period) {
+    return "step period is not the scenario's preview spacing";
+  }
   if (static_cast<int>(reference.points().size()) < std::max(1, limits.min_reference_points)) {
     return reference.points().empty() ? "no reference points" : "fewer preview points than the horizon needs";
   }

@@ -15,6 +15,9 @@ struct NodeLimits {
   double max_wrench = 1e7;     ///< N, N m: any wrench component
   int num_thrusters = 0;       ///< thruster commands and health must have exactly this many / index below it
   int min_reference_points = 1;  ///< a reference needs at least this many preview points
+  /// > 0: a reference's step_period must be this (s, to 1e-9 relative): the spacing its consumer's
+  /// MPC predicts with (the kinematics node: the scenario's preview_spacing()). 0: any positive one.
+  double reference_step_period = 0.0;
   /// Sequence numbers above this are garbage whatever came before (2^48 steps is 890 years at 10 kHz).
   std::uint64_t max_sequence = std::uint64_t{1} << 48;
 };
