@@ -5,13 +5,15 @@
 //                                                  its derivative v_c' (m/s^2, rad/s^2)
 //   reads   hov/state             VehicleState     nu_r (m/s, rad/s)                        control_reader
 //   reads   hov/allocation_status AllocationStatus unallocated wrench of step k-1           control_reader
+//                                                  (normalised, per axis X Y Z N)
 //   writes  hov/wrench            Wrench           tau = [X Y Z N] (N, N m), sliding s;     control_writer, one per command
 //                                                  or a safety stop (header.stop)
 //   writes  hov/component_status  ComponentStatus  counters, step times                     status_writer, every status_period
 // Rate: driven by hov/speed_command. For command k the node joins state k and the allocation status
-// of step k-1 (its unallocated wrench freezes the integral and the adaptation: anti-windup);
-// lockstep waits up to lockstep_timeout for them, real time up to join_periods x T, then uses the
-// latest.
+// of step k-1 (its unallocated wrench freezes the integral and the adaptation: anti-windup; with
+// the scenario's dynamics.anti_windup_per_axis only on the axes it did not deliver,
+// dyn::saturated_axes, else on all of them when any); lockstep waits up to lockstep_timeout for
+// them, real time up to join_periods x T, then uses the latest.
 // Safety: bad samples are dropped and counted (mw::Input). A speed command that is a safety stop
 // is passed on as a stop wrench (the controller is not stepped). The command must be fresh
 // against the newest state (same incarnation, within freshness_periods, received within the
@@ -26,6 +28,8 @@
 // thrust_timed_out: a stage downstream lost), wrenches are still
 // computed but the integral and the adaptation are frozen, and the controller resumes when thrust
 // is applied again: nothing winds up over an outage it could not act in.
+#include <array>
+
 #include "allocation/allocator.hpp"
 #include "dynamics/adaptive_controller.hpp"
 #include "middleware/convert.hpp"
@@ -126,10 +130,22 @@ int main(int argc, char** argv) {
         running = !thrust_withheld;
         incarnation = command.header().source_incarnation();
       }
-      const bool saturated = k > 0 && allocation_in.have() && alloc::is_saturated(allocation_in.latest().unallocated());
-      const dyn::DynamicsOutput& output = controller.step(
-          mw::to_eigen(command.speed()), mw::to_eigen(command.acceleration()),
-          mw::to_eigen(state_in.latest().speed_through_water()), saturated || thrust_withheld);
+      // Anti-windup from the allocation of step k-1 (none at step 0); every axis frozen while thrust
+      // is withheld.
+      const bool have_saturation = k > 0 && allocation_in.have();
+      const BodySpeed speed = mw::to_eigen(command.speed()), rate = mw::to_eigen(command.acceleration()),
+                      nu_r = mw::to_eigen(state_in.latest().speed_through_water());
+      auto step_controller = [&]() -> const dyn::DynamicsOutput& {
+        if (!scenario.dynamics.anti_windup_per_axis) {
+          const bool saturated = have_saturation && alloc::is_saturated(allocation_in.latest().unallocated());
+          return controller.step(speed, rate, nu_r, saturated || thrust_withheld);
+        }
+        std::array<bool, 4> saturated{};
+        if (have_saturation) saturated = dyn::saturated_axes(allocation_in.latest().unallocated());
+        for (bool& axis : saturated) axis = axis || thrust_withheld;
+        return controller.step(speed, rate, nu_r, saturated);
+      };
+      const dyn::DynamicsOutput& output = step_controller();
       status.step_time(start.elapsed());
       if (allocation_in.have()) {
         mw::trace_header(wrench.header(), command.header(), start.wall_ns, command_in, state_in, allocation_in);
