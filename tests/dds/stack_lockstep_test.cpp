@@ -2,11 +2,15 @@
 // monitor, started by hov_launch): the same trajectory as the in-process runner, every CSV value
 // equal at every step, and the same metrics table. And two vehicles' stacks on one DDS domain: a
 // fault injected on one changes nothing on the other. The NMPC stack (deploy/stacks/nmpc_i_lockstep.yaml)
-// likewise, and the stack with the fault detector (deploy/stacks/detector_lockstep.yaml). Own DDS
-// domain ids (60, 64, 188, 219).
+// likewise, the stack with the fault detector (deploy/stacks/detector_lockstep.yaml), and the
+// recommended controller's (deploy/stacks/recommended_a_lockstep.yaml: fault-aware limits, path
+// governor, per-axis anti-windup; also with both main thrusters lost). Own DDS domain ids (60, 64,
+// 153, 154, 188, 219).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "hov_msgsPubSubTypes.h"
 #include "middleware/dds.hpp"
@@ -23,13 +27,14 @@ const std::string kStack = kSource + "/deploy/stacks/paper_a_lockstep.yaml";
 
 /// hov_launch `stack` in lockstep on `domain`: the monitor's CSV equals the in-process run of
 /// `scenario` exactly at every step, and the launcher prints the in-process metrics table.
+/// `more_args`: further launcher arguments (e.g. "--scenario", scenario_file for a stack file of another scenario).
 void expect_stack_equals_in_process(const std::string& stack, const std::string& scenario_file, const std::string& domain,
-                                    const std::string& name) {
+                                    const std::string& name, const std::vector<std::string>& more_args = {}) {
   const auto dir = hov::test::temp_dir(name);
   const auto csv = dir / "distributed.csv";
-  hov::test::ChildProcess launch(kLaunch, {stack, "--domain", domain, "--log-level", "warn", "--arg",
-                                           "monitor=--csv=" + csv.string()},
-                                 dir / "stdout.txt", dir / "stderr.txt");
+  std::vector<std::string> args = {stack, "--domain", domain, "--log-level", "warn", "--arg", "monitor=--csv=" + csv.string()};
+  args.insert(args.end(), more_args.begin(), more_args.end());
+  hov::test::ChildProcess launch(kLaunch, args, dir / "stdout.txt", dir / "stderr.txt");
   ASSERT_TRUE(launch.running());
   const int status = launch.wait_exit(600s);
   ASSERT_EQ(status, 0) << launch.err();
@@ -63,6 +68,26 @@ TEST(StackLockstep, NmpcScenarioIOverDdsEqualsTheInProcessRun) {
 TEST(StackLockstep, DetectorScenarioKOverDdsEqualsTheInProcessRun) {
   expect_stack_equals_in_process(kSource + "/deploy/stacks/detector_lockstep.yaml",
                                  kSource + "/deploy/scenarios/k_silent_fault_detected.yaml", "219", "lockstep_detector");
+}
+
+// The recommended controller (issue 31; deploy/stacks/recommended_a_lockstep.yaml): the kinematics
+// and reference stages keep fault-aware limits fed by the allocation status of step k-1, the
+// reference stage runs the path governor on the current estimate of step k-1, and the dynamics
+// stage freezes per axis, all as ClosedLoop::step_cascade. The paper's fault (40 % of both mains)
+// narrows the limits at the step after the fault.
+TEST(StackLockstep, RecommendedScenarioAOverDdsEqualsTheInProcessRun) {
+  expect_stack_equals_in_process(kSource + "/deploy/stacks/recommended_a_lockstep.yaml",
+                                 kSource + "/deploy/scenarios/recommended_a.yaml", "153", "lockstep_recommended");
+}
+
+// The same stack with both main thrusters lost at 50 s (deploy/scenarios/recommended_mains_lost.yaml,
+// given with --scenario): surge is lost, so the governor's governed heading and re-timing and the
+// MPC's lost-axis branch (the measured speed through the water) run, and the allocator's demand is
+// beyond capacity (per-axis saturation).
+TEST(StackLockstep, RecommendedWithBothMainThrustersLostOverDdsEqualsTheInProcessRun) {
+  const std::string scenario = kSource + "/deploy/scenarios/recommended_mains_lost.yaml";
+  expect_stack_equals_in_process(kSource + "/deploy/stacks/recommended_a_lockstep.yaml", scenario, "154",
+                                 "lockstep_recommended_mains_lost", {"--scenario", scenario});
 }
 
 TEST(StackLockstep, TwoVehiclesOnOneDomainAFaultOnOneChangesNothingOnTheOther) {

@@ -15,7 +15,11 @@
 //   - a stage frozen for good (SIGSTOP, standing in for a deadlock in the middleware): its
 //     `watchdog:` (5 s) aborts and restarts it; a stage starved of an input by a frozen stage
 //     (--starved-exit) exits with status 3 and is restarted; the same rules once it is back.
-// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 71, 73-76, 86, 189.
+//   - the recommended controller (issue 31, the resilient stack with --scenario recommended_a.yaml),
+//     whose kinematics and reference stages also read the allocation status and the reference the
+//     current estimate: the kinematics and reference killed and the allocator frozen after the
+//     fault, the same rules.
+// The figures are printed for docs/ARCHITECTURE.md. Own DDS domain ids 71, 73-76, 86, 157, 189.
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -382,6 +386,49 @@ TEST(StackSafety, TwoVehiclesWithOneIdAreReportedAndNeitherSteersTheOther) {
   const std::string needle = "a second writer keeps publishing";
   EXPECT_NE(first.log().find(needle), std::string::npos) << first.log();
   EXPECT_NE(second.log().find(needle), std::string::npos) << second.log();
+}
+
+}  // namespace
+
+namespace {
+
+// The recommended controller (issue 31) on the resilient stack: its kinematics stage keeps
+// fault-aware limits from hov/allocation_status k-1, its reference stage the path governor (also on
+// hov/current_estimate k-1), its dynamics stage the per-axis anti-windup. After the scenario's fault
+// (50 s: the limits are the narrowed ones) the kinematics and the reference are killed (restarted
+// by the launcher: the kinematics takes the latest handled fault state at once, the reference's
+// governor starts again) and the allocator, whose status they read, is frozen for 3 s: each stops
+// the vehicle as on the paper's stack, thrust and tracking return, nothing applied is NaN.
+TEST(StackSafety, RecommendedStackKinematicsAndReferenceRestartsStopTheVehicleAndTrackingReturns) {
+  const std::string scenario = kSource + "/deploy/scenarios/recommended_a.yaml";
+  RealtimeStack stack(157, "recommended", 150.0, hov::test::resilient_stack(), {"--scenario", scenario});
+  ASSERT_TRUE(stack.wait_tracking(120s)) << stack.log();
+  constexpr std::uint64_t kAfterFault = 560;  // 56 s: the fault at 50 s handled, the limits narrowed
+  ASSERT_TRUE(hov::test::eventually(
+      [&] {
+        if (!stack.alive()) return true;
+        stack.observer().drain();
+        return stack.timeline().back().sequence >= kAfterFault;
+      },
+      120s) && stack.alive())
+      << stack.log();
+  const auto kill_kinematics = stack.kill_and_measure("kinematics");
+  expect_safe_and_recovered(stack, kill_kinematics, msg::STAGE_DYNAMICS, msg::TRACE_SPEED_COMMAND);
+  const auto kill_reference = stack.kill_and_measure("reference");
+  expect_safe_and_recovered(stack, kill_reference, msg::STAGE_KINEMATICS, msg::TRACE_REFERENCE);
+  const auto freeze_allocator = stack.freeze_and_measure("allocator", 3.0);
+  expect_safe_and_recovered(stack, freeze_allocator, msg::STAGE_VEHICLE, msg::TRACE_THRUSTER_COMMAND);
+  const auto& t = stack.timeline();
+  expect_thrust_bounded(t);
+  for (const auto& o : t) {
+    ASSERT_FALSE(std::isnan(o.position_error)) << "state " << o.sequence;
+  }
+  const std::string log = stack.log();
+  EXPECT_EQ(hov::test::started_pids(log, "kinematics").size(), 2u) << log;
+  EXPECT_EQ(hov::test::started_pids(log, "reference").size(), 2u) << log;
+  for (const char* other : {"observer", "dynamics", "allocator", "vehicle"}) {
+    EXPECT_EQ(hov::test::started_pids(log, other).size(), 1u) << other;
+  }
 }
 
 }  // namespace
