@@ -99,7 +99,7 @@ StepSamples StepSamples::from_record(const sim::StepRecord& r, const RecordConte
   to_vector(r.efficiency, s.true_efficiency());
 
   msg::Reference& ref = keyed(out.reference);
-  ref.step_period(context.control_period);
+  ref.step_period(context.preview_spacing);
   if (context.preview != nullptr) to_message(*context.preview, ref);
 
   msg::CurrentEstimate& e = keyed(out.estimate);

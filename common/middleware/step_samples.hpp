@@ -34,6 +34,7 @@ struct StepSamples {
   struct RecordContext {
     unsigned vehicle_id = 1;
     double control_period = 0.1;
+    double preview_spacing = 0.1;  ///< s between the preview's points (Scenario::preview_spacing())
     const ref::ReferencePreview* preview = nullptr;  ///< the step's preview (points[0]: the record's reference)
     double kp = 0.0, ki = 0.0;                         ///< the observer's gains now
     ThrusterVector handled_efficiency;                 ///< the fault state the allocator handles

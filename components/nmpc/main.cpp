@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   app.require_controller(sim::ControllerType::kNmpc);
   if (const int rc = app.init(argc, argv); rc >= 0) return rc;
   app.require_reference_points(app.scenario().preview_points_needed());
+  app.require_reference_spacing(app.scenario().preview_spacing());
   return app.run([&](mw::Participant& participant, mw::NodeStatus& status) {
     const sim::Scenario& scenario = app.scenario();
     const int n = scenario.thrusters.size();

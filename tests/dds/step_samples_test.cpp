@@ -71,11 +71,15 @@ void round_trip(const std::string& name, int from, int steps) {
     if (k < from) continue;
     mw::StepSamples::RecordContext context;
     context.control_period = scenario.control_period;
+    context.preview_spacing = scenario.preview_spacing();
     context.preview = &loop.preview();
     context.handled_efficiency = loop.handled_efficiency();
     context.reported_efficiency = loop.reported_efficiency();
     const mw::StepSamples samples = mw::StepSamples::from_record(record, context);
     ASSERT_TRUE(samples.complete());
+    // The reference says how far apart its points are (the recommended MPC's 0.5 s, not T): a
+    // recording the kinematics node would accept on replay.
+    ASSERT_EQ(samples.reference->step_period(), scenario.preview_spacing());
     EXPECT_EQ(samples.missing_topics(), "");
     expect_same_record(samples.to_record(), record);
     reallocated += record.reallocated ? 1 : 0;
@@ -96,6 +100,10 @@ void round_trip(const std::string& name, int from, int steps) {
 TEST(StepSamples, EveryFieldOfACascadeRecordSurvivesTheTripThroughTheSamples) {
   round_trip("a_qpso_mpc_hybrid", 400, 700);  // to 110 s: the first heading step re-allocates
 }
+
+// The recommended controller (issue 31): its preview points are 0.5 s apart; the recording said
+// 0.1 s (the control period) before, which the kinematics node now rejects.
+TEST(StepSamples, TheRecommendedControllersReferenceKeepsItsSpacing) { round_trip("recommended_a", 490, 30); }
 
 // The fault detector in the loop (issue 17): the silent paper fault at 50 s found a couple of
 // seconds later; the diagnosis the allocator handles goes through its status.

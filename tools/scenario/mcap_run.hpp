@@ -29,6 +29,7 @@ class McapRun {
   void write(const StepRecord& r, const ClosedLoop& loop) {
     mw::StepSamples::RecordContext context;
     context.control_period = loop.scenario().control_period;
+    context.preview_spacing = loop.scenario().preview_spacing();
     context.preview = &loop.preview();
     context.kp = loop.observer().kp_now();
     context.ki = loop.observer().ki_now();
