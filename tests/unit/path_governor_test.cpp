@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "alloc_counter.hpp"
@@ -141,6 +142,29 @@ TEST(PathGovernor, StepDoesNotAllocateAndBadParametersAreRefused) {
   EXPECT_NE(message("wait_distance: 0\n").find("wait_distance"), std::string::npos);
   EXPECT_NE(message("speed: 1\n").find("speed"), std::string::npos);
   EXPECT_EQ(message("enabled: true\nmargin: 0.5\nposition_gain: 0.2\n"), "no error");
+}
+
+
+// Garbage in (NaN heading, position, current and limits; a far-future time): a finite preview.
+TEST(PathGovernor, NonFiniteInputsGiveAFinitePreview) {
+  Fixture f;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const double time : {60.0, 1e12, -5.0, nan}) {
+    GovernorInput in;
+    in.time = time;
+    in.heading = nan;
+    in.position = Vec3(nan, 1.0, 2.0);
+    in.current_estimate = Vec3(nan, nan, 0.1);
+    in.speed_limit = Vec4(nan, 0.01, -1.0, 0.5);
+    f.governor.step(in, 0.5, 21, f.preview);
+    for (int i = 0; i < f.preview.count; ++i) {
+      ASSERT_TRUE(f.preview.points[i].pose.allFinite()) << time << " point " << i;
+      ASSERT_TRUE(f.preview.points[i].pose_rate.allFinite()) << time << " point " << i;
+    }
+    ASSERT_TRUE(std::isfinite(f.governor.lag()));
+    ASSERT_GE(f.governor.speed_ratio(), 0.0);
+    ASSERT_LE(f.governor.speed_ratio(), 1.0);
+  }
 }
 
 }  // namespace
