@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "alloc_counter.hpp"
+#include "config_error.hpp"
 #include "dynamics/adaptive_controller.hpp"
 #include "vehicle/hydrodynamics.hpp"
 
@@ -374,14 +375,7 @@ TEST(Adaptive, BandwidthDesignRejectsAForceAtTheDesignedSpeed) {
 TEST(Adaptive, BandwidthKeysAreCheckedWithTheKey) {
   auto load = [](const std::string& text) { return AdaptiveParams::from_yaml(ConfigNode::load_string(text, "d.yaml")); };
   EXPECT_EQ(load("bandwidth: [1, 1, 1, 0.5]\ndamping: 1.5\n").bandwidth(3), 0.5);
-  auto message = [&](const std::string& text) {
-    try {
-      load(text);
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  auto message = [&](const std::string& text) { return test::config_error_of([&] { load(text); }); };
   EXPECT_NE(message("bandwidth: [1, 1, 1, 9]\n").find("bandwidth"), std::string::npos);
   EXPECT_NE(message("bandwidth: [1, 1, 1, 1]\nkd: 5\n").find("kd"), std::string::npos);
   EXPECT_NE(message("bandwidth: [1, 1, 1, 1]\ndamping: 0.5\n").find("damping"), std::string::npos);

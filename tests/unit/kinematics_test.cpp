@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "config_error.hpp"
 #include "core/angles.hpp"
 #include "kinematics/kinematics_controller.hpp"
 #include "kinematics/speed_envelope.hpp"
@@ -418,12 +419,7 @@ TEST(MpcBeyondThePaper, StepDoesNotAllocateWithEveryPartOn) {
 
 TEST(KinematicsParams, BeyondThePaperKeysAreChecked) {
   auto message = [](const std::string& text) {
-    try {
-      KinematicsParams::from_yaml(ConfigNode::load_string(text, "k.yaml"));
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test::config_error_of([&] { KinematicsParams::from_yaml(ConfigNode::load_string(text, "k.yaml")); });
   };
   EXPECT_NE(message("prediction_step: 3\n").find("prediction_step"), std::string::npos);
   EXPECT_NE(message("disturbance: {time_constant: 0}\n").find("time_constant"), std::string::npos);

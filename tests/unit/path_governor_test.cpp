@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "alloc_counter.hpp"
+#include "config_error.hpp"
 #include "core/angles.hpp"
 
 namespace hov::ref {
@@ -131,12 +132,7 @@ TEST(PathGovernor, StepDoesNotAllocateAndBadParametersAreRefused) {
   PathGovernor g;
   EXPECT_THROW(g.configure(bad, f.generator, kDt), std::invalid_argument);
   auto message = [](const std::string& text) {
-    try {
-      GovernorParams::from_yaml(ConfigNode::load_string(text, "g.yaml"));
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test::config_error_of([&] { GovernorParams::from_yaml(ConfigNode::load_string(text, "g.yaml")); });
   };
   EXPECT_NE(message("margin: 1.5\n").find("margin"), std::string::npos);
   EXPECT_NE(message("wait_distance: 0\n").find("wait_distance"), std::string::npos);

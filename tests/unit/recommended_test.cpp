@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "config_error.hpp"
 #include "sim/closed_loop.hpp"
 
 namespace hov::sim {
@@ -113,12 +114,7 @@ TEST(Recommended, ScenarioKeysAreCheckedWithFileKeyAndLine) {
   auto message = [](const std::string& extra) {
     std::string text = "vehicle: {model: " + std::string(HOV_SOURCE_DIR) + "/deploy/vehicles/deep_sea_warrior.yaml, thrusters: " +
                        std::string(HOV_SOURCE_DIR) + "/deploy/vehicles/thrusters_default.yaml}\nreference: {type: polygon}\n" + extra;
-    try {
-      Scenario::from_yaml(ConfigNode::load_string(text, "s.yaml"));
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test::config_error_of([&] { Scenario::from_yaml(ConfigNode::load_string(text, "s.yaml")); });
   };
   EXPECT_NE(message("kinematics: {prediction_step: 0.25}\n").find("prediction_step"), std::string::npos);
   EXPECT_NE(message("path_governor: {enabled: true}\n").find("fault_aware"), std::string::npos);
