@@ -19,16 +19,23 @@ namespace {
 
 constexpr double kDt = 0.1;
 
-/// A straight-line reference at `speed` along heading `heading`, with a heading step at t_step.
-void line_preview(double t, int count, double speed, double heading, double t_step, double heading_after,
-                  ref::ReferencePreview& out) {
+/// A straight-line reference at `speed` along heading `heading`, with a heading step at t_step;
+/// points `spacing` apart.
+void spaced_preview(double t, int count, double spacing, double speed, double heading, double t_step,
+                    double heading_after, ref::ReferencePreview& out) {
   out.count = count;
   for (int i = 0; i < count; ++i) {
-    const double ti = t + i * kDt;
+    const double ti = t + i * spacing;
     auto& p = out.points[static_cast<std::size_t>(i)];
     p.pose << speed * ti, 0.0, 0.05 * ti, ti < t_step ? heading : heading_after;
     p.pose_rate << speed, 0.0, 0.05, 0.0;
   }
+}
+
+/// The same with the paper's spacing, the control period.
+void line_preview(double t, int count, double speed, double heading, double t_step, double heading_after,
+                  ref::ReferencePreview& out) {
+  spaced_preview(t, count, kDt, speed, heading, t_step, heading_after, out);
 }
 
 /// Kinematic plant: the vehicle follows the commanded speed through the water exactly.
@@ -283,18 +290,6 @@ KinematicsParams long_horizon() {
   return p;
 }
 
-/// line_preview with points spaced `spacing`.
-void spaced_preview(double t, int count, double spacing, double speed, double t_step, double heading_after,
-                    ref::ReferencePreview& out) {
-  out.count = count;
-  for (int i = 0; i < count; ++i) {
-    const double ti = t + i * spacing;
-    auto& point = out.points[static_cast<std::size_t>(i)];
-    point.pose << speed * ti, 0.0, 0.05 * ti, ti < t_step ? 0.0 : heading_after;
-    point.pose_rate << speed, 0.0, 0.05, 0.0;
-  }
-}
-
 // With T_p = 5 T every control period's change stays within increment_max (the ramp's first period,
 // dv_0 T / T_p), v_c' = dv_0 / T_p, and the speed limits hold.
 TEST(MpcPredictionStep, EveryPeriodRespectsTheLimitsAndTheRateIsTheRamp) {
@@ -309,7 +304,7 @@ TEST(MpcPredictionStep, EveryPeriodRespectsTheLimitsAndTheRateIsTheRamp) {
   BodySpeed previous = controller.previous_command();
   int moving = 0;
   for (int k = 0; k < 600; ++k) {
-    spaced_preview(k * kDt, controller.preview_points_needed(), 0.5, 0.3, 30.0, std::numbers::pi / 2, preview);
+    spaced_preview(k * kDt, controller.preview_points_needed(), 0.5, 0.3, 0.0, 30.0, std::numbers::pi / 2, preview);
     const KinematicsOutput& out = controller.step({pose, current, &preview});
     ASSERT_TRUE(out.solver_ok) << k;
     check_limits(p, previous, out.speed_command);
@@ -322,7 +317,7 @@ TEST(MpcPredictionStep, EveryPeriodRespectsTheLimitsAndTheRateIsTheRamp) {
     pose = integrate(pose, out.speed_command, current);
   }
   EXPECT_GT(moving, 50);
-  spaced_preview(600 * kDt, controller.preview_points_needed(), 0.5, 0.3, 30.0, std::numbers::pi / 2, preview);
+  spaced_preview(600 * kDt, controller.preview_points_needed(), 0.5, 0.3, 0.0, 30.0, std::numbers::pi / 2, preview);
   EXPECT_LT((pose.head<3>() - preview.points[0].pose.head<3>()).norm(), 0.01);
 }
 
@@ -350,11 +345,11 @@ TEST(MpcDisturbance, AnUnknownDriftLeavesNoSteadyError) {
     const Vec4 drift(0.05, 0.05, 0.0, 0.01);
     Pose pose = Pose::Zero();
     for (int k = 0; k < 1500; ++k) {
-      spaced_preview(k * kDt, controller.preview_points_needed(), 0.5, 0.2, 1e9, 0.0, preview);
+      spaced_preview(k * kDt, controller.preview_points_needed(), 0.5, 0.2, 0.0, 1e9, 0.0, preview);
       const KinematicsOutput& out = controller.step({pose, current, &preview});
       pose = integrate(pose, out.speed_command, current) + kDt * drift;
     }
-    spaced_preview(1500 * kDt, controller.preview_points_needed(), 0.5, 0.2, 1e9, 0.0, preview);
+    spaced_preview(1500 * kDt, controller.preview_points_needed(), 0.5, 0.2, 0.0, 1e9, 0.0, preview);
     Vec4 error = pose - preview.points[0].pose;
     error(3) = wrap_angle(error(3));
     return std::make_pair(error.cwiseAbs().maxCoeff(), controller.disturbance());
@@ -384,7 +379,7 @@ TEST(MpcLimitsInEffect, ACommandOutsideNarrowedLimitsReturnsAtTheIncrementLimit)
   BodySpeed previous = controller.previous_command();
   int outside = 0;
   for (int k = 0; k < 300; ++k) {
-    spaced_preview(k * kDt, controller.preview_points_needed(), 0.5, 0.3, 1e9, 0.0, preview);
+    spaced_preview(k * kDt, controller.preview_points_needed(), 0.5, 0.3, 0.0, 1e9, 0.0, preview);
     const KinematicsOutput& out = controller.step({pose, Vec3::Zero(), &preview});
     ASSERT_TRUE(out.solver_ok) << k;
     ASSERT_LE(std::abs(out.speed_command(0) - previous(0)), 0.004 + 1e-12) << k;
@@ -406,11 +401,11 @@ TEST(MpcBeyondThePaper, StepDoesNotAllocateWithEveryPartOn) {
   controller.configure(p, kDt);
   ref::ReferencePreview preview;
   Pose pose(1.0, 1.0, 0.0, 0.3);
-  spaced_preview(0.0, controller.preview_points_needed(), 0.5, 0.3, 5.0, 1.0, preview);
+  spaced_preview(0.0, controller.preview_points_needed(), 0.5, 0.3, 0.0, 5.0, 1.0, preview);
   controller.step({pose, Vec3::Zero(), &preview});
   test::AllocationScope scope;
   for (int k = 1; k < 100; ++k) {
-    spaced_preview(k * kDt, controller.preview_points_needed(), 0.5, 0.3, 5.0, 1.0, preview);
+    spaced_preview(k * kDt, controller.preview_points_needed(), 0.5, 0.3, 0.0, 5.0, 1.0, preview);
     controller.set_limits(Vec4::Constant(1.0 - 0.001 * k), Vec4::Constant(0.01));
     pose = integrate(pose, controller.step({pose, Vec3::Zero(), &preview}).speed_command, Vec3::Zero());
   }
